@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+# C as well as C++: Debian's VTK 9.1 config links MPI::MPI_C, which needs the C language.
+project(tnav VERSION 0.1.0 DESCRIPTION "Positioning of sensorless targets from a GNSS/INS and a laser range finder" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+
+option(TNAV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(TNAV_SANITIZER "none" CACHE STRING "Sanitizers to build with: none or address-undefined")
+set_property(CACHE TNAV_SANITIZER PROPERTY STRINGS none address-undefined)
+option(BUILD_TESTING "Build the tests" ON)
+option(TNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_program(TNAV_CCACHE ccache)
+if(TNAV_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER "${TNAV_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${TNAV_CCACHE}")
+endif()
+
+include(TnavOptions)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GeographicLibTarget REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(app)
+
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app/version.hpp @ONLY)
+
+add_executable(tnav
+  src/main.cpp
+  src/cli.cpp
+  src/cmd_inverse.cpp
+  src/cmd_locate.cpp
+  src/output.cpp
+)
+target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

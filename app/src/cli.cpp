@@ -1,0 +1,81 @@
+#include "cli.hpp"
+
+#include <tnav/app/version.hpp>
+#include <tnav/core/error.hpp>
+#include <tnav/core/parse.hpp>
+
+#include <fmt/format.h>
+
+#include <exception>
+#include <iostream>
+
+namespace tnav::app
+{
+
+double number_option(const std::string& value, std::string_view option)
+{
+  try
+  {
+    return parse_number(value, option);
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
+Geodetic position_option(const std::string& value, std::string_view option)
+{
+  try
+  {
+    return parse_geodetic(value, option);
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
+int run(int argc, char** argv)
+{
+  CLI::App app{"tnav: WGS84 positions of targets that carry no sensor, from a GNSS/INS observer "
+               "and a laser range finder.",
+    "tnav"};
+  app.set_version_flag("--version", fmt::format("tnav {}", version), "Print the version and exit");
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  add_locate(app);
+  add_inverse(app);
+
+  try
+  {
+    app.parse(argc, argv);
+    return 0;
+  }
+  catch (const CLI::ParseError& e)
+  {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success))
+    {
+      return app.exit(e); // --help, --version
+    }
+    std::cerr << fmt::format("tnav: error: {} (see 'tnav --help')\n", e.what());
+    return 2;
+  }
+  catch (const UsageError& e)
+  {
+    std::cerr << "tnav: error: " << e.what() << '\n';
+    return 2;
+  }
+  catch (const Error& e)
+  {
+    std::cerr << "tnav: error: " << e.what() << '\n';
+    return 1;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "tnav: internal error: " << e.what() << '\n';
+    return 1;
+  }
+}
+
+} // namespace tnav::app

@@ -1,0 +1,31 @@
+#pragma once
+/// @file
+/// The `tnav` command line: one CLI11 app, one subcommand per file (`cmd_*.cpp`).
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <string_view>
+
+namespace tnav
+{
+struct Geodetic;
+}
+
+namespace tnav::app
+{
+
+/// Parses the command line, runs the subcommand, and maps errors to exit codes: 0 on success,
+/// 1 for a tnav::Error, 2 for a usage error (bad or missing option). Never throws.
+int run(int argc, char** argv);
+
+void add_locate(CLI::App& app);
+void add_inverse(CLI::App& app);
+
+/// The value of a numeric option, or a UsageError naming `option`, the value and what was
+/// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").
+double number_option(const std::string& value, std::string_view option);
+/// `LAT,LON,H` given to `option`, or a UsageError.
+Geodetic position_option(const std::string& value, std::string_view option);
+
+} // namespace tnav::app

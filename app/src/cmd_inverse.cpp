@@ -1,0 +1,63 @@
+// tnav inverse: what separates two points.
+
+#include "cli.hpp"
+#include "output.hpp"
+
+#include <tnav/core/inverse.hpp>
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct InverseOptions
+{
+  std::string from;
+  std::string to;
+  bool json = false;
+};
+
+void run_inverse(const InverseOptions& o)
+{
+  const Geodetic from = position_option(o.from, "--from");
+  const Geodetic to = position_option(o.to, "--to");
+  const Inverse inv = inverse(from, to);
+  if (o.json)
+  {
+    print_json({
+      {"slant_range", inv.slant_range},
+      {"horizontal_range", inv.horizontal_range},
+      {"height_difference", inv.height_difference},
+      {"azimuth", inv.azimuth},
+      {"elevation", inv.elevation},
+    });
+    return;
+  }
+  Table("from -> to")
+    .row("slant range", metres(inv.slant_range))
+    .row("horizontal range", metres(inv.horizontal_range) + " (geodesic on WGS84)")
+    .row("height difference", metres(inv.height_difference) + " (h_to - h_from)")
+    .row("azimuth", degrees(inv.azimuth))
+    .row("elevation", degrees(inv.elevation))
+    .print();
+}
+
+} // namespace
+
+void add_inverse(CLI::App& app)
+{
+  auto opts = std::make_shared<InverseOptions>();
+  CLI::App* cmd = app.add_subcommand("inverse",
+    "Slant range, horizontal range, height difference, azimuth and elevation from one point to another");
+  cmd->add_option("--from", opts->from, "First point LAT,LON,H (degrees, degrees, metres)")->required();
+  cmd->add_option("--to", opts->to, "Second point LAT,LON,H (degrees, degrees, metres)")->required();
+  cmd->add_flag("--json", opts->json,
+    "Print one JSON object: slant_range, horizontal_range, height_difference, azimuth, elevation");
+  cmd->callback([opts] { run_inverse(*opts); });
+}
+
+} // namespace tnav::app

@@ -1,0 +1,97 @@
+// tnav locate: the target of one observation.
+
+#include "cli.hpp"
+#include "output.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/grid.hpp>
+#include <tnav/core/positioning.hpp>
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct LocateOptions
+{
+  std::string observer;
+  std::string heading;
+  std::string pitch;
+  std::string range;
+  bool json = false;
+};
+
+Observation observation_from(const LocateOptions& o)
+{
+  Observation obs;
+  obs.observer = position_option(o.observer, "--observer");
+  obs.attitude.heading = number_option(o.heading, "--heading");
+  obs.attitude.pitch = number_option(o.pitch, "--pitch");
+  obs.range = number_option(o.range, "--range");
+  if (!(obs.attitude.pitch >= -90 && obs.attitude.pitch <= 90))
+  {
+    throw UsageError(
+      fmt::format("--pitch: '{}' is out of range (expected degrees in [-90, 90])", o.pitch));
+  }
+  if (!(obs.range > 0))
+  {
+    throw UsageError(
+      fmt::format("--range: '{}' is out of range (expected a distance in metres > 0)", o.range));
+  }
+  return obs;
+}
+
+void run_locate(const LocateOptions& o)
+{
+  const Observation obs = observation_from(o);
+  const TargetFix fix = locate(obs);
+  const GridReference grid = grid_reference(fix.geodetic);
+
+  if (o.json)
+  {
+    print_json({
+      {"lat", fix.geodetic.lat},
+      {"lon", fix.geodetic.lon},
+      {"h", fix.geodetic.h},
+      {"ecef", json_array(fix.ecef)},
+      {"enu", json_array(fix.enu)},
+      {"utm",
+        {{"zone", grid.zone_name()}, {"easting", grid.easting}, {"northing", grid.northing},
+          {"convergence_deg", grid.convergence}, {"scale", grid.scale}}},
+      {"mgrs", grid.mgrs},
+    });
+    return;
+  }
+  Table("target (WGS84, ellipsoidal height)")
+    .row("lat", degrees(fix.geodetic.lat))
+    .row("lon", degrees(fix.geodetic.lon))
+    .row("h", metres(fix.geodetic.h))
+    .row("ECEF x y z", metres3(fix.ecef))
+    .row("ENU from observer", metres3(fix.enu))
+    .row("UTM/UPS", fmt::format("{} E {:.3f} N {:.3f} m", grid.zone_name(), grid.easting, grid.northing))
+    .row("MGRS", grid.mgrs)
+    .print();
+}
+
+} // namespace
+
+void add_locate(CLI::App& app)
+{
+  auto opts = std::make_shared<LocateOptions>();
+  CLI::App* cmd = app.add_subcommand("locate",
+    "Position a target from the observer's fix, the boresight's heading and pitch, and the laser range");
+  cmd->add_option("--observer", opts->observer, "Observer position LAT,LON,H (degrees, degrees, metres above the WGS84 ellipsoid)")
+    ->required();
+  cmd->add_option("--heading", opts->heading, "Boresight azimuth, clockwise from true north (degrees)")->required();
+  cmd->add_option("--pitch", opts->pitch, "Boresight elevation above the local horizontal, positive up (degrees, [-90, 90])")
+    ->required();
+  cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->required();
+  cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs");
+  cmd->callback([opts] { run_locate(*opts); });
+}
+
+} // namespace tnav::app

@@ -1,0 +1,57 @@
+#include "output.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <iostream>
+
+namespace tnav::app
+{
+
+nlohmann::ordered_json json_array(const Vector3& v)
+{
+  return nlohmann::ordered_json::array({v.x(), v.y(), v.z()});
+}
+
+void print_json(const nlohmann::ordered_json& j)
+{
+  std::cout << j.dump() << '\n';
+}
+
+Table& Table::row(std::string label, std::string value)
+{
+  rows_.emplace_back(std::move(label), std::move(value));
+  return *this;
+}
+
+void Table::print() const
+{
+  std::size_t width = 0;
+  for (const auto& [label, value] : rows_)
+  {
+    width = std::max(width, label.size());
+  }
+  std::string text = title_ + '\n';
+  for (const auto& [label, value] : rows_)
+  {
+    text += fmt::format("  {:<{}}  {}\n", label, width, value);
+  }
+  std::cout << text;
+}
+
+std::string degrees(double value)
+{
+  return fmt::format("{:.10f} deg", value);
+}
+
+std::string metres(double value)
+{
+  return fmt::format("{:.6f} m", value);
+}
+
+std::string metres3(const Vector3& v)
+{
+  return fmt::format("{:.6f} {:.6f} {:.6f} m", v.x(), v.y(), v.z());
+}
+
+} // namespace tnav::app

@@ -1,0 +1,16 @@
+# One INTERFACE target carries the project-wide compile options, so no global flag is mutated.
+add_library(tnav_options INTERFACE)
+add_library(tnav::options ALIAS tnav_options)
+target_compile_features(tnav_options INTERFACE cxx_std_20)
+target_compile_options(tnav_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wfloat-conversion)
+if(TNAV_WARNINGS_AS_ERRORS)
+  target_compile_options(tnav_options INTERFACE -Werror)
+endif()
+
+if(TNAV_SANITIZER STREQUAL "address-undefined")
+  set(_tnav_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_compile_options(tnav_options INTERFACE ${_tnav_san})
+  target_link_options(tnav_options INTERFACE ${_tnav_san})
+elseif(NOT TNAV_SANITIZER STREQUAL "none")
+  message(FATAL_ERROR "TNAV_SANITIZER must be none or address-undefined, not '${TNAV_SANITIZER}'")
+endif()

@@ -1,0 +1,12 @@
+add_library(tnav_core
+  src/geodesy.cpp
+  src/grid.cpp
+  src/inverse.cpp
+  src/parse.cpp
+  src/positioning.cpp
+)
+add_library(tnav::core ALIAS tnav_core)
+target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnav_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt)

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest binary per library; each test case is its own CTest test.
+add_executable(tnav_core_tests
+  core/geodesy_test.cpp
+  core/grid_test.cpp
+  core/inverse_test.cpp
+  core/parse_test.cpp
+  core/positioning_test.cpp
+)
+target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib GTest::gtest_main)
+gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(cli)
+
+if(TNAV_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
