@@ -49,6 +49,20 @@ int run(int argc, char** argv)
 
   try
   {
+    if (argc > 1 && argv[1][0] != '-')
+    {
+      std::string names;
+      bool known = false;
+      for (const CLI::App* sub : app.get_subcommands({}))
+      {
+        known = known || sub->get_name() == argv[1];
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      if (!known)
+      {
+        throw UsageError(fmt::format("'{}' is not a tnav command (expected one of: {})", argv[1], names));
+      }
+    }
     app.parse(argc, argv);
     return 0;
   }

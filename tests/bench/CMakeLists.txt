@@ -1,1 +1,8 @@
+find_package(benchmark REQUIRED)
 
+add_executable(tnav_bench_locate locate_bench.cpp)
+target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core GeographicLib::GeographicLib benchmark::benchmark)
+
+# A short run keeps the benchmark building and running; the figures come from a full run (README).
+add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
+set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)

@@ -1,1 +1,17 @@
+# CLI tests run the real executable from Python (Debian's /usr/bin/python3, which has pymap3d).
+find_program(TNAV_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT TNAV_PYTHON3)
+  find_program(TNAV_PYTHON3 NAMES python3 REQUIRED)
+endif()
 
+function(tnav_cli_test name script)
+  add_test(NAME cli.${name} COMMAND ${TNAV_PYTHON3} -m unittest -v ${script})
+  set_tests_properties(cli.${name} PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1"
+    LABELS cli TIMEOUT 300)
+endfunction()
+
+tnav_cli_test(contract test_contract.py)
+tnav_cli_test(errors test_errors.py)
+tnav_cli_test(pymap3d test_pymap3d.py)

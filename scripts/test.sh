@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds one preset (default: release) and runs the whole test suite.
+#   bash scripts/test.sh [release|debug|asan]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset="${1:-release}"
+bash scripts/build.sh "$preset"
+ctest --preset "$preset"
