@@ -1,4 +1,6 @@
 add_library(tnav_core
+  src/calibration.cpp
+  src/csv.cpp
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp

@@ -53,8 +53,12 @@ void add_inverse(CLI::App& app)
   auto opts = std::make_shared<InverseOptions>();
   CLI::App* cmd = app.add_subcommand("inverse",
     "Slant range, horizontal range, height difference, azimuth and elevation from one point to another");
-  cmd->add_option("--from", opts->from, "First point LAT,LON,H (degrees, degrees, metres)")->required();
-  cmd->add_option("--to", opts->to, "Second point LAT,LON,H (degrees, degrees, metres)")->required();
+  cmd->add_option("--from", opts->from, "First point (degrees, degrees, metres above the WGS84 ellipsoid)")
+    ->type_name("LAT,LON,H")
+    ->required();
+  cmd->add_option("--to", opts->to, "Second point (degrees, degrees, metres above the WGS84 ellipsoid)")
+    ->type_name("LAT,LON,H")
+    ->required();
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: slant_range, horizontal_range, height_difference, azimuth, elevation");
   cmd->callback([opts] { run_inverse(*opts); });

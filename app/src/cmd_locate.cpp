@@ -84,12 +84,16 @@ void add_locate(CLI::App& app)
   auto opts = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand("locate",
     "Position a target from the observer's fix, the boresight's heading and pitch, and the laser range");
-  cmd->add_option("--observer", opts->observer, "Observer position LAT,LON,H (degrees, degrees, metres above the WGS84 ellipsoid)")
+  cmd->add_option("--observer", opts->observer, "Observer position (degrees, degrees, metres above the WGS84 ellipsoid)")
+    ->type_name("LAT,LON,H")
     ->required();
-  cmd->add_option("--heading", opts->heading, "Boresight azimuth, clockwise from true north (degrees)")->required();
+  cmd->add_option("--heading", opts->heading, "Boresight azimuth, clockwise from true north (degrees)")
+    ->type_name("DEG")
+    ->required();
   cmd->add_option("--pitch", opts->pitch, "Boresight elevation above the local horizontal, positive up (degrees, [-90, 90])")
+    ->type_name("DEG")
     ->required();
-  cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->required();
+  cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->type_name("M")->required();
   cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs");
   cmd->callback([opts] { run_locate(*opts); });
 }

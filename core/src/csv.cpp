@@ -1,0 +1,422 @@
+#include <tnav/core/csv.hpp>
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/parse.hpp>
+#include <tnav/core/positioning.hpp>
+
+#include <fmt/format.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <istream>
+#include <map>
+#include <optional>
+#include <set>
+
+namespace tnav
+{
+namespace
+{
+
+std::string_view trim(std::string_view s)
+{
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos)
+  {
+    return {};
+  }
+  return s.substr(first, s.find_last_not_of(" \t\r\n") - first + 1);
+}
+
+// A CSV file read record by record, with the header mapped to column indices.
+class CsvReader
+{
+public:
+  CsvReader(std::istream& in, std::string_view source)
+    : in_(in)
+    , source_(source)
+  {
+  }
+
+  // Reads the header; `required` columns must be present, `optional` may be.
+  void read_header(std::span<const std::string_view> required, std::span<const std::string_view> optional)
+  {
+    std::vector<std::string> fields;
+    if (!next(fields))
+    {
+      throw ParseError(fmt::format("{}: the file is empty (expected a header row: {})", source_, list(required)));
+    }
+    for (std::size_t i = 0; i < fields.size(); ++i)
+    {
+      const std::string name = std::string(trim(fields[i]));
+      if (!columns_.emplace(name, i).second)
+      {
+        throw ParseError(fmt::format("{}:{}: column '{}' appears twice in the header", source_, line_, name));
+      }
+    }
+    for (const std::string_view name : required)
+    {
+      if (!columns_.contains(std::string(name)))
+      {
+        throw ParseError(fmt::format("{}:{}: missing column '{}' (expected a header row with {}{}{})", source_,
+          line_, name, list(required), optional.empty() ? "" : " and optionally ", list(optional)));
+      }
+    }
+  }
+
+  // The next non-blank, non-comment record; false at the end of the input.
+  bool next(std::vector<std::string>& fields)
+  {
+    std::string text;
+    while (std::getline(in_, text))
+    {
+      ++line_;
+      if (line_ == 1 && text.starts_with("\xEF\xBB\xBF"))
+      {
+        text.erase(0, 3); // UTF-8 byte order mark
+      }
+      const std::string_view t = trim(text);
+      if (t.empty() || t.front() == '#')
+      {
+        continue;
+      }
+      fields = split_csv_record(text, fmt::format("{}:{}", source_, line_));
+      if (!columns_.empty() && fields.size() != columns_.size())
+      {
+        throw ParseError(fmt::format("{}:{}: {} fields, but the header has {} columns", source_, line_,
+          fields.size(), columns_.size()));
+      }
+      return true;
+    }
+    return false;
+  }
+
+  [[nodiscard]] bool has(std::string_view column) const { return columns_.contains(std::string(column)); }
+
+  // The raw text of `column` in the current record.
+  [[nodiscard]] std::string_view text(const std::vector<std::string>& fields, std::string_view column) const
+  {
+    return trim(fields.at(columns_.at(std::string(column))));
+  }
+
+  // The field's number, or a ParseError naming file, line, column and value.
+  template <typename Check>
+  double number(const std::vector<std::string>& fields, std::string_view column, Check&& check) const
+  {
+    const std::string_view value = text(fields, column);
+    try
+    {
+      const double x = parse_number(value, column);
+      check(x);
+      return x;
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", source_, line_, e.what()));
+    }
+  }
+
+  [[nodiscard]] std::string where(std::string_view column) const
+  {
+    return fmt::format("{}:{}: column {}", source_, line_, column);
+  }
+  [[nodiscard]] std::size_t line() const { return line_; }
+
+private:
+  static std::string list(std::span<const std::string_view> names)
+  {
+    std::string s;
+    for (const std::string_view n : names)
+    {
+      s += (s.empty() ? "" : ", ") + std::string(n);
+    }
+    return s;
+  }
+
+  std::istream& in_;
+  std::string source_;
+  std::size_t line_ = 0;
+  std::map<std::string, std::size_t> columns_;
+};
+
+std::ifstream open_file(const std::filesystem::path& file)
+{
+  std::ifstream in(file);
+  if (!in)
+  {
+    throw Error(fmt::format("{}: cannot open the file for reading", file.string()));
+  }
+  return in;
+}
+
+void any(double) {}
+
+int digits(std::string_view s, std::size_t pos, std::size_t count, bool& ok)
+{
+  int value = 0;
+  for (std::size_t i = pos; i < pos + count; ++i)
+  {
+    if (i >= s.size() || s[i] < '0' || s[i] > '9')
+    {
+      ok = false;
+      return 0;
+    }
+    value = value * 10 + (s[i] - '0');
+  }
+  return value;
+}
+
+} // namespace
+
+std::string_view to_string(SightingKind kind)
+{
+  return kind == SightingKind::target ? "target" : "reference";
+}
+
+std::vector<std::string> split_csv_record(std::string_view line, std::string_view where)
+{
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false;
+  bool was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i)
+  {
+    const char c = line[i];
+    if (quoted)
+    {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+      {
+        field += '"';
+        ++i;
+      }
+      else if (c == '"')
+      {
+        quoted = false;
+      }
+      else
+      {
+        field += c;
+      }
+    }
+    else if (c == '"' && trim(field).empty() && !was_quoted)
+    {
+      field.clear();
+      quoted = true;
+      was_quoted = true;
+    }
+    else if (c == ',')
+    {
+      fields.push_back(std::move(field));
+      field.clear();
+      was_quoted = false;
+    }
+    else if (c != '\r' && c != '\n')
+    {
+      field += c;
+    }
+  }
+  if (quoted)
+  {
+    throw ParseError(fmt::format("{}: a quoted field is not closed (expected a closing '\"')", where));
+  }
+  fields.push_back(std::move(field));
+  return fields;
+}
+
+double parse_time(std::string_view text, std::string_view field)
+{
+  const std::string_view s = trim(text);
+  if (s.size() >= 19 && s[4] == '-' && s[7] == '-' && (s[10] == 'T' || s[10] == ' ') && s[13] == ':' &&
+      s[16] == ':')
+  {
+    bool ok = true;
+    const int year = digits(s, 0, 4, ok);
+    const int month = digits(s, 5, 2, ok);
+    const int day = digits(s, 8, 2, ok);
+    const int hour = digits(s, 11, 2, ok);
+    const int minute = digits(s, 14, 2, ok);
+    const int second = digits(s, 17, 2, ok);
+    std::size_t pos = 19;
+    double fraction = 0;
+    if (ok && pos < s.size() && s[pos] == '.')
+    {
+      double scale = 0.1;
+      ++pos;
+      const std::size_t start = pos;
+      while (pos < s.size() && s[pos] >= '0' && s[pos] <= '9')
+      {
+        fraction += (s[pos] - '0') * scale;
+        scale /= 10;
+        ++pos;
+      }
+      ok = pos > start;
+    }
+    int offset_minutes = 0;
+    if (ok && pos < s.size())
+    {
+      if (s[pos] == 'Z' && pos + 1 == s.size())
+      {
+        ++pos;
+      }
+      else if ((s[pos] == '+' || s[pos] == '-') && pos + 6 == s.size() && s[pos + 3] == ':')
+      {
+        const int sign = s[pos] == '+' ? 1 : -1;
+        offset_minutes = sign * (60 * digits(s, pos + 1, 2, ok) + digits(s, pos + 4, 2, ok));
+        pos += 6;
+      }
+      else
+      {
+        ok = false;
+      }
+    }
+    const std::chrono::year_month_day date{
+      std::chrono::year{year}, std::chrono::month{static_cast<unsigned>(month)}, std::chrono::day{static_cast<unsigned>(day)}};
+    // Second 60 is a leap second; it is counted as the first second of the next minute.
+    ok = ok && date.ok() && hour < 24 && minute < 60 && second <= 60;
+    if (ok)
+    {
+      const auto days = std::chrono::sys_days{date}.time_since_epoch().count();
+      return static_cast<double>(days) * 86400.0 + hour * 3600.0 + minute * 60.0 + second + fraction -
+             offset_minutes * 60.0;
+    }
+    throw ParseError(fmt::format("{}: '{}' is not a valid time (expected ISO 8601 UTC such as "
+                                 "2026-12-14T10:00:00.250Z, or seconds)",
+      field, text));
+  }
+  try
+  {
+    return parse_number(s, field);
+  }
+  catch (const ParseError&)
+  {
+    throw ParseError(fmt::format("{}: '{}' is not a time (expected ISO 8601 UTC such as "
+                                 "2026-12-14T10:00:00.250Z, or seconds)",
+      field, text));
+  }
+}
+
+std::string format_time_iso8601(double seconds)
+{
+  const double whole_days = std::floor(seconds / 86400.0);
+  double rest = seconds - whole_days * 86400.0;
+  auto ms = static_cast<long long>(std::llround(rest * 1000.0));
+  long long days = static_cast<long long>(whole_days);
+  if (ms >= 86400000LL)
+  {
+    ms -= 86400000LL;
+    ++days;
+  }
+  const std::chrono::year_month_day date{std::chrono::sys_days{std::chrono::days{days}}};
+  return fmt::format("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:03}Z", static_cast<int>(date.year()),
+    static_cast<unsigned>(date.month()), static_cast<unsigned>(date.day()), ms / 3600000, ms / 60000 % 60,
+    ms / 1000 % 60, ms % 1000);
+}
+
+std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source)
+{
+  static constexpr std::array<std::string_view, 9> required{
+    "time", "kind", "name", "lat", "lon", "h", "heading", "pitch", "range"};
+  static constexpr std::array<std::string_view, 1> optional{"roll"};
+  CsvReader csv(in, source);
+  csv.read_header(required, optional);
+  std::vector<Sighting> out;
+  std::vector<std::string> f;
+  while (csv.next(f))
+  {
+    Sighting s;
+    s.line = csv.line();
+    const std::string_view kind = csv.text(f, "kind");
+    if (kind == "target")
+    {
+      s.kind = SightingKind::target;
+    }
+    else if (kind == "reference")
+    {
+      s.kind = SightingKind::reference;
+    }
+    else
+    {
+      throw ParseError(fmt::format("{}: '{}' is not a kind (expected target or reference)", csv.where("kind"), kind));
+    }
+    s.name = std::string(csv.text(f, "name"));
+    if (s.name.empty())
+    {
+      throw ParseError(fmt::format("{}: the name is empty (expected the label of the {})", csv.where("name"), kind));
+    }
+    try
+    {
+      s.observation.time = parse_time(csv.text(f, "time"), "time");
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", source, csv.line(), e.what()));
+    }
+    Observation& o = s.observation;
+    o.observer.lat = csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
+    o.observer.lon =
+      csv.number(f, "lon", [](double x) { check_range(x, -180, 360, false, "lon", "degrees in [-180, 360)"); });
+    o.observer.h = csv.number(f, "h", any);
+    o.attitude.heading = csv.number(f, "heading", any);
+    o.attitude.pitch =
+      csv.number(f, "pitch", [](double x) { check_range(x, -90, 90, true, "pitch", "degrees in [-90, 90]"); });
+    if (csv.has("roll") && !csv.text(f, "roll").empty())
+    {
+      o.attitude.roll = csv.number(f, "roll", any);
+    }
+    o.range = csv.number(f, "range", [](double x) { check_positive(x, "range", "a distance in metres > 0"); });
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<Sighting> read_observations_csv(const std::filesystem::path& file)
+{
+  std::ifstream in = open_file(file);
+  return read_observations_csv(in, file.string());
+}
+
+std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source)
+{
+  static constexpr std::array<std::string_view, 4> required{"name", "lat", "lon", "h"};
+  static constexpr std::array<std::string_view, 1> optional{"sigma"};
+  CsvReader csv(in, source);
+  csv.read_header(required, optional);
+  std::vector<ReferencePoint> out;
+  std::set<std::string> names;
+  std::vector<std::string> f;
+  while (csv.next(f))
+  {
+    ReferencePoint r;
+    r.name = std::string(csv.text(f, "name"));
+    if (r.name.empty())
+    {
+      throw ParseError(fmt::format("{}: the name is empty (expected the reference point's label)", csv.where("name")));
+    }
+    if (!names.insert(r.name).second)
+    {
+      throw ParseError(fmt::format("{}: reference point '{}' is listed twice (expected unique names)",
+        csv.where("name"), r.name));
+    }
+    r.position.lat =
+      csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
+    r.position.lon =
+      csv.number(f, "lon", [](double x) { check_range(x, -180, 360, false, "lon", "degrees in [-180, 360)"); });
+    r.position.h = csv.number(f, "h", any);
+    if (csv.has("sigma") && !csv.text(f, "sigma").empty())
+    {
+      r.sigma = csv.number(f, "sigma", [](double x) { check_positive(x, "sigma", "metres > 0"); });
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& file)
+{
+  std::ifstream in = open_file(file);
+  return read_references_csv(in, file.string());
+}
+
+} // namespace tnav
