@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// How good a target is: a sensor model, first-order propagation of its errors to a 3x3 ENU
+/// covariance, and the figures surveyors quote (1-sigma ellipsoid, CEP50, CE90, LE90, SEP).
+
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/types.hpp>
+
+#include <span>
+
+namespace tnav
+{
+
+/// One error source of the sensor model, both parts as 1-sigma values in the source's unit.
+struct ErrorSource
+{
+  /// The systematic part: constant over one observer set-up, shared by all its shots, and what a
+  /// calibration against reference points can remove.
+  double bias = 0;
+  /// The random part: independent from shot to shot.
+  double sigma = 0;
+
+  /// Total variance of one shot.
+  [[nodiscard]] double variance() const { return bias * bias + sigma * sigma; }
+};
+
+/// The laser's range error: `constant + proportional * range` (metres), the way range finders are
+/// specified (e.g. 0.15 % of range), for both the systematic and the random part.
+struct RangeError
+{
+  ErrorSource constant;     ///< metres
+  ErrorSource proportional; ///< dimensionless (0.0015 is 0.15 % of range)
+
+  [[nodiscard]] double bias_at(double range) const { return constant.bias + proportional.bias * range; }
+  [[nodiscard]] double sigma_at(double range) const { return constant.sigma + proportional.sigma * range; }
+};
+
+/// The errors of the observer's GNSS/INS and laser, 1-sigma.
+struct SensorModel
+{
+  ErrorSource east;    ///< observer position, metres
+  ErrorSource north;   ///< observer position, metres
+  ErrorSource up;      ///< observer position, metres
+  ErrorSource heading; ///< degrees
+  ErrorSource pitch;   ///< degrees
+  RangeError range;
+
+  /// The paper's figures (NOTES.md section 6): observer position 0.2 m east and north, heading
+  /// 0.2 deg, pitch 0.1 deg, laser linearity 0.15 % of range, all systematic (the paper treats them
+  /// as fixed errors of one set-up); no vertical position error and no random part are stated.
+  [[nodiscard]] static SensorModel paper();
+};
+
+/// A 3x3 covariance in the ENU frame (square metres).
+using Covariance3 = Matrix3;
+
+/// The Jacobian of the target's ENU position with respect to (east, north, up, heading [rad],
+/// pitch [rad], range) of an observation: identity for the position, NOTES.md section 4 for the
+/// rest.
+[[nodiscard]] Eigen::Matrix<double, 3, 6> target_jacobian(const Observation& observation);
+
+/// First-order covariance `J Sigma J^T` of the target of one observation, in the observer's ENU
+/// frame. Both parts of every source count.
+[[nodiscard]] Covariance3 target_covariance(const Observation& observation, const SensorModel& model);
+
+/// Covariance of the difference (b - a) between the targets of two observations of the same
+/// set-up: systematic parts are shared, so they cancel where the geometry allows, and when
+/// `same_fix` (both shot from one observer position) the observer's position error cancels
+/// entirely instead of counting twice. Both in the ENU frame at `a`'s observer (the two frames
+/// differ by less than a microradian per 6 m of separation).
+[[nodiscard]] Covariance3 difference_covariance(
+  const Observation& a, const Observation& b, const SensorModel& model, bool same_fix);
+
+/// The 1-sigma error ellipsoid: semi-axes (metres, largest first) and their unit directions in ENU
+/// (columns, same order).
+struct ErrorEllipsoid
+{
+  Vector3 semi_axes = Vector3::Zero();
+  Matrix3 axes_enu = Matrix3::Identity();
+};
+
+/// The figures derived from a covariance. Circular figures use the horizontal (east, north) part,
+/// linear ones the vertical, spherical ones all three; all are exact for a Gaussian error (not the
+/// usual circular-normal approximations), computed by quadrature to a relative 1e-6.
+struct Accuracy
+{
+  ErrorEllipsoid ellipsoid;
+  double cep50 = 0; ///< horizontal radius holding 50 % of the error (metres)
+  double ce90 = 0;  ///< horizontal radius holding 90 %
+  double le90 = 0;  ///< vertical half-interval holding 90 % (1.6449 sigma_up)
+  double sep50 = 0; ///< spherical radius holding 50 %
+  double sep90 = 0; ///< spherical radius holding 90 %
+};
+
+[[nodiscard]] Accuracy accuracy(const Covariance3& enu);
+
+/// Radius of the circle (dimension 2) or sphere (dimension 3) holding `probability` of a zero-mean
+/// Gaussian error with the given variances along its principal axes.
+[[nodiscard]] double radius_holding(std::span<const double> variances, double probability);
+
+} // namespace tnav
