@@ -6,6 +6,7 @@ add_library(tnav_core
   src/inverse.cpp
   src/parse.cpp
   src/positioning.cpp
+  src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

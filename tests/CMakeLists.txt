@@ -10,6 +10,7 @@ add_executable(tnav_core_tests
   core/inverse_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp
+  core/uncertainty_test.cpp
 )
 target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib GTest::gtest_main)
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)

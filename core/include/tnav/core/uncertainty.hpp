@@ -6,6 +6,7 @@
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/types.hpp>
 
+#include <cmath>
 #include <span>
 
 namespace tnav
@@ -24,15 +25,20 @@ struct ErrorSource
   [[nodiscard]] double variance() const { return bias * bias + sigma * sigma; }
 };
 
-/// The laser's range error: `constant + proportional * range` (metres), the way range finders are
-/// specified (e.g. 0.15 % of range), for both the systematic and the random part.
+/// The laser's range error: a constant part (metres) and a part proportional to the range (e.g.
+/// 0.15 % of range), the way range finders are specified. The two are independent, so their
+/// variances add: `sigma_d^2 = constant^2 + (proportional * d)^2`, for the systematic and for the
+/// random part.
 struct RangeError
 {
   ErrorSource constant;     ///< metres
   ErrorSource proportional; ///< dimensionless (0.0015 is 0.15 % of range)
 
-  [[nodiscard]] double bias_at(double range) const { return constant.bias + proportional.bias * range; }
-  [[nodiscard]] double sigma_at(double range) const { return constant.sigma + proportional.sigma * range; }
+  /// Total 1-sigma range error of one shot at `range` metres.
+  [[nodiscard]] double sigma_at(double range) const
+  {
+    return std::sqrt(constant.variance() + proportional.variance() * range * range);
+  }
 };
 
 /// The errors of the observer's GNSS/INS and laser, 1-sigma.
@@ -54,10 +60,21 @@ struct SensorModel
 /// A 3x3 covariance in the ENU frame (square metres).
 using Covariance3 = Matrix3;
 
-/// The Jacobian of the target's ENU position with respect to (east, north, up, heading [rad],
-/// pitch [rad], range) of an observation: identity for the position, NOTES.md section 4 for the
-/// rest.
-[[nodiscard]] Eigen::Matrix<double, 3, 6> target_jacobian(const Observation& observation);
+/// The error parameters of one shot, in this order: observer east, north, up (metres), heading,
+/// pitch (radians), range constant part (metres), range proportional part (dimensionless).
+inline constexpr int kErrorParameters = 7;
+using ErrorVector = Eigen::Matrix<double, kErrorParameters, 1>;
+using TargetJacobian = Eigen::Matrix<double, 3, kErrorParameters>;
+
+/// Variances of the error parameters (radians for the angles): the systematic parts.
+[[nodiscard]] ErrorVector systematic_variances(const SensorModel& model);
+/// Variances of the error parameters: the random parts.
+[[nodiscard]] ErrorVector random_variances(const SensorModel& model);
+
+/// The Jacobian of the target's ENU position with respect to the error parameters of an
+/// observation: identity for the position, NOTES.md section 4 for heading, pitch and range (the
+/// proportional column is the range column times the range).
+[[nodiscard]] TargetJacobian target_jacobian(const Observation& observation);
 
 /// First-order covariance `J Sigma J^T` of the target of one observation, in the observer's ENU
 /// frame. Both parts of every source count.
@@ -81,7 +98,8 @@ struct ErrorEllipsoid
 
 /// The figures derived from a covariance. Circular figures use the horizontal (east, north) part,
 /// linear ones the vertical, spherical ones all three; all are exact for a Gaussian error (not the
-/// usual circular-normal approximations), computed by quadrature to a relative 1e-6.
+/// usual circular-normal approximations), computed by quadrature and Newton's method to a
+/// relative 1e-6 (tests/core/uncertainty_test.cpp).
 struct Accuracy
 {
   ErrorEllipsoid ellipsoid;
