@@ -6,6 +6,7 @@ add_executable(tnav
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/output.cpp
+  src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -2,10 +2,12 @@
 
 #include "cli.hpp"
 #include "output.hpp"
+#include "sensor_options.hpp"
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/grid.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/uncertainty.hpp>
 
 #include <fmt/format.h>
 
@@ -23,6 +25,7 @@ struct LocateOptions
   std::string pitch;
   std::string range;
   bool json = false;
+  SensorOptions sensor;
 };
 
 Observation observation_from(const LocateOptions& o)
@@ -50,6 +53,9 @@ void run_locate(const LocateOptions& o)
   const Observation obs = observation_from(o);
   const TargetFix fix = locate(obs);
   const GridReference grid = grid_reference(fix.geodetic);
+  const SensorModel model = sensor_model_from(o.sensor);
+  const Covariance3 covariance = target_covariance(obs, model);
+  const Accuracy acc = accuracy(covariance);
 
   if (o.json)
   {
@@ -63,6 +69,11 @@ void run_locate(const LocateOptions& o)
         {{"zone", grid.zone_name()}, {"easting", grid.easting}, {"northing", grid.northing},
           {"convergence_deg", grid.convergence}, {"scale", grid.scale}}},
       {"mgrs", grid.mgrs},
+      {"uncertainty", [&] {
+         auto u = to_json(covariance, acc);
+         u["sensor_model"] = to_json(model);
+         return u;
+       }()},
     });
     return;
   }
@@ -74,6 +85,11 @@ void run_locate(const LocateOptions& o)
     .row("ENU from observer", metres3(fix.enu))
     .row("UTM/UPS", fmt::format("{} E {:.3f} N {:.3f} m", grid.zone_name(), grid.easting, grid.northing))
     .row("MGRS", grid.mgrs)
+    .row("1-sigma E N U", metres3(covariance.diagonal().cwiseSqrt()))
+    .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", acc.cep50, acc.ce90))
+    .row("LE90", fmt::format("{:.3f} m (vertical)", acc.le90))
+    .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", acc.sep50, acc.sep90))
+    .row("sensor model", o.sensor.base == "paper" ? "the paper's (see --help), with the options given" : "from the options given")
     .print();
 }
 
@@ -94,7 +110,8 @@ void add_locate(CLI::App& app)
     ->type_name("DEG")
     ->required();
   cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->type_name("M")->required();
-  cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs");
+  cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs, uncertainty");
+  add_sensor_options(*cmd, opts->sensor);
   cmd->callback([opts] { run_locate(*opts); });
 }
 

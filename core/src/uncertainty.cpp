@@ -294,3 +294,31 @@ Accuracy accuracy(const Covariance3& enu)
 }
 
 } // namespace tnav
+
+namespace tnav
+{
+
+InverseUncertainty inverse_uncertainty(const Vector3& delta_enu, const Covariance3& covariance)
+{
+  const auto sigma = [&covariance](const Vector3& gradient) {
+    return std::sqrt(std::max(0.0, gradient.dot(covariance * gradient)));
+  };
+  const double e = delta_enu.x();
+  const double n = delta_enu.y();
+  const double u = delta_enu.z();
+  const double h2 = e * e + n * n;
+  const double h = std::sqrt(h2);
+  const double s2 = h2 + u * u;
+  const double s = std::sqrt(s2);
+  const double nan = std::nan("");
+  const double to_deg = 180 / std::numbers::pi;
+  InverseUncertainty out;
+  out.slant_range = s > 0 ? sigma(delta_enu / s) : nan;
+  out.horizontal_range = h > 0 ? sigma(Vector3(e / h, n / h, 0)) : nan;
+  out.height_difference = sigma(Vector3(0, 0, 1));
+  out.azimuth = h > 0 ? to_deg * sigma(Vector3(n / h2, -e / h2, 0)) : nan;
+  out.elevation = h > 0 ? to_deg * sigma(Vector3(-e * u / (s2 * h), -n * u / (s2 * h), h / s2)) : nan;
+  return out;
+}
+
+} // namespace tnav

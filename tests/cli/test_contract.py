@@ -42,6 +42,32 @@ class Locate(unittest.TestCase):
         self.assertEqual(j["utm"]["zone"], "52N")
         self.assertRegex(j["mgrs"], r"^52T[A-Z]{2}\d{10}$")
 
+    def test_uncertainty_of_the_paper_model(self):
+        j = run_json("locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1000")
+        u = j["uncertainty"]
+        # Heading 0.2 deg at 1 km is 3.49 m across the line of sight: the largest semi-axis.
+        self.assertAlmostEqual(u["ellipsoid_1sigma"]["semi_axes_m"][0], 1000 * math.radians(0.2) * math.cos(math.radians(2)), delta=0.01)
+        # Vertical: pitch 0.1 deg at 1 km (d cos p dp) and the range's 1.5 m times sin p.
+        p = math.radians(2)
+        self.assertAlmostEqual(u["sigma_enu_m"][2], math.hypot(1000 * math.cos(p) * math.radians(0.1), 1.5 * math.sin(p)), delta=1e-9)
+        self.assertAlmostEqual(u["le90_m"], 1.6448536269514722 * u["sigma_enu_m"][2], delta=1e-9)
+        for key in ("cep50_m", "ce90_m", "sep50_m", "sep90_m"):
+            self.assertGreater(u[key], 0)
+        self.assertGreater(u["ce90_m"], u["cep50_m"])
+        self.assertEqual(u["sensor_model"]["heading_deg"]["bias"], 0.2)
+
+    def test_sensor_options(self):
+        base = ["locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1000"]
+        zero = run_json(*base, "--sensor", "zero")["uncertainty"]
+        self.assertEqual(zero["ce90_m"], 0)
+        only_range = run_json(*base, "--sensor", "zero", "--sigma-range", "0.02,0.15%")["uncertainty"]
+        # Range error along the line of sight: sqrt(0.02^2 + 1.5^2) in 3D.
+        total = math.sqrt(sum(x * x for x in only_range["sigma_enu_m"]))
+        self.assertAlmostEqual(total, math.hypot(0.02, 1.5), delta=1e-9)
+        bad = run(*base, "--sigma-heading", "-1", check=False)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("--sigma-heading", bad.stderr)
+
     def test_hand_worked_equator(self):
         # Due east, level, 1 km from (0, 0, 0): ECEF (a, 1000, 0).
         j = run_json("locate", "--observer", "0,0,0", "--heading", "90", "--pitch", "0", "--range", "1000")

@@ -5,6 +5,7 @@
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
@@ -240,6 +241,44 @@ TEST(Propagation, DifferenceAgreesWithMonteCarlo)
   {
     EXPECT_NEAR(empirical(k, k) / analytic(k, k), 1.0, 0.03) << "axis " << k;
   }
+}
+
+} // namespace
+
+namespace
+{
+
+TEST(InverseUncertainty, AgainstMonteCarlo)
+{
+  const Vector3 delta(300, 400, -50);
+  tnav::Covariance3 c;
+  c << 0.04, 0.01, 0.0, 0.01, 0.09, 0.02, 0.0, 0.02, 0.25;
+  const tnav::InverseUncertainty u = tnav::inverse_uncertainty(delta, c);
+  const Eigen::LLT<tnav::Covariance3> llt(c);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> z;
+  constexpr int kDraws = 100'000;
+  std::array<double, 5> sum_sq{};
+  const auto measures = [](const Vector3& d) {
+    return std::array<double, 5>{d.norm(), std::hypot(d.x(), d.y()), d.z(), std::atan2(d.x(), d.y()) * 180 / M_PI,
+      std::atan2(d.z(), std::hypot(d.x(), d.y())) * 180 / M_PI};
+  };
+  const auto truth = measures(delta);
+  for (int i = 0; i < kDraws; ++i)
+  {
+    const Vector3 d = delta + llt.matrixL() * Vector3(z(rng), z(rng), z(rng));
+    const auto m = measures(d);
+    for (std::size_t k = 0; k < 5; ++k)
+    {
+      sum_sq[k] += (m[k] - truth[k]) * (m[k] - truth[k]);
+    }
+  }
+  const std::array<double, 5> analytic{u.slant_range, u.horizontal_range, u.height_difference, u.azimuth, u.elevation};
+  for (std::size_t k = 0; k < 5; ++k)
+  {
+    EXPECT_NEAR(std::sqrt(sum_sq[k] / kDraws) / analytic[k], 1.0, 0.015) << "measure " << k;
+  }
+  EXPECT_TRUE(std::isnan(tnav::inverse_uncertainty(Vector3(0, 0, 10), c).azimuth));
 }
 
 } // namespace

@@ -117,3 +117,24 @@ struct Accuracy
 [[nodiscard]] double radius_holding(std::span<const double> variances, double probability);
 
 } // namespace tnav
+
+namespace tnav
+{
+
+/// 1-sigma uncertainty of the derived measures between two points, from the covariance of their
+/// ENU difference vector (first order).
+struct InverseUncertainty
+{
+  double slant_range = 0;       ///< metres
+  double horizontal_range = 0;  ///< metres
+  double height_difference = 0; ///< metres
+  double azimuth = 0;           ///< degrees
+  double elevation = 0;         ///< degrees
+};
+
+/// `delta_enu` is the vector from the first point to the second in the first point's ENU frame,
+/// `covariance` that of its error. Angles whose geometry is undefined (coincident points, or a
+/// vertical line for the azimuth) get NaN.
+[[nodiscard]] InverseUncertainty inverse_uncertainty(const Vector3& delta_enu, const Covariance3& covariance);
+
+} // namespace tnav
