@@ -1,4 +1,5 @@
 add_library(tnav_core
+  src/calibrate.cpp
   src/calibration.cpp
   src/csv.cpp
   src/geodesy.cpp

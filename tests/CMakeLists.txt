@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # One GoogleTest binary per library; each test case is its own CTest test.
 add_executable(tnav_core_tests
+  core/calibrate_test.cpp
   core/calibration_test.cpp
   core/csv_test.cpp
   core/geodesy_test.cpp

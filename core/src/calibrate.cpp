@@ -1,0 +1,711 @@
+#include <tnav/core/calibrate.hpp>
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/positioning.hpp>
+
+#include <GeographicLib/Math.hpp>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace tnav
+{
+namespace
+{
+
+constexpr double kDeg = std::numbers::pi / 180;
+// Baarda's critical value for alpha = 0.001, two-sided.
+constexpr double kWCritical = 3.29;
+
+// Parameter indices of the full model (radians for the angles).
+enum Param : int
+{
+  kHeading = 0,
+  kPitch,
+  kScale, // range scale - 1
+  kEast,
+  kNorth,
+  kUp,
+  kParams
+};
+constexpr const char* kParamNames[kParams] = {
+  "heading_bias_deg", "pitch_bias_deg", "range_scale", "offset_east_m", "offset_north_m", "offset_up_m"};
+
+// One sighting in its own observer's ENU frame.
+struct Geometry
+{
+  Vector3 reference_enu; // known reference from the measured observer
+  const ReferenceSighting* sighting = nullptr;
+};
+
+std::vector<Geometry> geometry_of(std::span<const ReferenceSighting> sightings)
+{
+  std::vector<Geometry> g;
+  g.reserve(sightings.size());
+  for (const ReferenceSighting& s : sightings)
+  {
+    validate(s.observation);
+    const Vector3 v = LocalFrame(s.observation.observer).enu(s.reference);
+    if (v.norm() < 1e-3)
+    {
+      throw ParseError(fmt::format("sighting of '{}'{}: the reference point is where the observer is (expected a "
+                                   "reference at a distance)",
+        s.name, s.line ? fmt::format(" (line {})", s.line) : ""));
+    }
+    g.push_back({v, &s});
+  }
+  return g;
+}
+
+// 1-sigma of the heading, pitch (radians) and range (metres) observations of one sighting: the
+// random sensor errors, the reference point's error and the observer position errors that are not
+// estimated, seen from the reference's distance.
+Eigen::Vector3d observation_sigmas(const Geometry& g, const SensorModel& m, const Unknowns& u)
+{
+  const Vector3& v = g.reference_enu;
+  const double h = std::hypot(v.x(), v.y());
+  const double s = v.norm();
+  const double ref2 = g.sighting->reference_sigma * g.sighting->reference_sigma;
+  const double pos_h2 = 0.5 * ((u.offset ? m.east.sigma * m.east.sigma : m.east.variance()) +
+                               (u.offset ? m.north.sigma * m.north.sigma : m.north.variance()));
+  const double pos_u2 = u.offset_up ? m.up.sigma * m.up.sigma : m.up.variance();
+  const double range_sys2 = u.scale ? 0.0 : m.range.constant.bias * m.range.constant.bias +
+                                              std::pow(m.range.proportional.bias * s, 2);
+  const double range_rand2 = m.range.constant.sigma * m.range.constant.sigma + std::pow(m.range.proportional.sigma * s, 2);
+  // Floors keep the weights finite for a noise-free model: 1 nanoradian, 1 micrometre.
+  const double sigma_h = std::sqrt(std::pow(m.heading.sigma * kDeg, 2) + (ref2 + pos_h2) / std::max(h * h, 1e-12) + 1e-18);
+  const double sigma_p = std::sqrt(std::pow(m.pitch.sigma * kDeg, 2) + (ref2 + pos_u2 + pos_h2 * std::pow(v.z() / s, 2)) / (s * s) + 1e-18);
+  const double sigma_d = std::sqrt(range_rand2 + range_sys2 + ref2 + pos_h2 + 1e-12);
+  return {sigma_h, sigma_p, sigma_d};
+}
+
+// Residuals (measured - predicted) and the Jacobian of the predicted heading, pitch, range with
+// respect to all parameters, at parameters `x`.
+void model_of(const Geometry& g, const Eigen::Matrix<double, kParams, 1>& x, Eigen::Vector3d& residual,
+  Eigen::Matrix<double, 3, kParams>& jacobian)
+{
+  const Observation& o = g.sighting->observation;
+  // The unit measures its attitude in the frame at the true observer (measured + offset), which
+  // is tilted from the measured observer's by |offset| / R: rebuild the frame there.
+  const Vector3 offset = x.segment<3>(kEast);
+  const Vector3 v = offset.isZero(0)
+    ? g.reference_enu
+    : LocalFrame(LocalFrame(o.observer).geodetic(offset)).enu(g.sighting->reference);
+  const double h2 = v.x() * v.x() + v.y() * v.y();
+  const double h = std::sqrt(h2);
+  const double s2 = h2 + v.z() * v.z();
+  const double s = std::sqrt(s2);
+  const double true_heading = std::atan2(v.x(), v.y());
+  const double true_pitch = std::atan2(v.z(), h);
+  residual[0] = GeographicLib::Math::AngDiff(true_heading / kDeg + x[kHeading] / kDeg, o.attitude.heading) * kDeg;
+  residual[1] = o.attitude.pitch * kDeg - (true_pitch + x[kPitch]);
+  residual[2] = o.range - (1 + x[kScale]) * s;
+  jacobian.setZero();
+  jacobian(0, kHeading) = 1;
+  jacobian(1, kPitch) = 1;
+  jacobian(2, kScale) = s;
+  // d(heading)/dv = (v_n, -v_e, 0) / h^2, d(pitch)/dv = (-v_e v_u, -v_n v_u, h^2) / (s^2 h), and
+  // v = reference - offset, so the offset columns carry the opposite sign.
+  if (h > 1e-9 * s)
+  {
+    jacobian.block<1, 3>(0, kEast) = -Eigen::RowVector3d(v.y(), -v.x(), 0) / h2;
+    jacobian.block<1, 3>(1, kEast) = -Eigen::RowVector3d(-v.x() * v.z(), -v.y() * v.z(), h2) / (s2 * h);
+  }
+  jacobian.block<1, 3>(2, kEast) = -(1 + x[kScale]) * v.transpose() / s;
+}
+
+std::vector<int> active_parameters(const Unknowns& u)
+{
+  std::vector<int> p{kHeading, kPitch};
+  if (u.scale)
+  {
+    p.push_back(kScale);
+  }
+  if (u.offset)
+  {
+    p.push_back(kEast);
+    p.push_back(kNorth);
+  }
+  if (u.offset_up)
+  {
+    p.push_back(kUp);
+  }
+  return p;
+}
+
+// Wilson-Hilferty: the 99 % quantile of chi-square with k degrees of freedom (within 0.5 % for
+// k >= 1 at this probability).
+double chi_square_99(int k)
+{
+  const double z = 2.3263478740408408; // standard normal 99 % quantile
+  const double a = 2.0 / (9.0 * k);
+  return k * std::pow(1 - a + z * std::sqrt(a), 3);
+}
+
+std::string sighting_label(const ReferenceSighting& s)
+{
+  return s.line ? fmt::format("{} (line {})", s.name, s.line) : s.name;
+}
+
+// Checks what the geometry can determine before any estimation, with messages a surveyor can act
+// on, then the rank of the weighted Jacobian as the general backstop.
+void check_observability(const std::vector<Geometry>& g, const Unknowns& u)
+{
+  std::vector<Vector3> directions;
+  double min_distance = std::numeric_limits<double>::infinity();
+  double max_distance = 0;
+  for (const Geometry& x : g)
+  {
+    const Vector3 dir = x.reference_enu.normalized();
+    const bool known = std::any_of(directions.begin(), directions.end(),
+      [&](const Vector3& d) { return std::acos(std::clamp(d.dot(dir), -1.0, 1.0)) < 1 * kDeg; });
+    if (!known)
+    {
+      directions.push_back(dir);
+    }
+    const double h = x.reference_enu.head<2>().norm();
+    min_distance = std::min(min_distance, h);
+    max_distance = std::max(max_distance, h);
+  }
+  if (u.offset && directions.size() < 2)
+  {
+    throw ParseError("cannot estimate offset: the sightings see the reference point(s) in one direction only, where an "
+                     "observer offset across the line of sight cannot be told from a heading bias (sight two or more "
+                     "reference points at least a few degrees apart)");
+  }
+  if (u.offset_up && max_distance < 1.2 * min_distance)
+  {
+    throw ParseError(fmt::format("cannot estimate offset-up: the reference points are all at one range ({:.0f} to "
+                                 "{:.0f} m), where a vertical offset cannot be told from a pitch bias (sight "
+                                 "references at clearly different ranges, e.g. one twice as far as another)",
+      min_distance, max_distance));
+  }
+}
+
+// Builds the result at parameters `x` from the sightings marked `used`; the others were excluded
+// as blunders by data snooping and are reported with the w they had when they were removed.
+CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& g, const Unknowns& u,
+  const SensorModel& model, const Eigen::Matrix<double, kParams, 1>& x, const std::vector<int>& active,
+  const std::vector<double>& removed_w)
+{
+  CalibrationResult r;
+  r.method = method;
+  r.calibration.heading_bias = x[kHeading] / kDeg;
+  r.calibration.pitch_bias = x[kPitch] / kDeg;
+  r.calibration.range_scale = 1 + x[kScale];
+  r.calibration.observer_offset_enu = x.segment<3>(kEast);
+  const int n_params = static_cast<int>(active.size());
+  // Observations used: heading and pitch always, range when the scale or an offset is estimated
+  // (otherwise the range residual only shows the unmodelled scale error).
+  const bool use_range = u.scale || u.offset || u.offset_up;
+  const int per_sighting = use_range ? 3 : 2;
+  // Row of each used sighting's first observation, -1 for excluded ones.
+  std::vector<int> first_row(g.size(), -1);
+  int n_obs = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    if (std::isnan(removed_w[i]))
+    {
+      first_row[i] = n_obs;
+      n_obs += per_sighting;
+    }
+  }
+  Eigen::MatrixXd a(n_obs, n_params);
+  Eigen::VectorXd v(n_obs);
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    if (first_row[i] < 0)
+    {
+      continue;
+    }
+    Eigen::Vector3d res;
+    Eigen::Matrix<double, 3, kParams> jac;
+    model_of(g[i], x, res, jac);
+    const Eigen::Vector3d sig = observation_sigmas(g[i], model, u);
+    for (int k = 0; k < per_sighting; ++k)
+    {
+      const int row = first_row[i] + k;
+      for (int c = 0; c < n_params; ++c)
+      {
+        a(row, c) = jac(k, active[static_cast<std::size_t>(c)]) / sig[k];
+      }
+      v[row] = res[k] / sig[k];
+    }
+  }
+  const Eigen::MatrixXd normal = a.transpose() * a;
+  const Eigen::MatrixXd q = normal.ldlt().solve(Eigen::MatrixXd::Identity(n_params, n_params));
+  // Covariance in the reported units: degrees for the angles.
+  r.covariance = q;
+  for (int c = 0; c < n_params; ++c)
+  {
+    r.parameters.emplace_back(kParamNames[active[static_cast<std::size_t>(c)]]);
+    const double scale_c = active[static_cast<std::size_t>(c)] <= kPitch ? 1 / kDeg : 1.0;
+    r.covariance.row(c) *= scale_c;
+    r.covariance.col(c) *= scale_c;
+  }
+  r.degrees_of_freedom = n_obs - n_params;
+  r.chi_square = v.squaredNorm();
+  r.chi_square_limit = r.degrees_of_freedom > 0 ? chi_square_99(r.degrees_of_freedom) : 0;
+  r.variance_factor = r.degrees_of_freedom > 0 ? r.chi_square / r.degrees_of_freedom : std::nan("");
+  // Redundancy numbers: diagonal of I - A (A^T A)^-1 A^T in standardized form.
+  const Eigen::VectorXd redundancy = (Eigen::MatrixXd::Identity(n_obs, n_obs) - a * q * a.transpose()).diagonal();
+
+  std::vector<std::string> flagged;
+  std::vector<std::string> excluded;
+  double sum_sq = 0;
+  int n_used = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    const ReferenceSighting& s = *g[i].sighting;
+    Eigen::Vector3d res;
+    Eigen::Matrix<double, 3, kParams> jac;
+    model_of(g[i], x, res, jac);
+    SightingResidual sr;
+    sr.name = s.name;
+    sr.line = s.line;
+    sr.heading_deg = res[0] / kDeg;
+    sr.pitch_deg = res[1] / kDeg;
+    sr.range_m = res[2];
+    const TargetFix fix = locate(apply(r.calibration, s.observation));
+    sr.position_enu = LocalFrame(s.observation.observer).rotate_to_enu(fix.ecef - to_ecef(s.reference));
+    if (first_row[i] < 0)
+    {
+      sr.w_max = removed_w[i];
+      sr.blunder = true;
+      excluded.push_back(fmt::format("{} (w = {:.1f})", sighting_label(s), sr.w_max));
+      r.residuals.push_back(std::move(sr));
+      continue;
+    }
+    for (int k = 0; k < per_sighting; ++k)
+    {
+      const int row = first_row[i] + k;
+      if (redundancy[row] > 1e-6)
+      {
+        sr.w_max = std::max(sr.w_max, std::abs(v[row]) / std::sqrt(redundancy[row]));
+      }
+    }
+    sr.blunder = r.chi_square > r.chi_square_limit && sr.w_max > kWCritical;
+    if (sr.blunder)
+    {
+      flagged.push_back(fmt::format("{} (w = {:.1f})", sighting_label(s), sr.w_max));
+    }
+    sum_sq += sr.position_enu.squaredNorm();
+    ++n_used;
+    r.residuals.push_back(std::move(sr));
+  }
+  r.residual_rms_m = std::sqrt(sum_sq / std::max(1, n_used));
+  const auto join = [](const std::vector<std::string>& items) {
+    std::string list;
+    for (const std::string& f : items)
+    {
+      list += (list.empty() ? "" : ", ") + f;
+    }
+    return list;
+  };
+  const std::string excluded_note =
+    excluded.empty() ? "" : fmt::format("; blunders excluded from the estimate: {}", join(excluded));
+  if (r.degrees_of_freedom <= 0)
+  {
+    r.verdict = "ok, but nothing checks it: no redundant sightings (add sightings or reference points)" + excluded_note;
+  }
+  else if (!flagged.empty())
+  {
+    r.verdict = fmt::format("blunder suspected in {}: chi-square {:.1f} with {} dof (99 % limit {:.1f}); remove or "
+                            "re-shoot and calibrate again{}",
+      join(flagged), r.chi_square, r.degrees_of_freedom, r.chi_square_limit, excluded_note);
+  }
+  else if (r.chi_square > r.chi_square_limit)
+  {
+    r.verdict = fmt::format("model does not fit: chi-square {:.1f} with {} dof exceeds the 99 % limit {:.1f} (the "
+                            "sensor model's errors are too small, or an unknown is missing)",
+      r.chi_square, r.degrees_of_freedom, r.chi_square_limit);
+  }
+  else if (!excluded.empty())
+  {
+    r.verdict = fmt::format("ok after excluding blunders: {}; check those sightings and their reference "
+                            "coordinates",
+      join(excluded));
+  }
+  else
+  {
+    r.verdict = "ok";
+  }
+  return r;
+}
+
+Eigen::Matrix<double, kParams, 1> exact_start(const std::vector<Geometry>& g)
+{
+  Eigen::Matrix<double, kParams, 1> x = Eigen::Matrix<double, kParams, 1>::Zero();
+  for (const Geometry& s : g)
+  {
+    const Observation& o = s.sighting->observation;
+    const Vector3& v = s.reference_enu;
+    const double true_heading = GeographicLib::Math::atan2d(v.x(), v.y());
+    const double true_pitch = GeographicLib::Math::atan2d(v.z(), std::hypot(v.x(), v.y()));
+    x[kHeading] += GeographicLib::Math::AngDiff(true_heading, o.attitude.heading) * kDeg;
+    x[kPitch] += (o.attitude.pitch - true_pitch) * kDeg;
+    x[kScale] += o.range / v.norm() - 1;
+  }
+  return x / static_cast<double>(g.size());
+}
+
+Eigen::Matrix<double, kParams, 1> gauss_newton(const std::vector<Geometry>& g, const Unknowns& unknowns,
+  const SensorModel& model, const std::vector<int>& active, int& iterations)
+{
+  const auto n_params = static_cast<Eigen::Index>(active.size());
+  Eigen::Matrix<double, kParams, 1> x = exact_start(g);
+  if (!unknowns.scale)
+  {
+    x[kScale] = 0;
+  }
+  for (iterations = 0; iterations < 50; ++iterations)
+  {
+    Eigen::MatrixXd a(3 * static_cast<Eigen::Index>(g.size()), n_params);
+    Eigen::VectorXd b(a.rows());
+    for (std::size_t i = 0; i < g.size(); ++i)
+    {
+      Eigen::Vector3d res;
+      Eigen::Matrix<double, 3, kParams> jac;
+      model_of(g[i], x, res, jac);
+      const Eigen::Vector3d sig = observation_sigmas(g[i], model, unknowns);
+      for (int k = 0; k < 3; ++k)
+      {
+        const auto row = 3 * static_cast<Eigen::Index>(i) + k;
+        for (Eigen::Index col = 0; col < n_params; ++col)
+        {
+          a(row, col) = jac(k, active[static_cast<std::size_t>(col)]) / sig[k];
+        }
+        b[row] = res[k] / sig[k];
+      }
+    }
+    // Rank check on the column-scaled Jacobian: an unknown the geometry cannot separate from the
+    // others shows as a tiny singular value; refuse rather than let Gauss-Newton wander.
+    if (iterations == 0)
+    {
+      const Eigen::VectorXd norms = a.colwise().norm();
+      const Eigen::MatrixXd scaled = a * norms.cwiseInverse().asDiagonal();
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+      const Eigen::VectorXd sv = svd.singularValues();
+      if (sv.size() < n_params || sv[n_params - 1] < 1e-6 * sv[0])
+      {
+        const Eigen::VectorXd null = svd.matrixV().col(n_params - 1);
+        std::string involved;
+        for (Eigen::Index col = 0; col < n_params; ++col)
+        {
+          if (std::abs(null[col]) > 0.3)
+          {
+            involved += std::string(involved.empty() ? "" : ", ") + kParamNames[active[static_cast<std::size_t>(col)]];
+          }
+        }
+        throw ParseError(fmt::format("cannot estimate all of the requested unknowns: the sightings cannot tell {} "
+                                     "apart (add sightings of reference points in other directions and at other "
+                                     "ranges, or estimate fewer unknowns)",
+          involved));
+      }
+    }
+    const Eigen::MatrixXd normal = a.transpose() * a;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+    const Eigen::VectorXd step = ldlt.solve(a.transpose() * b);
+    for (Eigen::Index col = 0; col < n_params; ++col)
+    {
+      x[active[static_cast<std::size_t>(col)]] += step[col];
+    }
+    // Converged when the step is far below the a-priori sigma of every parameter.
+    const Eigen::VectorXd sigma = ldlt.solve(Eigen::MatrixXd::Identity(n_params, n_params)).diagonal().cwiseSqrt();
+    if ((step.cwiseAbs().array() <= 1e-6 * sigma.array() + 1e-15).all())
+    {
+      ++iterations;
+      break;
+    }
+  }
+  return x;
+}
+
+} // namespace
+
+std::string_view to_string(CalibrationMethod method)
+{
+  switch (method)
+  {
+    case CalibrationMethod::paper:
+      return "paper";
+    case CalibrationMethod::exact:
+      return "exact";
+    case CalibrationMethod::full:
+      break;
+  }
+  return "full";
+}
+
+CalibrationMethod parse_calibration_method(std::string_view text, std::string_view field)
+{
+  if (text == "paper")
+  {
+    return CalibrationMethod::paper;
+  }
+  if (text == "exact")
+  {
+    return CalibrationMethod::exact;
+  }
+  if (text == "full")
+  {
+    return CalibrationMethod::full;
+  }
+  throw ParseError(fmt::format("{}: '{}' is not a calibration method (expected paper, exact or full)", field, text));
+}
+
+Unknowns Unknowns::parse(std::string_view text, std::string_view field)
+{
+  Unknowns u;
+  std::string_view rest = text;
+  while (!rest.empty())
+  {
+    const auto comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    if (item == "scale")
+    {
+      u.scale = true;
+    }
+    else if (item == "offset")
+    {
+      u.offset = true;
+    }
+    else if (item == "offset-up")
+    {
+      u.offset_up = true;
+    }
+    else
+    {
+      throw ParseError(fmt::format(
+        "{}: '{}' is not an unknown tnav can estimate (expected a list of scale, offset, offset-up)", field, item));
+    }
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+  }
+  return u;
+}
+
+double CalibrationResult::sigma_of(std::string_view parameter) const
+{
+  for (std::size_t i = 0; i < parameters.size(); ++i)
+  {
+    if (parameters[i] == parameter)
+    {
+      const auto k = static_cast<Eigen::Index>(i);
+      return std::sqrt(covariance(k, k));
+    }
+  }
+  return std::nan("");
+}
+
+CalibrationResult calibrate(
+  std::span<const ReferenceSighting> sightings, CalibrationMethod method, Unknowns unknowns, const SensorModel& model)
+{
+  if (sightings.empty())
+  {
+    throw ParseError("no reference sightings to calibrate with (expected at least one shot of kind 'reference' at a "
+                     "known reference point)");
+  }
+  const std::vector<Geometry> g = geometry_of(sightings);
+
+  if (method == CalibrationMethod::paper)
+  {
+    if (unknowns.scale || unknowns.offset || unknowns.offset_up)
+    {
+      throw ParseError("the paper method estimates heading and pitch bias only (use --method full for scale and "
+                       "offsets, or --method exact for the scale)");
+    }
+    // Eq. 38: [dp, dH] = (C^T C)^-1 C^T delta, C the derivatives of the line of sight with respect
+    // to pitch and heading at the measured attitude, delta the computed minus the known position
+    // of the reference (ENU here; the paper's ECEF form differs by a rotation, which leaves the
+    // least-squares solution unchanged).
+    Eigen::MatrixXd c(3 * static_cast<Eigen::Index>(g.size()), 2);
+    Eigen::VectorXd delta(c.rows());
+    for (std::size_t i = 0; i < g.size(); ++i)
+    {
+      const Observation& o = g[i].sighting->observation;
+      const TargetJacobian j = target_jacobian(o);
+      const auto row = 3 * static_cast<Eigen::Index>(i);
+      c.block(row, 0, 3, 1) = j.col(4);
+      c.block(row, 1, 3, 1) = j.col(3);
+      delta.segment<3>(row) = line_of_sight_enu(o.attitude, o.range) - g[i].reference_enu;
+    }
+    const Eigen::Vector2d dp_dh = (c.transpose() * c).ldlt().solve(c.transpose() * delta);
+    Eigen::Matrix<double, kParams, 1> x = Eigen::Matrix<double, kParams, 1>::Zero();
+    x[kPitch] = dp_dh[0];
+    x[kHeading] = dp_dh[1];
+    return finish(method, g, unknowns, model, x, active_parameters(unknowns), std::vector<double>(g.size(), std::nan("")));
+  }
+
+  if (method == CalibrationMethod::exact)
+  {
+    if (unknowns.offset || unknowns.offset_up)
+    {
+      throw ParseError("the exact method estimates heading and pitch bias and the range scale (use --method full for "
+                       "observer offsets)");
+    }
+    // The closed form of every sighting, averaged; the scale is always part of the closed form.
+    Unknowns u = unknowns;
+    u.scale = true;
+    return finish(method, g, u, model, exact_start(g), active_parameters(u), std::vector<double>(g.size(), std::nan("")));
+  }
+
+  check_observability(g, unknowns);
+  const std::vector<int> active = active_parameters(unknowns);
+  // Data snooping: solve, and while the global chi-square test fails, exclude the sighting with
+  // the largest w above the critical value and solve again (at most a third of the sightings).
+  std::vector<double> removed_w(g.size(), std::nan(""));
+  for (std::size_t round = 0;; ++round)
+  {
+    std::vector<Geometry> used;
+    for (std::size_t i = 0; i < g.size(); ++i)
+    {
+      if (std::isnan(removed_w[i]))
+      {
+        used.push_back(g[i]);
+      }
+    }
+    int iterations = 0;
+    const Eigen::Matrix<double, kParams, 1> x = gauss_newton(used, unknowns, model, active, iterations);
+    CalibrationResult r = finish(method, g, unknowns, model, x, active, removed_w);
+    r.iterations = iterations;
+    std::size_t worst = g.size();
+    for (std::size_t i = 0; i < g.size(); ++i)
+    {
+      if (std::isnan(removed_w[i]) && r.residuals[i].blunder &&
+          (worst == g.size() || r.residuals[i].w_max > r.residuals[worst].w_max))
+      {
+        worst = i;
+      }
+    }
+    const int per_sighting = (unknowns.scale || unknowns.offset || unknowns.offset_up) ? 3 : 2;
+    const bool can_remove = 3 * (round + 1) <= g.size() &&
+                            r.degrees_of_freedom - per_sighting > 0;
+    if (worst == g.size() || !can_remove)
+    {
+      return r;
+    }
+    removed_w[worst] = r.residuals[worst].w_max;
+  }
+}
+
+SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& result)
+{
+  SensorModel m = model;
+  const auto replace = [&](ErrorSource& e, std::string_view name, double unit) {
+    const double s = result.sigma_of(name);
+    if (!std::isnan(s))
+    {
+      e.bias = s * unit;
+    }
+  };
+  replace(m.heading, "heading_bias_deg", 1);
+  replace(m.pitch, "pitch_bias_deg", 1);
+  replace(m.range.proportional, "range_scale", 1);
+  if (!std::isnan(result.sigma_of("range_scale")))
+  {
+    m.range.constant.bias = 0;
+  }
+  replace(m.east, "offset_east_m", 1);
+  replace(m.north, "offset_north_m", 1);
+  replace(m.up, "offset_up_m", 1);
+  return m;
+}
+
+std::vector<BiasEstimate> track_bias(
+  std::span<const ReferenceSighting> sightings, const SensorModel& model, const BiasTrackOptions& options)
+{
+  const std::vector<Geometry> g = geometry_of(sightings);
+  const Unknowns none;
+  // Two independent scalar random walks (heading, pitch), so each is its own 1-state filter.
+  struct Step
+  {
+    double time, x_pred[2], p_pred[2], x[2], p[2];
+  };
+  std::vector<Step> steps(g.size());
+  double x[2] = {0, 0};
+  double p[2] = {options.initial_sigma_deg * options.initial_sigma_deg, options.initial_sigma_deg * options.initial_sigma_deg};
+  double last_time = g.empty() ? 0 : g.front().sighting->observation.time;
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    const Observation& o = g[i].sighting->observation;
+    if (o.time < last_time)
+    {
+      throw ParseError(fmt::format("sighting {}: reference sightings must be in time order for tracking",
+        sighting_label(*g[i].sighting)));
+    }
+    const double dt = o.time - last_time;
+    last_time = o.time;
+    const Vector3& v = g[i].reference_enu;
+    const double z[2] = {GeographicLib::Math::AngDiff(GeographicLib::Math::atan2d(v.x(), v.y()), o.attitude.heading),
+      o.attitude.pitch - GeographicLib::Math::atan2d(v.z(), std::hypot(v.x(), v.y()))};
+    // Each sighting measures the bias with the errors of the closed form: random attitude noise,
+    // the reference point's error and the observer position error seen from the reference.
+    const Eigen::Vector3d sig = observation_sigmas(g[i], model, none);
+    const double r[2] = {std::pow(sig[0] / kDeg, 2), std::pow(sig[1] / kDeg, 2)};
+    Step& s = steps[i];
+    s.time = o.time;
+    for (int k = 0; k < 2; ++k)
+    {
+      s.x_pred[k] = x[k];
+      s.p_pred[k] = p[k] + options.process_noise_deg2_per_s * dt;
+      const double gain = s.p_pred[k] / (s.p_pred[k] + r[k]);
+      x[k] = s.x_pred[k] + gain * (z[k] - s.x_pred[k]);
+      p[k] = (1 - gain) * s.p_pred[k];
+      s.x[k] = x[k];
+      s.p[k] = p[k];
+    }
+  }
+  if (options.smooth)
+  {
+    for (std::size_t i = steps.size(); i-- > 1;)
+    {
+      for (int k = 0; k < 2; ++k)
+      {
+        Step& s = steps[i - 1];
+        const Step& next = steps[i];
+        const double c = s.p[k] / next.p_pred[k];
+        s.x[k] += c * (next.x[k] - next.x_pred[k]);
+        s.p[k] += c * c * (next.p[k] - next.p_pred[k]);
+      }
+    }
+  }
+  std::vector<BiasEstimate> out;
+  out.reserve(steps.size());
+  for (const Step& s : steps)
+  {
+    out.push_back({s.time, s.x[0], s.x[1], std::sqrt(s.p[0]), std::sqrt(s.p[1])});
+  }
+  return out;
+}
+
+Calibration bias_at(std::span<const BiasEstimate> track, double time)
+{
+  Calibration c;
+  if (track.empty())
+  {
+    return c;
+  }
+  const auto after = std::lower_bound(
+    track.begin(), track.end(), time, [](const BiasEstimate& e, double t) { return e.time < t; });
+  if (after == track.begin() || after == track.end())
+  {
+    const BiasEstimate& e = after == track.begin() ? track.front() : track.back();
+    c.heading_bias = e.heading_bias_deg;
+    c.pitch_bias = e.pitch_bias_deg;
+    return c;
+  }
+  const BiasEstimate& b = *after;
+  const BiasEstimate& a = *(after - 1);
+  const double f = b.time > a.time ? (time - a.time) / (b.time - a.time) : 1.0;
+  c.heading_bias = a.heading_bias_deg + f * (b.heading_bias_deg - a.heading_bias_deg);
+  c.pitch_bias = a.pitch_bias_deg + f * (b.pitch_bias_deg - a.pitch_bias_deg);
+  return c;
+}
+
+} // namespace tnav
