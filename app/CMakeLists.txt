@@ -5,6 +5,7 @@ add_executable(tnav
   src/cli.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
+  src/cmd_simulate.cpp
   src/output.cpp
   src/sensor_options.cpp
 )

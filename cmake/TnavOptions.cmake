@@ -3,6 +3,11 @@ add_library(tnav_options INTERFACE)
 add_library(tnav::options ALIAS tnav_options)
 target_compile_features(tnav_options INTERFACE cxx_std_20)
 target_compile_options(tnav_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wfloat-conversion)
+# GCC 12 at -O2/-O3 reports a false -Wrestrict inside std::string's char_traits::copy for ordinary
+# string assignments and concatenations (GCC bug 105651, fixed in GCC 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(tnav_options INTERFACE -Wno-restrict)
+endif()
 if(TNAV_WARNINGS_AS_ERRORS)
   target_compile_options(tnav_options INTERFACE -Werror)
 endif()

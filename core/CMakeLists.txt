@@ -7,6 +7,7 @@ add_library(tnav_core
   src/inverse.cpp
   src/parse.cpp
   src/positioning.cpp
+  src/simulation.cpp
   src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)

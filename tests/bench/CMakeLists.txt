@@ -6,3 +6,6 @@ target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core Geograp
 # A short run keeps the benchmark building and running; the figures come from a full run (README).
 add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
+
+add_executable(tnav_bench_montecarlo montecarlo_bench.cpp)
+target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::core benchmark::benchmark)

@@ -160,9 +160,7 @@ TEST(Calibrate, FlagsABlunder)
   std::vector<ReferenceSighting> s;
   for (int i = 0; i < 6; ++i)
   {
-    std::string name = "R"; // (not "R" + ..., which trips GCC 12's -Wrestrict false positive)
-    name += std::to_string(i + 1);
-    s.push_back(sight(t, 60.0 * i, 300 + 50.0 * i, 5, &rng, 0.05, name));
+    s.push_back(sight(t, 60.0 * i, 300 + 50.0 * i, 5, &rng, 0.05, "R" + std::to_string(i + 1)));
   }
   // R4's known coordinates are wrong by 3 m east (a typing error in the survey file).
   const tnav::LocalFrame f(s[3].reference);

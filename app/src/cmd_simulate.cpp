@@ -1,0 +1,207 @@
+// tnav simulate paper: the paper's figures 3, 4 and 5 from tnav's own positioning and calibration.
+
+#include "cli.hpp"
+#include "output.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/simulation.hpp>
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct SimulateOptions
+{
+  std::string scenario;
+  std::string out;
+  std::uint64_t seed = 1;
+  int trials = 2000;
+  double reference_bearing = 10;
+  bool json = false;
+};
+
+// Writes `text` to `dir/name` through a temporary file renamed into place, so that an
+// interrupted run never leaves a half-written file under the final name.
+void write_file(const std::filesystem::path& dir, const std::string& name, const std::string& text)
+{
+  const std::filesystem::path final_path = dir / name;
+  const std::filesystem::path tmp = dir / (name + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out)
+    {
+      throw Error(fmt::format("{}: cannot write the file (disk full or no permission?)", tmp.string()));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, final_path, ec);
+  if (ec)
+  {
+    throw Error(fmt::format("{}: cannot write the file: {}", final_path.string(), ec.message()));
+  }
+}
+
+std::string fig3_csv(const std::vector<RangeErrorRow>& rows, const char* what)
+{
+  std::string s = fmt::format("range_m,cond1_{0}_m,cond2_{0}_m,cond3_{0}_m\n", what);
+  for (const RangeErrorRow& r : rows)
+  {
+    s += fmt::format("{},{:.9g},{:.9g},{:.9g}\n", r.range, r.error[0], r.error[1], r.error[2]);
+  }
+  return s;
+}
+
+std::string fig4_csv(const std::vector<CalibrationResidualRow>& rows)
+{
+  std::string s = "time_s,true_heading_error_static_deg,true_pitch_error_static_deg,true_heading_error_varying_deg,"
+                  "true_pitch_error_varying_deg";
+  for (int c = 1; c <= 6; ++c)
+  {
+    s += fmt::format(",cond{0}_heading_residual_deg,cond{0}_pitch_residual_deg", c);
+  }
+  s += '\n';
+  for (const CalibrationResidualRow& r : rows)
+  {
+    s += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", r.time, r.true_heading_static, r.true_pitch_static,
+      r.true_heading_varying, r.true_pitch_varying);
+    for (std::size_t c = 0; c < 6; ++c)
+    {
+      s += fmt::format(",{:.9g},{:.9g}", r.heading_residual[c], r.pitch_residual[c]);
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+nlohmann::ordered_json summary_json(const PaperSimulation& sim, const SimulateOptions& o, double seconds)
+{
+  nlohmann::ordered_json j;
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    j["fig3"][fmt::format("cond{}", c + 1)] = {{"error_at_1km_m", sim.fig3_at_1km[c]}};
+  }
+  j["fig3"]["cond3"]["section4_formula_at_1km_m"] = sim.analytic_fig3_cond3_at_1km;
+  for (std::size_t c = 0; c < 6; ++c)
+  {
+    const ResidualSummary& s = sim.fig4_summary[c];
+    auto& cond = j["fig4"][fmt::format("cond{}", c + 1)];
+    cond = {{"heading_residual_rms_deg", s.heading_rms}, {"pitch_residual_rms_deg", s.pitch_rms},
+      {"heading_residual_max_abs_deg", s.heading_max_abs}, {"pitch_residual_max_abs_deg", s.pitch_max_abs}};
+    if (c >= 3)
+    {
+      const ResidualSummary& f = sim.fig4_filter_summary[c - 3];
+      cond["kalman_heading_residual_rms_deg"] = f.heading_rms;
+      cond["kalman_pitch_residual_rms_deg"] = f.pitch_rms;
+    }
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    j["fig5"][fmt::format("cond{}", c + 1)] = {
+      {"error_at_1km_m", sim.fig5_at_1km_rms[c]}, {"error_at_1km_this_run_m", sim.fig5.back().error[c]}};
+  }
+  for (const BeyondFigure& b : sim.beyond)
+  {
+    j["beyond"][b.name] = {{"error_at_1km_p50_m", b.p50}, {"error_at_1km_p95_m", b.p95}, {"method", b.method}};
+  }
+  j["run"] = {{"seed", o.seed}, {"monte_carlo_trials", o.trials}, {"reference_bearing_deg", o.reference_bearing},
+    {"seconds", seconds}};
+  return j;
+}
+
+void print_table(const PaperSimulation& sim)
+{
+  std::string t = "tnav simulate paper: the paper's figures from tnav's own code\n\n";
+  t += fmt::format("{:<58} {:>14} {:>10}\n", "figure, condition, quantity", "paper", "tnav");
+  const auto row = [&t](const std::string& what, const std::string& paper, double value) {
+    t += fmt::format("{:<58} {:>14} {:>10.4f}\n", what, paper, value);
+  };
+  row("fig 3 cond 1 (position error) at 1 km, m", "0.283", sim.fig3_at_1km[0]);
+  row("fig 3 cond 2 (+ LDS 0.15 %) at 1 km, m", "about 1.7", sim.fig3_at_1km[1]);
+  row("fig 3 cond 3 (+ attitude) at 1 km, m", "about 4.4", sim.fig3_at_1km[2]);
+  const char* paper_heading[6] = {"< 0.02", "about 0.07", "about 0.04", "< 0.02", "about 0.07", "about 0.04"};
+  const char* paper_pitch[6] = {"< 0.02", "about 0.01", "about 0.005", "< 0.02", "about 0.01", "about 0.005"};
+  for (std::size_t c = 0; c < 6; ++c)
+  {
+    row(fmt::format("fig 4 cond {} heading residual RMS, deg", c + 1), paper_heading[c], sim.fig4_summary[c].heading_rms);
+    row(fmt::format("fig 4 cond {} pitch residual RMS, deg", c + 1), paper_pitch[c], sim.fig4_summary[c].pitch_rms);
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    row(fmt::format("fig 4 cond {} heading, Kalman over all epochs, deg", c + 4), "-", sim.fig4_filter_summary[c].heading_rms);
+  }
+  row("fig 5 cond 1 (attitude + reference, 400 m) at 1 km, m", "small", sim.fig5_at_1km_rms[0]);
+  row("fig 5 cond 2 (all errors, reference 400 m) at 1 km, m", "< 2", sim.fig5_at_1km_rms[1]);
+  row("fig 5 cond 3 (all errors, reference 200 m) at 1 km, m", "< 2, > cond 2", sim.fig5_at_1km_rms[2]);
+  for (const BeyondFigure& b : sim.beyond)
+  {
+    row(fmt::format("beyond {} p95 at 1 km, m", b.name), b.name == "full_2ref_400m" ? "< 0.5" : "-", b.p95);
+  }
+  std::cout << t;
+}
+
+void run_simulate(const SimulateOptions& o)
+{
+  const std::filesystem::path dir(o.out);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+  {
+    throw Error(fmt::format("{}: cannot create the output directory{}", o.out, ec ? ": " + ec.message() : ""));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  PaperSimulationOptions options;
+  options.seed = o.seed;
+  options.monte_carlo_trials = o.trials;
+  options.reference_bearing = o.reference_bearing;
+  const PaperSimulation sim = simulate_paper(options);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const nlohmann::ordered_json summary = summary_json(sim, o, seconds);
+  write_file(dir, "fig3.csv", fig3_csv(sim.fig3, "error"));
+  write_file(dir, "fig4.csv", fig4_csv(sim.fig4));
+  write_file(dir, "fig5.csv", fig3_csv(sim.fig5, "error_after_calibration"));
+  write_file(dir, "summary.json", summary.dump(2) + "\n");
+  if (o.json)
+  {
+    print_json(summary);
+    return;
+  }
+  print_table(sim);
+  std::cout << fmt::format("\nwrote fig3.csv, fig4.csv, fig5.csv and summary.json to {} ({:.2f} s, seed {})\n",
+    dir.string(), seconds, o.seed);
+}
+
+} // namespace
+
+void add_simulate(CLI::App& app)
+{
+  auto opts = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Run a simulation: 'paper' reproduces the paper's figures 3, 4 and 5");
+  cmd->add_option("scenario", opts->scenario, "The simulation to run: paper")
+    ->required()
+    ->check(CLI::IsMember({"paper"}));
+  cmd->add_option("--out", opts->out, "Directory for the CSV per figure and summary.json")->type_name("DIR")->required();
+  cmd->add_option("--seed", opts->seed, "Seed of the random draws (the run is deterministic for a seed)")->type_name("N");
+  cmd->add_option("--trials", opts->trials, "Monte Carlo trials for the figures at 1 km")
+    ->type_name("N")
+    ->check(CLI::Range(10, 10'000'000));
+  cmd->add_option("--reference-bearing", opts->reference_bearing,
+       "Bearing of the reference point in figures 4 and 5 (degrees from north; the paper does not give it)")
+    ->type_name("DEG")
+    ->check(CLI::Range(-360.0, 360.0));
+  cmd->add_flag("--json", opts->json, "Print summary.json instead of the table");
+  cmd->callback([opts] { run_simulate(*opts); });
+}
+
+} // namespace tnav::app

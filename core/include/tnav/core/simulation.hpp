@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// The paper's simulations (NOTES.md section 6) run on tnav's own positioning and calibration,
+/// and the Monte Carlo machinery behind them.
+///
+/// Choices the paper leaves open, made here (and stated in the README):
+/// - observer at 45 N, 126 E, 200 m above the ellipsoid; one epoch per second;
+/// - signs: the observer position error is +0.2 m north and +0.2 m east, the laser reads 0.15 %
+///   long, the attitude errors are +0.2 deg heading and +0.1 deg pitch (measured - true);
+/// - the reference point lies at bearing 10 deg (settable), 1 deg above the horizon, at the
+///   condition's range; its known position carries a fresh N(0, 0.05 m) error per axis at every
+///   epoch (the reference's coordinates do not share the observer's GNSS error). The bearing
+///   matters: the observer's position error across the line of sight to the reference, divided by
+///   the reference's range, is the heading residual (README, "The paper's figures");
+/// - figures 3 and 5 step the target's range by 10 m per epoch, 0 to 1 km, while the boresight
+///   sways as the paper says; calibration in figures 4 and 5 is the paper's eq. 38 from that
+///   epoch's one reference sighting.
+
+#include <tnav/core/types.hpp>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace tnav
+{
+
+struct PaperSimulationOptions
+{
+  std::uint64_t seed = 1;
+  int fig4_epochs = 200;          ///< 4 periods of the 50 s attitude variation
+  int monte_carlo_trials = 2000;  ///< for the error_at_1km figures of fig 5 and "beyond"
+  double reference_bearing = 10;  ///< degrees from north, figures 4 and 5
+};
+
+/// One row of figure 3 or 5: target position error (metres, 3D) at a range, per condition.
+struct RangeErrorRow
+{
+  double range = 0;
+  std::array<double, 3> error{};
+};
+
+/// One row of figure 4: the true attitude error and, per condition, the calibration residual
+/// (estimated minus true, degrees).
+struct CalibrationResidualRow
+{
+  double time = 0;
+  double true_heading_static = 0, true_pitch_static = 0;
+  double true_heading_varying = 0, true_pitch_varying = 0;
+  std::array<double, 6> heading_residual{};
+  std::array<double, 6> pitch_residual{};
+};
+
+struct ResidualSummary
+{
+  double heading_rms = 0, pitch_rms = 0;          ///< degrees
+  double heading_max_abs = 0, pitch_max_abs = 0;  ///< degrees
+};
+
+struct BeyondFigure
+{
+  std::string name;     ///< e.g. "exact_1ref_400m"
+  std::string method;   ///< what it does, for the table
+  double p50 = 0, p95 = 0; ///< target error at 1 km over the Monte Carlo trials (metres)
+};
+
+struct PaperSimulation
+{
+  std::vector<RangeErrorRow> fig3;
+  std::vector<CalibrationResidualRow> fig4;
+  std::vector<RangeErrorRow> fig5;
+  std::array<double, 3> fig3_at_1km{};
+  std::array<ResidualSummary, 6> fig4_summary{};
+  /// Conditions 4-6 again, tracked by the Kalman filter over all epochs instead of one epoch each.
+  std::array<ResidualSummary, 3> fig4_filter_summary{};
+  /// RMS over Monte Carlo trials of the reference errors of the target error at 1 km.
+  std::array<double, 3> fig5_at_1km_rms{};
+  std::vector<BeyondFigure> beyond;
+  double analytic_fig3_cond3_at_1km = 0; ///< NOTES.md section 4's formula, errors added linearly per source
+};
+
+/// Runs figures 3, 4 and 5 and the "beyond" comparisons. Deterministic for a seed.
+[[nodiscard]] PaperSimulation simulate_paper(const PaperSimulationOptions& options);
+
+/// Monte Carlo through the batch positioning path: `draws` perturbed copies of `truth` (each
+/// error parameter of the target Jacobian drawn from N(0, variances[i]), angles in radians),
+/// located in batches; returns the empirical ENU covariance of the target error (square metres),
+/// in the frame at `truth`'s observer. Split across `threads` (0: one per hardware thread), each
+/// with its own generator, so the result depends on the thread count as well as the seed.
+[[nodiscard]] Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double, 7> variances,
+  std::size_t draws, std::uint64_t seed, unsigned threads = 1);
+
+} // namespace tnav

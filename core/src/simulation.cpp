@@ -1,0 +1,358 @@
+#include <tnav/core/simulation.hpp>
+
+#include <tnav/core/calibrate.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/inverse.hpp>
+#include <tnav/core/positioning.hpp>
+
+#include <GeographicLib/Math.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <thread>
+
+namespace tnav
+{
+namespace
+{
+
+constexpr double kPi = std::numbers::pi;
+const Geodetic kObserver{45, 126, 200};
+constexpr double kReferenceElevation = 1;  // deg
+constexpr double kReferenceSigma = 0.05;   // m per axis
+constexpr double kPositionError = 0.2;     // m north and east
+constexpr double kRangeScaleError = 0.0015;
+constexpr double kHeadingError = 0.2; // deg
+constexpr double kPitchError = 0.1;   // deg
+
+// Which errors a condition switches on.
+struct Errors
+{
+  bool position = false;
+  bool range = false;
+  bool attitude = false;
+  bool varying = false; // attitude errors 0.2 sin(2 pi t / 50), 0.1 sin(...) instead of constant
+};
+
+// The boresight's sway while following a moving target.
+Attitude sway(double t)
+{
+  const double s = std::sin(2 * kPi * t / 7);
+  return {30 + 7 * s, 2 + 1 * s, 0};
+}
+
+double heading_error(const Errors& e, double t)
+{
+  return !e.attitude ? 0.0 : e.varying ? kHeadingError * std::sin(2 * kPi * t / 50) : kHeadingError;
+}
+
+double pitch_error(const Errors& e, double t)
+{
+  return !e.attitude ? 0.0 : e.varying ? kPitchError * std::sin(2 * kPi * t / 50) : kPitchError;
+}
+
+// What the unit reports for a shot whose true geometry from the true observer is `truth`.
+Observation measure(const Observation& truth, const Errors& e, double dh, double dp, const Vector3& position_error,
+  double scale_error)
+{
+  Observation m = truth;
+  if (e.position)
+  {
+    m.observer = LocalFrame(truth.observer).geodetic(position_error);
+  }
+  m.attitude.heading += dh;
+  m.attitude.pitch += dp;
+  if (e.range)
+  {
+    m.range *= 1 + scale_error;
+  }
+  return m;
+}
+
+Vector3 error_of(const Observation& measured, const TargetFix& truth)
+{
+  return locate(measured).ecef - truth.ecef;
+}
+
+// The true reference point at horizontal distance `distance` and bearing `bearing` from kObserver.
+Geodetic reference_at(double distance, double bearing)
+{
+  const double b = bearing * kPi / 180;
+  return LocalFrame(kObserver).geodetic(
+    Vector3(distance * std::sin(b), distance * std::cos(b), distance * std::tan(kReferenceElevation * kPi / 180)));
+}
+
+// The sighting of `reference` the unit would report, with its known coordinates perturbed.
+ReferenceSighting sight_reference(const Geodetic& reference, const Errors& e, double t, const Vector3& position_error,
+  double dh, double dp, double scale_error, const Vector3& reference_error)
+{
+  const Inverse inv = inverse(kObserver, reference);
+  const Observation truth{t, kObserver, {inv.azimuth, inv.elevation, 0}, inv.slant_range};
+  ReferenceSighting s;
+  s.observation = measure(truth, e, dh, dp, position_error, scale_error);
+  s.reference = LocalFrame(reference).geodetic(reference_error);
+  s.reference_sigma = kReferenceSigma;
+  s.name = "R";
+  return s;
+}
+
+double percentile(std::vector<double> v, double p)
+{
+  if (v.empty())
+  {
+    return std::nan("");
+  }
+  const auto k = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+void accumulate(ResidualSummary& s, double heading, double pitch)
+{
+  s.heading_rms += heading * heading;
+  s.pitch_rms += pitch * pitch;
+  s.heading_max_abs = std::max(s.heading_max_abs, std::abs(heading));
+  s.pitch_max_abs = std::max(s.pitch_max_abs, std::abs(pitch));
+}
+
+void finish(ResidualSummary& s, int n)
+{
+  s.heading_rms = std::sqrt(s.heading_rms / n);
+  s.pitch_rms = std::sqrt(s.pitch_rms / n);
+}
+
+} // namespace
+
+PaperSimulation simulate_paper(const PaperSimulationOptions& options)
+{
+  PaperSimulation out;
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> ref_noise(0, kReferenceSigma);
+  const auto reference_error = [&] { return Vector3(ref_noise(rng), ref_noise(rng), ref_noise(rng)); };
+  const Vector3 position_error(kPositionError, kPositionError, 0);
+  const SensorModel model = SensorModel::paper();
+
+  // Figure 3: error against range, the three error budgets, no calibration.
+  const std::array<Errors, 3> fig3{Errors{true, false, false}, Errors{true, true, false}, Errors{true, true, true}};
+  for (int k = 0; k <= 100; ++k)
+  {
+    const double t = k;
+    const Observation truth{t, kObserver, sway(t), 10.0 * k};
+    const TargetFix fix = locate(truth);
+    RangeErrorRow row;
+    row.range = truth.range;
+    for (std::size_t c = 0; c < 3; ++c)
+    {
+      const Observation m = measure(truth, fig3[c], heading_error(fig3[c], t), pitch_error(fig3[c], t), position_error, kRangeScaleError);
+      row.error[c] = error_of(m, fix).norm();
+    }
+    out.fig3.push_back(row);
+  }
+  out.fig3_at_1km = out.fig3.back().error;
+  {
+    const Attitude a = sway(100);
+    const double d = 1000;
+    out.analytic_fig3_cond3_at_1km = std::hypot(kPositionError, kPositionError) + kRangeScaleError * d +
+      d * std::hypot(kHeadingError * kPi / 180 * std::cos(a.pitch * kPi / 180), kPitchError * kPi / 180);
+  }
+
+  // Figure 4: calibration residuals, one sighting per epoch, the paper's eq. 38.
+  const std::array<Errors, 6> fig4{Errors{false, false, true, false}, Errors{true, true, true, false},
+    Errors{true, true, true, false}, Errors{false, false, true, true}, Errors{true, true, true, true},
+    Errors{true, true, true, true}};
+  const std::array<double, 6> fig4_range{200, 200, 400, 200, 200, 400};
+  std::array<std::vector<ReferenceSighting>, 3> varying_sightings;
+  std::array<std::vector<std::array<double, 2>>, 3> varying_truth;
+  for (int k = 0; k < options.fig4_epochs; ++k)
+  {
+    const double t = k;
+    CalibrationResidualRow row;
+    row.time = t;
+    row.true_heading_static = kHeadingError;
+    row.true_pitch_static = kPitchError;
+    row.true_heading_varying = kHeadingError * std::sin(2 * kPi * t / 50);
+    row.true_pitch_varying = kPitchError * std::sin(2 * kPi * t / 50);
+    for (std::size_t c = 0; c < 6; ++c)
+    {
+      const double dh = heading_error(fig4[c], t);
+      const double dp = pitch_error(fig4[c], t);
+      const ReferenceSighting s = sight_reference(
+        reference_at(fig4_range[c], options.reference_bearing), fig4[c], t, position_error, dh, dp, kRangeScaleError, reference_error());
+      const CalibrationResult r = calibrate(std::span(&s, 1), CalibrationMethod::paper, {}, model);
+      row.heading_residual[c] = r.calibration.heading_bias - dh;
+      row.pitch_residual[c] = r.calibration.pitch_bias - dp;
+      accumulate(out.fig4_summary[c], row.heading_residual[c], row.pitch_residual[c]);
+      if (c >= 3)
+      {
+        varying_sightings[c - 3].push_back(s);
+        varying_truth[c - 3].push_back({dh, dp});
+      }
+    }
+    out.fig4.push_back(row);
+  }
+  for (auto& s : out.fig4_summary)
+  {
+    finish(s, options.fig4_epochs);
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    // The filter's measurement noise is the reference point's error alone: the observer position
+    // and range errors are constant over the run, so no filter can average them away, and
+    // counting them as noise would only make it lag.
+    const auto track = track_bias(varying_sightings[c], SensorModel{});
+    for (std::size_t k = 0; k < track.size(); ++k)
+    {
+      accumulate(out.fig4_filter_summary[c], track[k].heading_bias_deg - varying_truth[c][k][0],
+        track[k].pitch_bias_deg - varying_truth[c][k][1]);
+    }
+    finish(out.fig4_filter_summary[c], static_cast<int>(track.size()));
+  }
+
+  // Figure 5: target error after calibration, calibrating at every epoch from that epoch's
+  // reference sighting.
+  const std::array<Errors, 3> fig5{Errors{false, false, true}, Errors{true, true, true}, Errors{true, true, true}};
+  const std::array<double, 3> fig5_range{400, 400, 200};
+  const auto corrected_error = [&](std::size_t c, const Observation& truth) {
+    const double t = truth.time;
+    const double dh = heading_error(fig5[c], t);
+    const double dp = pitch_error(fig5[c], t);
+    const ReferenceSighting s = sight_reference(
+      reference_at(fig5_range[c], options.reference_bearing), fig5[c], t, position_error, dh, dp, kRangeScaleError, reference_error());
+    const CalibrationResult r = calibrate(std::span(&s, 1), CalibrationMethod::paper, {}, model);
+    const Observation measured = measure(truth, fig5[c], dh, dp, position_error, kRangeScaleError);
+    return error_of(apply(r.calibration, measured), locate(truth)).norm();
+  };
+  for (int k = 0; k <= 100; ++k)
+  {
+    const Observation truth{static_cast<double>(k), kObserver, sway(k), 10.0 * k};
+    RangeErrorRow row;
+    row.range = truth.range;
+    for (std::size_t c = 0; c < 3; ++c)
+    {
+      row.error[c] = corrected_error(c, truth);
+    }
+    out.fig5.push_back(row);
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    double sum = 0;
+    for (int trial = 0; trial < options.monte_carlo_trials; ++trial)
+    {
+      const double e = corrected_error(c, Observation{100, kObserver, sway(100), 1000});
+      sum += e * e;
+    }
+    out.fig5_at_1km_rms[c] = std::sqrt(sum / options.monte_carlo_trials);
+  }
+
+  // Beyond the paper: the paper's error figures as 1-sigma of random set-ups, a target at 1 km
+  // while the boresight sways, and three ways to calibrate.
+  std::normal_distribution<double> z;
+  std::uniform_real_distribution<double> phase(0, 7);
+  std::vector<double> paper_err;
+  std::vector<double> exact_err;
+  std::vector<double> full_err;
+  std::vector<double> none_err;
+  const Geodetic r1 = reference_at(400, -15);
+  const Geodetic r2 = reference_at(400, 75);
+  const Geodetic r_single = reference_at(400, options.reference_bearing);
+  const Errors all{true, true, true};
+  Unknowns scale_offset;
+  scale_offset.scale = true;
+  scale_offset.offset = true;
+  for (int trial = 0; trial < options.monte_carlo_trials; ++trial)
+  {
+    const Vector3 pos(kPositionError * z(rng), kPositionError * z(rng), 0);
+    const double dh = kHeadingError * z(rng);
+    const double dp = kPitchError * z(rng);
+    const double scale = kRangeScaleError * z(rng);
+    const double t = phase(rng);
+    const Observation truth{t, kObserver, sway(t), 1000};
+    const TargetFix fix = locate(truth);
+    const Observation measured = measure(truth, all, dh, dp, pos, scale);
+    none_err.push_back(error_of(measured, fix).norm());
+    const ReferenceSighting single = sight_reference(r_single, all, t, pos, dh, dp, scale, reference_error());
+    const CalibrationResult paper = calibrate(std::span(&single, 1), CalibrationMethod::paper, {}, model);
+    paper_err.push_back(error_of(apply(paper.calibration, measured), fix).norm());
+    const CalibrationResult exact = calibrate(std::span(&single, 1), CalibrationMethod::exact, {}, model);
+    exact_err.push_back(error_of(apply(exact.calibration, measured), fix).norm());
+    const std::array<ReferenceSighting, 2> pair{sight_reference(r1, all, t, pos, dh, dp, scale, reference_error()),
+      sight_reference(r2, all, t, pos, dh, dp, scale, reference_error())};
+    const CalibrationResult full = calibrate(pair, CalibrationMethod::full, scale_offset, model);
+    full_err.push_back(error_of(apply(full.calibration, measured), fix).norm());
+  }
+  out.beyond = {
+    {"uncalibrated", "no calibration", percentile(none_err, 0.5), percentile(none_err, 0.95)},
+    {"paper_1ref_400m", "paper eq. 38, one reference at 400 m", percentile(paper_err, 0.5), percentile(paper_err, 0.95)},
+    {"exact_1ref_400m", "exact closed form (heading, pitch, scale), one reference at 400 m", percentile(exact_err, 0.5),
+      percentile(exact_err, 0.95)},
+    {"full_2ref_400m", "full Gauss-Newton (heading, pitch, scale, offset), two references at 400 m, 90 deg apart",
+      percentile(full_err, 0.5), percentile(full_err, 0.95)},
+  };
+  return out;
+}
+
+Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double, 7> variances, std::size_t draws,
+  std::uint64_t seed, unsigned threads)
+{
+  const LocalFrame frame(truth.observer);
+  const TargetFix fix = locate(truth);
+  std::array<double, 7> sd{};
+  for (std::size_t i = 0; i < 7; ++i)
+  {
+    sd[i] = std::sqrt(variances[i]);
+  }
+  // Each worker draws, locates and accumulates its own chunk, with its own generator (seeded from
+  // `seed` and the chunk), in blocks that stay in cache. The attitude and range errors go through
+  // the exact positioning; the observer position error is added in the ENU frame, which is exact
+  // but for the tilt of the moved observer's frame (|error| / R, 3e-8 rad for 0.2 m).
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t n_threads = std::clamp<std::size_t>(
+    threads != 0 ? threads : std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, draws / kBlock));
+  std::vector<Matrix3> partial(n_threads, Matrix3::Zero());
+  const auto work = [&](std::size_t t) {
+    std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + t);
+    std::normal_distribution<double> z;
+    const std::size_t begin = draws * t / n_threads;
+    const std::size_t end = draws * (t + 1) / n_threads;
+    std::vector<Observation> in(kBlock, truth);
+    std::vector<TargetFix> out(kBlock);
+    std::vector<Vector3> position(kBlock);
+    Matrix3 sum = Matrix3::Zero();
+    for (std::size_t i = begin; i < end; i += kBlock)
+    {
+      const std::size_t n = std::min(kBlock, end - i);
+      for (std::size_t k = 0; k < n; ++k)
+      {
+        position[k] = Vector3(sd[0] * z(rng), sd[1] * z(rng), sd[2] * z(rng));
+        in[k].attitude.heading = truth.attitude.heading + sd[3] * z(rng) * 180 / kPi;
+        in[k].attitude.pitch = truth.attitude.pitch + sd[4] * z(rng) * 180 / kPi;
+        in[k].range = truth.range + sd[5] * z(rng) + sd[6] * z(rng) * truth.range;
+      }
+      locate(std::span(in.data(), n), std::span(out.data(), n), {.threads = 1});
+      for (std::size_t k = 0; k < n; ++k)
+      {
+        const Vector3 e = frame.rotate_to_enu(out[k].ecef - fix.ecef) + position[k];
+        sum.noalias() += e * e.transpose();
+      }
+    }
+    partial[t] = sum;
+  };
+  {
+    std::vector<std::jthread> workers;
+    for (std::size_t t = 1; t < n_threads; ++t)
+    {
+      workers.emplace_back(work, t);
+    }
+    work(0);
+  }
+  Matrix3 c = Matrix3::Zero();
+  for (const Matrix3& m : partial)
+  {
+    c += m;
+  }
+  return c / static_cast<double>(draws);
+}
+
+} // namespace tnav
