@@ -2,7 +2,9 @@ configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app
 
 add_executable(tnav
   src/main.cpp
+  src/calibration_report.cpp
   src/cli.cpp
+  src/cmd_calibrate.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/cmd_simulate.cpp

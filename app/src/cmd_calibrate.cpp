@@ -1,0 +1,123 @@
+// tnav calibrate: the observer's attitude (and range, position) errors from reference sightings.
+
+#include "calibration_report.hpp"
+#include "cli.hpp"
+#include "output.hpp"
+#include "sensor_options.hpp"
+
+#include <tnav/core/error.hpp>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct CalibrateOptions
+{
+  std::string source;
+  std::string references;
+  std::string session;
+  std::string method = "full";
+  std::string estimate;
+  bool json = false;
+  SensorOptions sensor;
+};
+
+CalibrationMethod method_option(const std::string& value)
+{
+  try
+  {
+    return parse_calibration_method(value, "--method");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
+Unknowns estimate_option(const std::string& value)
+{
+  try
+  {
+    return Unknowns::parse(value, "--estimate");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
+void report(const CalibrationResult& result, bool json)
+{
+  if (json)
+  {
+    print_json(to_json(result));
+  }
+  else
+  {
+    print_report(result);
+  }
+}
+
+void run_calibrate(const CalibrateOptions& o)
+{
+  const CalibrationMethod method = method_option(o.method);
+  const Unknowns unknowns = estimate_option(o.estimate);
+  const SensorModel model = sensor_model_from(o.sensor);
+  const std::filesystem::path source(o.source);
+  if (source.extension() == ".gpkg")
+  {
+    throw UsageError(fmt::format("{}: project files are not supported by this build of tnav calibrate (expected an "
+                                 "observation CSV with --references REF.csv)",
+      o.source));
+  }
+  if (o.references.empty())
+  {
+    throw UsageError(fmt::format("--references is required with an observation CSV ({}): the known positions of "
+                                 "the reference points sighted",
+      o.source));
+  }
+  const std::vector<Sighting> sightings = read_observations_csv(source);
+  const std::vector<ReferencePoint> references = read_references_csv(std::filesystem::path(o.references));
+  const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, o.source);
+  if (pairs.empty())
+  {
+    throw Error(fmt::format("{}: no rows of kind 'reference' (expected sightings of the points in {})", o.source,
+      o.references));
+  }
+  report(calibrate(pairs, method, unknowns, model), o.json);
+}
+
+} // namespace
+
+void add_calibrate(CLI::App& app)
+{
+  auto opts = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand("calibrate",
+    "Estimate the unit's heading and pitch bias (and range scale, observer offset) from sightings of known "
+    "reference points");
+  cmd->add_option("source", opts->source, "Observation CSV with rows of kind 'reference'")
+    ->type_name("OBS.csv")
+    ->required();
+  cmd->add_option("--references", opts->references, "Known reference points: name,lat,lon,h[,sigma]")
+    ->type_name("REF.csv");
+  cmd->add_option("--method", opts->method,
+       "paper: the paper's eq. 38 (heading, pitch); exact: closed form per sighting, averaged (heading, pitch, "
+       "scale); full: weighted Gauss-Newton with blunder detection (default)")
+    ->type_name("paper|exact|full");
+  cmd->add_option("--estimate", opts->estimate,
+       "Unknowns beyond heading and pitch, with --method full: scale, offset (east, north), offset-up")
+    ->type_name("LIST");
+  cmd->add_flag("--json", opts->json,
+    "Print one JSON object: method, heading_bias_deg, pitch_bias_deg, range_scale, observer_offset_enu_m, "
+    "residual_rms_m, and the covariance, test and residuals");
+  add_sensor_options(*cmd, opts->sensor);
+  cmd->callback([opts] { run_calibrate(*opts); });
+}
+
+} // namespace tnav::app
