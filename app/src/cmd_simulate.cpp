@@ -4,6 +4,7 @@
 #include "output.hpp"
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/csv.hpp>
 #include <tnav/core/simulation.hpp>
 
 #include <fmt/format.h>
@@ -151,15 +152,59 @@ void print_table(const PaperSimulation& sim)
   std::cout << t;
 }
 
-void run_simulate(const SimulateOptions& o)
+std::filesystem::path output_directory(const std::string& out)
 {
-  const std::filesystem::path dir(o.out);
+  const std::filesystem::path dir(out);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
   {
-    throw Error(fmt::format("{}: cannot create the output directory{}", o.out, ec ? ": " + ec.message() : ""));
+    throw Error(fmt::format("{}: cannot create the output directory{}", out, ec ? ": " + ec.message() : ""));
   }
+  return dir;
+}
+
+void run_survey(const SimulateOptions& o)
+{
+  const std::filesystem::path dir = output_directory(o.out);
+  SurveySimulationOptions options;
+  options.seed = o.seed;
+  const SimulatedSurvey survey = simulate_survey(options);
+  std::string truth = "time,kind,name,lat,lon,h\n";
+  for (std::size_t i = 0; i < survey.sightings.size(); ++i)
+  {
+    const Sighting& s = survey.sightings[i];
+    truth += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f}\n", format_time_iso8601(s.observation.time), to_string(s.kind),
+      s.name, survey.truth[i].lat, survey.truth[i].lon, survey.truth[i].h);
+  }
+  write_file(dir, "obs.csv", observations_csv(survey.sightings));
+  write_file(dir, "ref.csv", references_csv(survey.references));
+  write_file(dir, "truth.csv", truth);
+  const Calibration& e = survey.true_errors;
+  const nlohmann::ordered_json j{{"observations", (dir / "obs.csv").string()}, {"references", (dir / "ref.csv").string()},
+    {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},
+    {"true_errors", {{"heading_bias_deg", e.heading_bias}, {"pitch_bias_deg", e.pitch_bias}, {"range_scale", e.range_scale},
+                      {"observer_offset_enu_m", json_array(e.observer_offset_enu)}}}};
+  if (o.json)
+  {
+    print_json(j);
+    return;
+  }
+  std::cout << fmt::format("wrote {} sightings to {}, the reference points to {} and the truth to {}\n"
+                           "the unit's true errors: heading {:+.3f} deg, pitch {:+.3f} deg, range scale {:.4f}, "
+                           "observer offset E {:+.2f} N {:+.2f} m\n",
+    survey.sightings.size(), (dir / "obs.csv").string(), (dir / "ref.csv").string(), (dir / "truth.csv").string(),
+    e.heading_bias, e.pitch_bias, e.range_scale, e.observer_offset_enu.x(), e.observer_offset_enu.y());
+}
+
+void run_simulate(const SimulateOptions& o)
+{
+  if (o.scenario == "survey")
+  {
+    run_survey(o);
+    return;
+  }
+  const std::filesystem::path dir = output_directory(o.out);
   const auto start = std::chrono::steady_clock::now();
   PaperSimulationOptions options;
   options.seed = o.seed;
@@ -187,11 +232,15 @@ void run_simulate(const SimulateOptions& o)
 void add_simulate(CLI::App& app)
 {
   auto opts = std::make_shared<SimulateOptions>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Run a simulation: 'paper' reproduces the paper's figures 3, 4 and 5");
-  cmd->add_option("scenario", opts->scenario, "The simulation to run: paper")
+  CLI::App* cmd = app.add_subcommand("simulate",
+    "Run a simulation: 'paper' reproduces the paper's figures 3, 4 and 5; 'survey' writes a simulated survey "
+    "(obs.csv, ref.csv, truth.csv)");
+  cmd->add_option("scenario", opts->scenario, "The simulation to run: paper or survey")
     ->required()
-    ->check(CLI::IsMember({"paper"}));
-  cmd->add_option("--out", opts->out, "Directory for the CSV per figure and summary.json")->type_name("DIR")->required();
+    ->check(CLI::IsMember({"paper", "survey"}));
+  cmd->add_option("--out", opts->out, "Output directory (paper: a CSV per figure and summary.json)")
+    ->type_name("DIR")
+    ->required();
   cmd->add_option("--seed", opts->seed, "Seed of the random draws (the run is deterministic for a seed)")->type_name("N");
   cmd->add_option("--trials", opts->trials, "Monte Carlo trials for the figures at 1 km")
     ->type_name("N")

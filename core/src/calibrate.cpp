@@ -20,6 +20,9 @@ namespace
 {
 
 constexpr double kDeg = std::numbers::pi / 180;
+// The resolution floor of the observations (see build_system).
+constexpr double kResolutionDeg = 0.001;
+constexpr double kResolutionM = 0.001;
 // Baarda's critical value for alpha = 0.001, two-sided.
 constexpr double kWCritical = 3.29;
 
@@ -78,10 +81,11 @@ Eigen::Vector3d observation_sigmas(const Geometry& g, const SensorModel& m, cons
   const double range_sys2 = u.scale ? 0.0 : m.range.constant.bias * m.range.constant.bias +
                                               std::pow(m.range.proportional.bias * s, 2);
   const double range_rand2 = m.range.constant.sigma * m.range.constant.sigma + std::pow(m.range.proportional.sigma * s, 2);
-  // Floors keep the weights finite for a noise-free model: 1 nanoradian, 1 micrometre.
-  const double sigma_h = std::sqrt(std::pow(m.heading.sigma * kDeg, 2) + (ref2 + pos_h2) / std::max(h * h, 1e-12) + 1e-18);
-  const double sigma_p = std::sqrt(std::pow(m.pitch.sigma * kDeg, 2) + (ref2 + pos_u2 + pos_h2 * std::pow(v.z() / s, 2)) / (s * s) + 1e-18);
-  const double sigma_d = std::sqrt(range_rand2 + range_sys2 + ref2 + pos_h2 + 1e-12);
+  // The same resolution floor as the full model's (see build_system).
+  const double floor_rad2 = std::pow(kResolutionDeg * kDeg, 2);
+  const double sigma_h = std::sqrt(std::pow(m.heading.sigma * kDeg, 2) + (ref2 + pos_h2) / std::max(h * h, 1e-12) + floor_rad2);
+  const double sigma_p = std::sqrt(std::pow(m.pitch.sigma * kDeg, 2) + (ref2 + pos_u2 + pos_h2 * std::pow(v.z() / s, 2)) / (s * s) + floor_rad2);
+  const double sigma_d = std::sqrt(range_rand2 + range_sys2 + ref2 + pos_h2 + kResolutionM * kResolutionM);
   return {sigma_h, sigma_p, sigma_d};
 }
 
@@ -188,6 +192,132 @@ void check_observability(const std::vector<Geometry>& g, const Unknowns& u)
   }
 }
 
+// The linearised observation system at parameters `x`: residuals v (measured - predicted), the
+// Jacobian A of the predicted observations with respect to the active parameters, and the full
+// covariance C of the observations. C is not diagonal: every sighting of one reference point shares
+// that point's coordinate error, and every sighting shares the observer's systematic position and
+// range errors that are not estimated. The system is whitened with the Cholesky factor of C, so
+// that least squares on (A_w, v_w) is the generalised least squares of the correlated model.
+struct System
+{
+  Eigen::MatrixXd a;   // whitened Jacobian
+  Eigen::VectorXd v;   // whitened residuals
+  Eigen::MatrixXd c_inv_a; // C^-1 A (unwhitened), for the w-test
+  Eigen::VectorXd c_inv_v; // C^-1 v
+  Eigen::MatrixXd c_inv;   // C^-1
+  std::vector<int> first_row; // row of each used sighting's first observation, -1 if excluded
+};
+
+System build_system(const std::vector<Geometry>& g, const std::vector<char>& used, const Eigen::Matrix<double, kParams, 1>& x,
+  const Unknowns& u, const SensorModel& m, const std::vector<int>& active, int per_sighting, bool for_test)
+{
+  System sys;
+  sys.first_row.assign(g.size(), -1);
+  int n_obs = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    if (used[i])
+    {
+      sys.first_row[i] = n_obs;
+      n_obs += per_sighting;
+    }
+  }
+  const auto n_params = static_cast<Eigen::Index>(active.size());
+  Eigen::MatrixXd a(n_obs, n_params);
+  Eigen::VectorXd v(n_obs);
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n_obs, n_obs);
+  // Shared error sources: 3 per distinct reference point, 3 for the observer's systematic
+  // position, 2 for the range's systematic parts.
+  std::vector<std::string> ref_keys;
+  std::vector<double> ref_sigma;
+  std::vector<int> ref_of(g.size(), -1);
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    const ReferenceSighting& rs = *g[i].sighting;
+    const std::string key = fmt::format("{}|{:.9f}|{:.9f}|{:.4f}", rs.name, rs.reference.lat, rs.reference.lon, rs.reference.h);
+    auto it = std::find(ref_keys.begin(), ref_keys.end(), key);
+    if (it == ref_keys.end())
+    {
+      ref_keys.push_back(key);
+      ref_sigma.push_back(rs.reference_sigma);
+      it = ref_keys.end() - 1;
+    }
+    ref_of[i] = static_cast<int>(it - ref_keys.begin());
+  }
+  const int n_shared = 3 * static_cast<int>(ref_keys.size()) + 5;
+  Eigen::MatrixXd gs = Eigen::MatrixXd::Zero(n_obs, n_shared); // sensitivities times 1-sigma
+  const double pos_e = u.offset ? 0.0 : m.east.bias;
+  const double pos_n = u.offset ? 0.0 : m.north.bias;
+  const double pos_u = u.offset_up ? 0.0 : m.up.bias;
+  for (std::size_t i = 0; i < g.size(); ++i)
+  {
+    if (!used[i])
+    {
+      continue;
+    }
+    Eigen::Vector3d res;
+    Eigen::Matrix<double, 3, kParams> jac;
+    model_of(g[i], x, res, jac);
+    // Sensitivity of the predicted (heading, pitch, range) to the reference point's position is
+    // minus that to the observer offset (columns kEast..kUp).
+    const Eigen::Matrix3d to_reference = -jac.block<3, 3>(0, kEast);
+    const Eigen::Matrix3d to_observer = -to_reference;
+    const double s = g[i].reference_enu.norm();
+    Eigen::Matrix3d own = Eigen::Matrix3d::Zero();
+    own(0, 0) = std::pow(m.heading.sigma * kDeg, 2);
+    own(1, 1) = std::pow(m.pitch.sigma * kDeg, 2);
+    own(2, 2) = std::pow(m.range.constant.sigma, 2) + std::pow(m.range.proportional.sigma * s, 2);
+    own += to_observer * Eigen::Vector3d(m.east.sigma * m.east.sigma, m.north.sigma * m.north.sigma, m.up.sigma * m.up.sigma).asDiagonal() *
+           to_observer.transpose();
+    // Every instrument has a resolution: 0.001 deg in angle and 1 mm in range stand for it, and
+    // keep C well conditioned when the sensor model gives no random errors at all (the paper's
+    // model), where repeated sightings of one point would otherwise get near-infinite weight.
+    own += Eigen::Vector3d(std::pow(kResolutionDeg * kDeg, 2), std::pow(kResolutionDeg * kDeg, 2),
+      kResolutionM * kResolutionM)
+             .asDiagonal();
+    const int row = sys.first_row[i];
+    for (int k = 0; k < per_sighting; ++k)
+    {
+      for (Eigen::Index col = 0; col < n_params; ++col)
+      {
+        a(row + k, col) = jac(k, active[static_cast<std::size_t>(col)]);
+      }
+      v[row + k] = res[k];
+      for (int l = 0; l < per_sighting; ++l)
+      {
+        c(row + k, row + l) = own(k, l);
+      }
+      const int r = ref_of[i];
+      gs.block(row + k, 3 * r, 1, 3) = to_reference.row(k) * ref_sigma[static_cast<std::size_t>(r)];
+      const int base = 3 * static_cast<int>(ref_keys.size());
+      gs.block(row + k, base, 1, 3) = to_observer.row(k).cwiseProduct(Eigen::RowVector3d(pos_e, pos_n, pos_u));
+      if (k == 2 && !u.scale)
+      {
+        gs(row + k, base + 3) = m.range.constant.bias;
+        gs(row + k, base + 4) = m.range.proportional.bias * s;
+      }
+    }
+  }
+  c.noalias() += gs * gs.transpose();
+  const Eigen::LLT<Eigen::MatrixXd> llt(c);
+  sys.a = llt.matrixL().solve(a);
+  sys.v = llt.matrixL().solve(v);
+  if (for_test)
+  {
+    sys.c_inv = llt.solve(Eigen::MatrixXd::Identity(n_obs, n_obs));
+    sys.c_inv_a = sys.c_inv * a;
+    sys.c_inv_v = sys.c_inv * v;
+  }
+  return sys;
+}
+
+bool uses_range(const Unknowns& u)
+{
+  // The range observations carry information only when the scale or an offset is estimated;
+  // otherwise their residuals only show the unmodelled scale error.
+  return u.scale || u.offset || u.offset_up;
+}
+
 // Builds the result at parameters `x` from the sightings marked `used`; the others were excluded
 // as blunders by data snooping and are reported with the w they had when they were removed.
 CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& g, const Unknowns& u,
@@ -200,61 +330,36 @@ CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& 
   r.calibration.pitch_bias = x[kPitch] / kDeg;
   r.calibration.range_scale = 1 + x[kScale];
   r.calibration.observer_offset_enu = x.segment<3>(kEast);
-  const int n_params = static_cast<int>(active.size());
-  // Observations used: heading and pitch always, range when the scale or an offset is estimated
-  // (otherwise the range residual only shows the unmodelled scale error).
-  const bool use_range = u.scale || u.offset || u.offset_up;
-  const int per_sighting = use_range ? 3 : 2;
-  // Row of each used sighting's first observation, -1 for excluded ones.
-  std::vector<int> first_row(g.size(), -1);
-  int n_obs = 0;
+  const auto n_params = static_cast<Eigen::Index>(active.size());
+  const int per_sighting = uses_range(u) ? 3 : 2;
+  std::vector<char> used(g.size());
   for (std::size_t i = 0; i < g.size(); ++i)
   {
-    if (std::isnan(removed_w[i]))
-    {
-      first_row[i] = n_obs;
-      n_obs += per_sighting;
-    }
+    used[i] = std::isnan(removed_w[i]) ? 1 : 0;
   }
-  Eigen::MatrixXd a(n_obs, n_params);
-  Eigen::VectorXd v(n_obs);
-  for (std::size_t i = 0; i < g.size(); ++i)
-  {
-    if (first_row[i] < 0)
-    {
-      continue;
-    }
-    Eigen::Vector3d res;
-    Eigen::Matrix<double, 3, kParams> jac;
-    model_of(g[i], x, res, jac);
-    const Eigen::Vector3d sig = observation_sigmas(g[i], model, u);
-    for (int k = 0; k < per_sighting; ++k)
-    {
-      const int row = first_row[i] + k;
-      for (int c = 0; c < n_params; ++c)
-      {
-        a(row, c) = jac(k, active[static_cast<std::size_t>(c)]) / sig[k];
-      }
-      v[row] = res[k] / sig[k];
-    }
-  }
-  const Eigen::MatrixXd normal = a.transpose() * a;
+  const System sys = build_system(g, used, x, u, model, active, per_sighting, true);
+  const auto n_obs = sys.v.size();
+  const Eigen::MatrixXd normal = sys.a.transpose() * sys.a;
   const Eigen::MatrixXd q = normal.ldlt().solve(Eigen::MatrixXd::Identity(n_params, n_params));
-  // Covariance in the reported units: degrees for the angles.
-  r.covariance = q;
-  for (int c = 0; c < n_params; ++c)
-  {
-    r.parameters.emplace_back(kParamNames[active[static_cast<std::size_t>(c)]]);
-    const double scale_c = active[static_cast<std::size_t>(c)] <= kPitch ? 1 / kDeg : 1.0;
-    r.covariance.row(c) *= scale_c;
-    r.covariance.col(c) *= scale_c;
-  }
-  r.degrees_of_freedom = n_obs - n_params;
-  r.chi_square = v.squaredNorm();
+  r.degrees_of_freedom = static_cast<int>(n_obs - n_params);
+  r.chi_square = sys.v.squaredNorm();
   r.chi_square_limit = r.degrees_of_freedom > 0 ? chi_square_99(r.degrees_of_freedom) : 0;
   r.variance_factor = r.degrees_of_freedom > 0 ? r.chi_square / r.degrees_of_freedom : std::nan("");
-  // Redundancy numbers: diagonal of I - A (A^T A)^-1 A^T in standardized form.
-  const Eigen::VectorXd redundancy = (Eigen::MatrixXd::Identity(n_obs, n_obs) - a * q * a.transpose()).diagonal();
+  // Do not claim more precision than the data show: when the sightings scatter more than the
+  // sensor model says, scale the covariance by the variance factor.
+  const double scale = r.degrees_of_freedom > 0 ? std::max(1.0, r.variance_factor) : 1.0;
+  r.covariance = q * scale;
+  for (Eigen::Index col = 0; col < n_params; ++col)
+  {
+    r.parameters.emplace_back(kParamNames[active[static_cast<std::size_t>(col)]]);
+    const double unit = active[static_cast<std::size_t>(col)] <= kPitch ? 1 / kDeg : 1.0;
+    r.covariance.row(col) *= unit;
+    r.covariance.col(col) *= unit;
+  }
+  // Baarda's w for each observation: w_i = (C^-1 v)_i / sqrt((C^-1 - C^-1 A N^-1 A^T C^-1)_ii).
+  const Eigen::VectorXd m_diag =
+    sys.c_inv.diagonal() - (sys.c_inv_a * q).cwiseProduct(sys.c_inv_a).rowwise().sum();
+  const bool global_fails = r.degrees_of_freedom > 0 && r.chi_square > r.chi_square_limit;
 
   std::vector<std::string> flagged;
   std::vector<std::string> excluded;
@@ -274,7 +379,7 @@ CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& 
     sr.range_m = res[2];
     const TargetFix fix = locate(apply(r.calibration, s.observation));
     sr.position_enu = LocalFrame(s.observation.observer).rotate_to_enu(fix.ecef - to_ecef(s.reference));
-    if (first_row[i] < 0)
+    if (!used[i])
     {
       sr.w_max = removed_w[i];
       sr.blunder = true;
@@ -284,13 +389,19 @@ CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& 
     }
     for (int k = 0; k < per_sighting; ++k)
     {
-      const int row = first_row[i] + k;
-      if (redundancy[row] > 1e-6)
+      const int row = sys.first_row[i] + k;
+      if (m_diag[row] > 1e-12 * sys.c_inv(row, row))
       {
-        sr.w_max = std::max(sr.w_max, std::abs(v[row]) / std::sqrt(redundancy[row]));
+        sr.w_max = std::max(sr.w_max, std::abs(sys.c_inv_v[row]) / std::sqrt(m_diag[row]));
       }
     }
-    sr.blunder = r.chi_square > r.chi_square_limit && sr.w_max > kWCritical;
+    // A blunder only where the global test fails and this sighting's w stands out against the
+    // scatter of the others (w over the variance factor of the rest, Pope's tau in
+    // leave-one-out form), so that a sensor model with too-small random errors does not turn
+    // every sighting into a blunder.
+    const double rest_dof = r.degrees_of_freedom - per_sighting;
+    const double rest_factor = rest_dof > 0 ? std::max(1.0, (r.chi_square - sr.w_max * sr.w_max) / rest_dof) : 1.0;
+    sr.blunder = global_fails && sr.w_max / std::sqrt(rest_factor) > kWCritical;
     if (sr.blunder)
     {
       flagged.push_back(fmt::format("{} (w = {:.1f})", sighting_label(s), sr.w_max));
@@ -320,11 +431,13 @@ CalibrationResult finish(CalibrationMethod method, const std::vector<Geometry>& 
                             "re-shoot and calibrate again{}",
       join(flagged), r.chi_square, r.degrees_of_freedom, r.chi_square_limit, excluded_note);
   }
-  else if (r.chi_square > r.chi_square_limit)
+  else if (global_fails)
   {
-    r.verdict = fmt::format("model does not fit: chi-square {:.1f} with {} dof exceeds the 99 % limit {:.1f} (the "
-                            "sensor model's errors are too small, or an unknown is missing)",
-      r.chi_square, r.degrees_of_freedom, r.chi_square_limit);
+    r.verdict = fmt::format("model does not fit: chi-square {:.1f} with {} dof exceeds the 99 % limit {:.1f}, variance "
+                            "factor {:.2f} (the sensor model's random errors are too small: set --sigma-heading, "
+                            "--sigma-pitch, --sigma-range; or an unknown is missing); the covariance is scaled by "
+                            "the variance factor{}",
+      r.chi_square, r.degrees_of_freedom, r.chi_square_limit, r.variance_factor, excluded_note);
   }
   else if (!excluded.empty())
   {
@@ -364,32 +477,16 @@ Eigen::Matrix<double, kParams, 1> gauss_newton(const std::vector<Geometry>& g, c
   {
     x[kScale] = 0;
   }
+  const std::vector<char> all(g.size(), 1);
   for (iterations = 0; iterations < 50; ++iterations)
   {
-    Eigen::MatrixXd a(3 * static_cast<Eigen::Index>(g.size()), n_params);
-    Eigen::VectorXd b(a.rows());
-    for (std::size_t i = 0; i < g.size(); ++i)
-    {
-      Eigen::Vector3d res;
-      Eigen::Matrix<double, 3, kParams> jac;
-      model_of(g[i], x, res, jac);
-      const Eigen::Vector3d sig = observation_sigmas(g[i], model, unknowns);
-      for (int k = 0; k < 3; ++k)
-      {
-        const auto row = 3 * static_cast<Eigen::Index>(i) + k;
-        for (Eigen::Index col = 0; col < n_params; ++col)
-        {
-          a(row, col) = jac(k, active[static_cast<std::size_t>(col)]) / sig[k];
-        }
-        b[row] = res[k] / sig[k];
-      }
-    }
+    const System sys = build_system(g, all, x, unknowns, model, active, uses_range(unknowns) ? 3 : 2, false);
     // Rank check on the column-scaled Jacobian: an unknown the geometry cannot separate from the
     // others shows as a tiny singular value; refuse rather than let Gauss-Newton wander.
     if (iterations == 0)
     {
-      const Eigen::VectorXd norms = a.colwise().norm();
-      const Eigen::MatrixXd scaled = a * norms.cwiseInverse().asDiagonal();
+      const Eigen::VectorXd norms = sys.a.colwise().norm();
+      const Eigen::MatrixXd scaled = sys.a * norms.cwiseInverse().asDiagonal();
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
       const Eigen::VectorXd sv = svd.singularValues();
       if (sv.size() < n_params || sv[n_params - 1] < 1e-6 * sv[0])
@@ -409,9 +506,26 @@ Eigen::Matrix<double, kParams, 1> gauss_newton(const std::vector<Geometry>& g, c
           involved));
       }
     }
-    const Eigen::MatrixXd normal = a.transpose() * a;
+    const Eigen::MatrixXd normal = sys.a.transpose() * sys.a;
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
-    const Eigen::VectorXd step = ldlt.solve(a.transpose() * b);
+    Eigen::VectorXd step = ldlt.solve(sys.a.transpose() * sys.v);
+    // Backtrack while the step makes the fit worse (far from the solution the linearisation can
+    // overshoot).
+    const double chi2 = sys.v.squaredNorm();
+    for (int halving = 0; halving < 20; ++halving)
+    {
+      Eigen::Matrix<double, kParams, 1> trial = x;
+      for (Eigen::Index col = 0; col < n_params; ++col)
+      {
+        trial[active[static_cast<std::size_t>(col)]] += step[col];
+      }
+      if (build_system(g, all, trial, unknowns, model, active, uses_range(unknowns) ? 3 : 2, false).v.squaredNorm() <=
+          chi2 * (1 + 1e-12) + 1e-12)
+      {
+        break;
+      }
+      step *= 0.5;
+    }
     for (Eigen::Index col = 0; col < n_params; ++col)
     {
       x[active[static_cast<std::size_t>(col)]] += step[col];
@@ -583,7 +697,7 @@ CalibrationResult calibrate(
         worst = i;
       }
     }
-    const int per_sighting = (unknowns.scale || unknowns.offset || unknowns.offset_up) ? 3 : 2;
+    const int per_sighting = uses_range(unknowns) ? 3 : 2;
     const bool can_remove = 3 * (round + 1) <= g.size() &&
                             r.degrees_of_freedom - per_sighting > 0;
     if (worst == g.size() || !can_remove)

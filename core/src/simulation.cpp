@@ -7,6 +7,8 @@
 
 #include <GeographicLib/Math.hpp>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -353,6 +355,110 @@ Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double,
     c += m;
   }
   return c / static_cast<double>(draws);
+}
+
+SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
+{
+  SimulatedSurvey out;
+  out.true_observer = kObserver;
+  out.true_errors.heading_bias = kHeadingError;
+  out.true_errors.pitch_bias = kPitchError;
+  out.true_errors.range_scale = 1 + kRangeScaleError;
+  // The correction is true - measured: the GNSS reads 0.2 m east and north of the truth.
+  out.true_errors.observer_offset_enu = Vector3(-kPositionError, -kPositionError, 0);
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> z;
+  std::uniform_real_distribution<double> u(0, 1);
+  const LocalFrame frame(kObserver);
+  const Vector3 gnss_bias(kPositionError, kPositionError, 0);
+  constexpr double kHeadingNoise = 0.01;
+  constexpr double kPitchNoise = 0.01;
+  constexpr double kRangeNoise = 0.02;
+  constexpr double kGnssNoise = 0.02;
+  double t = options.start_time;
+
+  const auto shoot = [&](const Geodetic& point, SightingKind kind, const std::string& name, double time) {
+    const Inverse truth = inverse(kObserver, point);
+    Sighting s;
+    s.kind = kind;
+    s.name = name;
+    s.observation.time = time;
+    s.observation.observer = frame.geodetic(gnss_bias + kGnssNoise * Vector3(z(rng), z(rng), z(rng)));
+    s.observation.attitude = {GeographicLib::Math::AngNormalize(truth.azimuth + kHeadingError + kHeadingNoise * z(rng)) + 0.0,
+      truth.elevation + kPitchError + kPitchNoise * z(rng), 0.5 * z(rng)};
+    if (s.observation.attitude.heading < 0)
+    {
+      s.observation.attitude.heading += 360;
+    }
+    s.observation.range = truth.slant_range * (1 + kRangeScaleError) + kRangeNoise * z(rng);
+    out.sightings.push_back(s);
+    out.truth.push_back(point);
+  };
+
+  // Two reference points, 400 m away, 90 deg apart; their surveyed coordinates are off by 5 cm.
+  const std::array<std::pair<const char*, double>, 2> refs{{{"R1", -15.0}, {"R2", 75.0}}};
+  for (const auto& [name, bearing] : refs)
+  {
+    const Geodetic truth = reference_at(400, bearing);
+    ReferencePoint r;
+    r.name = name;
+    r.position = LocalFrame(truth).geodetic(kReferenceSigma * Vector3(z(rng), z(rng), z(rng)));
+    r.sigma = kReferenceSigma;
+    out.references.push_back(r);
+    for (int k = 0; k < options.reference_sightings; ++k)
+    {
+      shoot(truth, SightingKind::reference, name, t);
+      t += 2;
+    }
+  }
+  // Static targets within 1 km.
+  for (int i = 0; i < options.static_targets; ++i)
+  {
+    const double bearing = 360.0 * i / std::max(1, options.static_targets) + 20 * u(rng);
+    const double distance = 150 + 850 * u(rng);
+    const double b = bearing * kPi / 180;
+    const Geodetic target = frame.geodetic(Vector3(distance * std::sin(b), distance * std::cos(b), -20 + 60 * u(rng)));
+    shoot(target, SightingKind::target, fmt::format("T{:02}", i + 1), t);
+    t += 2;
+  }
+  // A target driving along a curve about 700 m away: 6 m/s, turning 1 deg per second.
+  if (options.moving_target)
+  {
+    Vector3 position(300, 600, 5);
+    double course = 100;
+    for (int k = 0; k < 60; ++k)
+    {
+      shoot(frame.geodetic(position), SightingKind::target, "M1", t);
+      const double c = course * kPi / 180;
+      position += 6.0 * Vector3(std::sin(c), std::cos(c), 0);
+      course += 1;
+      t += 1;
+    }
+  }
+  return out;
+}
+
+std::string observations_csv(std::span<const Sighting> sightings)
+{
+  std::string s = "time,kind,name,lat,lon,h,heading,pitch,roll,range\n";
+  for (const Sighting& x : sightings)
+  {
+    const Observation& o = x.observation;
+    s += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.3f},{:.4f}\n", format_time_iso8601(o.time),
+      to_string(x.kind), x.name, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch,
+      o.attitude.roll, o.range);
+  }
+  return s;
+}
+
+std::string references_csv(std::span<const ReferencePoint> references)
+{
+  std::string s = "name,lat,lon,h,sigma\n";
+  for (const ReferencePoint& r : references)
+  {
+    s += fmt::format("{},{:.10f},{:.10f},{:.4f},{}\n", r.name, r.position.lat, r.position.lon, r.position.h, r.sigma);
+  }
+  return s;
 }
 
 } // namespace tnav

@@ -270,3 +270,68 @@ TEST(TrackBias, FollowsThePapersSinusoid)
 }
 
 } // namespace
+
+namespace
+{
+
+TEST(Calibrate, RepeatedSightingsShareTheReferenceError)
+{
+  // Ten sightings of each of two references whose surveyed coordinates are off by 5 cm: the
+  // repeats do not average that error away, and the covariance must say so (it would shrink by
+  // sqrt(10) if the sightings were taken as independent).
+  const Truth t;
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> z;
+  tnav::SensorModel model;
+  model.heading.sigma = 0.01;
+  model.pitch.sigma = 0.01;
+  double sum_sq = 0;
+  double sigma = 0;
+  constexpr int kTrials = 400;
+  for (int trial = 0; trial < kTrials; ++trial)
+  {
+    std::vector<ReferenceSighting> s;
+    for (const double bearing : {10.0, 100.0})
+    {
+      const ReferenceSighting first = sight(t, bearing, 400, 5, &rng, 0.05);
+      for (int k = 0; k < 10; ++k)
+      {
+        ReferenceSighting x = first; // the same (wrong) known coordinates each time
+        x.observation.attitude.heading += model.heading.sigma * z(rng);
+        x.observation.attitude.pitch += model.pitch.sigma * z(rng);
+        s.push_back(x);
+      }
+    }
+    const tnav::CalibrationResult r = tnav::calibrate(s, tnav::CalibrationMethod::full, {}, model);
+    sum_sq += std::pow(r.calibration.heading_bias - t.heading_bias, 2);
+    sigma = r.sigma_of("heading_bias_deg");
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / kTrials) / sigma, 1.0, 0.15);
+}
+
+TEST(Calibrate, NoiseFreeModelOnNoisyDataSaysTheModelDoesNotFit)
+{
+  const Truth t;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> z;
+  std::vector<ReferenceSighting> s;
+  for (const double bearing : {10.0, 100.0, 200.0})
+  {
+    for (int k = 0; k < 5; ++k)
+    {
+      ReferenceSighting x = sight(t, bearing, 400, 5);
+      x.observation.attitude.heading += 0.01 * z(rng);
+      x.observation.attitude.pitch += 0.01 * z(rng);
+      s.push_back(x);
+    }
+  }
+  const tnav::CalibrationResult r = tnav::calibrate(s, tnav::CalibrationMethod::full, {}, tnav::SensorModel::paper());
+  EXPECT_EQ(r.verdict.rfind("model does not fit", 0), 0U) << r.verdict;
+  EXPECT_NEAR(r.calibration.heading_bias, 0.2, 0.01);
+  for (const auto& res : r.residuals)
+  {
+    EXPECT_FALSE(res.blunder);
+  }
+}
+
+} // namespace

@@ -16,6 +16,8 @@
 ///   sways as the paper says; calibration in figures 4 and 5 is the paper's eq. 38 from that
 ///   epoch's one reference sighting.
 
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/csv.hpp>
 #include <tnav/core/types.hpp>
 
 #include <array>
@@ -91,5 +93,37 @@ struct PaperSimulation
 /// with its own generator, so the result depends on the thread count as well as the seed.
 [[nodiscard]] Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double, 7> variances,
   std::size_t draws, std::uint64_t seed, unsigned threads = 1);
+
+/// A simulated survey in the paper's scenario, as the unit would record it, with the truth.
+struct SurveySimulationOptions
+{
+  std::uint64_t seed = 1;
+  double start_time = 1'797'242'400; ///< 2026-12-14T10:00:00Z (seconds since 1970)
+  int static_targets = 12;
+  bool moving_target = true;
+  int reference_sightings = 5; ///< per reference point
+};
+
+struct SimulatedSurvey
+{
+  std::vector<Sighting> sightings;         ///< as measured: biased and noisy
+  std::vector<ReferencePoint> references;  ///< the known coordinates (with their survey error)
+  std::vector<Geodetic> truth;             ///< per sighting: the true position of what was shot
+  Geodetic true_observer;
+  /// The unit's true systematic errors (what a calibration should find).
+  Calibration true_errors;
+};
+
+/// The observer at 45 N 126 E, 200 m, its unit with the paper's errors as fixed biases (heading
+/// +0.2 deg, pitch +0.1 deg, laser 0.15 % long, GNSS +0.2 m east and north) plus small random
+/// noise per shot (0.01 deg, 0.01 deg, 0.02 m, 0.02 m); two reference points 400 m away, 90 deg
+/// apart, whose coordinates carry a 0.05 m survey error; static targets within 1 km at assorted
+/// heights; one target moving at about 6 m/s along a curve, shot every second for a minute.
+[[nodiscard]] SimulatedSurvey simulate_survey(const SurveySimulationOptions& options);
+
+/// Writes a survey's observations as DESIGN.md's observation CSV (ISO 8601 times).
+[[nodiscard]] std::string observations_csv(std::span<const Sighting> sightings);
+/// Writes reference points as DESIGN.md's reference CSV (with sigma).
+[[nodiscard]] std::string references_csv(std::span<const ReferencePoint> references);
 
 } // namespace tnav
