@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
+  # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)
+  gdal-bin python3-gdal sqlite3
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
   libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev xvfb xauth
 )

@@ -1,0 +1,14 @@
+find_package(SQLite3 3.35 REQUIRED)
+
+add_library(tnav_storage
+  src/export.cpp
+  src/geometry.cpp
+  src/project.cpp
+  src/schema.cpp
+  src/sqlite.cpp
+)
+add_library(tnav::storage ALIAS tnav_storage)
+target_include_directories(tnav_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnav_storage
+  PUBLIC tnav::core
+  PRIVATE tnav::options SQLite::SQLite3 fmt::fmt)

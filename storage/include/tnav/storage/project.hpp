@@ -1,0 +1,202 @@
+#pragma once
+/// @file
+/// The tnav project file: one SQLite file that is a valid OGC GeoPackage 1.3 holding survey
+/// sessions, their raw observations and reference points, their calibrations, and the targets
+/// computed from them.
+///
+/// Layout (see storage/README.md): PointZ feature layers in EPSG:4979 `targets`,
+/// `reference_points` and `observer_positions`; attribute tables `sessions`, `observations`,
+/// `calibrations` and `app_meta` (tnav's schema version). Raw observations are immutable (a trigger
+/// refuses UPDATE); targets are derived and recomputed when a calibration is stored or removed.
+///
+/// Every connection runs with foreign keys on, `journal_mode=DELETE`, `synchronous=FULL` and a
+/// busy timeout, and registers the SQL functions GDAL's R-tree triggers call (`ST_IsEmpty`,
+/// `ST_MinX`, `ST_MaxX`, `ST_MinY`, `ST_MaxY`, plus `ST_MinZ`, `ST_MaxZ`, `ST_SRID`,
+/// `ST_GeometryType`). Writes are one transaction each: on any error nothing is written.
+///
+/// Thread safety: a Project is used by one thread at a time. Several processes may open one file;
+/// SQLite's locks serialise writers and readers wait (busy timeout) instead of failing.
+
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/csv.hpp>
+#include <tnav/core/error.hpp>
+#include <tnav/core/types.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace tnav::storage
+{
+
+/// tnav's project schema version, kept in `app_meta` (the GeoPackage `user_version` is taken).
+/// 1: the first schema. 2: uncertainty columns on targets (ce90, le90, sep).
+inline constexpr int kSchemaVersion = 2;
+
+/// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
+/// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
+class StorageError : public Error
+{
+public:
+  using Error::Error;
+};
+
+/// One survey session.
+struct SessionInfo
+{
+  std::int64_t id = 0;
+  std::string name;
+  std::string created;           ///< ISO 8601 UTC
+  Geodetic origin;               ///< the session frame: ENU at the first observer position
+  std::int64_t observations = 0; ///< raw observations (targets and references)
+  std::int64_t targets = 0;      ///< target features
+  std::int64_t references = 0;   ///< reference points
+  std::optional<std::string> calibration; ///< method of the active calibration, if any
+};
+
+/// One target feature.
+struct TargetRow
+{
+  std::int64_t fid = 0;
+  std::int64_t observation_id = 0;
+  std::string name;
+  std::string session;
+  double time = 0;                 ///< seconds since 1970-01-01T00:00:00Z (or the file's epoch)
+  Geodetic position;               ///< WGS84
+  Vector3 enu = Vector3::Zero();   ///< in the session frame (metres)
+  std::optional<double> ce90;      ///< horizontal 90 % radius (metres), when the uncertainty is known
+  std::optional<double> le90;      ///< vertical 90 % half-interval (metres)
+  std::optional<double> sep;       ///< spherical 90 % radius (metres)
+  bool calibrated = false;
+  std::optional<std::int64_t> calibration_id;
+  Observation observation;         ///< the raw observation the target comes from
+};
+
+/// A reference point of a session.
+struct StoredReference
+{
+  std::string session;
+  ReferencePoint point;
+};
+
+/// A calibration stored for a session.
+struct StoredCalibration
+{
+  std::int64_t id = 0;
+  std::string session;
+  std::string method;       ///< e.g. "paper", "exact", "full"
+  std::string created;      ///< ISO 8601 UTC
+  Calibration calibration;
+  double residual_rms_m = 0;
+  std::string report_json;  ///< the estimator's report, as given
+  bool active = false;
+};
+
+struct ImportOptions
+{
+  /// Session to import into; created if it does not exist. Required (the CLI defaults it to the
+  /// observation file's stem).
+  std::string session;
+  /// Accept observations identical to ones already in the session or in the same input.
+  bool allow_duplicates = false;
+  /// Name of the observation source, kept with each observation and used in messages.
+  std::string source;
+  /// Name of the reference point source, used in messages.
+  std::string references_source;
+};
+
+struct ImportResult
+{
+  std::int64_t session_id = 0;
+  bool created_session = false;
+  std::int64_t observations = 0;
+  std::int64_t targets = 0;
+  std::int64_t references = 0;
+};
+
+struct CreateOptions
+{
+  /// Schema version to create (tests create old files with it); kSchemaVersion by default.
+  int schema_version = kSchemaVersion;
+  /// Project title, kept in `app_meta` and as the GeoPackage description.
+  std::string name;
+};
+
+enum class OpenMode
+{
+  read_only,
+  read_write,
+};
+
+/// The outcome of `PRAGMA integrity_check` and `PRAGMA foreign_key_check`.
+struct IntegrityReport
+{
+  bool ok = true;
+  std::vector<std::string> problems;
+};
+
+class Project
+{
+public:
+  /// Creates a new project file. Throws StorageError if `file` exists or cannot be written.
+  static Project create(const std::filesystem::path& file, const CreateOptions& options = {});
+  /// Opens a project. Checks the GeoPackage header, tnav's schema version (refusing a newer one
+  /// and a file that is not a tnav project) and `PRAGMA quick_check`; in read-write mode, migrates
+  /// an older schema forward (after a `VACUUM INTO` backup beside the file, removed on success).
+  static Project open(const std::filesystem::path& file, OpenMode mode = OpenMode::read_write);
+
+  ~Project();
+  Project(Project&&) noexcept;
+  Project& operator=(Project&&) noexcept;
+  Project(const Project&) = delete;
+  Project& operator=(const Project&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& file() const;
+  /// The schema version of the open file (kSchemaVersion after a read-write open).
+  [[nodiscard]] int schema_version() const;
+
+  /// Imports observations (and the session's reference points) in one transaction. Targets are
+  /// positioned (with the session's active calibration, if any) as they are stored. Throws
+  /// ParseError naming source, line, column and value for a bad row (a target named like a
+  /// reference point, a duplicate) and StorageError for a file error; either way nothing is
+  /// written.
+  ImportResult import(std::span<const Sighting> sightings, std::span<const ReferencePoint> references,
+    const ImportOptions& options);
+
+  [[nodiscard]] std::vector<SessionInfo> sessions() const;
+  /// Throws StorageError naming the session and the ones that exist when there is none by that name.
+  [[nodiscard]] SessionInfo session(const std::string& name) const;
+
+  /// The target features, in observation order, of one session or all. With `raw`, the positions
+  /// are recomputed from the raw observations without calibration (and `calibrated` is false).
+  [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
+  /// The raw observations of a session, as imported (for calibration).
+  [[nodiscard]] std::vector<Sighting> observations(const std::string& session) const;
+  [[nodiscard]] std::vector<StoredReference> references(const std::optional<std::string>& session) const;
+
+  /// Stores a calibration of `session` with its method, estimator report (JSON text) and the time
+  /// (now), makes it the session's active calibration, and recomputes the session's targets from
+  /// the raw observations with `tnav::apply` + `tnav::locate`. One transaction. Returns its id.
+  std::int64_t store_calibration(const std::string& session, const std::string& method,
+    const Calibration& calibration, double residual_rms_m, const std::string& report_json);
+  /// Deactivates the session's calibration (kept in the history) and recomputes raw targets.
+  void remove_calibration(const std::string& session);
+  [[nodiscard]] std::optional<StoredCalibration> active_calibration(const std::string& session) const;
+  [[nodiscard]] std::vector<StoredCalibration> calibrations(const std::string& session) const;
+  /// Recomputes the session's targets with its active calibration (or none). Returns the count.
+  std::int64_t recompute_targets(const std::string& session);
+
+  /// `PRAGMA integrity_check` and `PRAGMA foreign_key_check`.
+  [[nodiscard]] IntegrityReport check_integrity() const;
+
+private:
+  struct Impl;
+  explicit Project(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace tnav::storage

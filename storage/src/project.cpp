@@ -1,0 +1,845 @@
+#include <tnav/storage/project.hpp>
+
+#include "schema.hpp"
+#include "sqlite.hpp"
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/positioning.hpp>
+#include <tnav/storage/geometry.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <unordered_map>
+
+namespace tnav::storage
+{
+
+using detail::Connection;
+using detail::Statement;
+using detail::Transaction;
+
+namespace
+{
+
+constexpr std::int64_t kGpkgApplicationId = 0x47504B47; // 'GPKG'
+constexpr int kBusyTimeoutMs = 30000;
+
+// A hashable copy of every measured value of an observation, to detect duplicates.
+struct ObservationKey
+{
+  std::string kind;
+  std::string name;
+  std::array<double, 8> values{};
+
+  friend bool operator==(const ObservationKey&, const ObservationKey&) = default;
+};
+
+struct ObservationKeyHash
+{
+  std::size_t operator()(const ObservationKey& k) const noexcept
+  {
+    std::size_t h = std::hash<std::string>{}(k.name) ^ (std::hash<std::string>{}(k.kind) << 1);
+    for (const double v : k.values)
+    {
+      h = h * 1000003U ^ std::hash<double>{}(v);
+    }
+    return h;
+  }
+};
+
+ObservationKey key_of(std::string_view kind, std::string_view name, const Observation& o)
+{
+  return {std::string(kind), std::string(name),
+    {o.time, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch, o.attitude.roll,
+      o.range}};
+}
+
+Observation read_observation(const Statement& s, int first)
+{
+  Observation o;
+  o.time = s.column_double(first);
+  o.observer = {s.column_double(first + 1), s.column_double(first + 2), s.column_double(first + 3)};
+  o.attitude = {s.column_double(first + 4), s.column_double(first + 5), s.column_double(first + 6)};
+  o.range = s.column_double(first + 7);
+  return o;
+}
+
+constexpr std::string_view kObservationColumns = "time, lat, lon, h, heading, pitch, roll, range";
+
+Calibration read_calibration(const Statement& s, int first)
+{
+  Calibration c;
+  c.heading_bias = s.column_double(first);
+  c.pitch_bias = s.column_double(first + 1);
+  c.range_scale = s.column_double(first + 2);
+  c.observer_offset_enu = Vector3(s.column_double(first + 3), s.column_double(first + 4), s.column_double(first + 5));
+  return c;
+}
+
+void bind_point(Statement& s, int index, const Geodetic& g)
+{
+  const auto blob = point_z_blob(g);
+  s.bind_blob(index, blob.data(), static_cast<int>(blob.size()));
+}
+
+} // namespace
+
+struct Project::Impl
+{
+  Connection db;
+  std::filesystem::path file;
+  int schema = 0;
+  bool read_only = false;
+
+  Impl(const std::filesystem::path& path, int flags, bool ro)
+    : db(path.string(), flags)
+    , file(path)
+    , read_only(ro)
+  {
+    sqlite3_busy_timeout(db.handle(), kBusyTimeoutMs);
+    detail::register_sql_functions(db);
+    db.exec("PRAGMA foreign_keys = ON", "enabling foreign keys");
+    // 64 MiB of page cache keeps a large import from spilling (and taking the exclusive lock that
+    // blocks readers) before it commits.
+    db.exec("PRAGMA cache_size = -65536", "setting the cache size");
+  }
+
+  void set_write_pragmas()
+  {
+    // Rollback journal, fully synced: a crash at any moment leaves the old or the new state, and a
+    // closed project is one self-contained file (no -wal/-shm beside it). See storage/README.md.
+    db.exec("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL", "setting the journal mode");
+  }
+
+  [[nodiscard]] std::string where() const { return file.string(); }
+
+  [[nodiscard]] std::int64_t session_id(const std::string& name) const
+  {
+    Statement s = db.prepare("SELECT id FROM sessions WHERE name = ?");
+    s.bind(1, name);
+    if (s.step())
+    {
+      return s.column_int(0);
+    }
+    std::string names;
+    Statement all = db.prepare("SELECT name FROM sessions ORDER BY id");
+    while (all.step())
+    {
+      names += (names.empty() ? "'" : ", '") + all.column_text(0) + "'";
+    }
+    throw StorageError(fmt::format("{}: no session named '{}' (expected one of: {})", where(), name,
+      names.empty() ? "none, the project has no sessions yet" : names));
+  }
+
+  [[nodiscard]] Geodetic session_origin(std::int64_t id) const
+  {
+    Statement s = db.prepare("SELECT origin_lat, origin_lon, origin_h FROM sessions WHERE id = ?");
+    s.bind(1, id);
+    s.step();
+    return {s.column_double(0), s.column_double(1), s.column_double(2)};
+  }
+
+  [[nodiscard]] std::optional<std::pair<std::int64_t, Calibration>> active(std::int64_t session) const
+  {
+    Statement s = db.prepare("SELECT id, heading_bias_deg, pitch_bias_deg, range_scale, offset_e_m, offset_n_m, "
+                             "offset_u_m FROM calibrations WHERE session_id = ? AND active ORDER BY id DESC LIMIT 1");
+    s.bind(1, session);
+    if (s.step())
+    {
+      return std::pair{s.column_int(0), read_calibration(s, 1)};
+    }
+    return std::nullopt;
+  }
+
+  void check_writable() const
+  {
+    if (read_only)
+    {
+      throw StorageError(fmt::format("{}: the project is open read-only (expected a read-write open)", where()));
+    }
+  }
+
+  std::int64_t recompute(std::int64_t session)
+  {
+    const auto cal = active(session);
+    const LocalFrame frame(session_origin(session));
+    Statement read = db.prepare(fmt::format(
+      "SELECT id, {} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns));
+    read.bind(1, session);
+    std::vector<std::int64_t> ids;
+    std::vector<Observation> obs;
+    while (read.step())
+    {
+      ids.push_back(read.column_int(0));
+      const Observation raw = read_observation(read, 1);
+      obs.push_back(cal ? apply(cal->second, raw) : raw);
+    }
+    std::vector<TargetFix> fixes(obs.size());
+    locate(obs, fixes, {.threads = 0});
+    Statement update = db.prepare("UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                  "calibrated = ?, calibration_id = ? WHERE observation_id = ?");
+    for (std::size_t i = 0; i < ids.size(); ++i)
+    {
+      const TargetFix& f = fixes[i];
+      const Vector3 enu = frame.enu_from_ecef(f.ecef);
+      bind_point(update, 1, f.geodetic);
+      update.bind(2, f.geodetic.lat).bind(3, f.geodetic.lon).bind(4, f.geodetic.h);
+      update.bind(5, enu.x()).bind(6, enu.y()).bind(7, enu.z());
+      update.bind(8, cal ? 1 : 0);
+      if (cal)
+      {
+        update.bind(9, cal->first);
+      }
+      else
+      {
+        update.bind_null(9);
+      }
+      update.bind(10, ids[i]);
+      update.run();
+    }
+    detail::touch_contents(db, "targets");
+    return static_cast<std::int64_t>(ids.size());
+  }
+};
+
+Project::Project(std::unique_ptr<Impl> impl)
+  : impl_(std::move(impl))
+{
+}
+
+Project::~Project() = default;
+Project::Project(Project&&) noexcept = default;
+Project& Project::operator=(Project&&) noexcept = default;
+
+const std::filesystem::path& Project::file() const
+{
+  return impl_->file;
+}
+
+int Project::schema_version() const
+{
+  return impl_->schema;
+}
+
+Project Project::create(const std::filesystem::path& file, const CreateOptions& options)
+{
+  if (options.schema_version < 1 || options.schema_version > kSchemaVersion)
+  {
+    throw StorageError(fmt::format("{}: cannot create schema version {} (expected 1 to {})", file.string(),
+      options.schema_version, kSchemaVersion));
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec))
+  {
+    throw StorageError(fmt::format("{}: the file already exists (expected a new file name)", file.string()));
+  }
+  auto impl = std::make_unique<Impl>(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, false);
+  try
+  {
+    Connection& db = impl->db;
+    db.exec(fmt::format("PRAGMA application_id = {}; PRAGMA user_version = 10300", kGpkgApplicationId),
+      "writing the GeoPackage header");
+    impl->set_write_pragmas();
+    Transaction tx(db);
+    detail::migrate(db, 0, options.schema_version);
+    db.prepare("INSERT INTO app_meta (key, value) VALUES ('name', ?)").bind(1, options.name).run();
+    tx.commit();
+    impl->schema = options.schema_version;
+  }
+  catch (...)
+  {
+    impl.reset();
+    std::filesystem::remove(file, ec);
+    throw;
+  }
+  return Project(std::move(impl));
+}
+
+Project Project::open(const std::filesystem::path& file, OpenMode mode)
+{
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+  {
+    throw StorageError(fmt::format("{}: no such project file (expected an existing *.gpkg made by 'tnav new')",
+      file.string()));
+  }
+  const bool ro = mode == OpenMode::read_only;
+  auto impl = std::make_unique<Impl>(file, ro ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE, ro);
+  Connection& db = impl->db;
+  const std::string name = file.string();
+  // The first read is where a file that is not SQLite shows.
+  const auto application_id = db.query_int("PRAGMA application_id");
+  if (application_id.value_or(0) != kGpkgApplicationId)
+  {
+    throw StorageError(fmt::format("{}: not a tnav project (application_id is 0x{:08X}, expected 0x47504B47, a "
+                                   "GeoPackage made by 'tnav new')",
+      name, static_cast<std::uint32_t>(application_id.value_or(0))));
+  }
+  const auto user_version = db.query_int("PRAGMA user_version").value_or(0);
+  if (user_version < 10200 || user_version >= 10400)
+  {
+    throw StorageError(fmt::format(
+      "{}: GeoPackage version {} is not supported (expected 1.2 or 1.3, user_version 102xx or 103xx)", name,
+      user_version));
+  }
+  const bool has_meta = db.query_int("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'app_meta'")
+                          .value_or(0) == 1;
+  const auto version_text =
+    has_meta ? db.query_text("SELECT value FROM app_meta WHERE key = 'schema_version'") : std::nullopt;
+  const auto application = has_meta ? db.query_text("SELECT value FROM app_meta WHERE key = 'application'") : std::nullopt;
+  int version = 0;
+  if (version_text)
+  {
+    const auto [p, e] = std::from_chars(version_text->data(), version_text->data() + version_text->size(), version);
+    if (e != std::errc{} || p != version_text->data() + version_text->size())
+    {
+      version = 0;
+    }
+  }
+  if (!has_meta || application != "tnav" || version < 1)
+  {
+    throw StorageError(fmt::format("{}: a GeoPackage, but not a tnav project (expected an app_meta table with "
+                                   "application 'tnav' and a schema_version, as 'tnav new' writes)",
+      name));
+  }
+  if (version > kSchemaVersion)
+  {
+    throw StorageError(fmt::format("{}: made by a newer tnav (project schema {}, this tnav reads up to {}; "
+                                   "expected a file from this or an older version)",
+      name, version, kSchemaVersion));
+  }
+  const auto quick = db.query_text("PRAGMA quick_check");
+  if (quick != "ok")
+  {
+    throw StorageError(fmt::format("{}: the file is damaged (PRAGMA quick_check: {})", name, quick.value_or("?")));
+  }
+  if (!ro)
+  {
+    if (sqlite3_db_readonly(db.handle(), "main") == 1)
+    {
+      throw StorageError(fmt::format("{}: the file is read-only (expected a writable project file; check its "
+                                     "permissions)",
+        name));
+    }
+    impl->set_write_pragmas();
+    if (version < kSchemaVersion)
+    {
+      // A copy of the old file first, so a failed migration loses nothing; removed on success.
+      const std::filesystem::path backup = file.string() + fmt::format(".schema{}.bak", version);
+      std::filesystem::remove(backup, ec);
+      db.prepare("VACUUM INTO ?").bind(1, backup.string()).run();
+      Transaction tx(db);
+      const int now = std::stoi(db.query_text("SELECT value FROM app_meta WHERE key = 'schema_version'").value_or("0"));
+      if (now < kSchemaVersion)
+      {
+        detail::migrate(db, now, kSchemaVersion);
+      }
+      tx.commit();
+      std::filesystem::remove(backup, ec);
+      version = kSchemaVersion;
+    }
+  }
+  impl->schema = version;
+  return Project(std::move(impl));
+}
+
+ImportResult Project::import(
+  std::span<const Sighting> sightings, std::span<const ReferencePoint> references, const ImportOptions& options)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  const std::string source = options.source.empty() ? std::string("(observations)") : options.source;
+  const std::string ref_source =
+    options.references_source.empty() ? std::string("(references)") : options.references_source;
+  if (options.session.empty())
+  {
+    throw UsageError("the session name is empty (expected a name for the session)");
+  }
+  if (sightings.empty() && references.empty())
+  {
+    throw ParseError(fmt::format("{}: no observations (expected at least one row after the header)", source));
+  }
+  for (const Sighting& s : sightings)
+  {
+    try
+    {
+      validate(s.observation);
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", source, s.line, e.what()));
+    }
+  }
+
+  Connection& db = p.db;
+  Transaction tx(db);
+  ImportResult result;
+
+  // The session, created with its frame at the first observer position.
+  {
+    Statement find = db.prepare("SELECT id FROM sessions WHERE name = ?");
+    find.bind(1, options.session);
+    if (find.step())
+    {
+      result.session_id = find.column_int(0);
+    }
+    else
+    {
+      const Geodetic origin = !sightings.empty() ? sightings.front().observation.observer : references.front().position;
+      db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
+        .bind(1, options.session)
+        .bind(2, origin.lat)
+        .bind(3, origin.lon)
+        .bind(4, origin.h)
+        .run();
+      result.session_id = db.last_insert_rowid();
+      result.created_session = true;
+    }
+  }
+  const std::int64_t session = result.session_id;
+
+  // Reference points: new ones are added; one already in the session must be identical.
+  std::set<std::string> reference_names;
+  {
+    Statement s = db.prepare("SELECT name FROM reference_points WHERE session_id = ?");
+    s.bind(1, session);
+    while (s.step())
+    {
+      reference_names.insert(s.column_text(0));
+    }
+  }
+  {
+    Statement existing = db.prepare("SELECT lat, lon, h, sigma_m FROM reference_points WHERE session_id = ? AND name = ?");
+    Statement insert = db.prepare("INSERT INTO reference_points (geom, session_id, name, session, lat, lon, h, sigma_m) "
+                                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+    for (const ReferencePoint& r : references)
+    {
+      existing.bind(1, session).bind(2, r.name);
+      if (existing.step())
+      {
+        const bool same = existing.column_double(0) == r.position.lat && existing.column_double(1) == r.position.lon &&
+                          existing.column_double(2) == r.position.h && existing.column_double(3) == r.sigma;
+        existing.reset();
+        if (!same)
+        {
+          throw ParseError(fmt::format("{}: reference point '{}' is already in session '{}' at another position "
+                                       "(expected the same lat, lon, h and sigma, or a new name)",
+            ref_source, r.name, options.session));
+        }
+        continue;
+      }
+      existing.reset();
+      bind_point(insert, 1, r.position);
+      insert.bind(2, session).bind(3, r.name).bind(4, options.session);
+      insert.bind(5, r.position.lat).bind(6, r.position.lon).bind(7, r.position.h).bind(8, r.sigma);
+      insert.run();
+      reference_names.insert(r.name);
+      ++result.references;
+    }
+  }
+
+  // A name is a target's or a reference point's, never both.
+  std::set<std::string> target_names;
+  {
+    Statement s = db.prepare("SELECT DISTINCT name FROM observations WHERE session_id = ? AND kind = 'target'");
+    s.bind(1, session);
+    while (s.step())
+    {
+      target_names.insert(s.column_text(0));
+    }
+  }
+  for (const Sighting& s : sightings)
+  {
+    if (s.kind == SightingKind::target)
+    {
+      if (reference_names.contains(s.name))
+      {
+        throw ParseError(fmt::format("{}:{}: column name: '{}' is the name of a reference point of session '{}' "
+                                     "(expected a target name that no reference point uses)",
+          source, s.line, s.name, options.session));
+      }
+      target_names.insert(s.name);
+    }
+  }
+  for (const Sighting& s : sightings)
+  {
+    if (s.kind == SightingKind::reference && target_names.contains(s.name))
+    {
+      throw ParseError(fmt::format("{}:{}: column name: reference sighting '{}' uses the name of a target of "
+                                   "session '{}' (expected a reference point name that no target uses)",
+        source, s.line, s.name, options.session));
+    }
+  }
+
+  // Duplicates: the same measured values as an observation already in the session or earlier in
+  // this input.
+  if (!options.allow_duplicates)
+  {
+    std::unordered_map<ObservationKey, std::pair<std::string, std::int64_t>, ObservationKeyHash> seen;
+    Statement s = db.prepare(
+      fmt::format("SELECT kind, name, {}, source, line FROM observations WHERE session_id = ?", kObservationColumns));
+    s.bind(1, session);
+    while (s.step())
+    {
+      seen.emplace(key_of(s.column_text(0), s.column_text(1), read_observation(s, 2)),
+        std::pair{s.column_text(10), s.column_int(11)});
+    }
+    seen.reserve(seen.size() + sightings.size());
+    for (const Sighting& sg : sightings)
+    {
+      const auto [it, fresh] = seen.emplace(key_of(to_string(sg.kind), sg.name, sg.observation),
+        std::pair{source, static_cast<std::int64_t>(sg.line)});
+      if (!fresh)
+      {
+        throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
+                                     "(expected each observation once; --allow-duplicates imports it anyway)",
+          source, sg.line, sg.name, format_time_iso8601(sg.observation.time), it->second.first, it->second.second,
+          options.session));
+      }
+    }
+  }
+
+  // Targets positioned with the session's active calibration.
+  const auto cal = p.active(session);
+  const LocalFrame frame(p.session_origin(session));
+  std::vector<Observation> corrected;
+  corrected.reserve(sightings.size());
+  for (const Sighting& s : sightings)
+  {
+    corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
+  }
+  std::vector<TargetFix> fixes(corrected.size());
+  locate(corrected, fixes, {.threads = 0});
+
+  Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
+                             "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
+                                  "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement target = db.prepare("INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
+                                "lon, h, e, n, u, calibrated, calibration_id) "
+                                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Sighting& s = sightings[i];
+    const Observation& o = s.observation;
+    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
+    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
+    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
+    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
+    obs.run();
+    const std::int64_t id = db.last_insert_rowid();
+    const std::string time = format_time_iso8601(o.time);
+
+    bind_point(observer, 1, o.observer);
+    observer.bind(2, session).bind(3, id).bind(4, options.session).bind(5, s.name).bind(6, time);
+    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
+    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
+    observer.run();
+
+    if (s.kind == SightingKind::target)
+    {
+      const TargetFix& f = fixes[i];
+      const Vector3 enu = frame.enu_from_ecef(f.ecef);
+      bind_point(target, 1, f.geodetic);
+      target.bind(2, session).bind(3, id).bind(4, s.name).bind(5, options.session).bind(6, time);
+      target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
+      target.bind(10, enu.x()).bind(11, enu.y()).bind(12, enu.z());
+      target.bind(13, cal ? 1 : 0);
+      if (cal)
+      {
+        target.bind(14, cal->first);
+      }
+      else
+      {
+        target.bind_null(14);
+      }
+      target.run();
+      ++result.targets;
+    }
+    ++result.observations;
+  }
+  for (const std::string_view table : detail::kFeatureTables)
+  {
+    detail::touch_contents(db, table);
+  }
+  detail::touch_contents(db, "observations");
+  detail::touch_contents(db, "sessions");
+  tx.commit();
+  return result;
+}
+
+std::vector<SessionInfo> Project::sessions() const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  Statement s = db.prepare(
+    "SELECT s.id, s.name, s.created, s.origin_lat, s.origin_lon, s.origin_h, "
+    "(SELECT count(*) FROM observations o WHERE o.session_id = s.id), "
+    "(SELECT count(*) FROM targets t WHERE t.session_id = s.id), "
+    "(SELECT count(*) FROM reference_points r WHERE r.session_id = s.id), "
+    "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
+    "FROM sessions s ORDER BY s.id");
+  std::vector<SessionInfo> out;
+  while (s.step())
+  {
+    SessionInfo i;
+    i.id = s.column_int(0);
+    i.name = s.column_text(1);
+    i.created = s.column_text(2);
+    i.origin = {s.column_double(3), s.column_double(4), s.column_double(5)};
+    i.observations = s.column_int(6);
+    i.targets = s.column_int(7);
+    i.references = s.column_int(8);
+    if (!s.is_null(9))
+    {
+      i.calibration = s.column_text(9);
+    }
+    out.push_back(std::move(i));
+  }
+  tx.commit();
+  return out;
+}
+
+SessionInfo Project::session(const std::string& name) const
+{
+  const std::int64_t id = impl_->session_id(name);
+  for (SessionInfo& s : sessions())
+  {
+    if (s.id == id)
+    {
+      return s;
+    }
+  }
+  throw StorageError(fmt::format("{}: session '{}' vanished while it was read", impl_->where(), name));
+}
+
+std::vector<TargetRow> Project::targets(const std::optional<std::string>& session, bool raw) const
+{
+  Impl& p = *impl_;
+  Connection& db = p.db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::optional<std::int64_t> id = session ? std::optional(p.session_id(*session)) : std::nullopt;
+  const std::string uncertainty = p.schema >= 2 ? "t.ce90, t.le90, t.sep" : "NULL, NULL, NULL";
+  Statement s = db.prepare(fmt::format(
+    "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
+    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range "
+    "FROM targets t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
+    uncertainty, id ? "WHERE t.session_id = ?" : ""));
+  if (id)
+  {
+    s.bind(1, *id);
+  }
+  std::map<std::int64_t, LocalFrame> frames;
+  std::vector<TargetRow> out;
+  while (s.step())
+  {
+    TargetRow t;
+    t.fid = s.column_int(0);
+    t.observation_id = s.column_int(1);
+    t.name = s.column_text(2);
+    t.session = s.column_text(3);
+    t.position = {s.column_double(4), s.column_double(5), s.column_double(6)};
+    t.enu = Vector3(s.column_double(7), s.column_double(8), s.column_double(9));
+    t.ce90 = s.column_optional_double(10);
+    t.le90 = s.column_optional_double(11);
+    t.sep = s.column_optional_double(12);
+    t.calibrated = s.column_int(13) != 0;
+    t.calibration_id = s.column_optional_int(14);
+    t.observation = read_observation(s, 16);
+    t.time = t.observation.time;
+    if (raw)
+    {
+      const std::int64_t sid = s.column_int(15);
+      auto it = frames.find(sid);
+      if (it == frames.end())
+      {
+        it = frames.emplace(sid, LocalFrame(p.session_origin(sid))).first;
+      }
+      const TargetFix f = locate(t.observation);
+      t.position = f.geodetic;
+      t.enu = it->second.enu_from_ecef(f.ecef);
+      t.calibrated = false;
+      t.calibration_id.reset();
+    }
+    out.push_back(std::move(t));
+  }
+  tx.commit();
+  return out;
+}
+
+std::vector<Sighting> Project::observations(const std::string& session) const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::int64_t id = impl_->session_id(session);
+  Statement s = db.prepare(
+    fmt::format("SELECT kind, name, line, {} FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
+  s.bind(1, id);
+  std::vector<Sighting> out;
+  while (s.step())
+  {
+    Sighting sg;
+    sg.kind = s.column_text(0) == "reference" ? SightingKind::reference : SightingKind::target;
+    sg.name = s.column_text(1);
+    sg.line = static_cast<std::size_t>(s.column_optional_int(2).value_or(0));
+    sg.observation = read_observation(s, 3);
+    out.push_back(std::move(sg));
+  }
+  tx.commit();
+  return out;
+}
+
+std::vector<StoredReference> Project::references(const std::optional<std::string>& session) const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::optional<std::int64_t> id = session ? std::optional(impl_->session_id(*session)) : std::nullopt;
+  Statement s = db.prepare(fmt::format("SELECT session, name, lat, lon, h, sigma_m FROM reference_points {} ORDER BY fid",
+    id ? "WHERE session_id = ?" : ""));
+  if (id)
+  {
+    s.bind(1, *id);
+  }
+  std::vector<StoredReference> out;
+  while (s.step())
+  {
+    StoredReference r;
+    r.session = s.column_text(0);
+    r.point.name = s.column_text(1);
+    r.point.position = {s.column_double(2), s.column_double(3), s.column_double(4)};
+    r.point.sigma = s.column_double(5);
+    out.push_back(std::move(r));
+  }
+  tx.commit();
+  return out;
+}
+
+std::int64_t Project::store_calibration(const std::string& session, const std::string& method,
+  const Calibration& calibration, double residual_rms_m, const std::string& report_json)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  if (!(std::isfinite(calibration.heading_bias) && std::isfinite(calibration.pitch_bias) &&
+        std::isfinite(calibration.range_scale) && calibration.range_scale > 0 &&
+        calibration.observer_offset_enu.allFinite()))
+  {
+    throw Error(fmt::format("{}: the calibration of session '{}' has a non-finite value or a range scale <= 0 "
+                            "(expected finite biases and offsets and a range scale > 0)",
+      p.where(), session));
+  }
+  Connection& db = p.db;
+  Transaction tx(db);
+  const std::int64_t id = p.session_id(session);
+  db.prepare("UPDATE calibrations SET active = 0 WHERE session_id = ?").bind(1, id).run();
+  db.prepare("INSERT INTO calibrations (session_id, method, heading_bias_deg, pitch_bias_deg, range_scale, offset_e_m, "
+             "offset_n_m, offset_u_m, residual_rms_m, report_json, active) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 1)")
+    .bind(1, id)
+    .bind(2, method)
+    .bind(3, calibration.heading_bias)
+    .bind(4, calibration.pitch_bias)
+    .bind(5, calibration.range_scale)
+    .bind(6, calibration.observer_offset_enu.x())
+    .bind(7, calibration.observer_offset_enu.y())
+    .bind(8, calibration.observer_offset_enu.z())
+    .bind(9, residual_rms_m)
+    .bind(10, report_json)
+    .run();
+  const std::int64_t cal_id = db.last_insert_rowid();
+  detail::touch_contents(db, "calibrations");
+  p.recompute(id);
+  tx.commit();
+  return cal_id;
+}
+
+void Project::remove_calibration(const std::string& session)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  Transaction tx(p.db);
+  const std::int64_t id = p.session_id(session);
+  p.db.prepare("UPDATE calibrations SET active = 0 WHERE session_id = ?").bind(1, id).run();
+  detail::touch_contents(p.db, "calibrations");
+  p.recompute(id);
+  tx.commit();
+}
+
+std::vector<StoredCalibration> Project::calibrations(const std::string& session) const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::int64_t id = impl_->session_id(session);
+  Statement s = db.prepare("SELECT id, method, created, heading_bias_deg, pitch_bias_deg, range_scale, offset_e_m, "
+                           "offset_n_m, offset_u_m, residual_rms_m, report_json, active FROM calibrations "
+                           "WHERE session_id = ? ORDER BY id");
+  s.bind(1, id);
+  std::vector<StoredCalibration> out;
+  while (s.step())
+  {
+    StoredCalibration c;
+    c.id = s.column_int(0);
+    c.session = session;
+    c.method = s.column_text(1);
+    c.created = s.column_text(2);
+    c.calibration = read_calibration(s, 3);
+    c.residual_rms_m = s.column_optional_double(9).value_or(0);
+    c.report_json = s.column_text(10);
+    c.active = s.column_int(11) != 0;
+    out.push_back(std::move(c));
+  }
+  tx.commit();
+  return out;
+}
+
+std::optional<StoredCalibration> Project::active_calibration(const std::string& session) const
+{
+  std::optional<StoredCalibration> found;
+  for (StoredCalibration& c : calibrations(session))
+  {
+    if (c.active)
+    {
+      found = std::move(c);
+    }
+  }
+  return found;
+}
+
+std::int64_t Project::recompute_targets(const std::string& session)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  Transaction tx(p.db);
+  const std::int64_t n = p.recompute(p.session_id(session));
+  tx.commit();
+  return n;
+}
+
+IntegrityReport Project::check_integrity() const
+{
+  IntegrityReport report;
+  Connection& db = impl_->db;
+  Statement integrity = db.prepare("PRAGMA integrity_check");
+  while (integrity.step())
+  {
+    const std::string line = integrity.column_text(0);
+    if (line != "ok")
+    {
+      report.problems.push_back(line);
+    }
+  }
+  Statement fk = db.prepare("PRAGMA foreign_key_check");
+  while (fk.step())
+  {
+    report.problems.push_back(fmt::format("foreign key: table {} row {} refers to a missing row of {}",
+      fk.column_text(0), fk.column_int(1), fk.column_text(2)));
+  }
+  report.ok = report.problems.empty();
+  return report;
+}
+
+} // namespace tnav::storage

@@ -1,0 +1,307 @@
+#include "schema.hpp"
+
+#include <tnav/storage/geometry.hpp>
+
+#include <fmt/format.h>
+
+#include <span>
+#include <string>
+
+namespace tnav::storage::detail
+{
+namespace
+{
+
+// WKT2 of EPSG:4979 (gdalsrsinfo -o wkt2_2019 EPSG:4979, without its long USAGE list) and of
+// EPSG:4326 as GDAL 3.6 writes them. 4979 has no WKT1 (PROJ: "WKT1 does not support Geographic 3D
+// CRS"), hence 'undefined' in `definition` and the gpkg_crs_wkt extension.
+constexpr std::string_view kWkt2_4979 =
+  R"w(GEODCRS["WGS 84",DATUM["World Geodetic System 1984",ELLIPSOID["WGS 84",6378137,298.257223563,)w"
+  R"w(LENGTHUNIT["metre",1]]],PRIMEM["Greenwich",0,ANGLEUNIT["degree",0.0174532925199433]],)w"
+  R"w(CS[ellipsoidal,3],AXIS["geodetic latitude (Lat)",north,ORDER[1],ANGLEUNIT["degree",0.0174532925199433]],)w"
+  R"w(AXIS["geodetic longitude (Lon)",east,ORDER[2],ANGLEUNIT["degree",0.0174532925199433]],)w"
+  R"w(AXIS["ellipsoidal height (h)",up,ORDER[3],LENGTHUNIT["metre",1]],)w"
+  R"w(USAGE[SCOPE["Geodesy. Navigation and positioning using GPS satellite system."],AREA["World."],)w"
+  R"w(BBOX[-90,-180,90,180]],ID["EPSG",4979]])w";
+constexpr std::string_view kWkt1_4326 =
+  R"w(GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563,AUTHORITY["EPSG","7030"]],)w"
+  R"w(AUTHORITY["EPSG","6326"]],PRIMEM["Greenwich",0,AUTHORITY["EPSG","8901"]],)w"
+  R"w(UNIT["degree",0.0174532925199433,AUTHORITY["EPSG","9122"]],AXIS["Latitude",NORTH],)w"
+  R"w(AXIS["Longitude",EAST],AUTHORITY["EPSG","4326"]])w";
+constexpr std::string_view kWkt2_4326 =
+  R"w(GEODCRS["WGS 84",DATUM["World Geodetic System 1984",ELLIPSOID["WGS 84",6378137,298.257223563,)w"
+  R"w(LENGTHUNIT["metre",1]]],PRIMEM["Greenwich",0,ANGLEUNIT["degree",0.0174532925199433]],)w"
+  R"w(CS[ellipsoidal,2],AXIS["geodetic latitude (Lat)",north,ORDER[1],ANGLEUNIT["degree",0.0174532925199433]],)w"
+  R"w(AXIS["geodetic longitude (Lon)",east,ORDER[2],ANGLEUNIT["degree",0.0174532925199433]],ID["EPSG",4326]])w";
+
+// Schema 1: the GeoPackage core (spec annex DDL, gpkg_crs_wkt form) and tnav's first tables.
+constexpr std::string_view kSchema1 = R"sql(
+CREATE TABLE gpkg_spatial_ref_sys (srs_name TEXT NOT NULL, srs_id INTEGER NOT NULL PRIMARY KEY,
+  organization TEXT NOT NULL, organization_coordsys_id INTEGER NOT NULL,
+  definition TEXT NOT NULL, description TEXT, definition_12_063 TEXT NOT NULL);
+CREATE TABLE gpkg_contents (table_name TEXT NOT NULL PRIMARY KEY, data_type TEXT NOT NULL,
+  identifier TEXT UNIQUE, description TEXT DEFAULT '',
+  last_change DATETIME NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')),
+  min_x DOUBLE, min_y DOUBLE, max_x DOUBLE, max_y DOUBLE, srs_id INTEGER,
+  CONSTRAINT fk_gc_r_srs_id FOREIGN KEY (srs_id) REFERENCES gpkg_spatial_ref_sys(srs_id));
+CREATE TABLE gpkg_geometry_columns (table_name TEXT NOT NULL, column_name TEXT NOT NULL,
+  geometry_type_name TEXT NOT NULL, srs_id INTEGER NOT NULL, z TINYINT NOT NULL, m TINYINT NOT NULL,
+  CONSTRAINT pk_geom_cols PRIMARY KEY (table_name, column_name),
+  CONSTRAINT uk_gc_table_name UNIQUE (table_name),
+  CONSTRAINT fk_gc_tn FOREIGN KEY (table_name) REFERENCES gpkg_contents(table_name),
+  CONSTRAINT fk_gc_srs FOREIGN KEY (srs_id) REFERENCES gpkg_spatial_ref_sys (srs_id));
+CREATE TABLE gpkg_extensions (table_name TEXT, column_name TEXT, extension_name TEXT NOT NULL,
+  definition TEXT NOT NULL, scope TEXT NOT NULL,
+  CONSTRAINT ge_tce UNIQUE (table_name, column_name, extension_name));
+INSERT INTO gpkg_extensions VALUES ('gpkg_spatial_ref_sys', 'definition_12_063', 'gpkg_crs_wkt',
+  'http://www.geopackage.org/spec130/#extension_crs_wkt', 'read-write');
+
+CREATE TABLE app_meta (id INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE, value TEXT NOT NULL);
+CREATE TABLE sessions (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE,
+  created DATETIME NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')),
+  origin_lat DOUBLE NOT NULL, origin_lon DOUBLE NOT NULL, origin_h DOUBLE NOT NULL);
+CREATE TABLE calibrations (id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL REFERENCES sessions(id), method TEXT NOT NULL,
+  created DATETIME NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')),
+  heading_bias_deg DOUBLE NOT NULL, pitch_bias_deg DOUBLE NOT NULL, range_scale DOUBLE NOT NULL,
+  offset_e_m DOUBLE NOT NULL, offset_n_m DOUBLE NOT NULL, offset_u_m DOUBLE NOT NULL,
+  residual_rms_m DOUBLE, report_json TEXT NOT NULL, active BOOLEAN NOT NULL DEFAULT 0);
+CREATE INDEX calibrations_session ON calibrations(session_id);
+CREATE TABLE observations (id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  kind TEXT NOT NULL CHECK (kind IN ('target', 'reference')), name TEXT NOT NULL,
+  time DOUBLE NOT NULL, lat DOUBLE NOT NULL, lon DOUBLE NOT NULL, h DOUBLE NOT NULL,
+  heading DOUBLE NOT NULL, pitch DOUBLE NOT NULL, roll DOUBLE NOT NULL, range DOUBLE NOT NULL,
+  source TEXT, line INTEGER);
+CREATE INDEX observations_session ON observations(session_id);
+CREATE TRIGGER observations_immutable BEFORE UPDATE ON observations
+  BEGIN SELECT RAISE(ABORT, 'raw observations are immutable'); END;
+CREATE TABLE targets (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  observation_id INTEGER NOT NULL UNIQUE REFERENCES observations(id),
+  name TEXT NOT NULL, session TEXT NOT NULL, time DATETIME,
+  lat DOUBLE, lon DOUBLE, h DOUBLE, e DOUBLE, n DOUBLE, u DOUBLE,
+  calibrated BOOLEAN NOT NULL DEFAULT 0, calibration_id INTEGER REFERENCES calibrations(id));
+CREATE INDEX targets_session ON targets(session_id);
+CREATE TABLE reference_points (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
+  session_id INTEGER NOT NULL REFERENCES sessions(id), name TEXT NOT NULL, session TEXT NOT NULL,
+  lat DOUBLE NOT NULL, lon DOUBLE NOT NULL, h DOUBLE NOT NULL, sigma_m DOUBLE NOT NULL,
+  UNIQUE (session_id, name));
+CREATE TABLE observer_positions (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  observation_id INTEGER NOT NULL REFERENCES observations(id),
+  session TEXT NOT NULL, sighted TEXT NOT NULL, time DATETIME,
+  lat DOUBLE NOT NULL, lon DOUBLE NOT NULL, h DOUBLE NOT NULL, heading DOUBLE NOT NULL, pitch DOUBLE NOT NULL);
+)sql";
+
+// Schema 1, after the SRS rows the contents refer to.
+constexpr std::string_view kSchema1Rows = R"sql(
+INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id) VALUES
+  ('targets', 'features', 'targets', 'Targets positioned by tnav (derived from observations)', 4979),
+  ('reference_points', 'features', 'reference_points', 'Known points used for calibration', 4979),
+  ('observer_positions', 'features', 'observer_positions', 'Observer GNSS/INS positions, as measured', 4979),
+  ('sessions', 'attributes', 'sessions', 'Survey sessions', NULL),
+  ('observations', 'attributes', 'observations', 'Raw observations, as measured (immutable)', NULL),
+  ('calibrations', 'attributes', 'calibrations', 'Calibrations of the observer set-up', NULL),
+  ('app_meta', 'attributes', 'app_meta', 'tnav project metadata and schema version', NULL);
+INSERT INTO gpkg_geometry_columns VALUES
+  ('targets', 'geom', 'POINT', 4979, 1, 0),
+  ('reference_points', 'geom', 'POINT', 4979, 1, 0),
+  ('observer_positions', 'geom', 'POINT', 4979, 1, 0);
+INSERT INTO app_meta (key, value) VALUES ('application', 'tnav');
+)sql";
+
+// Schema 2: the uncertainty figures of each target (metres).
+constexpr std::string_view kSchema2 = R"sql(
+ALTER TABLE targets ADD COLUMN ce90 DOUBLE;
+ALTER TABLE targets ADD COLUMN le90 DOUBLE;
+ALTER TABLE targets ADD COLUMN sep DOUBLE;
+)sql";
+
+void insert_srs_rows(Connection& db)
+{
+  Statement s = db.prepare("INSERT INTO gpkg_spatial_ref_sys (srs_name, srs_id, organization, "
+                           "organization_coordsys_id, definition, description, definition_12_063) "
+                           "VALUES (?, ?, ?, ?, ?, ?, ?)");
+  s.bind(1, "Undefined cartesian SRS").bind(2, -1).bind(3, "NONE").bind(4, -1).bind(5, "undefined")
+    .bind(6, "undefined cartesian coordinate reference system").bind(7, "undefined").run();
+  s.bind(1, "Undefined geographic SRS").bind(2, 0).bind(3, "NONE").bind(4, 0).bind(5, "undefined")
+    .bind(6, "undefined geographic coordinate reference system").bind(7, "undefined").run();
+  s.bind(1, "WGS 84 geodetic").bind(2, 4326).bind(3, "EPSG").bind(4, 4326).bind(5, kWkt1_4326)
+    .bind(6, "longitude/latitude coordinates in decimal degrees on the WGS 84 spheroid").bind(7, kWkt2_4326).run();
+  s.bind(1, "WGS 84 (3D)").bind(2, 4979).bind(3, "EPSG").bind(4, 4979).bind(5, "undefined")
+    .bind(6, "WGS 84 geographic 3D: longitude, latitude (degrees), ellipsoidal height (metres)")
+    .bind(7, kWkt2_4979).run();
+}
+
+void set_version(Connection& db, int version)
+{
+  db.prepare("INSERT INTO app_meta (key, value) VALUES ('schema_version', ?) "
+             "ON CONFLICT (key) DO UPDATE SET value = excluded.value")
+    .bind(1, std::to_string(version))
+    .run();
+  touch_contents(db, "app_meta");
+}
+
+std::optional<std::span<const std::uint8_t>> blob_arg(sqlite3_value* v)
+{
+  if (sqlite3_value_type(v) != SQLITE_BLOB)
+  {
+    return std::nullopt;
+  }
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_value_blob(v));
+  return std::span<const std::uint8_t>(data, static_cast<std::size_t>(sqlite3_value_bytes(v)));
+}
+
+enum class Bound
+{
+  min_x,
+  max_x,
+  min_y,
+  max_y,
+  min_z,
+  max_z,
+};
+
+template <Bound B>
+void st_bound(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  const auto blob = blob_arg(argv[0]);
+  const auto g = blob ? read_envelope(*blob) : std::nullopt;
+  if (!g || g->empty)
+  {
+    sqlite3_result_null(ctx);
+    return;
+  }
+  std::optional<double> value;
+  switch (B)
+  {
+  case Bound::min_x: value = g->min_x; break;
+  case Bound::max_x: value = g->max_x; break;
+  case Bound::min_y: value = g->min_y; break;
+  case Bound::max_y: value = g->max_y; break;
+  case Bound::min_z: value = g->min_z; break;
+  case Bound::max_z: value = g->max_z; break;
+  }
+  if (value)
+  {
+    sqlite3_result_double(ctx, *value);
+  }
+  else
+  {
+    sqlite3_result_null(ctx);
+  }
+}
+
+void st_is_empty(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  const auto blob = blob_arg(argv[0]);
+  const auto g = blob ? read_envelope(*blob) : std::nullopt;
+  if (!blob || blob->size() < 8 || (*blob)[0] != 'G' || (*blob)[1] != 'P')
+  {
+    sqlite3_result_null(ctx);
+    return;
+  }
+  // A valid header whose body we cannot bound (a non-point without envelope) is not empty.
+  sqlite3_result_int(ctx, g && g->empty ? 1 : 0);
+}
+
+void st_srid(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  const auto blob = blob_arg(argv[0]);
+  const auto g = blob ? read_envelope(*blob) : std::nullopt;
+  if (!g)
+  {
+    sqlite3_result_null(ctx);
+    return;
+  }
+  sqlite3_result_int(ctx, g->srs_id);
+}
+
+void st_geometry_type(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  static constexpr std::string_view names[] = {"GEOMETRY", "POINT", "LINESTRING", "POLYGON", "MULTIPOINT",
+    "MULTILINESTRING", "MULTIPOLYGON", "GEOMETRYCOLLECTION"};
+  const auto blob = blob_arg(argv[0]);
+  const auto g = blob ? read_envelope(*blob) : std::nullopt;
+  if (!g || g->wkb_type >= std::size(names))
+  {
+    sqlite3_result_null(ctx);
+    return;
+  }
+  const std::string_view name = names[g->wkb_type];
+  sqlite3_result_text(ctx, name.data(), static_cast<int>(name.size()), SQLITE_STATIC);
+}
+
+} // namespace
+
+void migrate(Connection& db, int from, int to)
+{
+  if (from < 1 && to >= 1)
+  {
+    db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
+    insert_srs_rows(db);
+    db.exec(std::string(kSchema1Rows), "registering the layers (schema 1)");
+  }
+  if (from < 2 && to >= 2)
+  {
+    db.exec(std::string(kSchema2), "migrating to schema 2");
+    touch_contents(db, "targets");
+  }
+  set_version(db, to);
+}
+
+void register_sql_functions(Connection& db)
+{
+  struct Function
+  {
+    const char* name;
+    void (*f)(sqlite3_context*, int, sqlite3_value**);
+  };
+  static constexpr Function functions[] = {
+    {"ST_MinX", st_bound<Bound::min_x>},
+    {"ST_MaxX", st_bound<Bound::max_x>},
+    {"ST_MinY", st_bound<Bound::min_y>},
+    {"ST_MaxY", st_bound<Bound::max_y>},
+    {"ST_MinZ", st_bound<Bound::min_z>},
+    {"ST_MaxZ", st_bound<Bound::max_z>},
+    {"ST_IsEmpty", st_is_empty},
+    {"ST_SRID", st_srid},
+    {"ST_GeometryType", st_geometry_type},
+  };
+  for (const Function& fn : functions)
+  {
+    const int rc = sqlite3_create_function_v2(db.handle(), fn.name, 1,
+      SQLITE_UTF8 | SQLITE_DETERMINISTIC | SQLITE_INNOCUOUS, nullptr, fn.f, nullptr, nullptr, nullptr);
+    if (rc != SQLITE_OK)
+    {
+      fail(db.handle(), rc, db.file(), fmt::format("registering the SQL function {}", fn.name));
+    }
+  }
+}
+
+void touch_contents(Connection& db, std::string_view table)
+{
+  bool feature = false;
+  for (const std::string_view t : kFeatureTables)
+  {
+    feature = feature || t == table;
+  }
+  if (feature)
+  {
+    db.prepare(fmt::format("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now'), "
+                           "(min_x, max_x, min_y, max_y) = (SELECT min(ST_MinX(geom)), max(ST_MaxX(geom)), "
+                           "min(ST_MinY(geom)), max(ST_MaxY(geom)) FROM \"{}\") WHERE table_name = ?",
+                 table))
+      .bind(1, table)
+      .run();
+  }
+  else
+  {
+    db.prepare("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now') WHERE table_name = ?")
+      .bind(1, table)
+      .run();
+  }
+}
+
+} // namespace tnav::storage::detail

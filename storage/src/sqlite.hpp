@@ -1,0 +1,117 @@
+#pragma once
+/// @file
+/// Private RAII wrappers of the SQLite C API: a connection, a prepared statement and a
+/// transaction. Not part of the public headers (sqlite3.h stays out of them).
+/// Thread safety: one object is used by one thread at a time; SQLite itself is built serialized.
+
+#include <tnav/storage/project.hpp>
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace tnav::storage::detail
+{
+
+/// Throws StorageError naming `file` and what was being done, with SQLite's message and code.
+[[noreturn]] void fail(sqlite3* db, int rc, std::string_view file, std::string_view doing);
+
+class Statement;
+
+/// One open SQLite connection. Move-only; closes in the destructor.
+class Connection
+{
+public:
+  Connection(const std::string& file, int flags);
+  ~Connection();
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  Connection(Connection&& other) noexcept;
+  Connection& operator=(Connection&& other) noexcept;
+
+  [[nodiscard]] sqlite3* handle() const noexcept { return db_; }
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+
+  /// Runs one or more statements without parameters.
+  void exec(const std::string& sql, std::string_view doing = "running SQL");
+  [[nodiscard]] Statement prepare(std::string_view sql) const;
+  /// The first column of the first row of a query without parameters, or nullopt.
+  [[nodiscard]] std::optional<std::int64_t> query_int(std::string_view sql) const;
+  [[nodiscard]] std::optional<std::string> query_text(std::string_view sql) const;
+  [[nodiscard]] std::int64_t last_insert_rowid() const noexcept;
+
+private:
+  sqlite3* db_ = nullptr;
+  std::string file_;
+};
+
+/// A prepared statement. Bind parameters are 1-based; text is copied (SQLITE_TRANSIENT).
+class Statement
+{
+public:
+  Statement(const Connection& db, std::string_view sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&&) = delete;
+
+  Statement& bind(int index, double value);
+  Statement& bind(int index, std::int64_t value);
+  Statement& bind(int index, int value) { return bind(index, static_cast<std::int64_t>(value)); }
+  Statement& bind(int index, std::string_view value);
+  Statement& bind(int index, const char* value) { return bind(index, std::string_view(value)); }
+  Statement& bind(int index, const std::string& value) { return bind(index, std::string_view(value)); }
+  Statement& bind_blob(int index, const void* data, int size);
+  Statement& bind_null(int index);
+  template <typename T>
+  Statement& bind(int index, const std::optional<T>& value)
+  {
+    return value ? bind(index, *value) : bind_null(index);
+  }
+
+  /// Steps once: true when a row is available, false when done.
+  bool step();
+  /// Steps to completion, expecting no rows (INSERT, UPDATE, DDL).
+  void run();
+  /// Resets for new bindings (bindings are cleared).
+  void reset();
+
+  [[nodiscard]] bool is_null(int column) const;
+  [[nodiscard]] double column_double(int column) const;
+  [[nodiscard]] std::int64_t column_int(int column) const;
+  [[nodiscard]] std::string column_text(int column) const;
+  [[nodiscard]] std::optional<double> column_optional_double(int column) const;
+  [[nodiscard]] std::optional<std::int64_t> column_optional_int(int column) const;
+
+private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string file_;
+};
+
+/// `BEGIN IMMEDIATE` (or `BEGIN` for reads) in the constructor; `ROLLBACK` in the destructor unless
+/// `commit()` ran.
+class Transaction
+{
+public:
+  enum class Kind
+  {
+    deferred,
+    immediate,
+  };
+  explicit Transaction(Connection& db, Kind kind = Kind::immediate);
+  ~Transaction();
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  void commit();
+
+private:
+  Connection& db_;
+  bool done_ = false;
+};
+
+} // namespace tnav::storage::detail
