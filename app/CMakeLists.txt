@@ -3,9 +3,16 @@ configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app
 add_executable(tnav
   src/main.cpp
   src/cli.cpp
+  src/cmd_export.cpp
+  src/cmd_import.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
+  src/cmd_measure.cpp
+  src/cmd_new.cpp
+  src/cmd_sessions.cpp
+  src/cmd_targets.cpp
   src/output.cpp
+  src/project_io.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -46,6 +46,12 @@ int run(int argc, char** argv)
   app.fallthrough(false);
   add_locate(app);
   add_inverse(app);
+  add_new(app);
+  add_import(app);
+  add_sessions(app);
+  add_targets(app);
+  add_measure(app);
+  add_export(app);
 
   try
   {

@@ -21,6 +21,12 @@ int run(int argc, char** argv);
 
 void add_locate(CLI::App& app);
 void add_inverse(CLI::App& app);
+void add_new(CLI::App& app);
+void add_import(CLI::App& app);
+void add_sessions(CLI::App& app);
+void add_targets(CLI::App& app);
+void add_measure(CLI::App& app);
+void add_export(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

@@ -1,0 +1,77 @@
+// tnav import: observations (and reference points) into a session, atomically.
+
+#include "cli.hpp"
+#include "output.hpp"
+#include "project_io.hpp"
+
+#include <tnav/core/csv.hpp>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct ImportCmdOptions
+{
+  std::string file;
+  std::string observations;
+  std::string references;
+  std::string session;
+  bool allow_duplicates = false;
+  bool json = false;
+};
+
+void run_import(const ImportCmdOptions& o)
+{
+  // Parse everything before touching the project: a bad row anywhere imports nothing.
+  const std::vector<Sighting> sightings = read_observations_csv(std::filesystem::path(o.observations));
+  const std::vector<ReferencePoint> references =
+    o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
+  storage::Project project = open_project(o.file, true);
+  storage::ImportOptions options;
+  options.session = o.session.empty() ? std::filesystem::path(o.observations).stem().string() : o.session;
+  options.allow_duplicates = o.allow_duplicates;
+  options.source = o.observations;
+  options.references_source = o.references;
+  const storage::ImportResult r = project.import(sightings, references, options);
+  if (o.json)
+  {
+    print_json({{"session", options.session}, {"created_session", r.created_session},
+      {"observations", r.observations}, {"targets", r.targets}, {"references", r.references}});
+    return;
+  }
+  Table(fmt::format("imported into session '{}'{}", options.session, r.created_session ? " (new)" : ""))
+    .row("observations", std::to_string(r.observations))
+    .row("targets", std::to_string(r.targets))
+    .row("reference points", std::to_string(r.references))
+    .print();
+}
+
+} // namespace
+
+void add_import(CLI::App& app)
+{
+  auto opts = std::make_shared<ImportCmdOptions>();
+  CLI::App* cmd = app.add_subcommand("import",
+    "Import an observation file (and reference points) into a session, all or nothing");
+  cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
+  cmd->add_option("OBS", opts->observations,
+       "Observation CSV: time, kind, name, lat, lon, h, heading, pitch, range [, roll]")
+    ->required();
+  cmd->add_option("--references", opts->references, "Reference point CSV: name, lat, lon, h [, sigma]")
+    ->type_name("REF.csv");
+  cmd->add_option("--session", opts->session, "Session to import into (created if new; default: OBS's file stem)")
+    ->type_name("S");
+  cmd->add_flag("--allow-duplicates", opts->allow_duplicates,
+    "Import observations identical to ones already in the session");
+  cmd->add_flag("--json", opts->json,
+    "Print one JSON object: session, created_session, observations, targets, references");
+  cmd->callback([opts] { run_import(*opts); });
+}
+
+} // namespace tnav::app
