@@ -14,6 +14,14 @@ add_executable(tnav_core_tests
 target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib GTest::gtest_main)
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
+find_package(SQLite3 REQUIRED)
+add_executable(tnav_storage_tests
+  storage/geometry_test.cpp
+  storage/project_test.cpp
+)
+target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQLite::SQLite3 GTest::gtest_main)
+gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT 60)
+
 add_subdirectory(cli)
 
 if(TNAV_BUILD_BENCHMARKS)

@@ -1,0 +1,430 @@
+// The project file: GeoPackage header and tables, import (atomic, duplicates, names), calibration
+// storage and recomputation, migrations, refusals. Each test works in its own temporary directory.
+
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/positioning.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+#include <cmath>
+#include <random>
+
+namespace
+{
+
+namespace fs = std::filesystem;
+using tnav::storage::Project;
+
+class ProjectTest : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / (std::string("tnav_storage_") + info->test_suite_name() + "_" + info->name() +
+                                        "_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  [[nodiscard]] fs::path path(const std::string& name) const { return dir_ / name; }
+
+  fs::path dir_;
+};
+
+// Raw SQL access beside tnav, as another client would have.
+class RawDb
+{
+public:
+  explicit RawDb(const fs::path& file, bool write = false)
+  {
+    EXPECT_EQ(sqlite3_open_v2(file.string().c_str(), &db_, write ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY,
+                nullptr),
+      SQLITE_OK);
+  }
+  ~RawDb() { sqlite3_close(db_); }
+  RawDb(const RawDb&) = delete;
+  RawDb& operator=(const RawDb&) = delete;
+
+  std::string text(const std::string& sql)
+  {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK) << sqlite3_errmsg(db_);
+    std::string out;
+    if (sqlite3_step(s) == SQLITE_ROW && sqlite3_column_type(s, 0) != SQLITE_NULL)
+    {
+      out = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    }
+    sqlite3_finalize(s);
+    return out;
+  }
+  std::int64_t integer(const std::string& sql) { return std::stoll(text(sql)); }
+  double real(const std::string& sql)
+  {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK) << sqlite3_errmsg(db_);
+    const double v = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_double(s, 0) : std::nan("");
+    sqlite3_finalize(s);
+    return v;
+  }
+  int exec(const std::string& sql) { return sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr); }
+  [[nodiscard]] std::string error() const { return sqlite3_errmsg(db_); }
+
+private:
+  sqlite3* db_ = nullptr;
+};
+
+tnav::Sighting sighting(std::string name, double heading, double range, std::size_t line,
+  tnav::SightingKind kind = tnav::SightingKind::target)
+{
+  tnav::Sighting s;
+  s.name = std::move(name);
+  s.kind = kind;
+  s.line = line;
+  s.observation = {1.8e9 + static_cast<double>(line), {45, 126, 200}, {heading, 2, 0}, range};
+  return s;
+}
+
+std::vector<tnav::Sighting> survey()
+{
+  return {sighting("T1", 30, 1000, 2), sighting("T2", 120, 850, 3),
+    sighting("R1", 200, 400, 4, tnav::SightingKind::reference)};
+}
+
+std::vector<tnav::ReferencePoint> references()
+{
+  return {{"R1", {44.9966, 125.9984, 203.5}, 0.05}};
+}
+
+tnav::storage::ImportOptions options(const std::string& session = "s1")
+{
+  tnav::storage::ImportOptions o;
+  o.session = session;
+  o.source = "obs.csv";
+  o.references_source = "ref.csv";
+  return o;
+}
+
+std::string error_of(const auto& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const tnav::Error& e)
+  {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_F(ProjectTest, NewFileIsAGeoPackage13)
+{
+  {
+    const Project p = Project::create(path("p.gpkg"));
+    EXPECT_EQ(p.schema_version(), tnav::storage::kSchemaVersion);
+  }
+  RawDb db(path("p.gpkg"));
+  EXPECT_EQ(db.integer("PRAGMA application_id"), 0x47504B47);
+  EXPECT_EQ(db.integer("PRAGMA user_version"), 10300);
+  EXPECT_EQ(db.text("PRAGMA journal_mode"), "delete");
+  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"),
+    std::to_string(tnav::storage::kSchemaVersion));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_geometry_columns WHERE geometry_type_name = 'POINT' AND "
+                       "srs_id = 4979 AND z = 1 AND m = 0"),
+    3);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_contents WHERE data_type = 'attributes' AND srs_id IS NULL"), 4);
+  EXPECT_EQ(db.text("SELECT organization_coordsys_id FROM gpkg_spatial_ref_sys WHERE srs_id = 4979"), "4979");
+  EXPECT_NE(db.text("SELECT definition_12_063 FROM gpkg_spatial_ref_sys WHERE srs_id = 4979").find("CS[ellipsoidal,3]"),
+    std::string::npos);
+  EXPECT_FALSE(fs::exists(path("p.gpkg-journal")));
+  EXPECT_FALSE(fs::exists(path("p.gpkg-wal")));
+}
+
+TEST_F(ProjectTest, CreateRefusesAnExistingFile)
+{
+  std::ofstream(path("p.gpkg")) << "precious";
+  EXPECT_NE(error_of([&] { (void)Project::create(path("p.gpkg")); }).find("already exists"), std::string::npos);
+  std::ifstream in(path("p.gpkg"));
+  std::string text;
+  in >> text;
+  EXPECT_EQ(text, "precious");
+}
+
+TEST_F(ProjectTest, ImportStoresRawObservationsAndPositionedTargets)
+{
+  Project p = Project::create(path("p.gpkg"));
+  const auto rows = survey();
+  const auto r = p.import(rows, references(), options());
+  EXPECT_TRUE(r.created_session);
+  EXPECT_EQ(r.observations, 3);
+  EXPECT_EQ(r.targets, 2);
+  EXPECT_EQ(r.references, 1);
+
+  const auto targets = p.targets(std::string("s1"));
+  ASSERT_EQ(targets.size(), 2U);
+  const tnav::LocalFrame frame(rows[0].observation.observer);
+  for (std::size_t i = 0; i < 2; ++i)
+  {
+    const tnav::TargetFix f = tnav::locate(rows[i].observation);
+    EXPECT_EQ(targets[i].name, rows[i].name);
+    EXPECT_EQ(targets[i].position, f.geodetic);
+    EXPECT_LT((targets[i].enu - frame.enu_from_ecef(f.ecef)).norm(), 1e-9);
+    EXPECT_EQ(targets[i].observation, rows[i].observation);
+    EXPECT_FALSE(targets[i].calibrated);
+  }
+  const auto sessions = p.sessions();
+  ASSERT_EQ(sessions.size(), 1U);
+  EXPECT_EQ(sessions[0].name, "s1");
+  EXPECT_EQ(sessions[0].targets, 2);
+  EXPECT_EQ(sessions[0].observations, 3);
+  EXPECT_EQ(sessions[0].references, 1);
+  EXPECT_EQ(p.observations("s1").size(), 3U);
+  EXPECT_TRUE(p.check_integrity().ok);
+
+  // gpkg_contents keeps the extent of the geometries, as GDAL does.
+  RawDb db(path("p.gpkg"));
+  const double min_y = std::min(targets[0].position.lat, targets[1].position.lat);
+  const double max_x = std::max(targets[0].position.lon, targets[1].position.lon);
+  EXPECT_EQ(db.real("SELECT min_y FROM gpkg_contents WHERE table_name = 'targets'"), min_y);
+  EXPECT_EQ(db.real("SELECT max_x FROM gpkg_contents WHERE table_name = 'targets'"), max_x);
+  EXPECT_EQ(db.text("SELECT length(last_change) FROM gpkg_contents WHERE table_name = 'targets'"), "24");
+}
+
+TEST_F(ProjectTest, ABadRowImportsNothing)
+{
+  Project p = Project::create(path("p.gpkg"));
+  auto rows = survey();
+  rows.push_back(sighting("R1", 10, 100, 9)); // a target named like a reference point
+  const std::string message = error_of([&] { p.import(rows, references(), options()); });
+  EXPECT_NE(message.find("obs.csv:9"), std::string::npos) << message;
+  EXPECT_NE(message.find("'R1'"), std::string::npos) << message;
+  EXPECT_TRUE(p.sessions().empty());
+  RawDb db(path("p.gpkg"));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM observations"), 0);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM reference_points"), 0);
+}
+
+TEST_F(ProjectTest, ANonFiniteObservationIsRefusedWithItsLine)
+{
+  Project p = Project::create(path("p.gpkg"));
+  auto rows = survey();
+  rows[1].observation.range = std::numeric_limits<double>::infinity();
+  const std::string message = error_of([&] { p.import(rows, {}, options()); });
+  EXPECT_NE(message.find("obs.csv:3: column range"), std::string::npos) << message;
+  EXPECT_TRUE(p.sessions().empty());
+}
+
+TEST_F(ProjectTest, DuplicatesAreRefusedUnlessAllowed)
+{
+  Project p = Project::create(path("p.gpkg"));
+  p.import(survey(), references(), options());
+  const std::string message = error_of([&] { p.import(survey(), references(), options()); });
+  EXPECT_NE(message.find("repeats obs.csv line 2"), std::string::npos) << message;
+  EXPECT_EQ(p.session("s1").observations, 3);
+
+  auto twice = survey();
+  twice.push_back(twice[0]);
+  twice.back().line = 7;
+  EXPECT_NE(error_of([&] { p.import(twice, {}, options("s2")); }).find("obs.csv:7"), std::string::npos);
+
+  auto allow = options();
+  allow.allow_duplicates = true;
+  p.import(survey(), references(), allow);
+  EXPECT_EQ(p.session("s1").observations, 6);
+  // The same observations in another session are not duplicates.
+  p.import(survey(), references(), options("s3"));
+  EXPECT_EQ(p.session("s3").observations, 3);
+}
+
+TEST_F(ProjectTest, NamesAreBoundNotSpliced)
+{
+  Project p = Project::create(path("p.gpkg"));
+  const std::string evil = "x'); DROP TABLE targets;--";
+  std::vector<tnav::Sighting> rows{sighting(evil, 10, 100, 2)};
+  p.import(rows, {}, options(evil + "\""));
+  const auto targets = p.targets(evil + "\"");
+  ASSERT_EQ(targets.size(), 1U);
+  EXPECT_EQ(targets[0].name, evil);
+  EXPECT_EQ(targets[0].session, evil + "\"");
+}
+
+TEST_F(ProjectTest, ACalibrationIsStoredAndTheTargetsRecomputed)
+{
+  Project p = Project::create(path("p.gpkg"));
+  const auto rows = survey();
+  p.import(rows, references(), options());
+  tnav::Calibration cal;
+  cal.heading_bias = 0.25;
+  cal.pitch_bias = -0.1;
+  cal.range_scale = 1.001;
+  cal.observer_offset_enu = tnav::Vector3(0.3, -0.2, 0.1);
+  const std::string report = R"({"method":"paper","residual_rms_m":0.02})";
+  const std::int64_t id = p.store_calibration("s1", "paper", cal, 0.02, report);
+
+  const auto stored = p.active_calibration("s1");
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->id, id);
+  EXPECT_EQ(stored->method, "paper");
+  EXPECT_EQ(stored->report_json, report);
+  EXPECT_EQ(stored->calibration.heading_bias, 0.25);
+  EXPECT_EQ(stored->calibration.observer_offset_enu, cal.observer_offset_enu);
+  EXPECT_EQ(stored->created.size(), 24U);
+  EXPECT_EQ(p.session("s1").calibration, "paper");
+
+  const auto targets = p.targets(std::string("s1"));
+  for (std::size_t i = 0; i < 2; ++i)
+  {
+    const tnav::TargetFix f = tnav::locate(tnav::apply(cal, rows[i].observation));
+    EXPECT_EQ(targets[i].position, f.geodetic);
+    EXPECT_TRUE(targets[i].calibrated);
+    EXPECT_EQ(targets[i].calibration_id, id);
+    EXPECT_EQ(targets[i].observation, rows[i].observation) << "raw observations are kept as measured";
+  }
+  const auto raw = p.targets(std::string("s1"), true);
+  EXPECT_EQ(raw[0].position, tnav::locate(rows[0].observation).geodetic);
+  EXPECT_FALSE(raw[0].calibrated);
+
+  // Later imports into the session are positioned with its calibration.
+  std::vector<tnav::Sighting> more{sighting("T3", 300, 500, 5)};
+  p.import(more, {}, options());
+  EXPECT_EQ(p.targets(std::string("s1")).back().position, tnav::locate(tnav::apply(cal, more[0].observation)).geodetic);
+
+  p.remove_calibration("s1");
+  EXPECT_FALSE(p.active_calibration("s1"));
+  EXPECT_EQ(p.calibrations("s1").size(), 1U);
+  const auto back = p.targets(std::string("s1"));
+  EXPECT_EQ(back[0].position, tnav::locate(rows[0].observation).geodetic);
+  EXPECT_FALSE(back[0].calibrated);
+  EXPECT_TRUE(p.check_integrity().ok);
+}
+
+TEST_F(ProjectTest, RawObservationsAreImmutable)
+{
+  {
+    Project p = Project::create(path("p.gpkg"));
+    p.import(survey(), {}, options());
+  }
+  RawDb db(path("p.gpkg"), true);
+  EXPECT_NE(db.exec("UPDATE observations SET range = 1"), SQLITE_OK);
+  EXPECT_NE(db.error().find("immutable"), std::string::npos);
+}
+
+TEST_F(ProjectTest, AFirstSchemaFileMigrates)
+{
+  {
+    Project p = Project::create(path("old.gpkg"), {.schema_version = 1, .name = {}});
+    p.import(survey(), references(), options());
+  }
+  {
+    // Read-only: readable as it is, not migrated.
+    const Project ro = Project::open(path("old.gpkg"), tnav::storage::OpenMode::read_only);
+    EXPECT_EQ(ro.schema_version(), 1);
+    EXPECT_EQ(ro.targets(std::nullopt).size(), 2U);
+    EXPECT_FALSE(ro.targets(std::nullopt)[0].ce90);
+  }
+  {
+    Project p = Project::open(path("old.gpkg"));
+    EXPECT_EQ(p.schema_version(), 2);
+    EXPECT_EQ(p.targets(std::nullopt).size(), 2U);
+    EXPECT_TRUE(p.check_integrity().ok);
+  }
+  RawDb db(path("old.gpkg"));
+  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "2");
+  EXPECT_EQ(db.integer("SELECT count(*) FROM pragma_table_info('targets') WHERE name IN ('ce90', 'le90', 'sep')"), 3);
+  EXPECT_FALSE(fs::exists(path("old.gpkg.schema1.bak")));
+}
+
+TEST_F(ProjectTest, RefusesNewerAndForeignFiles)
+{
+  (void)Project::create(path("new.gpkg"));
+  {
+    RawDb db(path("new.gpkg"), true);
+    ASSERT_EQ(db.exec("UPDATE app_meta SET value = '99' WHERE key = 'schema_version'"), SQLITE_OK);
+  }
+  EXPECT_NE(error_of([&] { (void)Project::open(path("new.gpkg")); }).find("newer tnav"), std::string::npos);
+
+  std::ofstream(path("text.gpkg")) << "name,lat,lon,h\nthis is not a database, but long enough to look like one\n";
+  EXPECT_NE(error_of([&] { (void)Project::open(path("text.gpkg")); }).find("not an SQLite database"),
+    std::string::npos);
+
+  {
+    sqlite3* db = nullptr;
+    sqlite3_open(path("plain.sqlite").string().c_str(), &db);
+    sqlite3_exec(db, "CREATE TABLE t (x)", nullptr, nullptr, nullptr);
+    sqlite3_close(db);
+  }
+  EXPECT_NE(error_of([&] { (void)Project::open(path("plain.sqlite")); }).find("not a tnav project"),
+    std::string::npos);
+
+  {
+    sqlite3* db = nullptr;
+    sqlite3_open(path("other.gpkg").string().c_str(), &db);
+    sqlite3_exec(db, "PRAGMA application_id = 1196444487; PRAGMA user_version = 10300; CREATE TABLE t (x)", nullptr,
+      nullptr, nullptr);
+    sqlite3_close(db);
+  }
+  EXPECT_NE(error_of([&] { (void)Project::open(path("other.gpkg")); }).find("not a tnav project"),
+    std::string::npos);
+  EXPECT_NE(error_of([&] { (void)Project::open(path("missing.gpkg")); }).find("no such project file"),
+    std::string::npos);
+}
+
+TEST_F(ProjectTest, UnknownSessionNamesTheKnownOnes)
+{
+  Project p = Project::create(path("p.gpkg"));
+  p.import(survey(), {}, options("alpha"));
+  const std::string message = error_of([&] { (void)p.targets(std::string("beta")); });
+  EXPECT_NE(message.find("'beta'"), std::string::npos);
+  EXPECT_NE(message.find("'alpha'"), std::string::npos);
+}
+
+TEST_F(ProjectTest, WritesThroughGdalStyleRtreeTriggers)
+{
+  {
+    Project p = Project::create(path("p.gpkg"));
+    p.import(survey(), {}, options());
+  }
+  {
+    // What GDAL adds when it opens the file for update: an R-tree whose triggers call ST_* functions
+    // that plain SQLite does not have.
+    RawDb db(path("p.gpkg"), true);
+    ASSERT_EQ(db.exec("CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
+                      "CREATE TRIGGER rtree_targets_geom_update1 AFTER UPDATE OF geom ON targets "
+                      "WHEN OLD.fid = NEW.fid AND (NEW.geom NOTNULL AND NOT ST_IsEmpty(NEW.geom)) BEGIN "
+                      "INSERT OR REPLACE INTO rtree_targets_geom VALUES (NEW.fid, ST_MinX(NEW.geom), "
+                      "ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)); END;"
+                      "CREATE TRIGGER rtree_targets_geom_insert AFTER INSERT ON targets "
+                      "WHEN (NEW.geom NOT NULL AND NOT ST_IsEmpty(NEW.geom)) BEGIN "
+                      "INSERT OR REPLACE INTO rtree_targets_geom VALUES (NEW.fid, ST_MinX(NEW.geom), "
+                      "ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)); END;"),
+      SQLITE_OK)
+      << db.error();
+  }
+  Project p = Project::open(path("p.gpkg"));
+  std::vector<tnav::Sighting> more{sighting("T9", 10, 100, 8)};
+  p.import(more, {}, options());
+  tnav::Calibration cal;
+  cal.heading_bias = 0.1;
+  p.store_calibration("s1", "paper", cal, 0, "{}");
+  RawDb db(path("p.gpkg"));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), 3);
+  const auto t = p.targets(std::string("s1")).back();
+  // R-tree bounds are 32-bit floats, rounded outwards.
+  EXPECT_NEAR(std::stod(db.text("SELECT minx FROM rtree_targets_geom WHERE id = " + std::to_string(t.fid))),
+    t.position.lon, 1e-4);
+}
+
+TEST_F(ProjectTest, ReadOnlyOpenCannotWrite)
+{
+  (void)Project::create(path("p.gpkg"));
+  Project p = Project::open(path("p.gpkg"), tnav::storage::OpenMode::read_only);
+  EXPECT_NE(error_of([&] { p.import(survey(), {}, options()); }).find("read-only"), std::string::npos);
+}
+
+} // namespace
