@@ -13,6 +13,7 @@ add_executable(tnav
   src/cmd_targets.cpp
   src/output.cpp
   src/project_io.cpp
+  src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

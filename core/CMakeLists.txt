@@ -1,4 +1,5 @@
 add_library(tnav_core
+  src/calibrate.cpp
   src/calibration.cpp
   src/csv.cpp
   src/geodesy.cpp
@@ -6,6 +7,7 @@ add_library(tnav_core
   src/inverse.cpp
   src/parse.cpp
   src/positioning.cpp
+  src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
