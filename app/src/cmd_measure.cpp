@@ -5,10 +5,13 @@
 #include "project_io.hpp"
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/uncertainty.hpp>
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -28,11 +31,33 @@ struct MeasureOptions
   bool json = false;
 };
 
+// 1-sigma of the measures under the paper's sensor model: the systematic errors two shots of one
+// set-up share cancel where the geometry allows, and the observer's position error entirely when
+// both were shot from one fix.
+InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
+{
+  const bool same_fix = a.observation.observer == b.observation.observer;
+  const Covariance3 cov = difference_covariance(a.observation, b.observation, SensorModel::paper(), same_fix);
+  return inverse_uncertainty(LocalFrame(a.position).enu(b.position), cov);
+}
+
 nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv)
 {
+  const InverseUncertainty u = measure_uncertainty(a, b);
+  // NaN (an undefined angle) prints as null.
+  const auto sigma = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
   return {{"from", a.name}, {"to", b.name}, {"slant_range", inv.slant_range},
     {"horizontal_range", inv.horizontal_range}, {"height_difference", inv.height_difference},
-    {"azimuth", inv.azimuth}, {"elevation", inv.elevation}};
+    {"azimuth", inv.azimuth}, {"elevation", inv.elevation},
+    {"sigma", {{"slant_range", sigma(u.slant_range)}, {"horizontal_range", sigma(u.horizontal_range)},
+                {"height_difference", sigma(u.height_difference)}, {"azimuth", sigma(u.azimuth)},
+                {"elevation", sigma(u.elevation)}}}};
+}
+
+std::string plus_minus(double value, double sigma, int decimals, std::string_view unit)
+{
+  return std::isfinite(sigma) ? fmt::format("{:.{}f} {} +- {:.{}f} (1 sigma)", value, decimals, unit, sigma, decimals)
+                              : fmt::format("{:.{}f} {}", value, decimals, unit);
 }
 
 void run_measure(const MeasureOptions& o)
@@ -92,12 +117,13 @@ void run_measure(const MeasureOptions& o)
       print_json(measure_json(a, b, inv));
       return;
     }
-    Table(fmt::format("{} -> {}", a.name, b.name))
-      .row("slant range", metres(inv.slant_range))
-      .row("horizontal range", metres(inv.horizontal_range) + " (geodesic on WGS84)")
-      .row("height difference", metres(inv.height_difference) + " (h_to - h_from)")
-      .row("azimuth", degrees(inv.azimuth))
-      .row("elevation", degrees(inv.elevation))
+    const InverseUncertainty u = measure_uncertainty(a, b);
+    Table(fmt::format("{} -> {} (uncertainty: paper's sensor model)", a.name, b.name))
+      .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
+      .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
+      .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")
+      .row("azimuth", plus_minus(inv.azimuth, u.azimuth, 10, "deg"))
+      .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"))
       .print();
     return;
   }
@@ -144,7 +170,7 @@ void add_measure(CLI::App& app)
   cmd->add_flag("--all", opts->all, "Every pair of targets, as a table (or a JSON array)");
   cmd->add_flag("--json", opts->json,
     "Print one JSON object (an array with --all): from, to, slant_range, horizontal_range, height_difference, "
-    "azimuth, elevation");
+    "azimuth, elevation, sigma (their 1-sigma uncertainty)");
   cmd->callback([opts] { run_measure(*opts); });
 }
 

@@ -5,6 +5,7 @@
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/geometry.hpp>
 
 #include <fmt/format.h>
@@ -15,6 +16,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 namespace tnav::storage
@@ -86,6 +88,39 @@ void bind_point(Statement& s, int index, const Geodetic& g)
 {
   const auto blob = point_z_blob(g);
   s.bind_blob(index, blob.data(), static_cast<int>(blob.size()));
+}
+
+// The uncertainty figures of one target (metres): CE90, LE90 and SEP (50 %).
+struct Figures
+{
+  double ce90 = 0;
+  double le90 = 0;
+  double sep = 0;
+};
+
+// Targets and their figures under the paper's sensor model, split across the hardware threads.
+void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures)
+{
+  fixes.resize(corrected.size());
+  figures.resize(corrected.size());
+  const SensorModel model = SensorModel::paper();
+  const auto run = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+    {
+      fixes[i] = locate(corrected[i]);
+      const Accuracy a = accuracy(target_covariance(corrected[i], model));
+      figures[i] = {a.ce90, a.le90, a.sep50};
+    }
+  };
+  const std::size_t n = corrected.size();
+  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, n / 2048));
+  std::vector<std::jthread> workers;
+  const std::size_t chunk = (n + threads - 1) / threads;
+  for (std::size_t t = 1; t < threads; ++t)
+  {
+    workers.emplace_back(run, std::min(n, t * chunk), std::min(n, (t + 1) * chunk));
+  }
+  run(0, std::min(n, chunk));
 }
 
 } // namespace
@@ -180,10 +215,17 @@ struct Project::Impl
       const Observation raw = read_observation(read, 1);
       obs.push_back(cal ? apply(cal->second, raw) : raw);
     }
-    std::vector<TargetFix> fixes(obs.size());
-    locate(obs, fixes, {.threads = 0});
-    Statement update = db.prepare("UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
-                                  "calibrated = ?, calibration_id = ? WHERE observation_id = ?");
+    std::vector<TargetFix> fixes;
+    std::vector<Figures> figures;
+    position_all(obs, fixes, figures);
+    // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
+    const bool with_figures = schema >= 2;
+    Statement update = db.prepare(with_figures
+                                    ? "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                      "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
+                                      "WHERE observation_id = ?"
+                                    : "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                      "calibrated = ?, calibration_id = ? WHERE observation_id = ?");
     for (std::size_t i = 0; i < ids.size(); ++i)
     {
       const TargetFix& f = fixes[i];
@@ -200,7 +242,11 @@ struct Project::Impl
       {
         update.bind_null(9);
       }
-      update.bind(10, ids[i]);
+      if (with_figures)
+      {
+        update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep);
+      }
+      update.bind(with_figures ? 13 : 10, ids[i]);
       update.run();
     }
     detail::touch_contents(db, "targets");
@@ -339,6 +385,13 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       if (now < kSchemaVersion)
       {
         detail::migrate(db, now, kSchemaVersion);
+        // Derived data is recomputed, so the columns a migration adds are filled.
+        impl->schema = kSchemaVersion;
+        Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
+        while (ids.step())
+        {
+          impl->recompute(ids.column_int(0));
+        }
       }
       tx.commit();
       std::filesystem::remove(backup, ec);
@@ -514,16 +567,22 @@ ImportResult Project::import(
   {
     corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
   }
-  std::vector<TargetFix> fixes(corrected.size());
-  locate(corrected, fixes, {.threads = 0});
+  std::vector<TargetFix> fixes;
+  std::vector<Figures> figures;
+  position_all(corrected, fixes, figures);
 
   Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
                              "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
                                   "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  Statement target = db.prepare("INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
-                                "lon, h, e, n, u, calibrated, calibration_id) "
-                                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
+  Statement target = db.prepare(p.schema >= 2
+                                  ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
+                                    "lon, h, e, n, u, calibrated, calibration_id, ce90, le90, sep) "
+                                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
+                                  : "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
+                                    "lon, h, e, n, u, calibrated, calibration_id) "
+                                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
@@ -558,6 +617,10 @@ ImportResult Project::import(
       else
       {
         target.bind_null(14);
+      }
+      if (p.schema >= 2)
+      {
+        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep);
       }
       target.run();
       ++result.targets;

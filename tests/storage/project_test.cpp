@@ -4,6 +4,7 @@
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/project.hpp>
 
 #include <gtest/gtest.h>
@@ -177,6 +178,11 @@ TEST_F(ProjectTest, ImportStoresRawObservationsAndPositionedTargets)
     EXPECT_LT((targets[i].enu - frame.enu_from_ecef(f.ecef)).norm(), 1e-9);
     EXPECT_EQ(targets[i].observation, rows[i].observation);
     EXPECT_FALSE(targets[i].calibrated);
+    const tnav::Accuracy a = tnav::accuracy(tnav::target_covariance(rows[i].observation, tnav::SensorModel::paper()));
+    ASSERT_TRUE(targets[i].ce90 && targets[i].le90 && targets[i].sep);
+    EXPECT_EQ(*targets[i].ce90, a.ce90);
+    EXPECT_EQ(*targets[i].le90, a.le90);
+    EXPECT_EQ(*targets[i].sep, a.sep50);
   }
   const auto sessions = p.sessions();
   ASSERT_EQ(sessions.size(), 1U);
@@ -332,6 +338,7 @@ TEST_F(ProjectTest, AFirstSchemaFileMigrates)
     Project p = Project::open(path("old.gpkg"));
     EXPECT_EQ(p.schema_version(), 2);
     EXPECT_EQ(p.targets(std::nullopt).size(), 2U);
+    EXPECT_TRUE(p.targets(std::nullopt)[0].ce90) << "the migration recomputes the targets";
     EXPECT_TRUE(p.check_integrity().ok);
   }
   RawDb db(path("old.gpkg"));
