@@ -90,6 +90,10 @@ std::string optional_number(const std::optional<double>& v, std::string_view non
 // Longitude in [-180, 180] (RFC 7946 section 4).
 double normal_lon(double lon)
 {
+  if (lon >= -180.0 && lon <= 180.0)
+  {
+    return lon; // as stored, to the last bit
+  }
   double l = std::fmod(lon + 180.0, 360.0);
   if (l < 0)
   {

@@ -1,0 +1,266 @@
+"""The project file as real clients see it: GDAL's ogrinfo, ogr2ogr and GeoPackage validator on the
+files tnav writes (after new, import, a migration and GDAL's own edits), and the exports
+(CSV, RFC 7946 GeoJSON, KML, Cursor-on-Target) checked against tnav's targets."""
+
+import csv
+import json
+import os
+import re
+import sqlite3
+import unittest
+import xml.etree.ElementTree as ET
+
+from projectdata import (DEMO_OBS, HAVE_GDAL, OBS_HEADER, ProjectCase, gdal, observation_rows, write_csv)
+from tnavcli import run, run_json
+
+
+class Commands(ProjectCase):
+    def test_help_lists_the_project_commands(self):
+        out = run("--help").stdout
+        for sub in ("new", "import", "sessions", "targets", "measure", "export"):
+            self.assertIn(sub, out)
+            run(sub, "--help")
+
+    def test_import_sessions_targets(self):
+        gpkg = self.demo()
+        sessions = run_json("sessions", gpkg)
+        self.assertEqual(len(sessions), 1)
+        s = sessions[0]
+        self.assertEqual((s["name"], s["observations"], s["targets"], s["references"]), ("demo", 4, 3, 1))
+        self.assertIsNone(s["calibration"])
+        targets = self.targets_json(gpkg)
+        self.assertEqual([t["name"] for t in targets], ["T1", "T2", "T3"])
+        for t in targets:
+            for key in ("name", "lat", "lon", "h", "calibrated"):
+                self.assertIn(key, t)
+            self.assertIs(t["calibrated"], False)
+            self.assertGreater(t["ce90"], 0)
+            self.assertGreater(t["le90"], 0)
+        # The target of T1 is `tnav locate` of its observation.
+        loc = run_json("locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1000")
+        self.assertEqual((targets[0]["lat"], targets[0]["lon"], targets[0]["h"]), (loc["lat"], loc["lon"], loc["h"]))
+        self.assertEqual(self.targets_json(gpkg, "--raw"), targets)
+        self.validate(gpkg)
+
+    def test_default_session_is_the_file_stem(self):
+        gpkg = self.path("p.gpkg")
+        run("new", gpkg, "--name", "Survey 1")
+        write_csv(self.path("morning.csv"), OBS_HEADER, DEMO_OBS[:2])
+        out = run_json("import", gpkg, self.path("morning.csv"))
+        self.assertEqual(out, {"session": "morning", "created_session": True, "observations": 2, "targets": 2,
+                               "references": 0})
+        self.assertEqual([s["name"] for s in run_json("sessions", gpkg)], ["morning"])
+
+    def test_measure_and_measure_all(self):
+        gpkg = self.demo()
+        m = run_json("measure", gpkg, "T1", "T2", "--session", "demo")
+        targets = {t["name"]: t for t in self.targets_json(gpkg)}
+        inv = run_json("inverse", "--from", f"{targets['T1']['lat']!r},{targets['T1']['lon']!r},{targets['T1']['h']!r}",
+                       "--to", f"{targets['T2']['lat']!r},{targets['T2']['lon']!r},{targets['T2']['h']!r}")
+        self.assertEqual((m["from"], m["to"]), ("T1", "T2"))
+        for key, value in inv.items():
+            self.assertAlmostEqual(m[key], value, delta=1e-6)
+        self.assertGreater(m["sigma"]["slant_range"], 0)
+        pairs = run_json("measure", gpkg, "--all")
+        self.assertEqual([(p["from"], p["to"]) for p in pairs], [("T1", "T2"), ("T1", "T3"), ("T2", "T3")])
+        self.assertIn("slant range", run("measure", gpkg, "T1", "T3").stdout)
+
+    def test_sql_injection_name_is_just_a_name(self):
+        gpkg = self.path("p.gpkg")
+        run("new", gpkg)
+        evil = "x'); DROP TABLE targets;--"
+        rows = [dict(DEMO_OBS[0], name='"' + evil.replace('"', '""') + '"')]
+        write_csv(self.path("evil.csv"), OBS_HEADER, rows)
+        run("import", gpkg, self.path("evil.csv"), "--session", evil)
+        targets = self.targets_json(gpkg, "--session", evil)
+        self.assertEqual([t["name"] for t in targets], [evil])
+        self.assertEqual(targets[0]["session"], evil)
+        self.validate(gpkg)
+
+
+@unittest.skipUnless(HAVE_GDAL, "GDAL (gdal-bin, python3-gdal) is not installed: run scripts/install-deps.sh")
+class Gdal(ProjectCase):
+    def test_ogrinfo_lists_every_layer(self):
+        gpkg = self.demo()
+        out = gdal("ogrinfo", "-ro", "-al", "-so", gpkg).stdout
+        layers = {}
+        for block in out.split("Layer name: ")[1:]:
+            name = block.splitlines()[0].strip()
+            layers[name] = block
+        self.assertEqual(set(layers), {"targets", "reference_points", "observer_positions", "sessions",
+                                       "observations", "calibrations", "app_meta"})
+        for name, count in (("targets", 3), ("reference_points", 1), ("observer_positions", 4)):
+            self.assertIn("Geometry: 3D Point", layers[name])
+            self.assertIn(f"Feature Count: {count}", layers[name])
+            self.assertIn('ID["EPSG",4979]', layers[name])
+        for name, count in (("sessions", 1), ("observations", 4), ("calibrations", 0)):
+            self.assertIn("Geometry: None", layers[name])
+            self.assertIn(f"Feature Count: {count}", layers[name])
+        # Z values and the extent that gpkg_contents keeps.
+        full = gdal("ogrinfo", "-ro", "-al", gpkg, "targets").stdout
+        points = re.findall(r"POINT Z \(([-\d.e]+) ([-\d.e]+) ([-\d.e]+)\)", full)
+        self.assertEqual(len(points), 3)
+        targets = self.targets_json(gpkg)
+        for (x, y, z), t in zip(points, targets):
+            self.assertAlmostEqual(float(x), t["lon"], delta=1e-9)
+            self.assertAlmostEqual(float(y), t["lat"], delta=1e-9)
+            self.assertAlmostEqual(float(z), t["h"], delta=1e-3)
+        extent = re.search(r"Extent: \(([-\d.]+), ([-\d.]+)\) - \(([-\d.]+), ([-\d.]+)\)", layers["targets"])
+        self.assertAlmostEqual(float(extent.group(1)), min(t["lon"] for t in targets), delta=1e-6)
+        self.assertAlmostEqual(float(extent.group(4)), max(t["lat"] for t in targets), delta=1e-6)
+        self.validate(gpkg)
+
+    def test_ogr2ogr_geojson_and_csv_match_tnav(self):
+        gpkg = self.demo()
+        targets = self.targets_json(gpkg)
+        gj = self.path("t.geojson")
+        gdal("ogr2ogr", "-f", "GeoJSON", gj, gpkg, "targets")
+        with open(gj, encoding="utf-8") as f:
+            features = json.load(f)["features"]
+        self.assertEqual(len(features), len(targets))
+        for feature, t in zip(features, targets):
+            lon, lat, h = feature["geometry"]["coordinates"]
+            self.assertEqual(feature["properties"]["name"], t["name"])
+            self.assertAlmostEqual(lon, t["lon"], delta=1e-9)
+            self.assertAlmostEqual(lat, t["lat"], delta=1e-9)
+            self.assertAlmostEqual(h, t["h"], delta=1e-3)
+        out = self.path("t.csv")
+        gdal("ogr2ogr", "-f", "CSV", out, gpkg, "targets", "-lco", "GEOMETRY=AS_XYZ")
+        with open(out, encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        for row, t in zip(rows, targets):
+            self.assertAlmostEqual(float(row["X"]), t["lon"], delta=1e-9)
+            self.assertAlmostEqual(float(row["Y"]), t["lat"], delta=1e-9)
+            self.assertAlmostEqual(float(row["Z"]), t["h"], delta=1e-3)
+
+    def test_a_first_schema_file_opens_and_migrates(self):
+        gpkg = self.demo()
+        # Schema 1 is schema 2 without the uncertainty columns: make one as the first tnav wrote it.
+        db = sqlite3.connect(gpkg)
+        for column in ("ce90", "le90", "sep"):
+            db.execute(f"ALTER TABLE targets DROP COLUMN {column}")
+        db.execute("UPDATE app_meta SET value = '1' WHERE key = 'schema_version'")
+        db.commit()
+        db.close()
+        self.validate(gpkg)
+        # Read-only commands read it as it is; a write migrates it first.
+        self.assertIsNone(self.targets_json(gpkg)[0]["ce90"])
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
+        run("import", gpkg, self.path("more.csv"), "--session", "demo")
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "2")
+        db.close()
+        targets = self.targets_json(gpkg)
+        self.assertEqual(len(targets), 8)
+        self.assertTrue(all(t["ce90"] > 0 for t in targets))
+        self.assertFalse(os.path.exists(gpkg + ".schema1.bak"))
+        self.validate(gpkg)
+
+    def test_stays_valid_after_gdal_edits_it(self):
+        gpkg = self.demo()
+        # GDAL adds an R-tree (its triggers call ST_IsEmpty, ST_MinX, ...), edits through it, and adds
+        # a layer of its own.
+        gdal("ogrinfo", gpkg, "-sql", "SELECT CreateSpatialIndex('targets', 'geom')")
+        gdal("ogrinfo", "-update", gpkg, "-sql", "UPDATE targets SET name = name || '-gdal' WHERE name = 'T3'")
+        write_csv(self.path("notes.csv"), ["id", "text"], [{"id": "1", "text": "a note"}])
+        gdal("ogr2ogr", "-update", "-append", gpkg, self.path("notes.csv"), "-nln", "notes")
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM sqlite_master WHERE name = 'rtree_targets_geom'").fetchone()[0], 1)
+        db.close()
+        self.validate(gpkg)
+        # tnav reads it, imports into it (through GDAL's triggers) and it stays valid.
+        self.assertIn("T3-gdal", [t["name"] for t in self.targets_json(gpkg)])
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(20))
+        run("import", gpkg, self.path("more.csv"), "--session", "demo")
+        self.assertEqual(len(self.targets_json(gpkg)), 23)
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM rtree_targets_geom").fetchone()[0], 23)
+        db.close()
+        out = gdal("ogrinfo", "-ro", "-al", "-so", gpkg, "targets").stdout
+        self.assertIn("Feature Count: 23", out)
+        self.validate(gpkg)
+
+
+class Export(ProjectCase):
+    def export(self, gpkg, fmt, *args):
+        out = self.path("out." + fmt)
+        proc = run("export", gpkg, "--format", fmt, "-o", out, *args)
+        self.assertIn("wrote", proc.stdout)
+        with open(out, encoding="utf-8") as f:
+            return f.read()
+
+    def test_csv(self):
+        gpkg = self.demo()
+        targets = self.targets_json(gpkg)
+        rows = list(csv.DictReader(self.export(gpkg, "csv").splitlines()))
+        self.assertEqual([r["name"] for r in rows], [t["name"] for t in targets])
+        for r, t in zip(rows, targets):
+            self.assertEqual((float(r["lat"]), float(r["lon"]), float(r["h"])), (t["lat"], t["lon"], t["h"]))
+            self.assertEqual(float(r["ce90"]), t["ce90"])
+            self.assertEqual(r["calibrated"], "false")
+
+    def test_geojson_is_rfc7946(self):
+        gpkg = self.demo()
+        targets = self.targets_json(gpkg)
+        doc = json.loads(self.export(gpkg, "geojson"))
+        self.assertEqual(doc["type"], "FeatureCollection")
+        self.assertNotIn("crs", doc)
+        self.assertEqual(len(doc["features"]), len(targets))
+        for feature, t in zip(doc["features"], targets):
+            self.assertEqual(feature["type"], "Feature")
+            self.assertNotIn("crs", feature)
+            geometry = feature["geometry"]
+            self.assertEqual(geometry["type"], "Point")
+            lon, lat, h = geometry["coordinates"]  # RFC 7946: lon, lat, then height
+            self.assertTrue(-180 <= lon <= 180 and -90 <= lat <= 90)
+            self.assertEqual((lon, lat, h), (t["lon"], t["lat"], t["h"]))
+            self.assertIsInstance(feature["properties"], dict)
+            self.assertEqual(feature["properties"]["name"], t["name"])
+        if HAVE_GDAL:
+            self.assertIn("Feature Count: 3", gdal("ogrinfo", "-ro", "-al", "-so", self.path("out.geojson")).stdout)
+
+    def test_kml_parses(self):
+        gpkg = self.demo()
+        targets = self.targets_json(gpkg)
+        root = ET.fromstring(self.export(gpkg, "kml").encode("utf-8"))
+        ns = {"k": "http://www.opengis.net/kml/2.2"}
+        self.assertEqual(root.tag, "{http://www.opengis.net/kml/2.2}kml")
+        placemarks = root.findall("./k:Document/k:Folder/k:Placemark", ns)
+        self.assertEqual(len(placemarks), len(targets))
+        for p, t in zip(placemarks, targets):
+            self.assertEqual(p.find("k:name", ns).text, t["name"])
+            lon, lat, alt = map(float, p.find("k:Point/k:coordinates", ns).text.split(","))
+            self.assertEqual((lon, lat), (t["lon"], t["lat"]))
+            self.assertEqual(p.find("k:Point/k:altitudeMode", ns).text, "clampToGround")
+            h = [d for d in p.findall("k:ExtendedData/k:Data", ns) if d.get("name") == "h"][0]
+            self.assertEqual(float(h.find("k:value", ns).text), t["h"])
+
+    def test_cot_events(self):
+        gpkg = self.demo()
+        targets = self.targets_json(gpkg)
+        root = ET.fromstring(self.export(gpkg, "cot").encode("utf-8"))
+        events = root.findall("event")
+        self.assertEqual(len(events), len(targets))
+        for e, t in zip(events, targets):
+            self.assertEqual(e.get("version"), "2.0")
+            self.assertTrue(e.get("type").startswith("a-"))
+            point = e.find("point")
+            self.assertEqual(float(point.get("lat")), t["lat"])
+            self.assertEqual(float(point.get("hae")), t["h"])
+            self.assertEqual(float(point.get("ce")), t["ce90"])
+            self.assertEqual(float(point.get("le")), t["le90"])
+            self.assertEqual(e.find("detail/contact").get("callsign"), t["name"])
+
+    def test_session_filter_and_bad_format(self):
+        gpkg = self.demo()
+        write_csv(self.path("b.csv"), OBS_HEADER, observation_rows(4))
+        run("import", gpkg, self.path("b.csv"), "--session", "b")
+        rows = list(csv.DictReader(self.export(gpkg, "csv", "--session", "b").splitlines()))
+        self.assertEqual(len(rows), 4)
+        proc = run("export", gpkg, "--format", "shp", "-o", self.path("x"), check=False)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("'shp'", proc.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
