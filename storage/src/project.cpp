@@ -10,7 +10,10 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -108,8 +111,15 @@ void position_all(std::span<const Observation> corrected, std::vector<TargetFix>
     for (std::size_t i = begin; i < end; ++i)
     {
       fixes[i] = locate(corrected[i]);
-      const Accuracy a = accuracy(target_covariance(corrected[i], model));
-      figures[i] = {a.ce90, a.le90, a.sep50};
+      // The three figures tnav stores, as `accuracy()` computes them, without the two it would
+      // add (CEP50, SEP90): the spherical quadrature is most of an import's time.
+      const Covariance3 c = target_covariance(corrected[i], model);
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> horizontal(c.topLeftCorner<2, 2>());
+      const Eigen::SelfAdjointEigenSolver<Matrix3> all(c);
+      const std::array<double, 2> lh{horizontal.eigenvalues()[0], horizontal.eigenvalues()[1]};
+      const std::array<double, 1> lv{c(2, 2)};
+      const std::array<double, 3> l3{all.eigenvalues()[0], all.eigenvalues()[1], all.eigenvalues()[2]};
+      figures[i] = {radius_holding(lh, 0.9), radius_holding(lv, 0.9), radius_holding(l3, 0.5)};
     }
   };
   const std::size_t n = corrected.size();
