@@ -102,7 +102,8 @@ struct Figures
 };
 
 // Targets and their figures under the paper's sensor model, split across the hardware threads.
-void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures)
+void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
+  bool with_uncertainty = true)
 {
   fixes.resize(corrected.size());
   figures.resize(corrected.size());
@@ -111,6 +112,10 @@ void position_all(std::span<const Observation> corrected, std::vector<TargetFix>
     for (std::size_t i = begin; i < end; ++i)
     {
       fixes[i] = locate(corrected[i]);
+      if (!with_uncertainty)
+      {
+        continue;
+      }
       // The three figures tnav stores, as `accuracy()` computes them, without the two it would
       // add (CEP50, SEP90): the spherical quadrature is most of an import's time.
       const Covariance3 c = target_covariance(corrected[i], model);
@@ -579,7 +584,7 @@ ImportResult Project::import(
   }
   std::vector<TargetFix> fixes;
   std::vector<Figures> figures;
-  position_all(corrected, fixes, figures);
+  position_all(corrected, fixes, figures, options.uncertainty);
 
   Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
                              "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
@@ -628,9 +633,13 @@ ImportResult Project::import(
       {
         target.bind_null(14);
       }
-      if (p.schema >= 2)
+      if (p.schema >= 2 && options.uncertainty)
       {
         target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep);
+      }
+      else if (p.schema >= 2)
+      {
+        target.bind_null(15).bind_null(16).bind_null(17);
       }
       target.run();
       ++result.targets;

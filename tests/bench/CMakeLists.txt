@@ -6,3 +6,10 @@ target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core Geograp
 # A short run keeps the benchmark building and running; the figures come from a full run (README).
 add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
+
+find_package(SQLite3 REQUIRED)
+add_executable(tnav_bench_import import_bench.cpp)
+target_link_libraries(tnav_bench_import PRIVATE tnav::options tnav::storage SQLite::SQLite3 benchmark::benchmark)
+add_test(NAME bench.import_smoke COMMAND tnav_bench_import --benchmark_min_time=0.01 --n=500
+  --benchmark_filter=Import|Bare)
+set_tests_properties(bench.import_smoke PROPERTIES LABELS bench)

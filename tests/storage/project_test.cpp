@@ -310,6 +310,17 @@ TEST_F(ProjectTest, ACalibrationIsStoredAndTheTargetsRecomputed)
   EXPECT_TRUE(p.check_integrity().ok);
 }
 
+TEST_F(ProjectTest, ImportWithoutUncertaintyLeavesTheFiguresToARecompute)
+{
+  Project p = Project::create(path("p.gpkg"));
+  auto o = options();
+  o.uncertainty = false;
+  p.import(survey(), {}, o);
+  EXPECT_FALSE(p.targets(std::string("s1"))[0].ce90);
+  EXPECT_EQ(p.recompute_targets("s1"), 2);
+  EXPECT_TRUE(p.targets(std::string("s1"))[0].ce90);
+}
+
 TEST_F(ProjectTest, RawObservationsAreImmutable)
 {
   {

@@ -107,6 +107,10 @@ struct ImportOptions
   std::string source;
   /// Name of the reference point source, used in messages.
   std::string references_source;
+  /// Compute each target's CE90, LE90 and SEP under the paper's sensor model. Without, those
+  /// columns stay NULL until the session's targets are recomputed (store or remove a calibration,
+  /// `recompute_targets`); the uncertainty is most of an import's time.
+  bool uncertainty = true;
 };
 
 struct ImportResult

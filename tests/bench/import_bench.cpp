@@ -1,0 +1,256 @@
+// Import throughput: observations per second into a tnav project file (positioning and the
+// targets' uncertainty included, and without the uncertainty), beside a bare SQLite insert of the
+// same rows into an identical table in one transaction with one prepared statement, under the same
+// journal and sync settings (DELETE, FULL). Also `measure --all` (every pair's inverse and its
+// uncertainty) for 1e3 targets. Prints the ratios, from one run.
+//
+//   build/release/tests/bench/tnav_bench_import [--n=N] [Google Benchmark flags]
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/inverse.hpp>
+#include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <benchmark/benchmark.h>
+#include <sqlite3.h>
+
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace
+{
+
+namespace fs = std::filesystem;
+
+std::size_t g_n = 20'000;
+
+const std::vector<tnav::Sighting>& sightings(std::size_t n)
+{
+  static std::map<std::size_t, std::vector<tnav::Sighting>> cache;
+  auto it = cache.find(n);
+  if (it == cache.end())
+  {
+    std::mt19937_64 rng(2026);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<tnav::Sighting> v(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      tnav::Sighting& s = v[i];
+      s.name = std::to_string(i);
+      s.name.insert(0, 1, 'T');
+      s.line = i + 2;
+      s.observation = {1.8e9 + 0.5 * static_cast<double>(i), {45 + 0.01 * u(rng), 126 + 0.01 * u(rng), 200},
+        {360 * u(rng), 10 * u(rng) - 5, 0}, 50 + 1950 * u(rng)};
+    }
+    it = cache.emplace(n, std::move(v)).first;
+  }
+  return it->second;
+}
+
+fs::path fresh_file(const char* name)
+{
+  const fs::path dir = fs::temp_directory_path() / ("tnav_bench_import_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / name;
+  fs::remove(file);
+  fs::remove(file.string() + "-journal");
+  return file;
+}
+
+void check(int rc, sqlite3* db)
+{
+  if (rc != SQLITE_OK && rc != SQLITE_DONE && rc != SQLITE_ROW)
+  {
+    throw std::runtime_error(sqlite3_errmsg(db));
+  }
+}
+
+void BM_BareSqliteInsert(benchmark::State& state)
+{
+  const auto& rows = sightings(g_n);
+  for (auto _ : state)
+  {
+    state.PauseTiming();
+    const fs::path file = fresh_file("bare.sqlite");
+    state.ResumeTiming();
+    sqlite3* db = nullptr;
+    check(sqlite3_open(file.string().c_str(), &db), db);
+    check(sqlite3_exec(db,
+            "PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; "
+            "CREATE TABLE observations (id INTEGER PRIMARY KEY, session_id INTEGER NOT NULL, kind TEXT NOT NULL, "
+            "name TEXT NOT NULL, time DOUBLE NOT NULL, lat DOUBLE NOT NULL, lon DOUBLE NOT NULL, h DOUBLE NOT NULL, "
+            "heading DOUBLE NOT NULL, pitch DOUBLE NOT NULL, roll DOUBLE NOT NULL, range DOUBLE NOT NULL, "
+            "source TEXT, line INTEGER); BEGIN IMMEDIATE",
+            nullptr, nullptr, nullptr),
+      db);
+    sqlite3_stmt* s = nullptr;
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, roll, range, "
+            "source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            -1, &s, nullptr),
+      db);
+    for (const tnav::Sighting& r : rows)
+    {
+      const tnav::Observation& o = r.observation;
+      sqlite3_bind_int64(s, 1, 1);
+      sqlite3_bind_text(s, 2, "target", -1, SQLITE_STATIC);
+      sqlite3_bind_text(s, 3, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+      sqlite3_bind_double(s, 4, o.time);
+      sqlite3_bind_double(s, 5, o.observer.lat);
+      sqlite3_bind_double(s, 6, o.observer.lon);
+      sqlite3_bind_double(s, 7, o.observer.h);
+      sqlite3_bind_double(s, 8, o.attitude.heading);
+      sqlite3_bind_double(s, 9, o.attitude.pitch);
+      sqlite3_bind_double(s, 10, o.attitude.roll);
+      sqlite3_bind_double(s, 11, o.range);
+      sqlite3_bind_text(s, 12, "bench.csv", -1, SQLITE_STATIC);
+      sqlite3_bind_int64(s, 13, static_cast<sqlite3_int64>(r.line));
+      check(sqlite3_step(s), db);
+      sqlite3_reset(s);
+    }
+    sqlite3_finalize(s);
+    check(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), db);
+    sqlite3_close(db);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
+}
+
+void tnav_import(benchmark::State& state, bool uncertainty)
+{
+  const auto& rows = sightings(g_n);
+  for (auto _ : state)
+  {
+    state.PauseTiming();
+    const fs::path file = fresh_file("project.gpkg");
+    tnav::storage::Project project = tnav::storage::Project::create(file);
+    tnav::storage::ImportOptions options;
+    options.session = "bench";
+    options.source = "bench.csv";
+    options.uncertainty = uncertainty;
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(project.import(rows, {}, options));
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
+}
+
+void BM_TnavImport(benchmark::State& state)
+{
+  tnav_import(state, true);
+}
+
+void BM_TnavImportWithoutUncertainty(benchmark::State& state)
+{
+  tnav_import(state, false);
+}
+
+// What `tnav measure --all --json` computes for 1e3 targets: 499500 pairs, each an inverse and its
+// uncertainty.
+void BM_MeasureAll1000(benchmark::State& state)
+{
+  const fs::path file = fresh_file("measure.gpkg");
+  {
+    tnav::storage::Project project = tnav::storage::Project::create(file);
+    tnav::storage::ImportOptions options;
+    options.session = "bench";
+    project.import(sightings(1000), {}, options);
+  }
+  const tnav::SensorModel model = tnav::SensorModel::paper();
+  std::size_t pairs = 0;
+  for (auto _ : state)
+  {
+    const tnav::storage::Project project = tnav::storage::Project::open(file, tnav::storage::OpenMode::read_only);
+    const auto targets = project.targets(std::nullopt);
+    pairs = 0;
+    for (std::size_t i = 0; i < targets.size(); ++i)
+    {
+      for (std::size_t j = i + 1; j < targets.size(); ++j)
+      {
+        const tnav::Inverse inv = tnav::inverse(targets[i].position, targets[j].position);
+        const tnav::Covariance3 cov = tnav::difference_covariance(targets[i].observation, targets[j].observation,
+          model, targets[i].observation.observer == targets[j].observation.observer);
+        benchmark::DoNotOptimize(inv);
+        benchmark::DoNotOptimize(
+          tnav::inverse_uncertainty(tnav::LocalFrame(targets[i].position).enu(targets[j].position), cov));
+        ++pairs;
+      }
+    }
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pairs));
+}
+
+BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MeasureAll1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+class RatioReporter : public benchmark::ConsoleReporter
+{
+public:
+  void ReportRuns(const std::vector<Run>& runs) override
+  {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs)
+    {
+      const auto it = run.counters.find("items_per_second");
+      if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
+      {
+        rate[run.benchmark_name()] = it->second.value;
+      }
+    }
+  }
+  std::map<std::string, double> rate;
+};
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i)
+  {
+    if (std::strncmp(argv[i], "--n=", 4) == 0)
+    {
+      g_n = std::stoul(argv[i] + 4);
+    }
+    else
+    {
+      args.push_back(argv[i]);
+    }
+  }
+  int n_args = static_cast<int>(args.size());
+  benchmark::Initialize(&n_args, args.data());
+  std::printf("method: %zu target observations per iteration into a new file on %s (journal DELETE, synchronous "
+              "FULL); wall-clock time; %u hardware threads\n",
+    g_n, fs::temp_directory_path().c_str(), std::thread::hardware_concurrency());
+  (void)sightings(g_n);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const double bare = reporter.rate["BM_BareSqliteInsert/real_time"];
+  const double full = reporter.rate["BM_TnavImport/real_time"];
+  const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
+  const double pairs = reporter.rate["BM_MeasureAll1000/iterations:1/real_time"];
+  if (bare > 0 && full > 0 && plain > 0)
+  {
+    std::printf("\nobservations per second: bare SQLite insert %.3g, tnav import without uncertainty %.3g, "
+                "tnav import with uncertainty %.3g\n",
+      bare, plain, full);
+    std::printf("ratio to the bare insert: without uncertainty %.2f, with uncertainty %.3f\n", plain / bare,
+      full / bare);
+  }
+  if (pairs > 0)
+  {
+    std::printf("measure --all, 1000 targets: %.3g pairs per second, %.2f s for the 499500 pairs\n", pairs,
+      499500.0 / pairs);
+  }
+  fs::remove_all(fs::temp_directory_path() / ("tnav_bench_import_" + std::to_string(::getpid())));
+  benchmark::Shutdown();
+  return 0;
+}
