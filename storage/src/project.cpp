@@ -300,7 +300,7 @@ Project Project::create(const std::filesystem::path& file, const CreateOptions& 
   {
     throw StorageError(fmt::format("{}: the file already exists (expected a new file name)", file.string()));
   }
-  auto impl = std::make_unique<Impl>(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, false);
+  auto impl = std::make_unique<Impl>(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, false);
   try
   {
     Connection& db = impl->db;
@@ -331,7 +331,8 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       file.string()));
   }
   const bool ro = mode == OpenMode::read_only;
-  auto impl = std::make_unique<Impl>(file, ro ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE, ro);
+  // One thread at a time uses a Project (see its contract), so SQLite's per-call mutex is not needed.
+  auto impl = std::make_unique<Impl>(file, (ro ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX, ro);
   Connection& db = impl->db;
   const std::string name = file.string();
   // The first read is where a file that is not SQLite shows.
@@ -549,25 +550,34 @@ ImportResult Project::import(
   // this input.
   if (!options.allow_duplicates)
   {
-    std::unordered_map<ObservationKey, std::pair<std::string, std::int64_t>, ObservationKeyHash> seen;
+    // Where each observation came from: an index into `sources` and a line.
+    std::vector<std::string> sources{source};
+    std::map<std::string, int> source_index{{source, 0}};
+    std::unordered_map<ObservationKey, std::pair<int, std::int64_t>, ObservationKeyHash> seen;
     Statement s = db.prepare(
       fmt::format("SELECT kind, name, {}, source, line FROM observations WHERE session_id = ?", kObservationColumns));
     s.bind(1, session);
     while (s.step())
     {
+      const auto [it, fresh] = source_index.emplace(s.column_text(10), static_cast<int>(sources.size()));
+      if (fresh)
+      {
+        sources.push_back(it->first);
+      }
       seen.emplace(key_of(s.column_text(0), s.column_text(1), read_observation(s, 2)),
-        std::pair{s.column_text(10), s.column_int(11)});
+        std::pair{it->second, s.column_int(11)});
     }
     seen.reserve(seen.size() + sightings.size());
     for (const Sighting& sg : sightings)
     {
       const auto [it, fresh] = seen.emplace(key_of(to_string(sg.kind), sg.name, sg.observation),
-        std::pair{source, static_cast<std::int64_t>(sg.line)});
+        std::pair{0, static_cast<std::int64_t>(sg.line)});
       if (!fresh)
       {
         throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
                                      "(expected each observation once; --allow-duplicates imports it anyway)",
-          source, sg.line, sg.name, format_time_iso8601(sg.observation.time), it->second.first, it->second.second,
+          source, sg.line, sg.name, format_time_iso8601(sg.observation.time),
+          sources[static_cast<std::size_t>(it->second.first)], it->second.second,
           options.session));
       }
     }
