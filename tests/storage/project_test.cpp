@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 namespace
@@ -436,6 +437,38 @@ TEST_F(ProjectTest, WritesThroughGdalStyleRtreeTriggers)
   // R-tree bounds are 32-bit floats, rounded outwards.
   EXPECT_NEAR(std::stod(db.text("SELECT minx FROM rtree_targets_geom WHERE id = " + std::to_string(t.fid))),
     t.position.lon, 1e-4);
+}
+
+// The real client: GDAL adds its R-tree, then tnav imports and calibrates through GDAL's triggers,
+// and GDAL's validator passes the file after each step.
+TEST_F(ProjectTest, GdalEditedFileImportsAndCalibrates)
+{
+  if (std::system("command -v ogrinfo > /dev/null 2>&1") != 0 || !fs::exists("/usr/bin/python3"))
+  {
+    GTEST_SKIP() << "GDAL is not installed (scripts/install-deps.sh installs gdal-bin and python3-gdal)";
+  }
+  const std::string file = path("p.gpkg").string();
+  const std::string validate = "/usr/bin/python3 -m osgeo_utils.samples.validate_gpkg '" + file + "'";
+  {
+    Project p = Project::create(file);
+    p.import(survey(), references(), options());
+  }
+  ASSERT_EQ(std::system(("ogrinfo -q '" + file + "' -sql \"SELECT CreateSpatialIndex('targets', 'geom')\" > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system(validate.c_str()), 0);
+  Project p = Project::open(file);
+  std::vector<tnav::Sighting> more{sighting("T7", 77, 700, 7)};
+  p.import(more, {}, options());
+  tnav::Calibration cal;
+  cal.heading_bias = -0.3;
+  cal.range_scale = 0.999;
+  p.store_calibration("s1", "exact", cal, 0.01, R"({"method":"exact"})");
+  EXPECT_TRUE(p.check_integrity().ok);
+  EXPECT_EQ(std::system(validate.c_str()), 0) << "after calibrating";
+  RawDb db(file);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), 3);
+  const auto t = p.targets(std::string("s1"));
+  EXPECT_NEAR(db.real("SELECT maxy FROM rtree_targets_geom WHERE id = " + std::to_string(t[0].fid)), t[0].position.lat,
+    1e-4);
 }
 
 TEST_F(ProjectTest, ReadOnlyOpenCannotWrite)
