@@ -8,7 +8,9 @@
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/geometry.hpp>
 #include <tnav/storage/project.hpp>
 
 #include <benchmark/benchmark.h>
@@ -123,6 +125,114 @@ void BM_BareSqliteInsert(benchmark::State& state)
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
 }
 
+// The rows a tnav import writes (an observation, its observer position and its target, with the
+// geometry blobs, into the project's own tables and indexes), written by hand with positions
+// computed before the clock starts: the floor for any import into this schema.
+void BM_BareSqliteInsertProjectRows(benchmark::State& state)
+{
+  const auto& rows = sightings(g_n);
+  std::vector<tnav::TargetFix> fixes(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+  {
+    fixes[i] = tnav::locate(rows[i].observation);
+  }
+  for (auto _ : state)
+  {
+    state.PauseTiming();
+    const fs::path file = fresh_file("rows.gpkg");
+    (void)tnav::storage::Project::create(file);
+    state.ResumeTiming();
+    sqlite3* db = nullptr;
+    check(sqlite3_open(file.string().c_str(), &db), db);
+    check(sqlite3_exec(db,
+            "PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON; "
+            "PRAGMA cache_size = -65536; BEGIN IMMEDIATE; "
+            "INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES ('bench', 45, 126, 200)",
+            nullptr, nullptr, nullptr),
+      db);
+    sqlite3_stmt* obs = nullptr;
+    sqlite3_stmt* pos = nullptr;
+    sqlite3_stmt* tgt = nullptr;
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, roll, range, "
+            "source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            -1, &obs, nullptr),
+      db);
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, "
+            "heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            -1, &pos, nullptr),
+      db);
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+            "calibrated, calibration_id, ce90, le90, sep) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            -1, &tgt, nullptr),
+      db);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+    {
+      const tnav::Sighting& r = rows[i];
+      const tnav::Observation& o = r.observation;
+      sqlite3_bind_int64(obs, 1, 1);
+      sqlite3_bind_text(obs, 2, "target", -1, SQLITE_STATIC);
+      sqlite3_bind_text(obs, 3, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+      sqlite3_bind_double(obs, 4, o.time);
+      sqlite3_bind_double(obs, 5, o.observer.lat);
+      sqlite3_bind_double(obs, 6, o.observer.lon);
+      sqlite3_bind_double(obs, 7, o.observer.h);
+      sqlite3_bind_double(obs, 8, o.attitude.heading);
+      sqlite3_bind_double(obs, 9, o.attitude.pitch);
+      sqlite3_bind_double(obs, 10, o.attitude.roll);
+      sqlite3_bind_double(obs, 11, o.range);
+      sqlite3_bind_text(obs, 12, "bench.csv", -1, SQLITE_STATIC);
+      sqlite3_bind_int64(obs, 13, static_cast<sqlite3_int64>(r.line));
+      check(sqlite3_step(obs), db);
+      sqlite3_reset(obs);
+      const sqlite3_int64 id = sqlite3_last_insert_rowid(db);
+      const auto observer_blob = tnav::storage::point_z_blob(o.observer);
+      sqlite3_bind_blob(pos, 1, observer_blob.data(), 37, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(pos, 2, 1);
+      sqlite3_bind_int64(pos, 3, id);
+      sqlite3_bind_text(pos, 4, "bench", -1, SQLITE_STATIC);
+      sqlite3_bind_text(pos, 5, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+      sqlite3_bind_text(pos, 6, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_double(pos, 7, o.observer.lat);
+      sqlite3_bind_double(pos, 8, o.observer.lon);
+      sqlite3_bind_double(pos, 9, o.observer.h);
+      sqlite3_bind_double(pos, 10, o.attitude.heading);
+      sqlite3_bind_double(pos, 11, o.attitude.pitch);
+      check(sqlite3_step(pos), db);
+      sqlite3_reset(pos);
+      const tnav::TargetFix& f = fixes[i];
+      const auto target_blob = tnav::storage::point_z_blob(f.geodetic);
+      sqlite3_bind_blob(tgt, 1, target_blob.data(), 37, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(tgt, 2, 1);
+      sqlite3_bind_int64(tgt, 3, id);
+      sqlite3_bind_text(tgt, 4, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+      sqlite3_bind_text(tgt, 5, "bench", -1, SQLITE_STATIC);
+      sqlite3_bind_text(tgt, 6, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_double(tgt, 7, f.geodetic.lat);
+      sqlite3_bind_double(tgt, 8, f.geodetic.lon);
+      sqlite3_bind_double(tgt, 9, f.geodetic.h);
+      sqlite3_bind_double(tgt, 10, f.enu.x());
+      sqlite3_bind_double(tgt, 11, f.enu.y());
+      sqlite3_bind_double(tgt, 12, f.enu.z());
+      sqlite3_bind_int(tgt, 13, 0);
+      sqlite3_bind_null(tgt, 14);
+      sqlite3_bind_null(tgt, 15);
+      sqlite3_bind_null(tgt, 16);
+      sqlite3_bind_null(tgt, 17);
+      check(sqlite3_step(tgt), db);
+      sqlite3_reset(tgt);
+    }
+    sqlite3_finalize(obs);
+    sqlite3_finalize(pos);
+    sqlite3_finalize(tgt);
+    check(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), db);
+    sqlite3_close(db);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
+}
+
 void tnav_import(benchmark::State& state, bool uncertainty)
 {
   const auto& rows = sightings(g_n);
@@ -187,6 +297,7 @@ void BM_MeasureAll1000(benchmark::State& state)
 }
 
 BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareSqliteInsertProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeasureAll1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
@@ -234,6 +345,7 @@ int main(int argc, char** argv)
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double bare = reporter.rate["BM_BareSqliteInsert/real_time"];
+  const double rows = reporter.rate["BM_BareSqliteInsertProjectRows/real_time"];
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
   const double pairs = reporter.rate["BM_MeasureAll1000/iterations:1/real_time"];
@@ -244,6 +356,12 @@ int main(int argc, char** argv)
       bare, plain, full);
     std::printf("ratio to the bare insert: without uncertainty %.2f, with uncertainty %.3f\n", plain / bare,
       full / bare);
+    if (rows > 0)
+    {
+      std::printf("bare insert of the project's rows (observation, observer position, target; positions "
+                  "precomputed) %.3g per second; tnav without uncertainty reaches %.2f of it\n",
+        rows, plain / rows);
+    }
   }
   if (pairs > 0)
   {
