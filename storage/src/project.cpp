@@ -331,6 +331,21 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       file.string()));
   }
   const bool ro = mode == OpenMode::read_only;
+  const std::filesystem::path journal = file.string() + "-journal";
+  if (ro && std::filesystem::file_size(journal, ec) > 0 && !ec)
+  {
+    // A crash left a journal: a read-only connection cannot roll it back (SQLITE_READONLY_ROLLBACK),
+    // so a read-write one does it first, when the file may be written. Its first read rolls back.
+    try
+    {
+      const Impl recover(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, false);
+      (void)recover.db.query_int("SELECT count(*) FROM sqlite_master");
+    }
+    catch (const StorageError&)
+    {
+      // Not writable: the read-only open below reports it.
+    }
+  }
   // One thread at a time uses a Project (see its contract), so SQLite's per-call mutex is not needed.
   auto impl = std::make_unique<Impl>(file, (ro ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX, ro);
   Connection& db = impl->db;

@@ -18,13 +18,16 @@ void fail(sqlite3* db, int rc, std::string_view file, std::string_view doing)
     why = "the disk is full or the file size limit is reached (expected room to write)";
     break;
   case SQLITE_READONLY:
-    why = "the file is read-only (expected a writable project file)";
+    why = extended == SQLITE_READONLY_ROLLBACK
+            ? "the file holds a transaction a crash left unfinished, and it is read-only, so it cannot be "
+              "rolled back (expected write access to recover it)"
+            : "the file is read-only (expected a writable project file)";
     break;
   case SQLITE_NOTADB:
     why = "the file is not an SQLite database (expected a tnav project, *.gpkg)";
     break;
   case SQLITE_CANTOPEN:
-    why = "the file cannot be opened (expected an existing, readable project file)";
+    why = "the file cannot be opened or created (expected a readable path in an existing directory)";
     break;
   case SQLITE_BUSY:
   case SQLITE_LOCKED:

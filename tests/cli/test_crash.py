@@ -15,7 +15,7 @@ import subprocess
 import time
 import unittest
 
-from projectdata import DEMO_OBS, OBS_HEADER, ProjectCase, observation_rows, write_csv
+from projectdata import DEMO_OBS, OBS_HEADER, PYTHON, ProjectCase, observation_rows, write_csv
 from tnavcli import TNAV, run, run_json
 
 N = int(os.environ.get("TNAV_CRASH_N", "3000"))
@@ -66,6 +66,34 @@ class Crash(ProjectCase):
         print(f"\n{KILLS} kills during an import of {N} observations ({duration:.2f} s): "
               f"{outcomes['none']} left none, {outcomes['all']} left all", flush=True)
         self.assertFalse(os.path.exists(gpkg + "-wal"))
+        self.validate(gpkg)
+
+
+class HotJournal(ProjectCase):
+    def test_readers_recover_a_crashed_write(self):
+        gpkg = self.demo()
+        # A writer that spilled changes into the file and died before committing leaves a hot
+        # journal; the next reader (read-only) must still read, and see the old state.
+        script = (
+            "import os, sqlite3\n"
+            f"db = sqlite3.connect({gpkg!r}, isolation_level=None)\n"
+            "db.execute('PRAGMA cache_size = 10')\n"
+            "db.execute('BEGIN IMMEDIATE')\n"
+            "db.execute('CREATE TABLE junk (x)')\n"
+            "for i in range(20000):\n"
+            "    db.execute('INSERT INTO junk VALUES (randomblob(200))')\n"
+            "db.execute(\"UPDATE targets SET name = 'half-written'\")\n"
+            "os._exit(0)\n")
+        subprocess.run([PYTHON, "-c", script], check=True, timeout=120)
+        self.assertGreater(os.path.getsize(gpkg + "-journal"), 0)
+        self.assertEqual([t["name"] for t in self.targets_json(gpkg)], ["T1", "T2", "T3"])
+        self.assertEqual(run_json("sessions", gpkg)[0]["targets"], 3)
+        db = sqlite3.connect(gpkg)
+        try:
+            self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            self.assertEqual(db.execute("SELECT count(*) FROM sqlite_master WHERE name = 'junk'").fetchone()[0], 0)
+        finally:
+            db.close()
         self.validate(gpkg)
 
 
