@@ -3,6 +3,7 @@
 #include "calibration_report.hpp"
 #include "cli.hpp"
 #include "output.hpp"
+#include "project_io.hpp"
 #include "sensor_options.hpp"
 
 #include <tnav/core/error.hpp>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <iostream>
 #include <memory>
 
 namespace tnav::app
@@ -72,9 +74,51 @@ void run_calibrate(const CalibrateOptions& o)
   const std::filesystem::path source(o.source);
   if (source.extension() == ".gpkg")
   {
-    throw UsageError(fmt::format("{}: project files are not supported by this build of tnav calibrate (expected an "
-                                 "observation CSV with --references REF.csv)",
-      o.source));
+    if (o.session.empty())
+    {
+      throw UsageError(fmt::format("--session is required with a project file ({}): the session to calibrate", o.source));
+    }
+    if (!o.references.empty())
+    {
+      throw UsageError("--references goes with an observation CSV; a project's reference points come with `tnav "
+                       "import FILE.gpkg OBS.csv --references REF.csv`");
+    }
+    storage::Project project = open_project(o.source, true);
+    const std::vector<Sighting> sightings = project.observations(o.session);
+    std::vector<ReferencePoint> references;
+    for (const storage::StoredReference& r : project.references(o.session))
+    {
+      references.push_back(r.point);
+    }
+    const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, o.source + ", session " + o.session);
+    if (pairs.empty())
+    {
+      throw Error(fmt::format("{}: session '{}' has no sightings of kind 'reference' (expected shots of its reference "
+                              "points to calibrate with)",
+        o.source, o.session));
+    }
+    const CalibrationResult result = calibrate(pairs, method, unknowns, model);
+    nlohmann::ordered_json report_json = to_json(result);
+    report_json["sensor_model"] = to_json(model);
+    const std::int64_t id = project.store_calibration(
+      o.session, std::string(to_string(result.method)), result.calibration, result.residual_rms_m, report_json.dump());
+    if (o.json)
+    {
+      nlohmann::ordered_json j = to_json(result);
+      j["calibration_id"] = id;
+      j["session"] = o.session;
+      print_json(j);
+      return;
+    }
+    print_report(result);
+    std::cout << fmt::format("\nstored as calibration {} of session '{}' in {}; its targets were recomputed from "
+                             "the raw observations\n",
+      id, o.session, o.source);
+    return;
+  }
+  if (!o.session.empty())
+  {
+    throw UsageError("--session goes with a project file (*.gpkg); an observation CSV is one session");
   }
   if (o.references.empty())
   {
@@ -101,10 +145,13 @@ void add_calibrate(CLI::App& app)
   CLI::App* cmd = app.add_subcommand("calibrate",
     "Estimate the unit's heading and pitch bias (and range scale, observer offset) from sightings of known "
     "reference points");
-  cmd->add_option("source", opts->source, "Observation CSV with rows of kind 'reference'")
-    ->type_name("OBS.csv")
+  cmd->add_option("source", opts->source,
+       "A project file (stores the calibration and recomputes the session's targets), or an observation CSV with "
+       "rows of kind 'reference' (prints the calibration only)")
+    ->type_name("FILE.gpkg|OBS.csv")
     ->required();
-  cmd->add_option("--references", opts->references, "Known reference points: name,lat,lon,h[,sigma]")
+  cmd->add_option("--session", opts->session, "The session to calibrate (project file)")->type_name("S");
+  cmd->add_option("--references", opts->references, "Known reference points, with an observation CSV: name,lat,lon,h[,sigma]")
     ->type_name("REF.csv");
   cmd->add_option("--method", opts->method,
        "paper: the paper's eq. 38 (heading, pitch); exact: closed form per sighting, averaged (heading, pitch, "
