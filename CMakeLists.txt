@@ -27,6 +27,8 @@ find_package(GeographicLibTarget REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+# Highway (libhwy-dev): SIMD with run-time dispatch, and its contrib/math for the batch kernel.
+find_package(hwy 1.0 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(app)

@@ -1,4 +1,7 @@
 add_library(tnav_core
+  src/batch.cpp
+  src/batch_scalar.cpp
+  src/batch_simd.cpp
   src/calibration.cpp
   src/csv.cpp
   src/geodesy.cpp
@@ -10,6 +13,11 @@ add_library(tnav_core
 )
 add_library(tnav::core ALIAS tnav_core)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# foreach_target.h re-includes HWY_TARGET_INCLUDE ("batch_simd.cpp") from the include path.
+target_include_directories(tnav_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tnav_core
   PUBLIC Eigen3::Eigen
-  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt)
+  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt hwy::hwy)
+# batch_simd.cpp is compiled once per instruction set by Highway's foreach_target.h (target
+# attributes per pass, so the default build stays portable: no -march flag). It needs no
+# -ffast-math: Highway's Sin, Cos and Atan are accurate to 3 ulp with strict IEEE arithmetic.

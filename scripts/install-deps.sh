@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config ccache
   # libraries (DESIGN.md: Debian packages only)
   libvtk9-dev libeigen3-dev libgeographiclib-dev libsqlite3-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # One GoogleTest binary per library; each test case is its own CTest test.
 add_executable(tnav_core_tests
+  core/batch_test.cpp
   core/calibration_test.cpp
   core/csv_test.cpp
   core/geodesy_test.cpp
@@ -12,7 +13,8 @@ add_executable(tnav_core_tests
   core/positioning_test.cpp
   core/uncertainty_test.cpp
 )
-target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib GTest::gtest_main)
+# hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.
+target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib hwy::hwy GTest::gtest_main)
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)

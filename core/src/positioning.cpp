@@ -6,11 +6,7 @@
 
 #include <GeographicLib/Math.hpp>
 
-#include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <thread>
-#include <vector>
 
 namespace tnav
 {
@@ -48,36 +44,6 @@ TargetFix locate(const Observation& observation)
   return fix;
 }
 
-void locate(std::span<const Observation> in, std::span<TargetFix> out, BatchOptions options)
-{
-  if (in.size() != out.size())
-  {
-    throw std::invalid_argument("tnav::locate: input and output spans differ in size");
-  }
-  const auto run = [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-    {
-      out[i] = locate(in[i]);
-    }
-  };
-
-  const std::size_t n = in.size();
-  std::size_t threads = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
-  threads = std::clamp<std::size_t>(threads, 1, std::max<std::size_t>(1, n / std::max<std::size_t>(1, options.min_chunk)));
-  if (threads == 1)
-  {
-    run(0, n);
-    return;
-  }
-  std::vector<std::jthread> workers;
-  workers.reserve(threads - 1);
-  const std::size_t chunk = (n + threads - 1) / threads;
-  for (std::size_t t = 1; t < threads; ++t)
-  {
-    workers.emplace_back(run, std::min(n, t * chunk), std::min(n, (t + 1) * chunk));
-  }
-  run(0, std::min(n, chunk));
-  // jthread joins on destruction.
-}
+// The batch path, locate(span, span, BatchOptions), is in batch.cpp.
 
 } // namespace tnav

@@ -144,11 +144,15 @@ TEST(LocateBatch, EqualsOneAtATime)
   {
     std::vector<tnav::TargetFix> out(in.size());
     tnav::locate(in, out, {.threads = threads, .min_chunk = 1000});
+    // The batch kernel (batch.hpp) is exact to 1e-8 m, not bit-identical to GeographicLib.
     for (std::size_t i = 0; i < in.size(); ++i)
     {
       const tnav::TargetFix one = tnav::locate(in[i]);
-      ASSERT_EQ(out[i].geodetic, one.geodetic) << "threads " << threads << " index " << i;
-      ASSERT_EQ(out[i].enu, one.enu);
+      ASSERT_NEAR((out[i].ecef - one.ecef).norm(), 0, 1e-8) << "threads " << threads << " index " << i;
+      ASSERT_NEAR(out[i].geodetic.lat, one.geodetic.lat, 1e-13);
+      ASSERT_NEAR(std::remainder(out[i].geodetic.lon - one.geodetic.lon, 360.0), 0, 1e-13);
+      ASSERT_NEAR(out[i].geodetic.h, one.geodetic.h, 1e-8);
+      ASSERT_NEAR((out[i].enu - one.enu).norm(), 0, 1e-9);
     }
   }
 }

@@ -24,6 +24,17 @@ void validate(const Observation& observation);
 /// untrusted input); NaN in gives NaN out.
 [[nodiscard]] TargetFix locate(const Observation& observation);
 
+/// Which implementation of the batch kernel (core/include/tnav/core/batch.hpp) runs.
+enum class BatchKernel
+{
+  /// The SIMD kernel, on the best instruction set of this CPU chosen at run time (AVX-512, AVX2,
+  /// SSE4, ...; Highway's dynamic dispatch).
+  simd,
+  /// The same method in plain C++ with libm's sines and arc tangents: the fallback, and the
+  /// reference the SIMD kernel is tested against (both within 1e-8 m of GeographicLib).
+  scalar,
+};
+
 /// Options of the batch path.
 struct BatchOptions
 {
@@ -32,10 +43,15 @@ struct BatchOptions
   unsigned threads = 1;
   /// The fewest observations a thread is given.
   std::size_t min_chunk = 4096;
+  /// The kernel that computes each observation.
+  BatchKernel kernel = BatchKernel::simd;
 };
 
-/// The batch path: `out[i] = locate(in[i])` for every i, split across threads.
-/// Throws std::invalid_argument when the spans differ in size.
+/// The batch path: the target of every observation, split across threads, by the batch kernel of
+/// batch.hpp (exact to 1e-8 m against GeographicLib, the reference of the one-observation
+/// `locate`; the two agree to that, not bit for bit). The result does not depend on the number of
+/// threads. An observation with any non-finite field gives NaN in every output field. Throws
+/// std::invalid_argument when the spans differ in size.
 void locate(std::span<const Observation> in, std::span<TargetFix> out, BatchOptions options = {});
 
 } // namespace tnav
