@@ -2,6 +2,7 @@ add_library(tnav_core
   src/batch.cpp
   src/batch_scalar.cpp
   src/batch_simd.cpp
+  src/calibrate.cpp
   src/calibration.cpp
   src/csv.cpp
   src/geodesy.cpp
