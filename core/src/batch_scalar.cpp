@@ -103,11 +103,15 @@ void one(const KernelJob& job, std::size_t i)
 
   const SinCos la = sincosd(in.lat[i]);
   const SinCos lo = sincosd(in.lon[i]);
-  const double n = kWgs84A / std::sqrt(1 - kWgs84E2 * la.s * la.s);
-  const double rt = (n + h) * la.c + (lu * la.c - ln * la.s);
+  // N = a + (N - a), N - a = a e^2 sin^2 lat / (w (1 + w)): as batch_simd.cpp.
+  const double s2 = la.s * la.s;
+  const double w = std::sqrt(1 - kWgs84E2 * s2);
+  const double n_minus_a = kE2A * s2 / (w * w + w);
+  const double rt = (kWgs84A + (n_minus_a + h)) * la.c + (lu * la.c - ln * la.s);
   const double x = rt * lo.c - le * lo.s;
   const double y = rt * lo.s + le * lo.c;
-  const double z = (n * (1 - kWgs84E2) + h) * la.s + (ln * la.c + lu * la.s);
+  const double nz = kWgs84A * (1 - kWgs84E2) + (n_minus_a * (1 - kWgs84E2) + h);
+  const double z = nz * la.s + (ln * la.c + lu * la.s);
 
   const double p = std::sqrt(x * x + y * y);
   double cb = 0;
@@ -118,6 +122,10 @@ void one(const KernelJob& job, std::size_t i)
   bowring_step(p, z, cb, sb, num, den);
   unit(den, (1 - kWgs84F) * num, cb, sb);
   bowring_step(p, z, cb, sb, num, den);
+  // One Newton step on the norm of the foot point's (cos beta, sin beta), as batch_simd.cpp.
+  const double fix = 1 + 0.5 * (1 - sb * sb - cb * cb);
+  cb *= fix;
+  sb *= fix;
   double cphi = 0;
   double sphi = 0;
   unit(den, num, cphi, sphi);

@@ -177,16 +177,21 @@ HWY_INLINE void forward_vector(D d, const KernelJob& job, std::size_t i)
   // Observer ECEF (eq. 13) and target ECEF = observer + R los, R's columns east, north, up.
   const SinCos la = sincosd(d, lat);
   const SinCos lo = sincosd(d, lon);
-  const V w = hn::Sqrt(hn::NegMulAdd(hn::Mul(hn::Set(d, kWgs84E2), la.s), la.s, hn::Set(d, 1.0)));
-  const V n = hn::Div(hn::Set(d, kWgs84A), w);
+  // The prime-vertical radius N = a / w, w = sqrt(1 - e^2 sin^2 lat), as a + (N - a) with
+  // N - a = a e^2 sin^2 lat / (w (1 + w)) (at most 21 km, so its rounding is picometres): N + h
+  // then carries one rounding of a 6e6 m number instead of the three of a / w.
+  const V s2 = hn::Mul(la.s, la.s);
+  const V w = hn::Sqrt(hn::NegMulAdd(hn::Set(d, kWgs84E2), s2, hn::Set(d, 1.0)));
+  const V n_minus_a = hn::Div(hn::Mul(hn::Set(d, kE2A), s2), hn::MulAdd(w, w, w));
   // Distance from the axis of the observer plus the part of the line of sight along it:
   // x = (r + t) cos lon - e sin lon, y = (r + t) sin lon + e cos lon, t = up cos lat - north sin lat.
-  const V r = hn::Mul(hn::Add(n, h), la.c);
+  const V r = hn::Mul(hn::Add(hn::Set(d, kWgs84A), hn::Add(n_minus_a, h)), la.c);
   const V rt = hn::Add(r, hn::MulSub(lu, la.c, hn::Mul(ln, la.s)));
   const V x = hn::MulSub(rt, lo.c, hn::Mul(le, lo.s));
   const V y = hn::MulAdd(rt, lo.s, hn::Mul(le, lo.c));
-  const V z0 = hn::Mul(hn::MulAdd(n, hn::Set(d, 1 - kWgs84E2), h), la.s);
-  const V z = hn::Add(z0, hn::MulAdd(ln, la.c, hn::Mul(lu, la.s)));
+  // N (1 - e^2) + h = a (1 - e^2) + ((N - a)(1 - e^2) + h), the same way.
+  const V nz = hn::Add(hn::Set(d, kWgs84A * (1 - kWgs84E2)), hn::MulAdd(n_minus_a, hn::Set(d, 1 - kWgs84E2), h));
+  const V z = hn::MulAdd(nz, la.s, hn::MulAdd(ln, la.c, hn::Mul(lu, la.s)));
 
   hn::StoreU(finite_or_nan(d, bad, x), d, out.ecef_x + i);
   hn::StoreU(finite_or_nan(d, bad, y), d, out.ecef_y + i);
@@ -223,6 +228,13 @@ HWY_INLINE void reverse_vector(D d, const KernelOut& out, std::size_t i)
   step(cb, sb, num, den);
   unit(den, hn::Mul(one_minus_f, num), cb, sb);
   step(cb, sb, num, den);
+  // The foot point (a cos beta, b sin beta) enters the height at full size, so a normalisation
+  // error of 2 ulp in (cos beta, sin beta) would be 1.4e-9 m: one Newton step on the norm
+  // brings it below 1 ulp.
+  const V norm_error = hn::NegMulAdd(cb, cb, hn::NegMulAdd(sb, sb, hn::Set(d, 1.0)));
+  const V fix = hn::MulAdd(norm_error, hn::Set(d, 0.5), hn::Set(d, 1.0));
+  cb = hn::Mul(cb, fix);
+  sb = hn::Mul(sb, fix);
   V cphi;
   V sphi;
   unit(den, num, cphi, sphi);

@@ -268,6 +268,94 @@ TEST(BatchKernel, AgreesWithLocalCartesianOnTheWholeDomain)
   }
 }
 
+// An independent reference in 80-bit long double (64-bit significand: 1e-12 m at the Earth's
+// radius): the same closed form, Bowring iterated to convergence. GeographicLib in double is
+// itself 5e-9 m from it at worst on this domain, so this shows the kernel's own error.
+struct Truth
+{
+  long double lat = 0;
+  long double lon = 0;
+  long double h = 0;
+};
+
+Truth truth(const Observation& o)
+{
+  using LD = long double;
+  const LD a = 6378137.0L;
+  const LD f = 1 / 298.257223563L;
+  const LD e2 = f * (2 - f);
+  const LD b = a * (1 - f);
+  const LD ep2 = e2 / ((1 - f) * (1 - f));
+  const LD deg = std::numbers::pi_v<LD> / 180;
+  // Degree-exact reduction first, as the kernels and GeographicLib do.
+  const auto sincos = [&](double x, LD& s, LD& c) {
+    int q = 0;
+    const LD r = std::remquo(static_cast<LD>(x), 90.0L, &q) * deg;
+    const LD sr = std::sin(r);
+    const LD cr = std::cos(r);
+    const LD table[4][2] = {{sr, cr}, {cr, -sr}, {-sr, -cr}, {-cr, sr}};
+    s = table[static_cast<unsigned>(q) & 3U][0];
+    c = table[static_cast<unsigned>(q) & 3U][1];
+  };
+  LD sl = 0, cl = 0, so = 0, co = 0, sh = 0, ch = 0, sp = 0, cp = 0;
+  sincos(o.observer.lat, sl, cl);
+  sincos(o.observer.lon, so, co);
+  sincos(o.attitude.heading, sh, ch);
+  sincos(o.attitude.pitch, sp, cp);
+  const LD d = o.range;
+  const LD e = d * cp * sh;
+  const LD n = d * cp * ch;
+  const LD u = d * sp;
+  const LD big_n = a / std::sqrt(1 - e2 * sl * sl);
+  const LD x = (big_n + o.observer.h) * cl * co - so * e - sl * co * n + cl * co * u;
+  const LD y = (big_n + o.observer.h) * cl * so + co * e - sl * so * n + cl * so * u;
+  const LD z = (big_n * (1 - e2) + o.observer.h) * sl + cl * n + sl * u;
+  const LD p = std::sqrt(x * x + y * y);
+  LD beta = std::atan2(z, (1 - f) * p);
+  LD phi = 0;
+  for (int i = 0; i < 8; ++i)
+  {
+    const LD cb = std::cos(beta);
+    const LD sb = std::sin(beta);
+    phi = std::atan2(z + ep2 * b * sb * sb * sb, p - e2 * a * cb * cb * cb);
+    beta = std::atan2((1 - f) * std::sin(phi), std::cos(phi));
+  }
+  const LD hh = (p - a * std::cos(beta)) * std::cos(phi) + (z - b * std::sin(beta)) * std::sin(phi);
+  return {phi / deg, std::atan2(y, x) / deg, hh};
+}
+
+TEST(BatchKernel, AgreesWithALongDoubleReference)
+{
+  const std::vector<Observation> obs = domain(100'000, 31);
+  for (const Variant& v : variants())
+  {
+    SCOPED_TRACE(v.name);
+    const ForceTarget force(v);
+    Batch b(obs);
+    tnav::locate(b.in(), b.out(), {.kernel = v.kernel});
+    double worst = 0;
+    for (std::size_t i = 0; i < obs.size(); ++i)
+    {
+      const Truth t = truth(obs[i]);
+      // The distance in long double: the kernel's result is what is measured.
+      const long double dlat = static_cast<long double>(b.t_lat[i]) - t.lat;
+      const long double dlon = std::remainder(static_cast<long double>(b.t_lon[i]) - t.lon, 360.0L);
+      const double lat = static_cast<double>(t.lat);
+      const double one_degree = distance(lat, 0, static_cast<double>(t.h), lat + 1e-9, 0, static_cast<double>(t.h)) * 1e9;
+      const double east_degree =
+        distance(lat, 0, static_cast<double>(t.h), lat, 1e-9, static_cast<double>(t.h)) * 1e9;
+      const double north_m = static_cast<double>(dlat) * one_degree;
+      const double east_m = static_cast<double>(dlon) * east_degree;
+      const double up_m = static_cast<double>(static_cast<long double>(b.t_h[i]) - t.h);
+      worst = std::max(worst, std::sqrt(north_m * north_m + east_m * east_m + up_m * up_m));
+    }
+    EXPECT_LE(worst, 5e-9);
+    char figure[32];
+    std::snprintf(figure, sizeof figure, "%.3g m", worst);
+    RecordProperty(v.name + " max error vs long double", figure);
+  }
+}
+
 TEST(BatchKernel, EcefToGeodeticAgreesWithGeocentricReverse)
 {
   // The ECEF -> geodetic step alone over a wider band of heights than positioning needs
