@@ -3,10 +3,13 @@ configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app
 add_executable(tnav
   src/main.cpp
   src/cli.cpp
+  src/cmd_bench.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/output.cpp
   src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+# GeographicLib: tnav bench times GeographicLib beside the batch kernel.
+target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+  GeographicLib::GeographicLib)
