@@ -41,7 +41,7 @@ struct BenchOptions
 
 // Each path runs this many times on all observations; the fastest run counts (the machine may be
 // shared: the best run is the one least disturbed).
-constexpr int kRuns = 3;
+constexpr int kRuns = 5;
 constexpr std::size_t kMaxObservations = 50'000'000; // 21 columns of doubles: 8.4 GB at most
 
 using Clock = std::chrono::steady_clock;
@@ -192,12 +192,14 @@ std::optional<Pymap3d> run_pymap3d(const Columns& c, const std::vector<Geodetic>
   {
     output += buffer;
   }
-  char status[32] = {};
+  // The script's last line is "ok VERSION RATE" or "unavailable WHY"; warnings may come before.
+  std::string last = output.substr(0, output.find_last_not_of('\n') + 1);
+  last = last.substr(last.find_last_of('\n') + 1);
   char version[64] = {};
   double rate = 0;
-  if (std::sscanf(output.c_str(), "%31s %63s %lf", status, version, &rate) != 3 || std::string(status) != "ok")
+  if (std::sscanf(last.c_str(), "ok %63s %lf", version, &rate) != 2)
   {
-    why_not = output.empty() ? "pymap3d did not run" : output.substr(0, output.find('\n'));
+    why_not = last.empty() ? "pymap3d did not run" : last;
     return std::nullopt;
   }
   std::vector<double> result(3 * n);
