@@ -12,6 +12,7 @@ add_executable(tnav_core_tests
   core/inverse_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp
+  core/simulation_test.cpp
   core/uncertainty_test.cpp
 )
 # hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.

@@ -47,6 +47,8 @@ int run(int argc, char** argv)
   add_locate(app);
   add_inverse(app);
   add_bench(app);
+  add_calibrate(app);
+  add_simulate(app);
 
   try
   {
