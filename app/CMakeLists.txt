@@ -4,6 +4,7 @@ add_executable(tnav
   src/main.cpp
   src/calibration_report.cpp
   src/cli.cpp
+  src/cmd_bench.cpp
   src/cmd_calibrate.cpp
   src/cmd_export.cpp
   src/cmd_import.cpp
@@ -19,4 +20,6 @@ add_executable(tnav
   src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+# GeographicLib: tnav bench times GeographicLib beside the batch kernel.
+target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+  GeographicLib::GeographicLib)
