@@ -29,6 +29,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(viz)
 add_subdirectory(app)
 
 if(BUILD_TESTING)

@@ -5,8 +5,10 @@ add_executable(tnav
   src/cli.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
+  src/cmd_snapshot.cpp
   src/output.cpp
+  src/scene_source.cpp
   src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tnav PRIVATE tnav::options tnav::core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::viz CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

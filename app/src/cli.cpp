@@ -46,6 +46,7 @@ int run(int argc, char** argv)
   app.fallthrough(false);
   add_locate(app);
   add_inverse(app);
+  add_snapshot(app);
 
   try
   {

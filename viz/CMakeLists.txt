@@ -1,0 +1,29 @@
+# tnav_viz: the 3D ENU scene, off-screen snapshots, the interactive viewer and plots, on VTK.
+# Public headers (include/tnav/viz/) include no VTK header; sources may.
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel FiltersSources RenderingCore RenderingUI RenderingOpenGL2
+  RenderingFreeType RenderingAnnotation RenderingLabel RenderingContext2D RenderingContextOpenGL2
+  ChartsCore ViewsContext2D InteractionStyle InteractionWidgets IOImage ImagingCore)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(X11 REQUIRED)
+
+add_library(tnav_viz
+  src/egl_render_window.cpp
+  src/render_window.cpp
+  src/scene_view.cpp
+  src/snapshot.cpp
+)
+add_library(tnav::viz ALIAS tnav_viz)
+target_include_directories(tnav_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tnav_viz
+  PUBLIC tnav::core
+  PRIVATE tnav::options ${VTK_LIBRARIES} OpenGL::EGL OpenGL::OpenGL X11::X11 fmt::fmt)
+# VTK's object factories (OpenGL2 render windows, FreeType text, context 2D) register themselves
+# from the translation units that include their module headers.
+vtk_module_autoinit(TARGETS tnav_viz MODULES ${VTK_LIBRARIES})
+
+# Internal headers and VTK for the viz tests, which drive the VTK side directly.
+add_library(tnav_viz_internal INTERFACE)
+add_library(tnav::viz_internal ALIAS tnav_viz_internal)
+target_include_directories(tnav_viz_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tnav_viz_internal INTERFACE tnav::viz ${VTK_LIBRARIES})

@@ -1,0 +1,126 @@
+#pragma once
+/// @file
+/// What the 3D view shows, as plain core values: the app fills a SceneData from a CSV of
+/// observations or from a project file, and the viz library draws it in the local East-North-Up
+/// frame at the session's origin. No VTK here.
+
+#include <tnav/core/types.hpp>
+#include <tnav/core/uncertainty.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tnav::viz
+{
+
+/// How a target's position came about; the colour of its sphere and legend entry.
+enum class TargetState
+{
+  raw,        ///< computed from the measured attitude and range
+  calibrated, ///< computed after the calibration's corrections
+  selected,   ///< picked by the user (drawn on top, in the selection colour)
+};
+
+/// One place the observer stood, with the heading its boresight pointed along.
+struct ObserverStation
+{
+  Geodetic position;
+  double heading = 0; ///< degrees clockwise from true north
+};
+
+/// A point whose position is known (a surveyed reference point).
+struct ScenePoint
+{
+  std::string name;
+  Geodetic position;
+};
+
+/// One target.
+struct SceneTarget
+{
+  std::string name;
+  Geodetic position;                    ///< the position shown (calibrated when `state` is calibrated)
+  std::optional<Geodetic> raw_position; ///< the uncalibrated position, when one is known and differs
+  TargetState state = TargetState::raw;
+  /// The 3x3 covariance of the position in ENU (square metres); no ellipsoid without it.
+  std::optional<Covariance3> covariance_enu;
+  /// Index into SceneData::observers of the station it was shot from: its line of sight starts
+  /// there. Out of range: no line of sight.
+  std::size_t station = 0;
+};
+
+/// One fix of a moving target.
+struct TrackPoint
+{
+  double time = 0; ///< seconds, any epoch
+  Geodetic position;
+};
+
+/// The path of a moving target, drawn as a polyline coloured by time.
+struct SceneTrack
+{
+  std::string name;
+  std::vector<TrackPoint> points; ///< in time order
+};
+
+/// Everything one view of a session shows.
+struct SceneData
+{
+  std::string session;
+  /// The ENU frame's origin. When absent: the first observer station, else the first target, else
+  /// the first reference point, else (0, 0, 0).
+  std::optional<Geodetic> origin;
+  /// One line in the info overlay, e.g. "uncalibrated" or "heading -0.21 deg, pitch 0.08 deg".
+  std::string calibration = "uncalibrated";
+  std::vector<ObserverStation> observers;
+  std::vector<ScenePoint> references;
+  std::vector<SceneTarget> targets;
+  std::vector<SceneTrack> tracks;
+
+  /// The origin of the ENU frame the scene is drawn in (see `origin`).
+  [[nodiscard]] Geodetic frame_origin() const;
+};
+
+/// Camera presets.
+enum class ViewPreset
+{
+  top,      ///< looking straight down, north up
+  iso,      ///< from the south-west and above
+  side,     ///< from the south, nearly horizontal
+  observer, ///< from the first observer station, along its heading
+};
+
+/// `top`, `iso`, `side` or `observer`; throws tnav::ParseError naming `field` otherwise.
+[[nodiscard]] ViewPreset parse_view_preset(std::string_view text, std::string_view field);
+[[nodiscard]] std::string_view to_string(ViewPreset view);
+
+/// Which ellipsoid is drawn from a covariance.
+enum class EllipsoidScale
+{
+  one_sigma, ///< semi-axes are the standard deviations along the principal axes
+  p90,       ///< the ellipsoid holding 90 % of a 3D Gaussian error (2.5003 sigma)
+};
+
+/// What is drawn; every flag is a toggle key in the viewer.
+struct SceneOptions
+{
+  ViewPreset view = ViewPreset::iso;
+  bool labels = true;
+  bool ellipsoids = false;
+  EllipsoidScale ellipsoid_scale = EllipsoidScale::p90;
+  bool lines_of_sight = true;
+  bool grid = true;
+  bool raw = false; ///< draw the raw positions of calibrated targets instead of the calibrated ones
+  bool legend = true;
+  bool info = true;
+};
+
+/// Above this many targets they are drawn as points (vertices) rather than sphere glyphs, their
+/// labels are left out and ellipsoids are drawn for the selected targets only: sphere glyphs cost
+/// 4.5 s a frame at 1e5 in software rendering, vertices 0.1 s.
+inline constexpr std::size_t kGlyphTargetLimit = 2000;
+
+} // namespace tnav::viz

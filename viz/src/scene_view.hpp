@@ -1,0 +1,164 @@
+#pragma once
+/// @file
+/// The VTK side of a scene (internal): one renderer holding everything tnav/viz/scene.hpp
+/// describes, and what the snapshot and the viewer need to change it afterwards.
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/viz/render.hpp>
+#include <tnav/viz/scene.hpp>
+
+#include <vtkNew.h>
+#include <vtkSmartPointer.h>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+class vtkActor;
+class vtkActor2D;
+class vtkAxesActor;
+class vtkCallbackCommand;
+class vtkLegendBoxActor;
+class vtkPolyData;
+class vtkRenderer;
+class vtkTextActor;
+
+namespace tnav::viz::detail
+{
+
+/// An RGB colour, components in [0, 1].
+struct Colour
+{
+  double r = 0;
+  double g = 0;
+  double b = 0;
+};
+
+/// The colour scheme (Okabe-Ito, readable by colour-blind viewers, on a dark background).
+namespace palette
+{
+inline constexpr Colour raw{0.902, 0.624, 0.0};          // orange
+inline constexpr Colour calibrated{0.0, 0.620, 0.451};   // bluish green
+inline constexpr Colour selected{0.937, 0.231, 0.173};   // red
+inline constexpr Colour reference{0.941, 0.894, 0.259};  // yellow
+inline constexpr Colour observer{0.337, 0.706, 0.914};   // sky blue
+inline constexpr Colour sight{0.80, 0.82, 0.86};         // light grey
+inline constexpr Colour grid{0.42, 0.45, 0.50};
+inline constexpr Colour text{0.93, 0.94, 0.95};
+inline constexpr Colour background_top{0.07, 0.09, 0.12};
+inline constexpr Colour background_bottom{0.20, 0.23, 0.28};
+} // namespace palette
+
+/// A round number (1, 2 or 5 times a power of ten) close to `x` and not above it.
+[[nodiscard]] double nice_floor(double x);
+/// "250 m", "1.5 km".
+[[nodiscard]] std::string format_distance(double metres);
+
+class SceneView
+{
+public:
+  SceneView(SceneData data, SceneOptions options, ImageSize size);
+  ~SceneView();
+  SceneView(const SceneView&) = delete;
+  SceneView& operator=(const SceneView&) = delete;
+
+  [[nodiscard]] vtkRenderer* renderer() const { return renderer_; }
+  [[nodiscard]] const SceneData& data() const { return data_; }
+  [[nodiscard]] const SceneOptions& options() const { return options_; }
+  [[nodiscard]] const LocalFrame& frame() const { return frame_; }
+  [[nodiscard]] double grid_spacing() const { return grid_spacing_; }
+
+  /// Applies every flag of `options` (visibility, raw/calibrated positions); not the view.
+  void set_options(const SceneOptions& options);
+  /// Moves the camera to a preset and remembers it as the current view.
+  void apply_view(ViewPreset view);
+
+  /// The position drawn for target `i` (raw or calibrated, as the options say), ENU and geodetic.
+  [[nodiscard]] const Vector3& shown_enu(std::size_t i) const { return target_enu_.at(i); }
+  [[nodiscard]] Geodetic shown_geodetic(std::size_t i) const;
+  /// Whether target `i` is drawn at its raw position.
+  [[nodiscard]] bool shown_raw(std::size_t i) const;
+
+  /// Display coordinates (pixels, origin lower left) of an ENU point, or nothing when it is behind
+  /// the camera.
+  [[nodiscard]] std::optional<std::array<double, 2>> display_of(const Vector3& enu) const;
+  /// The target whose drawn centre is nearest to display position (x, y), within `radius` pixels;
+  /// the nearer to the camera wins a tie.
+  [[nodiscard]] std::optional<std::size_t> pick_target(double x, double y, double radius = 10) const;
+
+  /// Targets drawn in the selection colour with a halo (in this order; the first gets the balloon).
+  void set_selection(const std::vector<std::size_t>& targets);
+  /// A callout next to a target, or none.
+  void set_balloon(std::optional<std::size_t> target, const std::string& text);
+  /// The line between two targets, or none.
+  void set_measurement_line(std::optional<std::array<std::size_t, 2>> targets);
+
+  /// Refreshes what depends on the camera: north arrow, scale bar, balloon anchor. Called before
+  /// each render by an observer on the renderer.
+  void update_screen_overlays();
+  /// The scale bar's current length (metres) and the info text (for tests).
+  [[nodiscard]] double scale_bar_metres() const { return scale_bar_metres_; }
+  [[nodiscard]] std::string info_text() const;
+
+private:
+  void build_frame_and_extent();
+  void build_grid();
+  void build_axes();
+  void build_observers();
+  void build_references();
+  void build_targets();
+  void build_tracks();
+  void build_overlays();
+  void build_legend();
+  void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
+  void refresh_info();
+  [[nodiscard]] Colour target_colour(std::size_t i) const;
+
+  SceneData data_;
+  SceneOptions options_;
+  ImageSize size_;
+  LocalFrame frame_;
+  std::vector<Vector3> station_enu_;
+  std::vector<Vector3> reference_enu_;
+  std::vector<Vector3> target_enu_;
+  std::vector<bool> target_raw_;
+  std::vector<bool> selected_;
+  std::vector<std::size_t> selection_;
+  std::array<double, 6> bounds_{};
+  double marker_ = 1;       // metres: the radius of a target sphere
+  double grid_spacing_ = 10; // metres
+  double ground_ = 0;       // metres: the grid's height (up)
+  double scale_bar_metres_ = 0;
+  std::optional<std::size_t> balloon_target_;
+  bool glyphs_ = true;
+
+  vtkNew<vtkRenderer> renderer_;
+  vtkSmartPointer<vtkCallbackCommand> on_start_;
+  vtkSmartPointer<vtkActor> grid_actor_;
+  vtkSmartPointer<vtkActor2D> grid_labels_;
+  vtkSmartPointer<vtkAxesActor> axes_;
+  vtkSmartPointer<vtkPolyData> targets_poly_;
+  vtkSmartPointer<vtkActor> targets_actor_;
+  vtkSmartPointer<vtkPolyData> halo_poly_;
+  vtkSmartPointer<vtkActor> halo_actor_;
+  vtkSmartPointer<vtkPolyData> sight_poly_;
+  vtkSmartPointer<vtkActor> sight_actor_;
+  vtkSmartPointer<vtkPolyData> ellipsoid_poly_;
+  vtkSmartPointer<vtkActor> ellipsoid_actor_;
+  vtkSmartPointer<vtkPolyData> label_poly_;
+  vtkSmartPointer<vtkActor2D> label_actor_;
+  vtkSmartPointer<vtkPolyData> measure_poly_;
+  vtkSmartPointer<vtkActor> measure_actor_;
+  vtkSmartPointer<vtkPolyData> north_poly_;
+  vtkSmartPointer<vtkActor2D> north_actor_;
+  vtkSmartPointer<vtkTextActor> north_text_;
+  vtkSmartPointer<vtkPolyData> scale_poly_;
+  vtkSmartPointer<vtkActor2D> scale_actor_;
+  vtkSmartPointer<vtkTextActor> scale_text_;
+  vtkSmartPointer<vtkLegendBoxActor> legend_;
+  vtkSmartPointer<vtkTextActor> info_;
+  vtkSmartPointer<vtkTextActor> balloon_;
+};
+
+} // namespace tnav::viz::detail
