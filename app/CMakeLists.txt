@@ -6,6 +6,7 @@ add_executable(tnav
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/cmd_snapshot.cpp
+  src/cmd_view.cpp
   src/output.cpp
   src/scene_source.cpp
   src/sensor_options.cpp

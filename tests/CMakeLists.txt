@@ -16,6 +16,7 @@ target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core Geographi
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)
+add_subdirectory(viz)
 
 if(TNAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -9,9 +9,11 @@ find_package(X11 REQUIRED)
 
 add_library(tnav_viz
   src/egl_render_window.cpp
+  src/plot.cpp
   src/render_window.cpp
   src/scene_view.cpp
   src/snapshot.cpp
+  src/viewer.cpp
 )
 add_library(tnav::viz ALIAS tnav_viz)
 target_include_directories(tnav_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -47,6 +47,7 @@ int run(int argc, char** argv)
   add_locate(app);
   add_inverse(app);
   add_snapshot(app);
+  add_view(app);
 
   try
   {

@@ -22,6 +22,7 @@ int run(int argc, char** argv);
 void add_locate(CLI::App& app);
 void add_inverse(CLI::App& app);
 void add_snapshot(CLI::App& app);
+void add_view(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

@@ -303,7 +303,7 @@ void SceneView::build_frame_and_extent()
   }
   bounds_ = b;
   const double across = std::max(b[1] - b[0], b[3] - b[2]);
-  marker_ = std::max(0.05, across * 0.0035);
+  marker_ = std::max(0.05, across * 0.005);
   grid_spacing_ = nice_floor(across / 6);
   ground_ = std::min(0.0, b[4]);
 }
@@ -599,7 +599,7 @@ void SceneView::build_targets()
   halo_poly_->SetPoints(vtkNew<vtkPoints>());
   {
     vtkNew<vtkSphereSource> sphere;
-    sphere->SetRadius(marker_ * 2.4);
+    sphere->SetRadius(marker_ * 3.2);
     sphere->SetThetaResolution(24);
     sphere->SetPhiResolution(16);
     vtkNew<vtkGlyph3DMapper> mapper;
@@ -628,7 +628,7 @@ void SceneView::build_targets()
   auto* emapper = vtkPolyDataMapper::SafeDownCast(ellipsoid_actor_->GetMapper());
   emapper->SetColorModeToDirectScalars();
   emapper->SetScalarModeToUsePointData();
-  ellipsoid_actor_->GetProperty()->SetOpacity(0.28);
+  ellipsoid_actor_->GetProperty()->SetOpacity(0.35);
   ellipsoid_actor_->GetProperty()->BackfaceCullingOn();
   ellipsoid_actor_->PickableOff();
   renderer_->AddActor(ellipsoid_actor_);
@@ -961,8 +961,14 @@ void SceneView::refresh_targets()
       }
       const Eigen::SelfAdjointEigenSolver<Matrix3> eig(*cov);
       const Vector3 axes = (eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() * k).cwiseMax(1e-4);
-      const Matrix3 to_world = eig.eigenvectors() * axes.asDiagonal();
-      const Matrix3 normal_map = eig.eigenvectors() * axes.cwiseInverse().asDiagonal();
+      // A proper rotation: with a reflection the sphere's triangles turn inside out (black, culled).
+      Matrix3 rotation = eig.eigenvectors();
+      if (rotation.determinant() < 0)
+      {
+        rotation.col(0) *= -1;
+      }
+      const Matrix3 to_world = rotation * axes.asDiagonal();
+      const Matrix3 normal_map = rotation * axes.cwiseInverse().asDiagonal();
       const vtkIdType base = ep->GetNumberOfPoints();
       const auto c = bytes(target_colour(i));
       for (vtkIdType j = 0; j < np; ++j)
@@ -1068,6 +1074,7 @@ void SceneView::apply_view(ViewPreset view)
     view = ViewPreset::iso; // no observer to look from
   }
   options_.view = view;
+  axes_->SetVisibility(view != ViewPreset::observer); // they would stand in the observer's face
   switch (view)
   {
   case ViewPreset::top:
@@ -1087,14 +1094,17 @@ void SceneView::apply_view(ViewPreset view)
     break;
   case ViewPreset::observer:
   {
-    const Vector3 eye = station_enu_.front() + Vector3(0, 0, 1.7);
+    // Over the observer's shoulder: a little behind and above the first station, looking along
+    // its heading and slightly down, so the ground, the lines of sight and the targets show.
     const double h = data_.observers.front().heading * std::numbers::pi / 180;
     const double across = std::max(bounds_[1] - bounds_[0], bounds_[3] - bounds_[2]);
-    const Vector3 look = eye + across * Vector3(std::sin(h), std::cos(h), 0);
+    const Vector3 ahead(std::sin(h), std::cos(h), 0);
+    const Vector3 eye = station_enu_.front() - ahead * (across * 0.08) + Vector3(0, 0, across * 0.06);
+    const Vector3 look = station_enu_.front() + ahead * (across * 0.5);
     camera->SetPosition(eye.x(), eye.y(), eye.z());
     camera->SetFocalPoint(look.x(), look.y(), look.z());
     camera->SetViewUp(0, 0, 1);
-    camera->SetViewAngle(50);
+    camera->SetViewAngle(55);
     renderer_->ResetCameraClippingRange();
     refresh_info();
     return;
@@ -1104,7 +1114,7 @@ void SceneView::apply_view(ViewPreset view)
   {
     // Fit the horizontal extent exactly: the bounding sphere VTK fits would waste the corners.
     const double aspect = static_cast<double>(size_.width) / std::max(1, size_.height);
-    const double half = 1.06 * std::max(0.5 * (b[3] - b[2]), 0.5 * (b[1] - b[0]) / aspect);
+    const double half = 1.12 * std::max(0.5 * (b[3] - b[2]), 0.5 * (b[1] - b[0]) / aspect);
     const double distance = half / std::tan(0.5 * camera->GetViewAngle() * std::numbers::pi / 180);
     camera->SetPosition(centre.x(), centre.y(), b[5] + distance);
     camera->SetFocalPoint(centre.x(), centre.y(), b[5]);

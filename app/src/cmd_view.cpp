@@ -1,0 +1,83 @@
+// tnav view: the session in an interactive 3D window.
+
+#include "cli.hpp"
+#include "scene_source.hpp"
+#include "sensor_options.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/viz/viewer.hpp>
+
+#include <filesystem>
+#include <memory>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct ViewCommandOptions
+{
+  std::string source;
+  std::string session;
+  std::string references;
+  std::string size = "1280x800";
+  std::string view = "iso";
+  SensorOptions sensor;
+};
+
+void run_view(const ViewCommandOptions& o)
+{
+  viz::ViewerOptions options;
+  try
+  {
+    options.size = viz::parse_image_size(o.size, "--size");
+    options.scene.view = viz::parse_view_preset(o.view, "--view");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+  SceneRequest request;
+  request.source = o.source;
+  request.session = o.session;
+  request.references = o.references;
+  request.model = sensor_model_from(o.sensor);
+  auto loaded = std::make_shared<LoadedScene>(load_scene(request));
+
+  const std::filesystem::path source(o.source);
+  options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");
+  options.screenshot_stem = source.stem().string();
+  // Two targets shot from one station share its position error and the set-up's biases.
+  const SensorModel model = *request.model;
+  options.difference_covariance = [loaded, model](std::size_t a, std::size_t b) -> std::optional<Covariance3> {
+    const Observation& oa = loaded->target_observations.at(a);
+    const Observation& ob = loaded->target_observations.at(b);
+    const bool same_fix = LocalFrame(oa.observer).enu(ob.observer).norm() < 1e-3;
+    return difference_covariance(oa, ob, model, same_fix);
+  };
+  viz::Viewer viewer(loaded->scene, std::move(options));
+  viewer.run();
+}
+
+} // namespace
+
+void add_view(CLI::App& app)
+{
+  auto opts = std::make_shared<ViewCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("view",
+    "Show a session in an interactive 3D window (needs an X display; press h in the window for the keys)");
+  cmd->add_option("SOURCE", opts->source, "Observation file (CSV); project files (FILE.gpkg) need the storage library")
+    ->type_name("OBS.csv")
+    ->required();
+  cmd->add_option("--session", opts->session, "Session name shown (default: the file's stem)")->type_name("S");
+  cmd->add_option("--references", opts->references, "Reference points with known positions (CSV name,lat,lon,h)")
+    ->type_name("REF.csv");
+  cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");
+  cmd->add_option("--view", opts->view, "Initial camera: top, iso (default), side or observer")->type_name("VIEW");
+  add_sensor_options(*cmd, opts->sensor);
+  cmd->footer(viz::viewer_help());
+  cmd->callback([opts] { run_view(*opts); });
+}
+
+} // namespace tnav::app

@@ -1,0 +1,44 @@
+# Rendering, interaction and plot tests of tnav_viz. They render off-screen through EGL (no X
+# server); the window tests run under xvfb-run. LIBGL_ALWAYS_SOFTWARE pins Mesa's llvmpipe so the
+# pixels match the baselines on machines with a GPU too.
+set(_viz_dirs
+  TNAV_VIZ_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
+  TNAV_VIZ_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  TNAV_VIZ_OUTPUT_DIR="${CMAKE_BINARY_DIR}/Testing/Temporary")
+# Mesa's llvmpipe and fontconfig keep process-lifetime allocations that LeakSanitizer reports;
+# the suppressions name only those libraries (see lsan.supp).
+set(_viz_env "LIBGL_ALWAYS_SOFTWARE=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+
+add_library(tnav_viz_testing STATIC image_compare.cpp ${PROJECT_SOURCE_DIR}/app/src/scene_source.cpp)
+target_include_directories(tnav_viz_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/app/src)
+target_compile_definitions(tnav_viz_testing PUBLIC ${_viz_dirs})
+target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::viz_internal fmt::fmt GTest::gtest)
+vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
+
+add_executable(tnav_viz_tests egl_window_test.cpp plot_test.cpp scene_test.cpp viewer_test.cpp)
+target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing GTest::gtest_main)
+vtk_module_autoinit(TARGETS tnav_viz_tests MODULES ${VTK_LIBRARIES})
+gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;render" TIMEOUT 300)
+
+add_executable(tnav_viz_window_tests window_test.cpp)
+target_link_libraries(tnav_viz_window_tests PRIVATE tnav_viz_testing GTest::gtest_main)
+vtk_module_autoinit(TARGETS tnav_viz_window_tests MODULES ${VTK_LIBRARIES})
+find_program(TNAV_XVFB_RUN xvfb-run)
+if(TNAV_XVFB_RUN)
+  add_test(NAME viz.window_xvfb
+    COMMAND ${TNAV_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:tnav_viz_window_tests>)
+  set_tests_properties(viz.window_xvfb PROPERTIES ENVIRONMENT "${_viz_env}" LABELS "viz;window" TIMEOUT 300)
+else()
+  message(STATUS "xvfb-run not found: the viewer's window test is not registered (scripts/install-deps.sh installs it)")
+endif()
+
+# tnav snapshot end to end: the CLI's picture of the demo session against the same baseline as
+# the library's, so the command and the API cannot drift apart.
+add_executable(tnav_image_compare image_compare_main.cpp)
+target_link_libraries(tnav_image_compare PRIVATE tnav_viz_testing)
+add_test(NAME viz.cli_snapshot_demo
+  COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
+    -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot.cmake)
+set_tests_properties(viz.cli_snapshot_demo PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)

@@ -1,0 +1,268 @@
+// Rendering tests of the scene: baselines, determinism, edge cases, the snapshot API.
+
+#include "image_compare.hpp"
+#include "scene_source.hpp"
+#include "render_window.hpp"
+#include "scene_view.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/viz/render.hpp>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <vtkCamera.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <random>
+
+namespace tnav::viz
+{
+namespace
+{
+
+const std::filesystem::path kData = TNAV_VIZ_DATA_DIR;
+
+app::LoadedScene demo(bool covariances)
+{
+  app::SceneRequest request;
+  request.source = (kData / "demo_session.csv").string();
+  if (covariances)
+  {
+    request.model = SensorModel::paper();
+  }
+  return app::load_scene(request);
+}
+
+std::string bytes_of(const std::filesystem::path& file)
+{
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class Render : public ::testing::Test
+{
+protected:
+  void SetUp() override { dir_ = test::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+// The demo session's snapshots, as `tnav snapshot` writes them (1280x800): these are the pictures
+// the closing note refers to.
+TEST_F(Render, DemoIsoMatchesBaseline)
+{
+  SnapshotOptions o;
+  const auto png = dir_ / "demo_iso.png";
+  const SnapshotStats stats = write_snapshot(demo(false).scene, o, png);
+  EXPECT_NE(stats.renderer.renderer.find("llvmpipe"), std::string::npos);
+  const std::string failure = test::compare_to_baseline(png, "demo_iso.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, DemoTopWithEllipsoidsMatchesBaseline)
+{
+  SnapshotOptions o;
+  o.scene.view = ViewPreset::top;
+  o.scene.ellipsoids = true;
+  const auto png = dir_ / "demo_top_ellipsoids.png";
+  (void)write_snapshot(demo(true).scene, o, png);
+  const std::string failure = test::compare_to_baseline(png, "demo_top_ellipsoids.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, DemoFromTheObserverMatchesBaseline)
+{
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.view = ViewPreset::observer;
+  o.scene.ellipsoids = true;
+  const auto png = dir_ / "demo_observer_640.png";
+  (void)write_snapshot(demo(true).scene, o, png);
+  const std::string failure = test::compare_to_baseline(png, "demo_observer_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, EllipsoidsOfAPoorUnitShowAtTheSessionScale)
+{
+  // A unit with a 1.5 deg heading error: its 90 % ellipsoids are tens of metres across at 1 km.
+  app::SceneRequest request;
+  request.source = (kData / "demo_session.csv").string();
+  SensorModel poor = SensorModel::paper();
+  poor.heading.bias = 1.5;
+  request.model = poor;
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.ellipsoids = true;
+  o.scene.labels = false;
+  const auto png = dir_ / "ellipsoids_poor_unit_640.png";
+  (void)write_snapshot(app::load_scene(request).scene, o, png);
+  const std::string failure = test::compare_to_baseline(png, "ellipsoids_poor_unit_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, IsDeterministic)
+{
+  SnapshotOptions o;
+  o.size = {480, 300};
+  o.scene.ellipsoids = true;
+  const SceneData scene = demo(true).scene;
+  (void)write_snapshot(scene, o, dir_ / "a.png");
+  (void)write_snapshot(scene, o, dir_ / "b.png");
+  EXPECT_EQ(bytes_of(dir_ / "a.png"), bytes_of(dir_ / "b.png")) << "two renders of one scene differ";
+  EXPECT_EQ(test::image_error(dir_ / "a.png", dir_ / "b.png"), 0.0);
+}
+
+TEST_F(Render, ACameraTurnIsCaughtByTheTolerance)
+{
+  // The comparison is not blind: the same scene from the side is far beyond the threshold.
+  SnapshotOptions o;
+  o.size = {480, 300};
+  const SceneData scene = demo(false).scene;
+  (void)write_snapshot(scene, o, dir_ / "iso.png");
+  o.scene.view = ViewPreset::side;
+  (void)write_snapshot(scene, o, dir_ / "side.png");
+  EXPECT_GT(test::image_error(dir_ / "iso.png", dir_ / "side.png"), test::kImageThreshold);
+}
+
+TEST_F(Render, AThirdOfADegreeCameraTurnIsMeasured)
+{
+  // What the tolerance means: the error of the demo after turning the camera by 0.3 deg.
+  const SceneData scene = demo(false).scene;
+  auto render = [&](double azimuth, const std::filesystem::path& png) {
+    auto window = detail::make_offscreen_window({640, 400});
+    detail::SceneView view(scene, {}, {640, 400});
+    window->AddRenderer(view.renderer());
+    view.renderer()->GetActiveCamera()->Azimuth(azimuth);
+    view.renderer()->ResetCameraClippingRange();
+    window->Render();
+    detail::write_png(window, png);
+    window->RemoveRenderer(view.renderer());
+  };
+  render(0, dir_ / "a.png");
+  render(0.3, dir_ / "b.png");
+  const double error = test::image_error(dir_ / "a.png", dir_ / "b.png");
+  RecordProperty("thresholded_error_0_3_deg", std::to_string(error));
+  std::cout << "thresholded error of a 0.3 deg turn: " << error << '\n';
+  EXPECT_GT(error, test::kImageThreshold);
+}
+
+TEST_F(Render, EmptySession)
+{
+  SceneData empty;
+  empty.session = "empty";
+  SnapshotOptions o;
+  o.size = {640, 400};
+  const auto png = dir_ / "empty_640.png";
+  (void)write_snapshot(empty, o, png);
+  const std::string failure = test::compare_to_baseline(png, "empty_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, OneTarget)
+{
+  app::SceneRequest request;
+  request.source = (kData / "one_target.csv").string();
+  request.model = SensorModel::paper();
+  const app::LoadedScene one = app::load_scene(request);
+  ASSERT_EQ(one.scene.targets.size(), 1u);
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.ellipsoids = true;
+  o.scene.view = ViewPreset::top;
+  const auto png = dir_ / "one_target_640.png";
+  (void)write_snapshot(one.scene, o, png);
+  const std::string failure = test::compare_to_baseline(png, "one_target_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+TEST_F(Render, ManyTargetsAreDrawnAsPoints)
+{
+  SceneData scene;
+  scene.session = "many";
+  scene.observers.push_back({{45, 126, 200}, 45});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  for (int i = 0; i < 5000; ++i)
+  {
+    scene.targets.push_back({fmt::format("P{}", i), {45 + u(rng), 126 + u(rng), 200 + 100 * u(rng)}, {},
+      TargetState::raw, {}, 0});
+  }
+  detail::SceneView view(scene, {}, {320, 200});
+  EXPECT_NE(view.info_text().find("targets as points"), std::string::npos);
+  SnapshotOptions o;
+  o.size = {320, 200};
+  (void)write_snapshot(scene, o, dir_ / "many.png");
+  EXPECT_GT(std::filesystem::file_size(dir_ / "many.png"), 1000u);
+}
+
+TEST(Scene, GridAndScaleAdaptToTheExtent)
+{
+  EXPECT_EQ(detail::nice_floor(0.7), 0.5);
+  EXPECT_EQ(detail::nice_floor(230), 200);
+  EXPECT_EQ(detail::nice_floor(1999), 1000);
+  EXPECT_EQ(detail::format_distance(1500), "1.5 km");
+  EXPECT_EQ(detail::format_distance(20), "20 m");
+  const detail::SceneView view(demo(false).scene, {}, {1280, 800});
+  EXPECT_EQ(view.grid_spacing(), 200); // the demo spans about 1.3 km
+  SceneData small;
+  small.observers.push_back({{45, 126, 200}, 0});
+  small.targets.push_back({"A", {45.0001, 126, 200}, {}, TargetState::raw, {}, 0});
+  EXPECT_LT(detail::SceneView(small, {}, {1280, 800}).grid_spacing(), 10);
+}
+
+TEST(Scene, InfoOverlaySaysWhatIsShown)
+{
+  const detail::SceneView view(demo(false).scene, {}, {1280, 800});
+  const std::string info = view.info_text();
+  EXPECT_NE(info.find("demo_session"), std::string::npos) << info;
+  EXPECT_NE(info.find("13 targets"), std::string::npos) << info;
+  EXPECT_NE(info.find("2 reference points"), std::string::npos) << info;
+  EXPECT_NE(info.find("45.0000000°N 126.0000000°E h 200.00 m"), std::string::npos) << info;
+}
+
+TEST(Scene, CsvSourceMakesStationsTracksAndReferences)
+{
+  const app::LoadedScene d = demo(true);
+  EXPECT_EQ(d.scene.observers.size(), 2u);
+  EXPECT_EQ(d.scene.references.size(), 2u);
+  EXPECT_EQ(d.scene.targets.size(), 13u); // T01..T12 and VEH
+  ASSERT_EQ(d.scene.tracks.size(), 1u);
+  EXPECT_EQ(d.scene.tracks[0].name, "VEH");
+  EXPECT_EQ(d.scene.tracks[0].points.size(), 8u);
+  EXPECT_TRUE(d.scene.targets[0].covariance_enu.has_value());
+  EXPECT_EQ(d.scene.targets.back().station, 1u);
+}
+
+TEST(Scene, ProjectFilesAreRefusedClearlyForNow)
+{
+  app::SceneRequest request;
+  request.source = "survey.gpkg";
+  EXPECT_THROW((void)app::load_scene(request), UsageError);
+  request.source = "survey.txt";
+  EXPECT_THROW((void)app::load_scene(request), UsageError);
+}
+
+TEST(Snapshot, OptionsAreChecked)
+{
+  EXPECT_EQ(parse_image_size("1280x800", "--size").width, 1280);
+  EXPECT_EQ(parse_image_size("640x400", "--size").height, 400);
+  EXPECT_THROW((void)parse_image_size("1280", "--size"), ParseError);
+  EXPECT_THROW((void)parse_image_size("8x8", "--size"), ParseError);
+  EXPECT_THROW((void)parse_image_size("100x-3", "--size"), ParseError);
+  EXPECT_EQ(parse_view_preset("observer", "--view"), ViewPreset::observer);
+  EXPECT_THROW((void)parse_view_preset("front", "--view"), ParseError);
+}
+
+TEST(Snapshot, MissingFolderIsAnErrorAndWritesNothing)
+{
+  SnapshotOptions o;
+  o.size = {64, 64};
+  EXPECT_THROW((void)write_snapshot(SceneData{}, o, "/nonexistent-tnav-dir/x.png"), RenderError);
+}
+
+} // namespace
+} // namespace tnav::viz

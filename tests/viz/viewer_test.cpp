@@ -1,0 +1,223 @@
+// The interactive viewer, driven through vtkGenericRenderWindowInteractor without an event loop:
+// synthetic clicks at targets' display positions and key presses.
+
+#include "image_compare.hpp"
+#include "scene_source.hpp"
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/inverse.hpp>
+#include <tnav/viz/viewer.hpp>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace tnav::viz
+{
+namespace
+{
+
+app::LoadedScene demo()
+{
+  app::SceneRequest request;
+  request.source = (std::filesystem::path(TNAV_VIZ_DATA_DIR) / "demo_session.csv").string();
+  request.model = SensorModel::paper();
+  return app::load_scene(request);
+}
+
+class ViewerTest : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    dir_ = test::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    loaded_ = demo();
+    ViewerOptions o;
+    o.offscreen = true;
+    o.size = {800, 500};
+    o.scene.view = ViewPreset::top;
+    o.screenshot_dir = dir_;
+    o.screenshot_stem = "demo";
+    viewer_.emplace(loaded_.scene, o);
+    viewer_->render();
+  }
+  void TearDown() override
+  {
+    viewer_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  std::size_t index_of(const std::string& name) const
+  {
+    for (std::size_t i = 0; i < loaded_.scene.targets.size(); ++i)
+    {
+      if (loaded_.scene.targets[i].name == name)
+      {
+        return i;
+      }
+    }
+    return loaded_.scene.targets.size();
+  }
+  void click_target(std::size_t i)
+  {
+    const auto p = viewer_->display_position(i);
+    ASSERT_TRUE(p.has_value());
+    viewer_->click(static_cast<int>(std::lround((*p)[0])), static_cast<int>(std::lround((*p)[1])));
+  }
+
+  std::filesystem::path dir_;
+  app::LoadedScene loaded_;
+  std::optional<Viewer> viewer_;
+};
+
+TEST_F(ViewerTest, AClickAtATargetSelectsItAndShowsItsBalloon)
+{
+  const std::size_t t05 = index_of("T05");
+  click_target(t05);
+  ASSERT_EQ(viewer_->selection(), std::vector<std::size_t>{t05});
+  const std::string balloon = viewer_->balloon_text();
+  const Geodetic g = loaded_.scene.targets[t05].position;
+  EXPECT_NE(balloon.find("T05"), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find(fmt::format("lat {:.8f}°", g.lat)), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("MGRS 52T"), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("UTM 52N"), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("ENU "), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("CE90 "), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("LE90 "), std::string::npos) << balloon;
+  EXPECT_EQ(viewer_->status_text(), "selected T05");
+}
+
+TEST_F(ViewerTest, TwoClicksMeasureWithTheNumbersOfInverse)
+{
+  const std::size_t a = index_of("T02");
+  const std::size_t b = index_of("T06");
+  click_target(a);
+  click_target(b);
+  ASSERT_EQ(viewer_->selection(), (std::vector<std::size_t>{a, b}));
+  const auto m = viewer_->measurement();
+  ASSERT_TRUE(m.has_value());
+  const Inverse expected = inverse(loaded_.scene.targets[a].position, loaded_.scene.targets[b].position);
+  EXPECT_EQ(m->inverse.slant_range, expected.slant_range);
+  EXPECT_EQ(m->inverse.horizontal_range, expected.horizontal_range);
+  EXPECT_EQ(m->inverse.height_difference, expected.height_difference);
+  EXPECT_EQ(m->inverse.azimuth, expected.azimuth);
+  EXPECT_EQ(m->inverse.elevation, expected.elevation);
+  const std::string text = viewer_->measurement_text();
+  // The same digits as `tnav inverse`'s table (metres to 6 decimals, degrees to 10).
+  EXPECT_NE(text.find(fmt::format("{:.6f} m", expected.slant_range)), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("{:.6f} m", expected.horizontal_range)), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("{:.6f} m", expected.height_difference)), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("{:.10f} deg", expected.azimuth)), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("{:.10f} deg", expected.elevation)), std::string::npos) << text;
+  ASSERT_TRUE(m->sigma.has_value());
+  EXPECT_GT(m->sigma->slant_range, 0);
+  EXPECT_NE(text.find("± "), std::string::npos) << text;
+  EXPECT_NE(text.find("T02 -> T06"), std::string::npos) << text;
+}
+
+TEST_F(ViewerTest, AClickOnTheGroundClearsTheSelection)
+{
+  click_target(index_of("T03"));
+  ASSERT_EQ(viewer_->selection().size(), 1u);
+  viewer_->click(5, 5);
+  EXPECT_TRUE(viewer_->selection().empty());
+  EXPECT_TRUE(viewer_->balloon_text().empty());
+}
+
+TEST_F(ViewerTest, ADragOrbitsAndDoesNotSelect)
+{
+  const std::size_t t01 = index_of("T01");
+  const auto before = viewer_->display_position(t01);
+  ASSERT_TRUE(before.has_value());
+  const auto p = viewer_->display_position(index_of("T04"));
+  ASSERT_TRUE(p.has_value());
+  // Starting on a target and moving 120 px: the camera turns, nothing is picked.
+  const int x = static_cast<int>(std::lround((*p)[0]));
+  const int y = static_cast<int>(std::lround((*p)[1]));
+  viewer_->drag(x, y, x + 120, y + 40);
+  const auto after = viewer_->display_position(t01);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_GT(std::hypot((*after)[0] - (*before)[0], (*after)[1] - (*before)[1]), 5.0);
+  EXPECT_TRUE(viewer_->selection().empty());
+}
+
+TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
+{
+  struct Case
+  {
+    const char* key;
+    std::function<bool(const Viewer&)> changed;
+    const char* status;
+  };
+  const SceneOptions before = viewer_->scene_options();
+  const std::vector<Case> cases = {
+    {"1", [](const Viewer& v) { return v.scene_options().view == ViewPreset::top; }, "view top"},
+    {"2", [](const Viewer& v) { return v.scene_options().view == ViewPreset::iso; }, "view iso"},
+    {"3", [](const Viewer& v) { return v.scene_options().view == ViewPreset::side; }, "view side"},
+    {"4", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
+    {"r", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
+    {"l", [&](const Viewer& v) { return v.scene_options().labels != before.labels; }, "labels off"},
+    {"e", [&](const Viewer& v) { return v.scene_options().ellipsoids != before.ellipsoids; }, "ellipsoids on"},
+    {"o", [&](const Viewer& v) { return v.scene_options().lines_of_sight != before.lines_of_sight; },
+      "lines of sight off"},
+    {"g", [&](const Viewer& v) { return v.scene_options().grid != before.grid; }, "grid off"},
+    {"c", [&](const Viewer& v) { return v.scene_options().raw != before.raw; }, "showing raw positions"},
+    {"k", [&](const Viewer& v) { return v.scene_options().legend != before.legend; }, "legend off"},
+    {"i", [&](const Viewer& v) { return v.scene_options().info != before.info; }, "info off"},
+    {"h", [](const Viewer& v) { return !v.help_text().empty(); }, "help on"},
+  };
+  for (const Case& c : cases)
+  {
+    viewer_->press_key(c.key);
+    EXPECT_TRUE(c.changed(*viewer_)) << "key " << c.key;
+    EXPECT_EQ(viewer_->status_text(), c.status) << "key " << c.key;
+  }
+  // Every key the help lists was exercised here or below (x, Esc, q).
+  const std::string help = viewer_->help_text();
+  for (const char* k : {"1 2 3 4", "r ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "x ", "Esc", "h ", "q "})
+  {
+    EXPECT_NE(help.find(k), std::string::npos) << k;
+  }
+  viewer_->press_key("h");
+  EXPECT_TRUE(viewer_->help_text().empty());
+  // A key that is not ours changes nothing (VTK's own 'w' wireframe, 's' surface are off).
+  const std::string status = viewer_->status_text();
+  viewer_->press_key("w");
+  EXPECT_EQ(viewer_->status_text(), status);
+}
+
+TEST_F(ViewerTest, EscapeClearsTheSelection)
+{
+  click_target(index_of("T01"));
+  click_target(index_of("T02"));
+  ASSERT_TRUE(viewer_->measurement().has_value());
+  viewer_->press_key("Escape");
+  EXPECT_TRUE(viewer_->selection().empty());
+  EXPECT_FALSE(viewer_->measurement().has_value());
+  EXPECT_TRUE(viewer_->measurement_text().empty());
+  EXPECT_EQ(viewer_->status_text(), "selection cleared");
+}
+
+TEST_F(ViewerTest, TheScreenshotKeyWritesAPngBesideTheSource)
+{
+  viewer_->press_key("x");
+  EXPECT_EQ(viewer_->last_screenshot(), dir_ / "demo-1.png");
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "demo-1.png"));
+  EXPECT_GT(std::filesystem::file_size(dir_ / "demo-1.png"), 10000u);
+  viewer_->press_key("x");
+  EXPECT_EQ(viewer_->last_screenshot(), dir_ / "demo-2.png");
+  EXPECT_EQ(viewer_->status_text(), fmt::format("screenshot: {}", (dir_ / "demo-2.png").string()));
+}
+
+TEST_F(ViewerTest, SelectionAndMeasurementLookRight)
+{
+  click_target(index_of("T02"));
+  click_target(index_of("T06"));
+  viewer_->render();
+  viewer_->press_key("x");
+  const std::string failure = test::compare_to_baseline(viewer_->last_screenshot(), "viewer_measure_800.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
+} // namespace
+} // namespace tnav::viz

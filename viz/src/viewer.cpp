@@ -1,0 +1,558 @@
+#include "render_window.hpp"
+#include "scene_view.hpp"
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/grid.hpp>
+#include <tnav/viz/viewer.hpp>
+
+#include <vtkCallbackCommand.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkObjectFactory.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace tnav::viz
+{
+namespace
+{
+
+struct KeyHelp
+{
+  const char* keys;
+  const char* what;
+};
+
+constexpr KeyHelp kKeys[] = {
+  {"1 2 3 4", "view from the top, iso, side, from the observer"},
+  {"r", "reset the camera to the current view"},
+  {"l", "labels on/off"},
+  {"e", "error ellipsoids on/off"},
+  {"o", "lines of sight on/off"},
+  {"g", "ground grid on/off"},
+  {"c", "raw / calibrated positions"},
+  {"k", "legend on/off"},
+  {"i", "info overlay on/off"},
+  {"x", "save a screenshot (PNG)"},
+  {"Esc", "clear the selection and the measurement"},
+  {"h", "this help on/off"},
+  {"q", "quit"},
+};
+
+std::string on_off(bool on)
+{
+  return on ? "on" : "off";
+}
+
+} // namespace
+
+std::string viewer_help()
+{
+  std::string text = "mouse: left drag orbit, shift+left or middle drag pan, wheel or right drag zoom;\n"
+                     "click a target to select it, a second one to measure to it, the ground to clear\n";
+  for (const KeyHelp& k : kKeys)
+  {
+    text += fmt::format("{:<8} {}\n", k.keys, k.what);
+  }
+  text.pop_back();
+  return text;
+}
+
+namespace detail
+{
+class ViewerStyle;
+}
+
+struct Viewer::Impl
+{
+  Impl(SceneData scene, ViewerOptions opts);
+  ~Impl();
+
+  void key(const std::string& keysym);
+  void select_at(int x, int y);
+  void update_selection_texts();
+  void set_status(std::string text);
+  void save_screenshot();
+
+  ViewerOptions options;
+  std::string method;
+  vtkSmartPointer<vtkRenderWindow> window;
+  vtkSmartPointer<vtkRenderWindowInteractor> interactor;
+  vtkSmartPointer<detail::ViewerStyle> style;
+  std::unique_ptr<detail::SceneView> view;
+  std::vector<std::size_t> selected;
+  std::optional<Measurement> measured;
+  std::string balloon;
+  std::string measurement;
+  std::string status;
+  bool help = false;
+  std::filesystem::path screenshot;
+  vtkSmartPointer<vtkTextActor> help_actor;
+  vtkSmartPointer<vtkTextActor> measure_actor;
+  vtkSmartPointer<vtkTextActor> status_actor;
+};
+
+namespace detail
+{
+
+// Trackball camera, with VTK's own one-letter keys (wireframe, stereo, exit on 'e', ...) replaced
+// by tnav's, and a click without a drag as a pick.
+class ViewerStyle : public vtkInteractorStyleTrackballCamera
+{
+public:
+  static ViewerStyle* New();
+  vtkTypeMacro(ViewerStyle, vtkInteractorStyleTrackballCamera)
+
+  std::function<void(const std::string&)> on_key;
+  std::function<void(int, int)> on_click;
+
+  void OnChar() override {}
+  void OnKeyPress() override
+  {
+    if (on_key && Interactor != nullptr && Interactor->GetKeySym() != nullptr)
+    {
+      on_key(Interactor->GetKeySym());
+    }
+  }
+  void OnLeftButtonDown() override
+  {
+    Interactor->GetEventPosition(down_);
+    vtkInteractorStyleTrackballCamera::OnLeftButtonDown();
+  }
+  void OnLeftButtonUp() override
+  {
+    vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
+    int up[2];
+    Interactor->GetEventPosition(up);
+    if (on_click && std::abs(up[0] - down_[0]) <= 3 && std::abs(up[1] - down_[1]) <= 3)
+    {
+      on_click(up[0], up[1]);
+    }
+  }
+
+protected:
+  ViewerStyle() = default;
+  ~ViewerStyle() override = default;
+
+private:
+  int down_[2] = {0, 0};
+
+public:
+  ViewerStyle(const ViewerStyle&) = delete;
+  void operator=(const ViewerStyle&) = delete;
+};
+
+vtkStandardNewMacro(ViewerStyle);
+
+} // namespace detail
+
+Viewer::Impl::Impl(SceneData scene, ViewerOptions opts)
+  : options(std::move(opts))
+{
+  if (options.offscreen)
+  {
+    window = detail::make_offscreen_window(options.size, &method);
+    interactor = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
+  }
+  else
+  {
+    window = detail::make_onscreen_window(options.size);
+    window->SetWindowName(fmt::format("tnav view: {}", scene.session).c_str());
+    method = "X11 window";
+    interactor = vtkSmartPointer<vtkRenderWindowInteractor>::New();
+  }
+  view = std::make_unique<detail::SceneView>(std::move(scene), options.scene, options.size);
+  window->AddRenderer(view->renderer());
+
+  help_actor = vtkSmartPointer<vtkTextActor>::New();
+  help_actor->SetInput(viewer_help().c_str());
+  vtkTextProperty* hp = help_actor->GetTextProperty();
+  hp->SetFontSize(16);
+  hp->SetFontFamilyToCourier();
+  hp->SetColor(0.95, 0.95, 0.95);
+  hp->SetBackgroundColor(0.02, 0.03, 0.05);
+  hp->SetBackgroundOpacity(0.88);
+  hp->SetFrame(1);
+  hp->SetFrameColor(0.5, 0.55, 0.6);
+  hp->SetJustificationToCentered();
+  hp->SetVerticalJustificationToCentered();
+  help_actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  help_actor->GetPositionCoordinate()->SetValue(0.5, 0.5);
+  help_actor->VisibilityOff();
+  view->renderer()->AddActor2D(help_actor);
+
+  measure_actor = vtkSmartPointer<vtkTextActor>::New();
+  vtkTextProperty* mp = measure_actor->GetTextProperty();
+  mp->SetFontSize(15);
+  mp->SetColor(0.95, 0.95, 0.95);
+  mp->SetBackgroundColor(0.02, 0.03, 0.05);
+  mp->SetBackgroundOpacity(0.8);
+  mp->SetFrame(1);
+  mp->SetFrameColor(1, 1, 1);
+  mp->SetVerticalJustificationToBottom();
+  measure_actor->GetPositionCoordinate()->SetCoordinateSystemToDisplay();
+  measure_actor->GetPositionCoordinate()->SetValue(12, 70); // above the scale bar
+  measure_actor->VisibilityOff();
+  view->renderer()->AddActor2D(measure_actor);
+
+  status_actor = vtkSmartPointer<vtkTextActor>::New();
+  vtkTextProperty* sp = status_actor->GetTextProperty();
+  sp->SetFontSize(15);
+  sp->SetColor(0.95, 0.9, 0.6);
+  sp->SetJustificationToCentered();
+  status_actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  status_actor->GetPositionCoordinate()->SetValue(0.5, 0.02);
+  view->renderer()->AddActor2D(status_actor);
+  set_status("h: help");
+
+  style = vtkSmartPointer<detail::ViewerStyle>::New();
+  style->on_key = [this](const std::string& k) { key(k); };
+  style->on_click = [this](int x, int y) { select_at(x, y); };
+  interactor->SetRenderWindow(window);
+  interactor->SetInteractorStyle(style);
+  interactor->Initialize();
+}
+
+Viewer::Impl::~Impl()
+{
+  style->on_key = nullptr;
+  style->on_click = nullptr;
+  window->RemoveRenderer(view->renderer());
+}
+
+void Viewer::Impl::set_status(std::string text)
+{
+  status = std::move(text);
+  status_actor->SetInput(status.c_str());
+}
+
+void Viewer::Impl::key(const std::string& keysym)
+{
+  SceneOptions o = view->options();
+  auto toggle = [&](bool& flag, const char* name) {
+    flag = !flag;
+    view->set_options(o);
+    set_status(fmt::format("{} {}", name, on_off(flag)));
+  };
+  auto preset = [&](ViewPreset v) {
+    view->apply_view(v);
+    set_status(fmt::format("view {}", to_string(view->options().view)));
+  };
+  if (keysym == "1")
+  {
+    preset(ViewPreset::top);
+  }
+  else if (keysym == "2")
+  {
+    preset(ViewPreset::iso);
+  }
+  else if (keysym == "3")
+  {
+    preset(ViewPreset::side);
+  }
+  else if (keysym == "4")
+  {
+    preset(ViewPreset::observer);
+  }
+  else if (keysym == "r")
+  {
+    preset(view->options().view);
+  }
+  else if (keysym == "l")
+  {
+    toggle(o.labels, "labels");
+  }
+  else if (keysym == "e")
+  {
+    toggle(o.ellipsoids, "ellipsoids");
+  }
+  else if (keysym == "o")
+  {
+    toggle(o.lines_of_sight, "lines of sight");
+  }
+  else if (keysym == "g")
+  {
+    toggle(o.grid, "grid");
+  }
+  else if (keysym == "k")
+  {
+    toggle(o.legend, "legend");
+  }
+  else if (keysym == "i")
+  {
+    toggle(o.info, "info");
+  }
+  else if (keysym == "c")
+  {
+    o.raw = !o.raw;
+    view->set_options(o);
+    update_selection_texts(); // positions moved
+    set_status(o.raw ? "showing raw positions" : "showing calibrated positions");
+  }
+  else if (keysym == "h")
+  {
+    help = !help;
+    help_actor->SetVisibility(help);
+    set_status(fmt::format("help {}", on_off(help)));
+  }
+  else if (keysym == "Escape")
+  {
+    selected.clear();
+    update_selection_texts();
+    set_status("selection cleared");
+  }
+  else if (keysym == "x")
+  {
+    save_screenshot();
+  }
+  else if (keysym == "q")
+  {
+    set_status("quit");
+    interactor->TerminateApp();
+    return;
+  }
+  else
+  {
+    return; // not one of ours: nothing changes
+  }
+  interactor->Render();
+}
+
+void Viewer::Impl::select_at(int x, int y)
+{
+  const std::optional<std::size_t> hit = view->pick_target(x, y);
+  if (!hit)
+  {
+    selected.clear();
+  }
+  else if (selected.size() == 1 && selected.front() != *hit)
+  {
+    selected.push_back(*hit);
+  }
+  else
+  {
+    selected = {*hit};
+  }
+  update_selection_texts();
+  set_status(hit ? fmt::format("selected {}", view->data().targets[*hit].name) : "selection cleared");
+  interactor->Render();
+}
+
+void Viewer::Impl::update_selection_texts()
+{
+  view->set_selection(selected);
+  balloon.clear();
+  measurement.clear();
+  measured.reset();
+  if (!selected.empty())
+  {
+    const std::size_t i = selected.back();
+    const SceneTarget& t = view->data().targets[i];
+    const Geodetic g = view->shown_geodetic(i);
+    const Vector3& e = view->shown_enu(i);
+    balloon = fmt::format("{}  ({})\nlat {:.8f}°  lon {:.8f}°  h {:.3f} m\n", t.name,
+      view->shown_raw(i) || t.state != TargetState::calibrated ? "raw" : "calibrated", g.lat, g.lon, g.h);
+    try
+    {
+      const GridReference grid = grid_reference(g);
+      balloon += fmt::format("UTM {} E {:.1f} N {:.1f}\nMGRS {}\n", grid.zone_name(), grid.easting, grid.northing,
+        grid.mgrs);
+    }
+    catch (const Error&)
+    {
+      balloon += "UTM/MGRS: none at this latitude\n";
+    }
+    balloon += fmt::format("ENU {:.2f} {:.2f} {:.2f} m", e.x(), e.y(), e.z());
+    if (t.covariance_enu)
+    {
+      const Accuracy a = accuracy(*t.covariance_enu);
+      balloon += fmt::format("\nCE90 {:.2f} m  LE90 {:.2f} m", a.ce90, a.le90);
+    }
+  }
+  if (selected.size() == 2)
+  {
+    Measurement m;
+    m.from = selected[0];
+    m.to = selected[1];
+    const Geodetic a = view->shown_geodetic(m.from);
+    const Geodetic b = view->shown_geodetic(m.to);
+    m.inverse = inverse(a, b);
+    const auto& ca = view->data().targets[m.from].covariance_enu;
+    const auto& cb = view->data().targets[m.to].covariance_enu;
+    std::optional<Covariance3> cov;
+    if (options.difference_covariance)
+    {
+      cov = options.difference_covariance(m.from, m.to);
+    }
+    if (!cov && ca && cb)
+    {
+      cov = *ca + *cb; // independent errors: the caller knows better when they share a set-up
+    }
+    if (cov)
+    {
+      m.sigma = inverse_uncertainty(LocalFrame(a).enu(b), *cov);
+    }
+    auto pm = [&](double s, const char* unit, int digits) {
+      return m.sigma && std::isfinite(s) ? fmt::format("  ± {:.{}f} {}", s, digits, unit) : std::string();
+    };
+    const auto& names = view->data().targets;
+    measurement = fmt::format("{} -> {}\n"
+                              "slant range        {:.6f} m{}\n"
+                              "horizontal range   {:.6f} m{}\n"
+                              "height difference  {:.6f} m{}\n"
+                              "azimuth            {:.10f} deg{}\n"
+                              "elevation          {:.10f} deg{}",
+      names[m.from].name, names[m.to].name, m.inverse.slant_range, pm(m.sigma ? m.sigma->slant_range : 0, "m", 3),
+      m.inverse.horizontal_range, pm(m.sigma ? m.sigma->horizontal_range : 0, "m", 3), m.inverse.height_difference,
+      pm(m.sigma ? m.sigma->height_difference : 0, "m", 3), m.inverse.azimuth,
+      pm(m.sigma ? m.sigma->azimuth : 0, "deg", 4), m.inverse.elevation, pm(m.sigma ? m.sigma->elevation : 0, "deg", 4));
+    if (m.sigma)
+    {
+      measurement += "\n(± 1 sigma)";
+    }
+    measured = m;
+    view->set_measurement_line(std::array<std::size_t, 2>{m.from, m.to});
+  }
+  else
+  {
+    view->set_measurement_line(std::nullopt);
+  }
+  view->set_balloon(selected.empty() ? std::nullopt : std::optional<std::size_t>(selected.back()), balloon);
+  measure_actor->SetInput(measurement.c_str());
+  measure_actor->SetVisibility(!measurement.empty());
+}
+
+void Viewer::Impl::save_screenshot()
+{
+  std::filesystem::path file;
+  for (int n = 1;; ++n)
+  {
+    file = options.screenshot_dir / fmt::format("{}-{}.png", options.screenshot_stem, n);
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec))
+    {
+      break;
+    }
+  }
+  // The status line would show in the picture: clear it first.
+  set_status("");
+  window->Render();
+  try
+  {
+    detail::write_png(window, file);
+    screenshot = file;
+    set_status(fmt::format("screenshot: {}", file.string()));
+  }
+  catch (const RenderError& e)
+  {
+    set_status(e.what());
+  }
+}
+
+Viewer::Viewer(SceneData scene, ViewerOptions options)
+  : impl_(std::make_unique<Impl>(std::move(scene), std::move(options)))
+{
+}
+
+Viewer::~Viewer() = default;
+Viewer::Viewer(Viewer&&) noexcept = default;
+Viewer& Viewer::operator=(Viewer&&) noexcept = default;
+
+void Viewer::run()
+{
+  impl_->window->Render();
+  impl_->interactor->Start();
+}
+
+void Viewer::render()
+{
+  impl_->window->Render();
+}
+
+void Viewer::press_key(std::string_view keysym)
+{
+  const std::string k(keysym);
+  const char code = k.size() == 1 ? k[0] : (k == "Escape" ? '\x1b' : '\0');
+  impl_->interactor->SetEventInformation(0, 0, 0, 0, code, 0, k.c_str());
+  impl_->interactor->InvokeEvent(vtkCommand::KeyPressEvent, nullptr);
+  impl_->interactor->InvokeEvent(vtkCommand::CharEvent, nullptr);
+  impl_->interactor->InvokeEvent(vtkCommand::KeyReleaseEvent, nullptr);
+}
+
+void Viewer::click(int x, int y)
+{
+  impl_->interactor->SetEventInformation(x, y, 0, 0, 0, 0, nullptr);
+  impl_->interactor->InvokeEvent(vtkCommand::LeftButtonPressEvent, nullptr);
+  impl_->interactor->InvokeEvent(vtkCommand::LeftButtonReleaseEvent, nullptr);
+}
+
+void Viewer::drag(int x0, int y0, int x1, int y1)
+{
+  impl_->interactor->SetEventInformation(x0, y0, 0, 0, 0, 0, nullptr);
+  impl_->interactor->InvokeEvent(vtkCommand::LeftButtonPressEvent, nullptr);
+  constexpr int kSteps = 10;
+  for (int k = 1; k <= kSteps; ++k)
+  {
+    impl_->interactor->SetEventInformation(x0 + (x1 - x0) * k / kSteps, y0 + (y1 - y0) * k / kSteps, 0, 0, 0, 0, nullptr);
+    impl_->interactor->InvokeEvent(vtkCommand::MouseMoveEvent, nullptr);
+  }
+  impl_->interactor->InvokeEvent(vtkCommand::LeftButtonReleaseEvent, nullptr);
+}
+
+std::optional<std::array<double, 2>> Viewer::display_position(std::size_t i) const
+{
+  if (i >= impl_->view->data().targets.size())
+  {
+    return std::nullopt;
+  }
+  return impl_->view->display_of(impl_->view->shown_enu(i));
+}
+
+std::vector<std::size_t> Viewer::selection() const
+{
+  return impl_->selected;
+}
+
+std::optional<Measurement> Viewer::measurement() const
+{
+  return impl_->measured;
+}
+
+std::string Viewer::balloon_text() const
+{
+  return impl_->balloon;
+}
+
+std::string Viewer::measurement_text() const
+{
+  return impl_->measurement;
+}
+
+std::string Viewer::help_text() const
+{
+  return impl_->help ? viewer_help() : std::string();
+}
+
+std::string Viewer::status_text() const
+{
+  return impl_->status;
+}
+
+const SceneOptions& Viewer::scene_options() const
+{
+  return impl_->view->options();
+}
+
+std::filesystem::path Viewer::last_screenshot() const
+{
+  return impl_->screenshot;
+}
+
+} // namespace tnav::viz
