@@ -27,6 +27,14 @@ find_package(GeographicLibTarget REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+# viz: the scene, charts, picking and the rendering tests (../shared/RENDERING.md has the list),
+# EGL for off-screen rendering without an X server, X11 to probe for a display before VTK would.
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel FiltersSources RenderingCore RenderingUI RenderingOpenGL2
+  RenderingFreeType RenderingAnnotation RenderingLabel RenderingContext2D RenderingContextOpenGL2
+  ChartsCore ViewsContext2D InteractionStyle InteractionWidgets IOImage ImagingCore)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(X11 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(viz)

@@ -1,11 +1,6 @@
 # tnav_viz: the 3D ENU scene, off-screen snapshots, the interactive viewer and plots, on VTK.
 # Public headers (include/tnav/viz/) include no VTK header; sources may.
-find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel FiltersSources RenderingCore RenderingUI RenderingOpenGL2
-  RenderingFreeType RenderingAnnotation RenderingLabel RenderingContext2D RenderingContextOpenGL2
-  ChartsCore ViewsContext2D InteractionStyle InteractionWidgets IOImage ImagingCore)
-find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-find_package(X11 REQUIRED)
+# VTK, OpenGL (EGL) and X11 are found in the top CMakeLists.txt, so that the tests see their targets.
 
 add_library(tnav_viz
   src/egl_render_window.cpp

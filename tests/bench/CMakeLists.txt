@@ -6,3 +6,10 @@ target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core Geograp
 # A short run keeps the benchmark building and running; the figures come from a full run (README).
 add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
+
+# Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets (README).
+add_executable(tnav_bench_scene scene_bench.cpp)
+target_link_libraries(tnav_bench_scene PRIVATE tnav::options tnav::viz_internal benchmark::benchmark fmt::fmt)
+vtk_module_autoinit(TARGETS tnav_bench_scene MODULES ${VTK_LIBRARIES})
+add_test(NAME bench.scene_smoke COMMAND tnav_bench_scene --max=1000)
+set_tests_properties(bench.scene_smoke PROPERTIES LABELS "bench;viz" ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;TNAV_OFFSCREEN=egl")

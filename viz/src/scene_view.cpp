@@ -618,7 +618,7 @@ void SceneView::build_targets()
   sight_poly_ = vtkSmartPointer<vtkPolyData>::New();
   sight_actor_ = make_actor(sight_poly_);
   set_colour(sight_actor_->GetProperty(), palette::sight);
-  sight_actor_->GetProperty()->SetOpacity(glyphs_ ? 0.45 : 0.08);
+  sight_actor_->GetProperty()->SetOpacity(0.45);
   sight_actor_->GetProperty()->LightingOff();
   sight_actor_->PickableOff();
   renderer_->AddActor(sight_actor_);
@@ -921,9 +921,10 @@ void SceneView::refresh_targets()
     for (std::size_t i = 0; i < n; ++i)
     {
       const std::size_t s = data_.targets[i].station;
-      if (s >= station_enu_.size())
+      if (s >= station_enu_.size() || (!glyphs_ && !selected_[i]))
       {
-        continue;
+        continue; // above the glyph limit only the selected targets' lines: 1e5 long translucent
+                  // lines cost seconds a frame in software rendering
       }
       const vtkIdType a = lp->InsertNextPoint(station_enu_[s].x(), station_enu_[s].y(), station_enu_[s].z());
       const vtkIdType b = lp->InsertNextPoint(target_enu_[i].x(), target_enu_[i].y(), target_enu_[i].z());

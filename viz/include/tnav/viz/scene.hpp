@@ -118,9 +118,9 @@ struct SceneOptions
   bool info = true;
 };
 
-/// Above this many targets they are drawn as points (vertices) rather than sphere glyphs, their
-/// labels are left out and ellipsoids are drawn for the selected targets only: sphere glyphs cost
-/// 4.5 s a frame at 1e5 in software rendering, vertices 0.1 s.
+/// Above this many targets they are drawn as points (vertices) rather than sphere glyphs, and
+/// labels, lines of sight and ellipsoids are drawn for the selected targets only: sphere glyphs
+/// cost 4.5 s a frame at 1e5 in software rendering, vertices 0.1 s.
 inline constexpr std::size_t kGlyphTargetLimit = 2000;
 
 } // namespace tnav::viz
