@@ -12,7 +12,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
-  libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev xvfb xauth
+  libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev libx11-dev xvfb xauth
 )
 
 missing=()

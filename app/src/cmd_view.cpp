@@ -76,7 +76,7 @@ void add_view(CLI::App& app)
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");
   cmd->add_option("--view", opts->view, "Initial camera: top, iso (default), side or observer")->type_name("VIEW");
   add_sensor_options(*cmd, opts->sensor);
-  cmd->footer(viz::viewer_help());
+  cmd->footer("\n" + viz::viewer_help() + "\n");
   cmd->callback([opts] { run_view(*opts); });
 }
 

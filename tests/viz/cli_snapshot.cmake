@@ -29,3 +29,9 @@ execute_process(COMMAND ${TNAV} snapshot ${DATA}/demo_session.csv -o /nonexisten
 if(NOT rc EQUAL 1 OR NOT err MATCHES "does not exist")
   message(FATAL_ERROR "snapshot to a missing folder: exit ${rc}, '${err}'")
 endif()
+# tnav view without a display: a clear error, exit 1, never VTK's abort().
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY ${TNAV} view ${DATA}/demo_session.csv
+  RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "tnav: error: cannot open a window: no X display answers")
+  message(FATAL_ERROR "view without a display: exit ${rc}, '${err}'")
+endif()

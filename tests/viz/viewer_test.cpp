@@ -172,9 +172,9 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
     EXPECT_TRUE(c.changed(*viewer_)) << "key " << c.key;
     EXPECT_EQ(viewer_->status_text(), c.status) << "key " << c.key;
   }
-  // Every key the help lists was exercised here or below (x, Esc, q).
+  // Every key the help lists was exercised here or below ([ ], x, Esc; q ends the loop).
   const std::string help = viewer_->help_text();
-  for (const char* k : {"1 2 3 4", "r ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "x ", "Esc", "h ", "q "})
+  for (const char* k : {"1 2 3 4", "r ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "[ ]", "x ", "Esc", "h ", "q "})
   {
     EXPECT_NE(help.find(k), std::string::npos) << k;
   }
@@ -184,6 +184,32 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
   const std::string status = viewer_->status_text();
   viewer_->press_key("w");
   EXPECT_EQ(viewer_->status_text(), status);
+}
+
+TEST_F(ViewerTest, TheBracketKeysPlayTheTrack)
+{
+  // The demo's vehicle has 8 fixes, from 10:01:34 every 10 s.
+  viewer_->press_key("bracketright");
+  EXPECT_EQ(viewer_->status_text(), "track time 2026-12-14T10:01:34.000Z (1 of 8)");
+  viewer_->press_key("bracketright");
+  EXPECT_EQ(viewer_->status_text(), "track time 2026-12-14T10:01:44.000Z (2 of 8)");
+  viewer_->press_key("bracketleft");
+  EXPECT_EQ(viewer_->status_text(), "track time 2026-12-14T10:01:34.000Z (1 of 8)");
+  viewer_->press_key("bracketleft");
+  EXPECT_EQ(viewer_->status_text(), "tracks: whole");
+  viewer_->press_key("bracketleft"); // from the whole tracks backwards: the last fix
+  EXPECT_EQ(viewer_->status_text(), "track time 2026-12-14T10:02:44.000Z (8 of 8)");
+}
+
+TEST_F(ViewerTest, APlayedTrackLooksRight)
+{
+  for (int i = 0; i < 4; ++i)
+  {
+    viewer_->press_key("bracketright");
+  }
+  viewer_->press_key("x");
+  const std::string failure = test::compare_to_baseline(viewer_->last_screenshot(), "viewer_track_800.png");
+  EXPECT_TRUE(failure.empty()) << failure;
 }
 
 TEST_F(ViewerTest, EscapeClearsTheSelection)

@@ -504,38 +504,24 @@ void SceneView::build_tracks()
   {
     return;
   }
-  double t0 = std::numeric_limits<double>::infinity();
-  double t1 = -t0;
+  track_t0_ = std::numeric_limits<double>::infinity();
+  track_t1_ = -track_t0_;
   for (const SceneTrack& track : data_.tracks)
   {
+    std::vector<std::pair<double, Vector3>> fixes;
     for (const TrackPoint& p : track.points)
     {
-      t0 = std::min(t0, p.time);
-      t1 = std::max(t1, p.time);
+      track_t0_ = std::min(track_t0_, p.time);
+      track_t1_ = std::max(track_t1_, p.time);
+      fixes.emplace_back(p.time, frame_.enu(p.position));
+      track_times_.push_back(p.time);
     }
+    track_enu_.push_back(std::move(fixes));
   }
-  vtkNew<vtkPoints> points;
-  vtkNew<vtkFloatArray> time;
-  time->SetName("time");
-  vtkNew<vtkCellArray> lines;
-  for (const SceneTrack& track : data_.tracks)
-  {
-    if (track.points.size() < 2)
-    {
-      continue;
-    }
-    lines->InsertNextCell(static_cast<int>(track.points.size()));
-    for (const TrackPoint& p : track.points)
-    {
-      const Vector3 e = frame_.enu(p.position);
-      lines->InsertCellPoint(points->InsertNextPoint(e.x(), e.y(), e.z()));
-      time->InsertNextValue(static_cast<float>(t1 > t0 ? (p.time - t0) / (t1 - t0) : 0.0));
-    }
-  }
-  vtkNew<vtkPolyData> poly;
-  poly->SetPoints(points);
-  poly->SetLines(lines);
-  poly->GetPointData()->SetScalars(time);
+  std::sort(track_times_.begin(), track_times_.end());
+  track_times_.erase(std::unique(track_times_.begin(), track_times_.end()), track_times_.end());
+
+  track_poly_ = vtkSmartPointer<vtkPolyData>::New();
   vtkNew<vtkLookupTable> lut; // early = violet, late = yellow (a short viridis)
   lut->SetNumberOfTableValues(5);
   lut->SetTableValue(0, 0.267, 0.005, 0.329);
@@ -545,7 +531,7 @@ void SceneView::build_tracks()
   lut->SetTableValue(4, 0.993, 0.906, 0.144);
   lut->SetTableRange(0, 1);
   lut->Build();
-  auto actor = make_actor(poly);
+  auto actor = make_actor(track_poly_);
   auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
   mapper->SetLookupTable(lut);
   mapper->SetScalarRange(0, 1);
@@ -554,6 +540,80 @@ void SceneView::build_tracks()
   actor->GetProperty()->LightingOff();
   actor->PickableOff();
   renderer_->AddActor(actor);
+
+  // Where each moving target is at the playback time (white spheres), hidden until played.
+  track_cursor_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  track_cursor_poly_->SetPoints(vtkNew<vtkPoints>());
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetRadius(marker_ * 1.6);
+  sphere->SetThetaResolution(20);
+  sphere->SetPhiResolution(14);
+  vtkNew<vtkGlyph3DMapper> cursor_mapper;
+  cursor_mapper->SetInputData(track_cursor_poly_);
+  cursor_mapper->SetSourceConnection(sphere->GetOutputPort());
+  cursor_mapper->ScalingOff();
+  cursor_mapper->ScalarVisibilityOff();
+  track_cursor_actor_ = vtkSmartPointer<vtkActor>::New();
+  track_cursor_actor_->SetMapper(cursor_mapper);
+  track_cursor_actor_->GetProperty()->SetColor(1, 1, 1);
+  track_cursor_actor_->PickableOff();
+  track_cursor_actor_->VisibilityOff();
+  renderer_->AddActor(track_cursor_actor_);
+  set_track_time(std::nullopt);
+}
+
+void SceneView::set_track_time(std::optional<double> time)
+{
+  if (!track_poly_)
+  {
+    return;
+  }
+  track_time_ = time;
+  const double span = track_t1_ > track_t0_ ? track_t1_ - track_t0_ : 1.0;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkFloatArray> scalars;
+  scalars->SetName("time");
+  vtkNew<vtkCellArray> lines;
+  vtkNew<vtkPoints> cursor;
+  for (const auto& fixes : track_enu_)
+  {
+    std::vector<vtkIdType> ids;
+    std::optional<Vector3> at;
+    for (std::size_t k = 0; k < fixes.size(); ++k)
+    {
+      const auto& [t, p] = fixes[k];
+      if (time && t > *time)
+      {
+        if (k > 0)
+        {
+          const auto& [ta, pa] = fixes[k - 1];
+          const double f = t > ta ? (*time - ta) / (t - ta) : 0.0;
+          at = pa + f * (p - pa);
+          ids.push_back(points->InsertNextPoint(at->x(), at->y(), at->z()));
+          scalars->InsertNextValue(static_cast<float>((*time - track_t0_) / span));
+        }
+        break;
+      }
+      ids.push_back(points->InsertNextPoint(p.x(), p.y(), p.z()));
+      scalars->InsertNextValue(static_cast<float>((t - track_t0_) / span));
+      at = p;
+    }
+    if (ids.size() >= 2)
+    {
+      lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+    }
+    if (time && at && *time >= fixes.front().first)
+    {
+      cursor->InsertNextPoint(at->x(), at->y(), at->z());
+    }
+  }
+  track_poly_->SetPoints(points);
+  track_poly_->SetLines(lines);
+  track_poly_->GetPointData()->SetScalars(scalars);
+  track_poly_->Modified();
+  track_cursor_poly_->SetPoints(cursor);
+  track_cursor_poly_->Modified();
+  track_cursor_actor_->SetVisibility(time.has_value());
 }
 
 void SceneView::build_targets()

@@ -94,6 +94,13 @@ public:
   /// The line between two targets, or none.
   void set_measurement_line(std::optional<std::array<std::size_t, 2>> targets);
 
+  /// Track playback: the tracks drawn up to `time` (seconds, the tracks' epoch) with a marker
+  /// where each moving target is then; nothing: the whole tracks, no markers.
+  void set_track_time(std::optional<double> time);
+  [[nodiscard]] std::optional<double> track_time() const { return track_time_; }
+  /// The distinct times of all track fixes, ascending.
+  [[nodiscard]] const std::vector<double>& track_times() const { return track_times_; }
+
   /// Refreshes what depends on the camera: north arrow, scale bar, balloon anchor. Called before
   /// each render by an observer on the renderer.
   void update_screen_overlays();
@@ -132,12 +139,20 @@ private:
   double scale_bar_metres_ = 0;
   std::optional<std::size_t> balloon_target_;
   bool glyphs_ = true;
+  std::vector<std::vector<std::pair<double, Vector3>>> track_enu_;
+  std::vector<double> track_times_;
+  double track_t0_ = 0;
+  double track_t1_ = 0;
+  std::optional<double> track_time_;
 
   vtkNew<vtkRenderer> renderer_;
   vtkSmartPointer<vtkCallbackCommand> on_start_;
   vtkSmartPointer<vtkActor> grid_actor_;
   vtkSmartPointer<vtkActor2D> grid_labels_;
   vtkSmartPointer<vtkAxesActor> axes_;
+  vtkSmartPointer<vtkPolyData> track_poly_;
+  vtkSmartPointer<vtkPolyData> track_cursor_poly_;
+  vtkSmartPointer<vtkActor> track_cursor_actor_;
   vtkSmartPointer<vtkPolyData> targets_poly_;
   vtkSmartPointer<vtkActor> targets_actor_;
   vtkSmartPointer<vtkPolyData> halo_poly_;

@@ -1,6 +1,7 @@
 #include "render_window.hpp"
 #include "scene_view.hpp"
 
+#include <tnav/core/csv.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/grid.hpp>
 #include <tnav/viz/viewer.hpp>
@@ -17,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace tnav::viz
@@ -40,6 +42,7 @@ constexpr KeyHelp kKeys[] = {
   {"c", "raw / calibrated positions"},
   {"k", "legend on/off"},
   {"i", "info overlay on/off"},
+  {"[ ]", "play a moving target's track: one fix back, one fix on"},
   {"x", "save a screenshot (PNG)"},
   {"Esc", "clear the selection and the measurement"},
   {"h", "this help on/off"},
@@ -80,6 +83,7 @@ struct Viewer::Impl
   void update_selection_texts();
   void set_status(std::string text);
   void save_screenshot();
+  void step_track(int direction);
 
   ViewerOptions options;
   std::string method;
@@ -308,6 +312,10 @@ void Viewer::Impl::key(const std::string& keysym)
     update_selection_texts();
     set_status("selection cleared");
   }
+  else if (keysym == "bracketright" || keysym == "bracketleft")
+  {
+    step_track(keysym == "bracketright" ? 1 : -1);
+  }
   else if (keysym == "x")
   {
     save_screenshot();
@@ -429,6 +437,32 @@ void Viewer::Impl::update_selection_texts()
   measure_actor->SetVisibility(!measurement.empty());
 }
 
+void Viewer::Impl::step_track(int direction)
+{
+  const std::vector<double>& times = view->track_times();
+  if (times.empty())
+  {
+    set_status("no tracks to play");
+    return;
+  }
+  // Steps through the fixes' times; past the last (or before the first) the whole tracks show.
+  std::ptrdiff_t k = -1;
+  if (const auto t = view->track_time())
+  {
+    k = std::lower_bound(times.begin(), times.end(), *t) - times.begin();
+  }
+  const auto n = static_cast<std::ptrdiff_t>(times.size());
+  k = k < 0 ? (direction > 0 ? 0 : n - 1) : k + direction;
+  if (k < 0 || k >= n)
+  {
+    view->set_track_time(std::nullopt);
+    set_status("tracks: whole");
+    return;
+  }
+  view->set_track_time(times[static_cast<std::size_t>(k)]);
+  set_status(fmt::format("track time {} ({} of {})", format_time_iso8601(times[static_cast<std::size_t>(k)]), k + 1, n));
+}
+
 void Viewer::Impl::save_screenshot()
 {
   std::filesystem::path file;
@@ -479,7 +513,11 @@ void Viewer::render()
 void Viewer::press_key(std::string_view keysym)
 {
   const std::string k(keysym);
-  const char code = k.size() == 1 ? k[0] : (k == "Escape" ? '\x1b' : '\0');
+  const char code = k.size() == 1 ? k[0]
+    : k == "Escape"                ? '\x1b'
+    : k == "bracketleft"           ? '['
+    : k == "bracketright"          ? ']'
+                                   : '\0';
   impl_->interactor->SetEventInformation(0, 0, 0, 0, code, 0, k.c_str());
   impl_->interactor->InvokeEvent(vtkCommand::KeyPressEvent, nullptr);
   impl_->interactor->InvokeEvent(vtkCommand::CharEvent, nullptr);
