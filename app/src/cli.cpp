@@ -46,6 +46,8 @@ int run(int argc, char** argv)
   app.fallthrough(false);
   add_locate(app);
   add_inverse(app);
+  add_calibrate(app);
+  add_simulate(app);
   add_snapshot(app);
   add_view(app);
 

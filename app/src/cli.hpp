@@ -21,6 +21,8 @@ int run(int argc, char** argv);
 
 void add_locate(CLI::App& app);
 void add_inverse(CLI::App& app);
+void add_simulate(CLI::App& app);
+void add_calibrate(CLI::App& app);
 void add_snapshot(CLI::App& app);
 void add_view(CLI::App& app);
 

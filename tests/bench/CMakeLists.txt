@@ -7,6 +7,9 @@ target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core Geograp
 add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
 
+add_executable(tnav_bench_montecarlo montecarlo_bench.cpp)
+target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::core benchmark::benchmark)
+
 # Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets (README).
 add_executable(tnav_bench_scene scene_bench.cpp)
 target_link_libraries(tnav_bench_scene PRIVATE tnav::options tnav::viz_internal benchmark::benchmark fmt::fmt)
