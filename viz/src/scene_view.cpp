@@ -724,7 +724,7 @@ void SceneView::build_targets()
   placer->SetBackgroundColor(0.03, 0.04, 0.06);
   placer->SetBackgroundOpacity(0.6);
   placer->SetMargin(3);
-  placer->PlaceAllLabelsOn();
+  placer->PlaceAllLabelsOff(); // declutter: a label overlapping one of higher priority is left out
   label_actor_ = vtkSmartPointer<vtkActor2D>::New();
   label_actor_->SetMapper(placer);
   label_actor_->PickableOff();
@@ -1062,7 +1062,7 @@ void SceneView::refresh_targets()
     ellipsoid_poly_->Modified();
   }
 
-  // Labels: every target below the glyph limit, the selected ones above it, the reference points.
+  // Labels: every target up to the label limit, the selected ones above it, the reference points.
   {
     vtkNew<vtkPoints> lp;
     vtkNew<vtkStringArray> label;
@@ -1081,7 +1081,7 @@ void SceneView::refresh_targets()
     }
     for (std::size_t i = 0; i < n; ++i)
     {
-      if (glyphs_ || selected_[i])
+      if (n <= kLabelTargetLimit || selected_[i])
       {
         add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1);
       }
@@ -1115,7 +1115,9 @@ std::string SceneView::info_text() const
     data_.session.empty() ? "(unnamed)" : data_.session, counts, data_.calibration,
     options_.raw ? " (showing raw positions)" : "", std::abs(o.lat), o.lat < 0 ? "S" : "N", std::abs(o.lon),
     o.lon < 0 ? "W" : "E", o.h, format_distance(grid_spacing_), to_string(options_.view),
-    data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)" : "");
+    data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)"
+    : data_.targets.size() > kLabelTargetLimit ? "   (labels: selected targets)"
+                                               : "");
 }
 
 void SceneView::refresh_info()

@@ -123,4 +123,8 @@ struct SceneOptions
 /// cost 4.5 s a frame at 1e5 in software rendering, vertices 0.1 s.
 inline constexpr std::size_t kGlyphTargetLimit = 2000;
 
+/// Above this many targets only the selected targets are labelled (reference points always are):
+/// placing and drawing a thousand labels costs more than a second a frame in software rendering.
+inline constexpr std::size_t kLabelTargetLimit = 250;
+
 } // namespace tnav::viz
