@@ -27,7 +27,8 @@ vtk_module_autoinit(TARGETS tnav_viz_window_tests MODULES ${VTK_LIBRARIES})
 find_program(TNAV_XVFB_RUN xvfb-run)
 if(TNAV_XVFB_RUN)
   add_test(NAME viz.window_xvfb
-    COMMAND ${TNAV_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:tnav_viz_window_tests>)
+    COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=$<TARGET_FILE:tnav_viz_window_tests>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
   set_tests_properties(viz.window_xvfb PROPERTIES ENVIRONMENT "${_viz_env}" LABELS "viz;window" TIMEOUT 300)
 else()
   message(STATUS "xvfb-run not found: the viewer's window test is not registered (scripts/install-deps.sh installs it)")
