@@ -14,12 +14,15 @@ add_executable(tnav
   src/cmd_new.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
+  src/cmd_snapshot.cpp
   src/cmd_targets.cpp
+  src/cmd_view.cpp
   src/output.cpp
   src/project_io.cpp
+  src/scene_source.cpp
   src/sensor_options.cpp
 )
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GeographicLib: tnav bench times GeographicLib beside the batch kernel.
-target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
-  GeographicLib::GeographicLib)
+target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
+  nlohmann_json::nlohmann_json GeographicLib::GeographicLib)

@@ -14,7 +14,7 @@ packages=(
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)
   gdal-bin python3-gdal sqlite3
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
-  libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev xvfb xauth
+  libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev libx11-dev xvfb xauth
 )
 
 missing=()

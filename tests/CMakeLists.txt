@@ -28,6 +28,7 @@ target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQL
 gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)
+add_subdirectory(viz)
 
 if(TNAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
