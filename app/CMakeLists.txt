@@ -4,9 +4,11 @@ add_executable(tnav
   src/main.cpp
   src/calibration_report.cpp
   src/cli.cpp
+  src/device_input.cpp
   src/cmd_calibrate.cpp
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
+  src/cmd_nmea.cpp
   src/cmd_simulate.cpp
   src/output.cpp
   src/sensor_options.cpp

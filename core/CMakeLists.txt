@@ -5,6 +5,8 @@ add_library(tnav_core
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp
+  src/nmea.cpp
+  src/nmea_simulation.cpp
   src/parse.cpp
   src/positioning.cpp
   src/simulation.cpp

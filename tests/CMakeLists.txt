@@ -9,6 +9,7 @@ add_executable(tnav_core_tests
   core/geodesy_test.cpp
   core/grid_test.cpp
   core/inverse_test.cpp
+  core/nmea_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp
   core/simulation_test.cpp

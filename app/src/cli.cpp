@@ -48,6 +48,7 @@ int run(int argc, char** argv)
   add_inverse(app);
   add_calibrate(app);
   add_simulate(app);
+  add_nmea(app);
 
   try
   {

@@ -23,6 +23,7 @@ void add_locate(CLI::App& app);
 void add_inverse(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_calibrate(CLI::App& app);
+void add_nmea(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

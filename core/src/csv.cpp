@@ -13,6 +13,7 @@
 #include <istream>
 #include <map>
 #include <optional>
+#include <ostream>
 #include <set>
 
 namespace tnav
@@ -417,6 +418,33 @@ std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& fil
 {
   std::ifstream in = open_file(file);
   return read_references_csv(in, file.string());
+}
+
+void write_observations_csv(std::ostream& out, std::span<const Sighting> sightings)
+{
+  const auto field = [](const std::string& text) {
+    if (text.find_first_of(",\"\r\n") == std::string::npos && !text.starts_with('#'))
+    {
+      return text;
+    }
+    std::string quoted = "\"";
+    for (const char c : text)
+    {
+      quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    }
+    return quoted + "\"";
+  };
+  out << "time,kind,name,lat,lon,h,heading,pitch,roll,range\n";
+  for (const Sighting& s : sightings)
+  {
+    const Observation& o = s.observation;
+    // ISO 8601 within years 1 to 9999; plain seconds outside (a file's own epoch may be anything).
+    const bool iso = o.time >= -62135596800.0 && o.time < 253402300800.0;
+    out << fmt::format("{},{},{},{:.9f},{:.9f},{:.4f},{:.6f},{:.6f},{:.6f},{:.4f}\n",
+      iso ? format_time_iso8601(o.time) : fmt::format("{:.6f}", o.time),
+      to_string(s.kind), field(s.name), o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading,
+      o.attitude.pitch, o.attitude.roll, o.range);
+  }
 }
 
 } // namespace tnav

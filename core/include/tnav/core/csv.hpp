@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -64,6 +65,11 @@ struct ReferencePoint
 
 /// `2026-12-14T10:00:00.250Z` (milliseconds) of seconds since 1970-01-01T00:00:00Z.
 [[nodiscard]] std::string format_time_iso8601(double seconds);
+
+/// Writes an observation CSV that read_observations_csv reads back: a header row
+/// `time,kind,name,lat,lon,h,heading,pitch,roll,range`, ISO 8601 times (milliseconds), positions
+/// to 1e-9 deg and 1e-4 m, angles to 1e-6 deg, ranges to 1e-4 m; names quoted when they need it.
+void write_observations_csv(std::ostream& out, std::span<const Sighting> sightings);
 
 /// Splits one CSV record (RFC 4180: fields may be quoted, `""` is a quote inside quotes).
 /// Throws ParseError naming `where` on an unterminated quote.

@@ -1,0 +1,215 @@
+// tnav nmea2csv: a device stream (NMEA 0183 and TruPulse sentences) to an observation CSV;
+// tnav simulate-log: a simulated survey as the devices would stream it.
+
+#include "cli.hpp"
+#include "device_input.hpp"
+#include "output.hpp"
+
+#include <tnav/core/csv.hpp>
+#include <tnav/core/error.hpp>
+#include <tnav/core/nmea.hpp>
+#include <tnav/core/nmea_simulation.hpp>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct Nmea2CsvOptions
+{
+  std::string log;
+  std::string output;
+  int baud = 4800;
+  std::string attitude = "laser";
+  double max_fix_age = NmeaOptions{}.max_fix_age;
+  double max_attitude_age = NmeaOptions{}.max_attitude_age;
+  bool quiet = false;
+  bool json = false;
+};
+
+void run_nmea2csv(const Nmea2CsvOptions& o)
+{
+  NmeaOptions options;
+  options.attitude_source = o.attitude == "ins" ? AttitudeSource::ins : AttitudeSource::laser;
+  options.max_fix_age = o.max_fix_age;
+  options.max_attitude_age = o.max_attitude_age;
+  DeviceInput input(o.log, o.baud);
+  const bool to_stdout = o.output == "-";
+  const std::filesystem::path final_path(o.output);
+  const std::filesystem::path tmp = final_path.string() + ".tmp";
+  std::ofstream file;
+  if (!to_stdout)
+  {
+    file.open(tmp, std::ios::binary | std::ios::trunc);
+    if (!file)
+    {
+      throw Error(fmt::format("{}: cannot open for writing", tmp.string()));
+    }
+  }
+  std::ostream& out = to_stdout ? std::cout : file;
+  NmeaReader reader(o.log == "-" ? "<stdin>" : o.log, options);
+  std::size_t reported = 0;
+  const auto drain = [&](const std::vector<NmeaShot>& shots) {
+    std::vector<Sighting> rows;
+    for (const NmeaShot& s : shots)
+    {
+      rows.push_back(s.sighting);
+    }
+    // The header once, then each shot as it is settled: a live stream shows its shots at once.
+    std::ostringstream text;
+    write_observations_csv(text, rows);
+    std::string body = text.str();
+    if (reader.counts().shots > rows.size())
+    {
+      body.erase(0, body.find('\n') + 1);
+    }
+    if (!rows.empty())
+    {
+      out << body << std::flush;
+    }
+    for (; reported < reader.issues().size(); ++reported)
+    {
+      if (!o.quiet)
+      {
+        std::cerr << "tnav: warning: " << reader.issues()[reported].message << '\n';
+      }
+    }
+  };
+  std::string line;
+  while (std::getline(input.stream(), line))
+  {
+    drain(reader.feed(line));
+  }
+  drain(reader.finish());
+  if (reader.counts().shots == 0)
+  {
+    std::vector<Sighting> none;
+    write_observations_csv(out, none);
+  }
+  out.flush();
+  if (!to_stdout)
+  {
+    file.close();
+    if (!file)
+    {
+      throw Error(fmt::format("{}: write failed", tmp.string()));
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, final_path, ec);
+    if (ec)
+    {
+      throw Error(fmt::format("{}: cannot rename into place: {}", final_path.string(), ec.message()));
+    }
+  }
+  const NmeaCounts& c = reader.counts();
+  if (o.json)
+  {
+    print_json({{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
+      {"malformed", c.malformed}, {"unknown", c.unknown}, {"rejected", c.rejected}});
+  }
+  else if (!to_stdout)
+  {
+    Table(fmt::format("{} -> {}", o.log, o.output))
+      .row("lines", std::to_string(c.lines))
+      .row("sentences read", std::to_string(c.sentences))
+      .row("shots written", std::to_string(c.shots))
+      .row("bad checksum", std::to_string(c.bad_checksum))
+      .row("malformed", std::to_string(c.malformed))
+      .row("unknown sentences", std::to_string(c.unknown))
+      .row("rejected shots", std::to_string(c.rejected))
+      .print();
+  }
+}
+
+struct SimulateLogOptions
+{
+  std::string out;
+  std::uint64_t seed = 1;
+};
+
+void write_text(const std::filesystem::path& path, const std::string& text)
+{
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    if (!f.flush())
+    {
+      throw Error(fmt::format("{}: write failed", tmp.string()));
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void run_simulate_log(const SimulateLogOptions& o)
+{
+  const std::filesystem::path dir(o.out);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+  {
+    throw Error(fmt::format("{}: cannot create the output directory{}", o.out, ec ? ": " + ec.message() : ""));
+  }
+  NmeaSimulationOptions options;
+  options.seed = o.seed;
+  const NmeaSimulation sim = simulate_nmea_log(options);
+  write_text(dir / "survey.nmea", sim.log);
+  write_text(dir / "references.csv", fmt::format("name,lat,lon,h,sigma\n{},{:.9f},{:.9f},{:.4f},{}\n", sim.reference.name,
+    sim.reference.position.lat, sim.reference.position.lon, sim.reference.position.h, sim.reference.sigma));
+  std::string truth = "time,kind,name,lat,lon,h,rejected\n";
+  for (const SimulatedShot& s : sim.shots)
+  {
+    truth += fmt::format("{},{},{},{:.9f},{:.9f},{:.4f},{}\n", format_time_iso8601(s.time), to_string(s.kind), s.name,
+      s.target.lat, s.target.lon, s.target.h, s.rejected ? "true" : "false");
+  }
+  write_text(dir / "truth.csv", truth);
+  std::cout << fmt::format("wrote survey.nmea ({} shots, {} corrupt lines), references.csv and truth.csv to {}\n",
+    sim.shots.size(), sim.corrupt_lines, dir.string());
+}
+
+} // namespace
+
+void add_nmea(CLI::App& app)
+{
+  auto opts = std::make_shared<Nmea2CsvOptions>();
+  CLI::App* cmd = app.add_subcommand("nmea2csv",
+    "Convert a device stream (NMEA 0183 GGA, RMC, GST, HDT, PASHR, TruPulse PLTIT,HV and PTNAV,TGT) to an "
+    "observation CSV");
+  cmd->add_option("LOG", opts->log, "The stream: a file, a FIFO, '-' for standard input, or a serial device")
+    ->required();
+  cmd->add_option("-o,--output", opts->output, "The observation CSV to write ('-' for standard output, row by row)")
+    ->type_name("OBS.csv")
+    ->required();
+  cmd->add_option("--baud", opts->baud, "Baud rate of a serial device (8N1, raw)")->type_name("N");
+  cmd->add_option("--attitude", opts->attitude,
+       "Heading and pitch from the laser (its compass and inclinometer; the INS when the azimuth is empty) or "
+       "from the INS")
+    ->check(CLI::IsMember({"laser", "ins"}));
+  cmd->add_option("--max-fix-age", opts->max_fix_age, "Seconds from a shot to the nearest GNSS fix it may use")
+    ->type_name("S")
+    ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--max-attitude-age", opts->max_attitude_age,
+       "Seconds from a shot to the nearest INS attitude it may use")
+    ->type_name("S")
+    ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_flag("-q,--quiet", opts->quiet, "Do not print each bad line and rejected shot on stderr");
+  cmd->add_flag("--json", opts->json, "Print the counts as one JSON object");
+  cmd->callback([opts] { run_nmea2csv(*opts); });
+
+  auto sim = std::make_shared<SimulateLogOptions>();
+  CLI::App* s = app.add_subcommand("simulate-log",
+    "Simulate a survey as the devices stream it: DIR/survey.nmea, DIR/references.csv, DIR/truth.csv");
+  s->add_option("--out", sim->out, "Output directory")->type_name("DIR")->required();
+  s->add_option("--seed", sim->seed, "Seed of the random draws")->type_name("N");
+  s->callback([sim] { run_simulate_log(*sim); });
+}
+
+} // namespace tnav::app

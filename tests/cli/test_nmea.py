@@ -1,0 +1,128 @@
+"""tnav nmea2csv and tnav simulate-log: a device stream converted to an observation CSV from a file,
+standard input and a FIFO; the shots checked with pymap3d against the simulator's truth; the shipped
+sample log; bad lines reported with their line numbers, never fatal."""
+
+import csv
+import json
+import os
+import subprocess
+import tempfile
+import threading
+import unittest
+
+from tnavcli import TNAV, run
+
+try:
+    import pymap3d
+except ImportError:  # pragma: no cover
+    pymap3d = None
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SAMPLE = os.path.join(HERE, "..", "..", "resources", "sample-survey.nmea")
+
+
+def checksum(body):
+    value = 0
+    for c in body:
+        value ^= ord(c)
+    return f"${body}*{value:02X}"
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class Nmea2Csv(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+        run("simulate-log", "--out", self.dir)
+        self.log = os.path.join(self.dir, "survey.nmea")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    @unittest.skipIf(pymap3d is None, "pymap3d missing")
+    def test_shots_against_truth(self):
+        out = os.path.join(self.dir, "obs.csv")
+        proc = run("nmea2csv", self.log, "-o", out, "--json")
+        counts = json.loads(proc.stdout)
+        truth = [t for t in read_csv(os.path.join(self.dir, "truth.csv")) if t["rejected"] == "false"]
+        rows = read_csv(out)
+        self.assertEqual(counts["shots"], len(rows))
+        self.assertEqual(len(rows), len(truth))
+        self.assertEqual(counts["rejected"], 1)
+        self.assertEqual(counts["bad_checksum"] + counts["malformed"] + counts["unknown"], 4)
+        # Every problem is on stderr with its line number.
+        self.assertEqual(proc.stderr.count("tnav: warning: "), 5, proc.stderr)
+        self.assertRegex(proc.stderr, r"survey\.nmea:\d+: checksum")
+        self.assertRegex(proc.stderr, r"survey\.nmea:\d+: shot of 'silo' rejected: no INS heading")
+        for row, t in zip(rows, truth):
+            self.assertEqual(row["name"], t["name"])
+            self.assertEqual(row["kind"], t["kind"])
+            self.assertEqual(row["time"], t["time"])
+            # The target from the row, by pymap3d (independent of tnav).
+            r, hd, p = float(row["range"]), float(row["heading"]), float(row["pitch"])
+            lat, lon, h = pymap3d.aer2geodetic(hd, p, r, float(row["lat"]), float(row["lon"]), float(row["h"]))
+            e, n, u = pymap3d.geodetic2enu(lat, lon, h, float(t["lat"]), float(t["lon"]), float(t["h"]))
+            error = (e * e + n * n + u * u) ** 0.5
+            self.assertLess(error, 0.5 + r * (3 * 0.3 / 57.3 + 3 * 0.0015), row)
+
+    def test_stdin_and_stdout(self):
+        with open(self.log, "rb") as f:
+            proc = subprocess.run([TNAV, "nmea2csv", "-", "-o", "-", "--quiet"], stdin=f, capture_output=True,
+                                  timeout=60)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        lines = proc.stdout.decode().splitlines()
+        self.assertEqual(lines[0], "time,kind,name,lat,lon,h,heading,pitch,roll,range")
+        self.assertEqual(len(lines), 1 + 49)
+        self.assertEqual(proc.stderr, b"")
+
+    def test_fifo(self):
+        fifo = os.path.join(self.dir, "stream")
+        os.mkfifo(fifo)
+        with open(self.log, "rb") as f:
+            data = f.read()
+
+        def writer():
+            with open(fifo, "wb") as w:
+                w.write(data)
+
+        thread = threading.Thread(target=writer)
+        thread.start()
+        out = os.path.join(self.dir, "fifo.csv")
+        run("nmea2csv", fifo, "-o", out, "--quiet")
+        thread.join()
+        self.assertEqual(len(read_csv(out)), 49)
+
+    def test_sample_log_is_the_simulators(self):
+        with open(SAMPLE, "rb") as a, open(self.log, "rb") as b:
+            self.assertEqual(a.read(), b.read(), "resources/sample-survey.nmea: regenerate with tnav simulate-log")
+
+    def test_a_bad_stream_is_not_fatal(self):
+        path = os.path.join(self.dir, "bad.nmea")
+        with open(path, "wb") as f:
+            f.write(b"\x00\xff garbage\n$GPGGA,1*00\n")
+            f.write((checksum("GPRMC,100000.00,A,4500.0,N,12600.0,E,0.0,0.0,141226,,,A") + "\r\n").encode())
+            f.write((checksum("GPGGA,100000.00,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,") + "\r\n").encode())
+            f.write((checksum("PLTIT,HV,10.00,M,45.00,D,1.00,D,10.00,M,") + "\r\n").encode())
+        out = os.path.join(self.dir, "bad.csv")
+        proc = run("nmea2csv", path, "-o", out, "--json")
+        counts = json.loads(proc.stdout)
+        self.assertEqual(counts["shots"], 1)
+        self.assertIn("bad.nmea:1: ", proc.stderr)
+        self.assertIn("bad.nmea:2: checksum '00' does not match", proc.stderr)
+
+    def test_refusals(self):
+        proc = run("nmea2csv", os.path.join(self.dir, "missing.nmea"), "-o", "x.csv", check=False)
+        self.assertEqual(proc.returncode, 1)
+        self.assertIn("missing.nmea: cannot open for reading", proc.stderr)
+        proc = run("nmea2csv", self.log, check=False)
+        self.assertEqual(proc.returncode, 2)
+        proc = run("nmea2csv", self.log, "-o", "-", "--attitude", "compass", check=False)
+        self.assertEqual(proc.returncode, 2)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,276 @@
+// The device-stream reader: sentences, checksums, units, interpolation, naming, issues, and the
+// simulated survey read back against its truth.
+
+#include <tnav/core/csv.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/nmea.hpp>
+#include <tnav/core/nmea_simulation.hpp>
+#include <tnav/core/positioning.hpp>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace
+{
+
+using tnav::nmea_sentence;
+
+tnav::NmeaLog read(const std::string& text, tnav::NmeaOptions options = {})
+{
+  std::istringstream in(text);
+  return tnav::read_nmea_log(in, "log.nmea", options);
+}
+
+/// A minimal stream: a date, two fixes 1 s apart, attitude at 10:00:00.0 and 10:00:01.0.
+std::string preamble()
+{
+  return nmea_sentence("GPRMC,100000.00,A,4500.0000000,N,12600.0000000,E,0.0,0.0,141226,,,A") + "\n" +
+         nmea_sentence("GPGGA,100000.00,4500.0000000,N,12600.0000000,E,1,12,0.9,190.000,M,10.000,M,,") + "\n" +
+         nmea_sentence("GPGST,100000.00,0.5,0.3,0.3,0.0,0.25,0.35,0.70") + "\n" +
+         nmea_sentence("PASHR,100000.00,030.00,T,+0.50,-1.00,+0.00,0.050,0.100,0.200,2,1") + "\n";
+}
+
+std::string second_epoch()
+{
+  return nmea_sentence("GPGGA,100001.00,4500.0006000,N,12600.0000000,E,1,12,0.9,192.000,M,10.000,M,,") + "\n" +
+         nmea_sentence("PASHR,100001.00,032.00,T,+0.50,-2.00,+0.00,0.050,0.100,0.200,2,1") + "\n";
+}
+
+TEST(Nmea, Checksum)
+{
+  // The example of the NMEA standard's GGA.
+  EXPECT_EQ(nmea_sentence("GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"),
+    "$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*76");
+}
+
+TEST(Nmea, ShotWithLaserAttitudeAndEllipsoidalHeight)
+{
+  const auto log = read(preamble() + nmea_sentence("PTNAV,TGT,mast,target") + "\n" +
+                        nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n" + second_epoch());
+  ASSERT_EQ(log.shots.size(), 1U) << (log.issues.empty() ? "" : log.issues[0].message);
+  const tnav::Sighting& s = log.shots[0].sighting;
+  EXPECT_EQ(s.name, "mast");
+  EXPECT_EQ(s.kind, tnav::SightingKind::target);
+  EXPECT_EQ(s.line, 6U);
+  EXPECT_DOUBLE_EQ(s.observation.time, 1797242400.0);
+  EXPECT_DOUBLE_EQ(s.observation.observer.lat, 45.0);
+  EXPECT_DOUBLE_EQ(s.observation.observer.h, 200.0); // altitude 190 + geoid separation 10
+  EXPECT_DOUBLE_EQ(s.observation.attitude.heading, 45.0);
+  EXPECT_DOUBLE_EQ(s.observation.attitude.pitch, 1.0);
+  EXPECT_DOUBLE_EQ(s.observation.attitude.roll, 0.5);
+  EXPECT_DOUBLE_EQ(s.observation.range, 100.0);
+  EXPECT_DOUBLE_EQ(log.shots[0].sigma.east, 0.35);
+  EXPECT_DOUBLE_EQ(log.shots[0].sigma.north, 0.25);
+  EXPECT_DOUBLE_EQ(log.shots[0].sigma.up, 0.70);
+  EXPECT_TRUE(std::isnan(log.shots[0].sigma.heading)); // the laser's compass, not the INS
+  EXPECT_EQ(log.counts.shots, 1U);
+  EXPECT_TRUE(log.issues.empty());
+}
+
+TEST(Nmea, InterpolatesFixAndInsAttitudeToTheShot)
+{
+  // A shot at 10:00:00.50 with an empty azimuth: position and heading halfway between samples.
+  const std::string mid = nmea_sentence("PASHR,100000.50,031.00,T,+0.50,-1.50,+0.00,0.050,0.100,0.200,2,1") + "\n";
+  const auto log = read(preamble() + mid + nmea_sentence("PLTIT,HV,30.00,F,,D,-1.00,D,30.00,F,") + "\n" + second_epoch());
+  ASSERT_EQ(log.shots.size(), 1U) << (log.issues.empty() ? "" : log.issues[0].message);
+  const tnav::Observation& o = log.shots[0].sighting.observation;
+  EXPECT_DOUBLE_EQ(o.time, 1797242400.5);
+  EXPECT_NEAR(o.observer.lat, 45.0 + 0.0003 / 60, 1e-12);
+  EXPECT_NEAR(o.observer.h, 201.0, 1e-9);
+  EXPECT_DOUBLE_EQ(o.attitude.heading, 31.0); // from the INS: the azimuth was empty
+  EXPECT_DOUBLE_EQ(o.attitude.pitch, -1.0);   // the laser's inclination
+  EXPECT_NEAR(o.range, 30 * 0.3048, 1e-12);   // feet
+  EXPECT_DOUBLE_EQ(log.shots[0].sigma.heading, 0.2);
+  EXPECT_EQ(log.shots[0].sighting.name, "T1");
+}
+
+TEST(Nmea, InsAttitudeSourceAndYards)
+{
+  tnav::NmeaOptions options;
+  options.attitude_source = tnav::AttitudeSource::ins;
+  const auto log = read(preamble() + nmea_sentence("PLTIT,HV,100.00,Y,10.00,D,5.00,D,100.00,Y") + "\n" + second_epoch(), options);
+  ASSERT_EQ(log.shots.size(), 1U);
+  const tnav::Observation& o = log.shots[0].sighting.observation;
+  EXPECT_DOUBLE_EQ(o.attitude.heading, 30.0);
+  EXPECT_DOUBLE_EQ(o.attitude.pitch, -1.0);
+  EXPECT_NEAR(o.range, 91.44, 1e-12);
+  EXPECT_DOUBLE_EQ(log.shots[0].sigma.pitch, 0.1);
+}
+
+TEST(Nmea, HeadingWrapsAcrossNorth)
+{
+  const std::string text =
+    nmea_sentence("GPRMC,100000.00,A,4500.0000000,N,12600.0000000,E,0.0,0.0,141226,,,A") + "\n" +
+    nmea_sentence("GPGGA,100000.00,4500.0000000,N,12600.0000000,E,1,12,0.9,190.000,M,10.000,M,,") + "\n" +
+    nmea_sentence("PASHR,100000.00,359.00,T,+0.00,+0.00,+0.00,,,,2") + "\n" +
+    nmea_sentence("PASHR,100000.20,001.00,T,+0.00,+0.00,+0.00,,,,2") + "\n" +
+    nmea_sentence("PASHR,100000.10,359.90,T,+0.00,+0.00,+0.00,,,,2") + "\n" + // late: sorted in
+    nmea_sentence("PLTIT,HV,,M,,D,,D,50.00,M") + "\n" +
+    nmea_sentence("GPGGA,100001.00,4500.0000000,N,12600.0000000,E,1,12,0.9,190.000,M,10.000,M,,") + "\n";
+  const auto log = read(text);
+  ASSERT_EQ(log.shots.size(), 1U) << (log.issues.empty() ? "" : log.issues[0].message);
+  EXPECT_NEAR(log.shots[0].sighting.observation.attitude.heading, 1.0, 1e-12); // clock at .20
+}
+
+TEST(Nmea, BadAndUnknownLinesAreCountedNotFatal)
+{
+  std::string bad = nmea_sentence("GPGGA,100000.50,4500.0000000,N,12600.0000000,E,1,12,0.9,190.000,M,10.000,M,,");
+  bad.back() = bad.back() == '0' ? '1' : '0';
+  const std::string text = preamble() + bad + "\n" +
+                           "$GPGGA,100000.50,4500.0000000,N\n" +                  // no checksum
+                           nmea_sentence("GPGSV,1,1,01,03,03,111,00") + "\n" +     // not read
+                           nmea_sentence("GPGGA,1000,4500.0,N,12600.0,E,1,12,0.9,1,M,1,M,,") + "\n" + // bad time
+                           nmea_sentence("PLTIT,HV,10.00,Q,45.00,D,1.00,D,10.00,Q") + "\n" +          // unit
+                           nmea_sentence("PLTIT,HT,10.00,F") + "\n" +                                   // not HV
+                           "garbage\n" + nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n" +
+                           second_epoch();
+  const auto log = read(text);
+  EXPECT_EQ(log.shots.size(), 1U);
+  EXPECT_EQ(log.counts.bad_checksum, 2U);
+  EXPECT_EQ(log.counts.unknown, 2U);
+  EXPECT_EQ(log.counts.malformed, 3U);
+  ASSERT_EQ(log.issues.size(), 7U);
+  EXPECT_EQ(log.issues[0].line, 5U);
+  EXPECT_NE(log.issues[0].message.find("log.nmea:5: checksum"), std::string::npos) << log.issues[0].message;
+  EXPECT_NE(log.issues[3].message.find("'1000' is not a time of day"), std::string::npos) << log.issues[3].message;
+  EXPECT_NE(log.issues[4].message.find("expected F, Y or M"), std::string::npos) << log.issues[4].message;
+}
+
+TEST(Nmea, StaleFixOrAttitudeRejectsTheShotWithTheReason)
+{
+  // The only fix is 5 s before the shot.
+  const std::string text = preamble() +
+                           nmea_sentence("PASHR,100005.00,030.00,T,+0.50,-1.00,+0.00,0.050,0.100,0.200,2,1") + "\n" +
+                           nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n";
+  const auto log = read(text);
+  EXPECT_TRUE(log.shots.empty());
+  ASSERT_EQ(log.counts.rejected, 1U);
+  EXPECT_NE(log.issues[0].message.find("no GNSS fix (GGA) within 1 s of the shot (the nearest is 5.00 s away)"),
+    std::string::npos)
+    << log.issues[0].message;
+
+  // A shot with an empty azimuth and no heading near it.
+  const std::string no_heading = nmea_sentence("GPRMC,100000.00,A,4500.0,N,12600.0,E,0.0,0.0,141226,,,A") + "\n" +
+                                 nmea_sentence("GPGGA,100000.00,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,") + "\n" +
+                                 nmea_sentence("PLTIT,HV,,M,,D,1.00,D,100.00,M") + "\n";
+  const auto log2 = read(no_heading);
+  ASSERT_EQ(log2.counts.rejected, 1U);
+  EXPECT_NE(log2.issues[0].message.find("no INS heading (PASHR or HDT) in the stream yet"), std::string::npos)
+    << log2.issues[0].message;
+
+  // No RMC: no date.
+  const auto log3 = read(nmea_sentence("GPGGA,100000.00,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,") + "\n" +
+                         nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n");
+  ASSERT_EQ(log3.counts.rejected, 1U);
+  EXPECT_NE(log3.issues[0].message.find("no date yet"), std::string::npos) << log3.issues[0].message;
+}
+
+TEST(Nmea, NamingAndReferenceShots)
+{
+  const std::string shot = nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n";
+  const auto log = read(preamble() + shot + nmea_sentence("PTNAV,TGT,REF1,reference") + "\n" + shot + shot +
+                        nmea_sentence("PTNAV,TGT,,") + "\n" + shot + nmea_sentence("PTNAV,TGT,truck,T") + "\n" +
+                        shot + nmea_sentence("PTNAV,TGT,x,Q") + "\n" + second_epoch());
+  ASSERT_EQ(log.shots.size(), 5U);
+  EXPECT_EQ(log.shots[0].sighting.name, "T1");
+  EXPECT_EQ(log.shots[1].sighting.name, "REF1");
+  EXPECT_EQ(log.shots[1].sighting.kind, tnav::SightingKind::reference);
+  EXPECT_EQ(log.shots[2].sighting.name, "REF1");
+  EXPECT_EQ(log.shots[3].sighting.name, "T2");
+  EXPECT_EQ(log.shots[3].sighting.kind, tnav::SightingKind::target);
+  EXPECT_EQ(log.shots[4].sighting.name, "truck");
+  EXPECT_EQ(log.counts.malformed, 1U);
+}
+
+TEST(Nmea, MidnightRollsTheDateOver)
+{
+  const std::string text =
+    nmea_sentence("GPRMC,235959.50,A,4500.0,N,12600.0,E,0.0,0.0,141226,,,A") + "\n" +
+    nmea_sentence("GPGGA,235959.50,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,") + "\n" +
+    nmea_sentence("GPGGA,000000.50,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,") + "\n" +
+    nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n";
+  const auto log = read(text);
+  ASSERT_EQ(log.shots.size(), 1U);
+  EXPECT_DOUBLE_EQ(log.shots[0].sighting.observation.time, 1797242400.0 + 14 * 3600 + 0.5);
+}
+
+TEST(Nmea, IncrementalReaderWaitsForTheNextSamples)
+{
+  tnav::NmeaReader reader("live");
+  std::istringstream in(preamble());
+  std::string line;
+  while (std::getline(in, line))
+  {
+    EXPECT_TRUE(reader.feed(line).empty());
+  }
+  EXPECT_TRUE(reader.feed(nmea_sentence("PASHR,100000.50,031.00,T,+0.50,-1.50,+0.00,0.050,0.100,0.200,2,1")).empty());
+  EXPECT_TRUE(reader.feed(nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M")).empty()); // fix at .0 only
+  const auto shots = reader.feed(nmea_sentence("GPGGA,100001.00,4500.0006000,N,12600.0000000,E,1,12,0.9,192.000,M,10.000,M,,"));
+  ASSERT_EQ(shots.size(), 1U);
+  EXPECT_NEAR(shots[0].sighting.observation.observer.h, 201.0, 1e-9);
+  EXPECT_TRUE(reader.finish().empty());
+}
+
+TEST(Nmea, DetectsTheFormatByContent)
+{
+  std::istringstream nmea("\xEF\xBB\xBF# a log\n\n$GPGGA,...\n");
+  EXPECT_EQ(tnav::detect_observation_format(nmea), tnav::ObservationFormat::nmea);
+  std::string first;
+  std::getline(nmea, first);
+  EXPECT_EQ(first, "\xEF\xBB\xBF# a log"); // put back at the start
+  std::istringstream csv("time,kind,name,lat,lon,h,heading,pitch,range\n");
+  EXPECT_EQ(tnav::detect_observation_format(csv), tnav::ObservationFormat::csv);
+}
+
+TEST(NmeaSimulation, ReadsBackAgainstTruth)
+{
+  const tnav::NmeaSimulation sim = tnav::simulate_nmea_log();
+  const auto log = read(sim.log);
+  std::size_t expected_shots = 0;
+  for (const auto& s : sim.shots)
+  {
+    expected_shots += s.rejected ? 0 : 1;
+  }
+  ASSERT_EQ(log.shots.size(), expected_shots);
+  EXPECT_EQ(log.counts.bad_checksum + log.counts.malformed + log.counts.unknown, sim.corrupt_lines);
+  EXPECT_EQ(log.counts.rejected, sim.shots.size() - expected_shots);
+  std::size_t i = 0;
+  for (const auto& truth : sim.shots)
+  {
+    if (truth.rejected)
+    {
+      continue;
+    }
+    const tnav::Sighting& s = log.shots[i++].sighting;
+    EXPECT_EQ(s.name, truth.name);
+    EXPECT_EQ(s.kind, truth.kind);
+    EXPECT_NEAR(s.observation.time, truth.time, 1e-6);
+    const tnav::Vector3 error = tnav::LocalFrame(truth.target).enu(tnav::locate(s.observation).geodetic);
+    // Observer 0.28 m off, 0.3 deg of azimuth noise (5 m at 950 m), 0.15 % of range.
+    EXPECT_LT(error.norm(), 0.3 + s.observation.range * (3 * 0.3 / 57.3 + 3 * 0.0015)) << s.name << " line " << s.line;
+  }
+  EXPECT_EQ(log.shots.front().sighting.kind, tnav::SightingKind::reference);
+  EXPECT_EQ(log.shots.front().sighting.name, sim.reference.name);
+}
+
+TEST(NmeaSimulation, CsvRoundTrip)
+{
+  const auto log = read(tnav::simulate_nmea_log().log);
+  std::ostringstream out;
+  const auto sightings = log.sightings();
+  tnav::write_observations_csv(out, sightings);
+  std::istringstream in(out.str());
+  const auto back = tnav::read_observations_csv(in, "obs.csv");
+  ASSERT_EQ(back.size(), sightings.size());
+  for (std::size_t i = 0; i < back.size(); ++i)
+  {
+    EXPECT_EQ(back[i].name, sightings[i].name);
+    EXPECT_NEAR(back[i].observation.time, sightings[i].observation.time, 1e-3);
+    EXPECT_NEAR(back[i].observation.observer.lat, sightings[i].observation.observer.lat, 1e-9);
+    EXPECT_NEAR(back[i].observation.attitude.heading, sightings[i].observation.attitude.heading, 1e-6);
+    EXPECT_NEAR(back[i].observation.range, sightings[i].observation.range, 1e-4);
+  }
+}
+
+} // namespace
