@@ -10,6 +10,7 @@ add_library(tnav_core
   src/parse.cpp
   src/positioning.cpp
   src/simulation.cpp
+  src/track.cpp
   src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)

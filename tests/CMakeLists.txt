@@ -13,6 +13,7 @@ add_executable(tnav_core_tests
   core/parse_test.cpp
   core/positioning_test.cpp
   core/simulation_test.cpp
+  core/track_test.cpp
   core/uncertainty_test.cpp
 )
 target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib GTest::gtest_main)
