@@ -13,6 +13,7 @@ set(TNAV_SANITIZER "none" CACHE STRING "Sanitizers to build with: none or addres
 set_property(CACHE TNAV_SANITIZER PROPERTY STRINGS none address-undefined)
 option(BUILD_TESTING "Build the tests" ON)
 option(TNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TNAV_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; see scripts/fuzz.sh)" OFF)
 
 find_program(TNAV_CCACHE ccache)
 if(TNAV_CCACHE)
@@ -29,6 +30,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 
 add_subdirectory(core)
+if(TNAV_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 add_subdirectory(app)
 
 if(BUILD_TESTING)

@@ -19,3 +19,17 @@ if(TNAV_SANITIZER STREQUAL "address-undefined")
 elseif(NOT TNAV_SANITIZER STREQUAL "none")
   message(FATAL_ERROR "TNAV_SANITIZER must be none or address-undefined, not '${TNAV_SANITIZER}'")
 endif()
+
+# libFuzzer builds (scripts/fuzz.sh): every target gets coverage instrumentation and ASan + UBSan;
+# the fuzz targets themselves link libFuzzer's main (tests/fuzz/CMakeLists.txt).
+if(TNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TNAV_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(NOT TNAV_SANITIZER STREQUAL "none")
+    message(FATAL_ERROR "TNAV_FUZZ brings its own sanitizers: leave TNAV_SANITIZER at none")
+  endif()
+  set(_tnav_fuzz -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_compile_options(tnav_options INTERFACE ${_tnav_fuzz})
+  target_link_options(tnav_options INTERFACE -fsanitize=address,undefined)
+endif()

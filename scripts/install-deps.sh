@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
+  # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
+  clang libclang-rt-14-dev
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
   libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev xvfb xauth
 )
