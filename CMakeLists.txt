@@ -30,6 +30,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(storage)
 if(TNAV_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

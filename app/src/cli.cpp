@@ -48,6 +48,12 @@ int run(int argc, char** argv)
   add_inverse(app);
   add_calibrate(app);
   add_simulate(app);
+  add_new(app);
+  add_import(app);
+  add_sessions(app);
+  add_targets(app);
+  add_measure(app);
+  add_export(app);
   add_nmea(app);
 
   try

@@ -118,3 +118,40 @@ class Calibrate(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+@unittest.skipIf(pymap3d is None, "python3-pymap3d is not installed")
+class CalibrateProject(unittest.TestCase):
+    """The project-file form: stored, targets recomputed from the raw observations."""
+
+    def test_store_and_recompute(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            obs, ref = write_files(tmp, offset=(0.3, -0.25))
+            gpkg = os.path.join(tmp, "p.gpkg")
+            run("new", gpkg)
+            run("import", gpkg, obs, "--references", ref, "--session", "s")
+            raw = json.loads(run("targets", gpkg, "--session", "s", "--json").stdout)
+            self.assertFalse(raw[0]["calibrated"])
+            j = json.loads(run("calibrate", gpkg, "--session", "s", "--estimate", "scale,offset", "--json").stdout)
+            self.assertAlmostEqual(j["heading_bias_deg"], HEADING_BIAS, delta=1e-6)
+            self.assertEqual(j["session"], "s")
+            cal = json.loads(run("targets", gpkg, "--session", "s", "--json").stdout)
+            self.assertTrue(cal[0]["calibrated"])
+            # The calibrated target is the raw observation with the corrections applied: heading
+            # 30 - 0.2, pitch 2 - 0.1, range / 1.0015, from the observer moved by the offset.
+            lat0, lon0, h0 = OBSERVER
+            lat, lon, h = pymap3d.aer2geodetic(30 - HEADING_BIAS, 2 - PITCH_BIAS, 812.5 / SCALE, lat0, lon0, h0)
+            self.assertAlmostEqual(cal[0]["lat"], lat, delta=1e-8)
+            self.assertAlmostEqual(cal[0]["lon"], lon, delta=1e-8)
+            self.assertAlmostEqual(cal[0]["h"], h, delta=1e-3)
+            # --raw still gives the uncalibrated position: raw data is never altered.
+            again = json.loads(run("targets", gpkg, "--session", "s", "--raw", "--json").stdout)
+            self.assertAlmostEqual(again[0]["lat"], raw[0]["lat"], delta=1e-12)
+
+    def test_needs_a_session(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            gpkg = os.path.join(tmp, "p.gpkg")
+            run("new", gpkg)
+            proc = run("calibrate", gpkg, check=False)
+            self.assertEqual(proc.returncode, 2)
+            self.assertIn("--session is required", proc.stderr)
