@@ -5,10 +5,14 @@
 #include "project_io.hpp"
 
 #include <tnav/core/csv.hpp>
+#include <tnav/core/error.hpp>
+#include <tnav/core/nmea.hpp>
 
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <memory>
 
 namespace tnav::app
@@ -26,10 +30,51 @@ struct ImportCmdOptions
   bool json = false;
 };
 
+struct Observations
+{
+  std::vector<Sighting> sightings;
+  ObservationFormat format = ObservationFormat::csv;
+  std::size_t log_issues = 0; ///< bad lines and rejected shots of a device log
+};
+
+/// An observation CSV or a device log (nmea.hpp), told apart by content. A CSV with a bad row is
+/// an error (nothing is imported); a log's bad lines and rejected shots are reported on stderr and
+/// the rest is imported.
+Observations read_observations(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+  {
+    throw Error(fmt::format("{}: cannot open the file for reading", path));
+  }
+  Observations out;
+  out.format = detect_observation_format(in);
+  if (out.format == ObservationFormat::csv)
+  {
+    out.sightings = read_observations_csv(in, path);
+    return out;
+  }
+  const NmeaLog log = read_nmea_log(in, path);
+  for (const NmeaIssue& issue : log.issues)
+  {
+    std::cerr << "tnav: warning: " << issue.message << '\n';
+  }
+  out.log_issues = log.issues.size();
+  out.sightings = log.sightings();
+  if (out.sightings.empty())
+  {
+    throw Error(fmt::format("{}: the device log has no accepted laser shot (expected PLTIT,HV sentences with a fix "
+                            "and an attitude near them)",
+      path));
+  }
+  return out;
+}
+
 void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
-  const std::vector<Sighting> sightings = read_observations_csv(std::filesystem::path(o.observations));
+  const Observations observations = read_observations(o.observations);
+  const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
     o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
   storage::Project project = open_project(o.file, true);
@@ -49,6 +94,9 @@ void run_import(const ImportCmdOptions& o)
     .row("observations", std::to_string(r.observations))
     .row("targets", std::to_string(r.targets))
     .row("reference points", std::to_string(r.references))
+    .row("format", observations.format == ObservationFormat::nmea
+                     ? fmt::format("device log ({} bad lines or rejected shots)", observations.log_issues)
+                     : std::string("CSV"))
     .print();
 }
 
@@ -61,7 +109,8 @@ void add_import(CLI::App& app)
     "Import an observation file (and reference points) into a session, all or nothing");
   cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
   cmd->add_option("OBS", opts->observations,
-       "Observation CSV: time, kind, name, lat, lon, h, heading, pitch, range [, roll]")
+       "Observation CSV (time, kind, name, lat, lon, h, heading, pitch, range [, roll]) or a device log "
+       "(NMEA 0183 and TruPulse sentences, see tnav nmea2csv), told apart by content")
     ->required();
   cmd->add_option("--references", opts->references, "Reference point CSV: name, lat, lon, h [, sigma]")
     ->type_name("REF.csv");

@@ -4,10 +4,15 @@
 #include "output.hpp"
 #include "project_io.hpp"
 
+#include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/track.hpp>
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -22,6 +27,7 @@ struct TargetsOptions
   std::string session;
   bool raw = false;
   bool json = false;
+  std::string track;
 };
 
 std::string figure(const std::optional<double>& v)
@@ -29,9 +35,107 @@ std::string figure(const std::optional<double>& v)
   return v ? fmt::format("{:.3f}", *v) : std::string("-");
 }
 
+nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
+{
+  const Geodetic g = frame.geodetic(e.position_enu());
+  const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  const Matrix3 p = e.covariance.topLeftCorner<3, 3>();
+  return {{"time", format_time_iso8601(e.time)}, {"lat", g.lat}, {"lon", g.lon}, {"h", g.h},
+    {"enu", json_array(e.position_enu())}, {"velocity_enu", json_array(e.velocity_enu())},
+    {"sigma_enu", json_array(Vector3(std::sqrt(p(0, 0)), std::sqrt(p(1, 1)), std::sqrt(p(2, 2))))},
+    {"speed", e.speed()}, {"speed_sigma", e.speed_sigma()}, {"course", number_or_null(e.course())},
+    {"course_sigma", number_or_null(e.course_sigma())}, {"nis", e.nis}, {"gated", e.gated},
+    {"restarted", e.restarted}};
+}
+
+/// The track of one target: its shots in the session (calibrated unless `raw`), filtered and
+/// smoothed in the session's ENU frame with the paper's sensor model taken as random.
+void run_track(const storage::Project& project, const TargetsOptions& o)
+{
+  std::vector<storage::SessionInfo> sessions;
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    if (o.session.empty() || s.name == o.session)
+    {
+      sessions.push_back(s);
+    }
+  }
+  std::vector<Sighting> shots;
+  const storage::SessionInfo* found = nullptr;
+  for (const storage::SessionInfo& s : sessions)
+  {
+    std::vector<Sighting> mine;
+    for (const Sighting& x : project.observations(s.name))
+    {
+      if (x.kind == SightingKind::target && x.name == o.track)
+      {
+        mine.push_back(x);
+      }
+    }
+    if (mine.empty())
+    {
+      continue;
+    }
+    if (found != nullptr)
+    {
+      throw UsageError(fmt::format("--track: target '{}' is in sessions '{}' and '{}' (expected --session S)", o.track,
+        found->name, s.name));
+    }
+    found = &s;
+    shots = std::move(mine);
+  }
+  if (found == nullptr)
+  {
+    throw Error(fmt::format("{}: no target named '{}'{}", o.file, o.track,
+      o.session.empty() ? std::string() : fmt::format(" in session '{}'", o.session)));
+  }
+  const auto calibration = o.raw ? std::nullopt : project.active_calibration(found->name);
+  if (calibration)
+  {
+    for (Sighting& x : shots)
+    {
+      x.observation = apply(calibration->calibration, x.observation);
+    }
+  }
+  const LocalFrame frame(found->origin);
+  const Track track = track_target(shots, frame);
+  if (o.json)
+  {
+    auto filtered = nlohmann::ordered_json::array();
+    auto smoothed = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < track.filtered.size(); ++i)
+    {
+      filtered.push_back(epoch_json(track.filtered[i], frame));
+      smoothed.push_back(epoch_json(track.smoothed[i], frame));
+    }
+    print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibration.has_value()},
+      {"shots", track.filtered.size()}, {"gated", track.gated}, {"filtered", filtered}, {"smoothed", smoothed}});
+    return;
+  }
+  std::string text = fmt::format("track of '{}' in session '{}' ({} shots, {} gated, {}; smoothed)\n", o.track,
+    found->name, track.filtered.size(), track.gated, calibration ? "calibrated" : "not calibrated");
+  text += fmt::format("{:<24} {:>15} {:>15} {:>9} {:>7} {:>12} {:>7} {:>14} {:>5}\n", "time", "lat (deg)", "lon (deg)",
+    "h (m)", "sd (m)", "speed (m/s)", "+-", "course (deg)", "+-");
+  for (std::size_t i = 0; i < track.smoothed.size(); ++i)
+  {
+    const TrackEpoch& e = track.smoothed[i];
+    const Geodetic g = frame.geodetic(e.position_enu());
+    const double sd = std::sqrt(e.covariance(0, 0) + e.covariance(1, 1));
+    text += fmt::format("{:<24} {:>15.9f} {:>15.9f} {:>9.3f} {:>7.2f} {:>12.2f} {:>7.2f} {:>14.1f} {:>5.1f}{}\n",
+      format_time_iso8601(e.time), g.lat, g.lon, g.h, sd, e.speed(), e.speed_sigma(), e.course(), e.course_sigma(),
+      track.filtered[i].gated ? "  gated" : "");
+  }
+  std::cout << text;
+}
+
 void run_targets(const TargetsOptions& o)
 {
   const storage::Project project = open_project(o.file, false);
+  if (!o.track.empty())
+  {
+    run_track(project, o);
+    return;
+  }
   const std::optional<std::string> session = o.session.empty() ? std::nullopt : std::optional(o.session);
   const std::vector<storage::TargetRow> targets = project.targets(session, o.raw);
   if (o.json)
@@ -65,6 +169,10 @@ void add_targets(CLI::App& app)
   cmd->add_flag("--raw", opts->raw, "Positions from the raw observations, without calibration");
   cmd->add_flag("--json", opts->json,
     "Print a JSON array: name, session, time, lat, lon, h, enu, ce90, le90, sep, calibrated, calibration_id");
+  cmd->add_option("--track", opts->track,
+       "List the track of target NAME: its shots through a constant-velocity Kalman filter and smoother, with speed "
+       "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
+    ->type_name("NAME");
   cmd->callback([opts] { run_targets(*opts); });
 }
 

@@ -114,6 +114,38 @@ class Nmea2Csv(unittest.TestCase):
         self.assertIn("bad.nmea:1: ", proc.stderr)
         self.assertIn("bad.nmea:2: checksum '00' does not match", proc.stderr)
 
+    def test_import_detects_a_log_by_content(self):
+        gpkg = os.path.join(self.dir, "survey.gpkg")
+        run("new", gpkg)
+        renamed = os.path.join(self.dir, "survey.txt")  # not by extension
+        os.rename(self.log, renamed)
+        proc = run("import", gpkg, renamed, "--references", os.path.join(self.dir, "references.csv"), "--json")
+        result = json.loads(proc.stdout)
+        self.assertEqual(result["observations"], 49)
+        self.assertEqual(proc.stderr.count("tnav: warning: "), 5, proc.stderr)
+        self.assertEqual(result["session"], "survey")
+        self.assertIn("survey.txt:", proc.stderr)
+        names = {t["name"] for t in json.loads(run("targets", gpkg, "--json").stdout)}
+        self.assertTrue({"mast", "gate", "truck", "T1", "T2"} <= names, names)
+        # The truck's track: 41 shots, 8 m/s east while it drives straight (t = 40 to 55 s), stopping at the end.
+        track = json.loads(run("targets", gpkg, "--track", "truck", "--json").stdout)
+        self.assertEqual(track["shots"], 41)
+        self.assertEqual(track["session"], "survey")
+        for epoch in track["smoothed"][4:14]:
+            self.assertAlmostEqual(epoch["speed"], 8.0, delta=max(1.0, 3 * epoch["speed_sigma"]))
+            self.assertAlmostEqual(epoch["course"], 90.0, delta=max(8.0, 3 * epoch["course_sigma"]))
+        # It stops 3 s before the last shot: slower than half its driving speed (0.3 deg of azimuth noise).
+        self.assertLess(track["smoothed"][-1]["speed"], 4.0)
+        self.assertIn("track of 'truck'", run("targets", gpkg, "--track", "truck").stdout)
+        proc = run("targets", gpkg, "--track", "bus", check=False)
+        self.assertEqual(proc.returncode, 1)
+        self.assertIn("no target named 'bus'", proc.stderr)
+        # A CSV still imports as before.
+        obs = os.path.join(self.dir, "obs.csv")
+        run("nmea2csv", renamed, "-o", obs, "--quiet")
+        result = json.loads(run("import", gpkg, obs, "--session", "csv", "--json").stdout)
+        self.assertEqual(result["observations"], 49)
+
     def test_refusals(self):
         proc = run("nmea2csv", os.path.join(self.dir, "missing.nmea"), "-o", "x.csv", check=False)
         self.assertEqual(proc.returncode, 1)
