@@ -13,6 +13,7 @@ set(TNAV_SANITIZER "none" CACHE STRING "Sanitizers to build with: none or addres
 set_property(CACHE TNAV_SANITIZER PROPERTY STRINGS none address-undefined)
 option(BUILD_TESTING "Build the tests" ON)
 option(TNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TNAV_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; see scripts/fuzz.sh)" OFF)
 
 find_program(TNAV_CCACHE ccache)
 if(TNAV_CCACHE)
@@ -41,6 +42,9 @@ find_package(X11 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(storage)
 add_subdirectory(viz)
+if(TNAV_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 add_subdirectory(app)
 
 if(BUILD_TESTING)

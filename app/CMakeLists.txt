@@ -11,12 +11,14 @@ add_executable(tnav
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/cmd_measure.cpp
+  src/cmd_nmea.cpp
   src/cmd_new.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
   src/cmd_snapshot.cpp
   src/cmd_targets.cpp
   src/cmd_view.cpp
+  src/device_input.cpp
   src/output.cpp
   src/project_io.cpp
   src/scene_source.cpp

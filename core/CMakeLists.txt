@@ -8,9 +8,12 @@ add_library(tnav_core
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp
+  src/nmea.cpp
+  src/nmea_simulation.cpp
   src/parse.cpp
   src/positioning.cpp
   src/simulation.cpp
+  src/track.cpp
   src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)

@@ -10,9 +10,11 @@ add_executable(tnav_core_tests
   core/geodesy_test.cpp
   core/grid_test.cpp
   core/inverse_test.cpp
+  core/nmea_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp
   core/simulation_test.cpp
+  core/track_test.cpp
   core/uncertainty_test.cpp
 )
 # hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.

@@ -57,6 +57,7 @@ int run(int argc, char** argv)
   add_export(app);
   add_snapshot(app);
   add_view(app);
+  add_nmea(app);
 
   try
   {
