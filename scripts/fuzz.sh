@@ -22,7 +22,7 @@ for t in "${targets[@]}"; do
   if [ -f "tests/fuzz/$t.dict" ]; then dict=(-dict="tests/fuzz/$t.dict"); fi
   echo "== fuzz $t for ${seconds} s =="
   rc=0
-  "$build/tests/fuzz/tnav_fuzz_$t" -max_total_time="$seconds" -print_final_stats=1 -max_len=4096 \
+  "$build/tests/fuzz/tnav_fuzz_$t" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len=4096 \
     -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$build/artifacts/$t-" "${dict[@]}" \
     "$work" "tests/fuzz/corpus/$t" >"$build/$t.log" 2>&1 || rc=$?
   grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|stat::average_exec_per_sec|stat::new_units_added)" \
