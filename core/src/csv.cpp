@@ -21,16 +21,6 @@ namespace tnav
 namespace
 {
 
-std::string_view trim(std::string_view s)
-{
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos)
-  {
-    return {};
-  }
-  return s.substr(first, s.find_last_not_of(" \t\r\n") - first + 1);
-}
-
 // A CSV file read record by record, with the header mapped to column indices.
 class CsvReader
 {

@@ -10,9 +10,6 @@
 
 namespace tnav
 {
-namespace
-{
-
 std::string_view trim(std::string_view s)
 {
   const auto first = s.find_first_not_of(" \t\r\n");
@@ -23,8 +20,6 @@ std::string_view trim(std::string_view s)
   const auto last = s.find_last_not_of(" \t\r\n");
   return s.substr(first, last - first + 1);
 }
-
-} // namespace
 
 double parse_number(std::string_view text, std::string_view field)
 {

@@ -10,6 +10,9 @@
 namespace tnav
 {
 
+/// `s` without leading and trailing spaces, tabs, CR and LF.
+[[nodiscard]] std::string_view trim(std::string_view s);
+
 /// A finite decimal number (leading/trailing spaces allowed, nothing else).
 [[nodiscard]] double parse_number(std::string_view text, std::string_view field);
 
