@@ -6,6 +6,7 @@ add_executable(tnav
   src/cli.cpp
   src/cmd_bench.cpp
   src/cmd_calibrate.cpp
+  src/cmd_demo.cpp
   src/cmd_export.cpp
   src/cmd_import.cpp
   src/cmd_inverse.cpp

@@ -170,16 +170,9 @@ void run_survey(const SimulateOptions& o)
   SurveySimulationOptions options;
   options.seed = o.seed;
   const SimulatedSurvey survey = simulate_survey(options);
-  std::string truth = "time,kind,name,lat,lon,h\n";
-  for (std::size_t i = 0; i < survey.sightings.size(); ++i)
-  {
-    const Sighting& s = survey.sightings[i];
-    truth += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f}\n", format_time_iso8601(s.observation.time), to_string(s.kind),
-      s.name, survey.truth[i].lat, survey.truth[i].lon, survey.truth[i].h);
-  }
   write_file(dir, "obs.csv", observations_csv(survey.sightings));
   write_file(dir, "ref.csv", references_csv(survey.references));
-  write_file(dir, "truth.csv", truth);
+  write_file(dir, "truth.csv", truth_csv(survey));
   const Calibration& e = survey.true_errors;
   const nlohmann::ordered_json j{{"observations", (dir / "obs.csv").string()}, {"references", (dir / "ref.csv").string()},
     {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},

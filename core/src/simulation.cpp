@@ -375,6 +375,11 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
   constexpr double kPitchNoise = 0.01;
   constexpr double kRangeNoise = 0.02;
   constexpr double kGnssNoise = 0.02;
+  out.model = SensorModel::paper();
+  out.model.heading.sigma = kHeadingNoise;
+  out.model.pitch.sigma = kPitchNoise;
+  out.model.range.constant.sigma = kRangeNoise;
+  out.model.east.sigma = out.model.north.sigma = out.model.up.sigma = kGnssNoise;
   double t = options.start_time;
 
   const auto shoot = [&](const Geodetic& point, SightingKind kind, const std::string& name, double time) {
@@ -391,6 +396,7 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
       s.observation.attitude.heading += 360;
     }
     s.observation.range = truth.slant_range * (1 + kRangeScaleError) + kRangeNoise * z(rng);
+    s.line = out.sightings.size() + 2; // its line in observations_csv(), after the header
     out.sightings.push_back(s);
     out.truth.push_back(point);
   };
@@ -447,6 +453,18 @@ std::string observations_csv(std::span<const Sighting> sightings)
     s += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.3f},{:.4f}\n", format_time_iso8601(o.time),
       to_string(x.kind), x.name, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch,
       o.attitude.roll, o.range);
+  }
+  return s;
+}
+
+std::string truth_csv(const SimulatedSurvey& survey)
+{
+  std::string s = "time,kind,name,lat,lon,h\n";
+  for (std::size_t i = 0; i < survey.sightings.size() && i < survey.truth.size(); ++i)
+  {
+    const Sighting& x = survey.sightings[i];
+    s += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f}\n", format_time_iso8601(x.observation.time), to_string(x.kind),
+      x.name, survey.truth[i].lat, survey.truth[i].lon, survey.truth[i].h);
   }
   return s;
 }

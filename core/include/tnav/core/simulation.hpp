@@ -19,6 +19,7 @@
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
 #include <tnav/core/types.hpp>
+#include <tnav/core/uncertainty.hpp>
 
 #include <array>
 #include <cstdint>
@@ -112,6 +113,9 @@ struct SimulatedSurvey
   Geodetic true_observer;
   /// The unit's true systematic errors (what a calibration should find).
   Calibration true_errors;
+  /// The sensor model that describes the simulated unit: the paper's figures as the systematic
+  /// parts, the per-shot noise as the random parts.
+  SensorModel model;
 };
 
 /// The observer at 45 N 126 E, 200 m, its unit with the paper's errors as fixed biases (heading
@@ -123,6 +127,9 @@ struct SimulatedSurvey
 
 /// Writes a survey's observations as DESIGN.md's observation CSV (ISO 8601 times).
 [[nodiscard]] std::string observations_csv(std::span<const Sighting> sightings);
+/// The truth of a survey, one row per sighting in the order of observations_csv():
+/// `time,kind,name,lat,lon,h` (what was really shot).
+[[nodiscard]] std::string truth_csv(const SimulatedSurvey& survey);
 /// Writes reference points as DESIGN.md's reference CSV (with sigma).
 [[nodiscard]] std::string references_csv(std::span<const ReferencePoint> references);
 
