@@ -1,13 +1,12 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds tnav, and runs its main job on the paper's scenario: an observer
-# at 45 N 126 E (200 m above the ellipsoid) lasing a target 1 km away at heading 30 deg, pitch 2 deg.
+# Installs what is missing, builds tnav, and runs `tnav demo`: a simulated survey of the paper's
+# scenario (observer at 45 N 126 E, two reference points 400 m away, a dozen static targets within
+# 1 km, one moving target) imported into a project file, calibrated, and compared with the truth.
+#   bash scripts/quickstart.sh [DIR]   (default: tnav-demo, beside the checkout's root)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+out="${1:-tnav-demo}"
 bash scripts/build.sh release
-tnav=build/release/app/tnav
 echo
-echo "\$ tnav locate --observer 45,126,200 --heading 30 --pitch 2 --range 1000"
-"$tnav" locate --observer 45,126,200 --heading 30 --pitch 2 --range 1000
-echo
-echo "\$ tnav inverse --from 45,126,200 --to 45.0077875635,126.0063381712,234.977857"
-"$tnav" inverse --from 45,126,200 --to 45.0077875635,126.0063381712,234.977857
+echo "\$ tnav demo --out $out"
+build/release/app/tnav demo --out "$out"
