@@ -949,4 +949,94 @@ IntegrityReport Project::check_integrity() const
   return report;
 }
 
+std::optional<std::int64_t> Project::last_observation_id(const std::string& session) const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::int64_t id = impl_->session_id(session);
+  Statement s = db.prepare("SELECT max(id) FROM observations WHERE session_id = ?");
+  s.bind(1, id);
+  std::optional<std::int64_t> out;
+  if (s.step())
+  {
+    out = s.column_optional_int(0);
+  }
+  tx.commit();
+  return out;
+}
+
+bool Project::remove_observation(std::int64_t observation_id)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  Connection& db = p.db;
+  Transaction tx(db);
+  Statement find = db.prepare("SELECT session_id FROM observations WHERE id = ?");
+  find.bind(1, observation_id);
+  if (!find.step())
+  {
+    return false;
+  }
+  db.prepare("DELETE FROM targets WHERE observation_id = ?").bind(1, observation_id).run();
+  db.prepare("DELETE FROM observer_positions WHERE observation_id = ?").bind(1, observation_id).run();
+  db.prepare("DELETE FROM observations WHERE id = ?").bind(1, observation_id).run();
+  for (const std::string_view table : detail::kFeatureTables)
+  {
+    detail::touch_contents(db, table);
+  }
+  detail::touch_contents(db, "observations");
+  tx.commit();
+  return true;
+}
+
+std::int64_t Project::rename_target(const std::string& session, const std::string& from, const std::string& to)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  if (to.empty())
+  {
+    throw UsageError("the new target name is empty (expected a name)");
+  }
+  Connection& db = p.db;
+  Transaction tx(db);
+  const std::int64_t id = p.session_id(session);
+  Statement ref = db.prepare("SELECT 1 FROM reference_points WHERE session_id = ? AND name = ?");
+  ref.bind(1, id).bind(2, to);
+  if (ref.step())
+  {
+    throw UsageError(fmt::format("'{}' is the name of a reference point of session '{}' (expected a target name "
+                                 "that no reference point uses)",
+      to, session));
+  }
+  if (from != to)
+  {
+    Statement taken = db.prepare("SELECT 1 FROM targets WHERE session_id = ? AND name = ?");
+    taken.bind(1, id).bind(2, to);
+    if (taken.step())
+    {
+      throw UsageError(fmt::format("session '{}' already has a target named '{}' (expected a new name)", session, to));
+    }
+  }
+  Statement count = db.prepare("SELECT count(*) FROM targets WHERE session_id = ? AND name = ?");
+  count.bind(1, id).bind(2, from);
+  count.step();
+  const std::int64_t n = count.column_int(0);
+  if (n == 0 || from == to)
+  {
+    return n;
+  }
+  db.prepare("UPDATE observer_positions SET sighted = ? WHERE session_id = ? AND observation_id IN "
+             "(SELECT observation_id FROM targets WHERE session_id = ? AND name = ?)")
+    .bind(1, to)
+    .bind(2, id)
+    .bind(3, id)
+    .bind(4, from)
+    .run();
+  db.prepare("UPDATE targets SET name = ? WHERE session_id = ? AND name = ?").bind(1, to).bind(2, id).bind(3, from).run();
+  detail::touch_contents(db, "targets");
+  detail::touch_contents(db, "observer_positions");
+  tx.commit();
+  return n;
+}
+
 } // namespace tnav::storage

@@ -478,4 +478,44 @@ TEST_F(ProjectTest, ReadOnlyOpenCannotWrite)
   EXPECT_NE(error_of([&] { p.import(survey(), {}, options()); }).find("read-only"), std::string::npos);
 }
 
+// tnav survey stores one shot at a time, undoes the last and relabels targets.
+TEST_F(ProjectTest, ShotByShotUndoAndRename)
+{
+  Project p = Project::create(path("p.gpkg"));
+  EXPECT_THROW((void)p.last_observation_id("s1"), tnav::storage::StorageError);
+  const std::vector<tnav::ReferencePoint> refs = references();
+  p.import({}, refs, options());
+  EXPECT_FALSE(p.last_observation_id("s1").has_value());
+  const std::vector<tnav::Sighting> shots = survey();
+  for (const tnav::Sighting& s : shots)
+  {
+    p.import(std::span(&s, 1), {}, options());
+  }
+  const auto last = p.last_observation_id("s1");
+  ASSERT_TRUE(last.has_value());
+  ASSERT_EQ(p.targets("s1").size(), 2U);
+  EXPECT_EQ(p.observations("s1").back().name, "R1");
+
+  EXPECT_EQ(p.rename_target("s1", "T2", "house"), 1);
+  EXPECT_EQ(p.targets("s1").back().name, "house");
+  EXPECT_EQ(p.rename_target("s1", "nobody", "x"), 0);
+  EXPECT_NE(error_of([&] { p.rename_target("s1", "house", "R1"); }).find("reference point"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.rename_target("s1", "house", "T1"); }).find("already has"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.rename_target("s1", "house", ""); }).find("empty"), std::string::npos);
+
+  EXPECT_TRUE(p.remove_observation(*last));   // the reference sighting
+  EXPECT_FALSE(p.remove_observation(*last));
+  const auto previous = p.last_observation_id("s1");
+  ASSERT_TRUE(previous.has_value());
+  EXPECT_LT(*previous, *last);
+  EXPECT_TRUE(p.remove_observation(*previous)); // the target 'house'
+  ASSERT_EQ(p.targets("s1").size(), 1U);
+  EXPECT_EQ(p.targets("s1").front().name, "T1");
+  EXPECT_EQ(p.observations("s1").size(), 1U);
+  EXPECT_TRUE(p.check_integrity().ok);
+  RawDb db(path("p.gpkg"));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM observer_positions"), 1);
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+}
+
 } // namespace

@@ -197,6 +197,23 @@ public:
   /// `PRAGMA integrity_check` and `PRAGMA foreign_key_check`.
   [[nodiscard]] IntegrityReport check_integrity() const;
 
+  // One shot at a time (tnav survey): a shot is stored with import() of one sighting, its own
+  // transaction; these undo and relabel shots.
+
+  /// The id of the newest observation of `session` (a target shot or a reference sighting), or
+  /// nothing when it has none. Throws StorageError when there is no such session.
+  [[nodiscard]] std::optional<std::int64_t> last_observation_id(const std::string& session) const;
+  /// Removes one raw observation and what derives from it (its target feature, its observer
+  /// position) in one transaction. Returns false (and writes nothing) when there is none with
+  /// that id. A calibration computed from a removed reference sighting stays as it was stored.
+  bool remove_observation(std::int64_t observation_id);
+  /// Gives the target features named `from` in `session` the name `to`, in one transaction, and
+  /// returns how many there were (0: none, nothing written). The raw observations keep the name
+  /// they were shot under (they are immutable); targets, measures and exports read the new one.
+  /// Throws UsageError when `to` is empty, names a reference point of the session or another
+  /// target of it.
+  std::int64_t rename_target(const std::string& session, const std::string& from, const std::string& to);
+
 private:
   struct Impl;
   explicit Project(std::unique_ptr<Impl> impl);
