@@ -20,6 +20,7 @@ add_executable(tnav
   src/cmd_view.cpp
   src/device_input.cpp
   src/output.cpp
+  src/progress.cpp
   src/project_io.cpp
   src/scene_source.cpp
   src/sensor_options.cpp

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "project_io.hpp"
 
 #include <tnav/core/csv.hpp>
@@ -73,6 +74,7 @@ Observations read_observations(const std::string& path)
 void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
+  Progress progress(fmt::format("import: reading {}", o.observations));
   const Observations observations = read_observations(o.observations);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
@@ -83,7 +85,9 @@ void run_import(const ImportCmdOptions& o)
   options.allow_duplicates = o.allow_duplicates;
   options.source = o.observations;
   options.references_source = o.references;
+  progress.phase(fmt::format("import: storing {} observations", sightings.size()));
   const storage::ImportResult r = project.import(sightings, references, options);
+  progress.done();
   if (o.json)
   {
     print_json({{"session", options.session}, {"created_session", r.created_session},

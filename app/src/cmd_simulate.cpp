@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/csv.hpp>
@@ -169,7 +170,9 @@ void run_survey(const SimulateOptions& o)
   const std::filesystem::path dir = output_directory(o.out);
   SurveySimulationOptions options;
   options.seed = o.seed;
+  Progress progress("simulate survey");
   const SimulatedSurvey survey = simulate_survey(options);
+  progress.done();
   std::string truth = "time,kind,name,lat,lon,h\n";
   for (std::size_t i = 0; i < survey.sightings.size(); ++i)
   {
@@ -210,7 +213,9 @@ void run_simulate(const SimulateOptions& o)
   options.seed = o.seed;
   options.monte_carlo_trials = o.trials;
   options.reference_bearing = o.reference_bearing;
+  Progress progress(fmt::format("simulate paper: {} Monte Carlo trials", o.trials));
   const PaperSimulation sim = simulate_paper(options);
+  progress.done();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const nlohmann::ordered_json summary = summary_json(sim, o, seconds);
   write_file(dir, "fig3.csv", fig3_csv(sim.fig3, "error"));
