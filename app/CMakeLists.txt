@@ -19,6 +19,7 @@ add_executable(tnav
   src/cmd_targets.cpp
   src/cmd_view.cpp
   src/device_input.cpp
+  src/measure_report.cpp
   src/output.cpp
   src/progress.cpp
   src/project_io.cpp

@@ -1,6 +1,7 @@
 // tnav measure: what separates two targets (or every pair).
 
 #include "cli.hpp"
+#include "measure_report.hpp"
 #include "output.hpp"
 #include "project_io.hpp"
 
@@ -31,35 +32,6 @@ struct MeasureOptions
   bool json = false;
 };
 
-// 1-sigma of the measures under the paper's sensor model: the systematic errors two shots of one
-// set-up share cancel where the geometry allows, and the observer's position error entirely when
-// both were shot from one fix.
-InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
-{
-  const bool same_fix = a.observation.observer == b.observation.observer;
-  const Covariance3 cov = difference_covariance(a.observation, b.observation, SensorModel::paper(), same_fix);
-  return inverse_uncertainty(LocalFrame(a.position).enu(b.position), cov);
-}
-
-nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv)
-{
-  const InverseUncertainty u = measure_uncertainty(a, b);
-  // NaN (an undefined angle) prints as null.
-  const auto sigma = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
-  return {{"from", a.name}, {"to", b.name}, {"slant_range", inv.slant_range},
-    {"horizontal_range", inv.horizontal_range}, {"height_difference", inv.height_difference},
-    {"azimuth", inv.azimuth}, {"elevation", inv.elevation},
-    {"sigma", {{"slant_range", sigma(u.slant_range)}, {"horizontal_range", sigma(u.horizontal_range)},
-                {"height_difference", sigma(u.height_difference)}, {"azimuth", sigma(u.azimuth)},
-                {"elevation", sigma(u.elevation)}}}};
-}
-
-std::string plus_minus(double value, double sigma, int decimals, std::string_view unit)
-{
-  return std::isfinite(sigma) ? fmt::format("{:.{}f} {} +- {:.{}f} (1 sigma)", value, decimals, unit, sigma, decimals)
-                              : fmt::format("{:.{}f} {}", value, decimals, unit);
-}
-
 void run_measure(const MeasureOptions& o)
 {
   if (!o.all && (o.a.empty() || o.b.empty()))
@@ -74,38 +46,10 @@ void run_measure(const MeasureOptions& o)
   const storage::Project project = open_project(o.file, false);
   const std::optional<std::string> session = o.session.empty() ? std::nullopt : std::optional(o.session);
   const std::vector<storage::TargetRow> rows = project.targets(session);
-  // The latest fix of each name (rows come in observation order).
-  std::map<std::string, const storage::TargetRow*> latest;
-  std::vector<const storage::TargetRow*> order;
-  for (const storage::TargetRow& t : rows)
-  {
-    auto [it, fresh] = latest.emplace(t.name, &t);
-    if (fresh)
-    {
-      order.push_back(&t);
-    }
-    else
-    {
-      const auto pos = std::find(order.begin(), order.end(), it->second);
-      *pos = &t;
-      it->second = &t;
-    }
-  }
+  const LatestTargets targets(rows);
+  const std::vector<const storage::TargetRow*>& order = targets.order;
   const std::string where = session ? fmt::format("session '{}'", *session) : std::string("the project");
-  const auto find = [&](const std::string& name) -> const storage::TargetRow& {
-    const auto it = latest.find(name);
-    if (it == latest.end())
-    {
-      std::string names;
-      for (const storage::TargetRow* t : order)
-      {
-        names += (names.empty() ? "'" : ", '") + t->name + "'";
-      }
-      throw Error(fmt::format("{}: no target named '{}' in {} (expected one of: {})", o.file, name, where,
-        names.empty() ? "none, there are no targets" : names));
-    }
-    return *it->second;
-  };
+  const auto find = [&](const std::string& name) -> const storage::TargetRow& { return targets.find(name, o.file, where); };
 
   if (!o.all)
   {
@@ -117,14 +61,7 @@ void run_measure(const MeasureOptions& o)
       print_json(measure_json(a, b, inv));
       return;
     }
-    const InverseUncertainty u = measure_uncertainty(a, b);
-    Table(fmt::format("{} -> {} (uncertainty: paper's sensor model)", a.name, b.name))
-      .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
-      .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
-      .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")
-      .row("azimuth", plus_minus(inv.azimuth, u.azimuth, 10, "deg"))
-      .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"))
-      .print();
+    print_measure(a, b);
     return;
   }
   auto out = nlohmann::ordered_json::array();

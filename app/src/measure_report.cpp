@@ -1,0 +1,94 @@
+#include "measure_report.hpp"
+
+#include "output.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tnav::app
+{
+namespace
+{
+
+std::string plus_minus(double value, double sigma, int decimals, std::string_view unit)
+{
+  return std::isfinite(sigma) ? fmt::format("{:.{}f} {} +- {:.{}f} (1 sigma)", value, decimals, unit, sigma, decimals)
+                              : fmt::format("{:.{}f} {}", value, decimals, unit);
+}
+
+} // namespace
+
+LatestTargets::LatestTargets(const std::vector<storage::TargetRow>& rows)
+{
+  for (const storage::TargetRow& t : rows)
+  {
+    auto [it, fresh] = latest.emplace(t.name, &t);
+    if (fresh)
+    {
+      order.push_back(&t);
+    }
+    else
+    {
+      const auto pos = std::find(order.begin(), order.end(), it->second);
+      *pos = &t;
+      it->second = &t;
+    }
+  }
+}
+
+const storage::TargetRow& LatestTargets::find(
+  const std::string& name, const std::string& file, const std::string& where) const
+{
+  const auto it = latest.find(name);
+  if (it == latest.end())
+  {
+    std::string names;
+    for (const storage::TargetRow* t : order)
+    {
+      names += (names.empty() ? "'" : ", '") + t->name + "'";
+    }
+    throw Error(fmt::format("{}: no target named '{}' in {} (expected one of: {})", file, name, where,
+      names.empty() ? "none, there are no targets" : names));
+  }
+  return *it->second;
+}
+
+InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
+{
+  const bool same_fix = a.observation.observer == b.observation.observer;
+  const Covariance3 cov = difference_covariance(a.observation, b.observation, SensorModel::paper(), same_fix);
+  return inverse_uncertainty(LocalFrame(a.position).enu(b.position), cov);
+}
+
+nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv)
+{
+  const InverseUncertainty u = measure_uncertainty(a, b);
+  // NaN (an undefined angle) prints as null.
+  const auto sigma = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  return {{"from", a.name}, {"to", b.name}, {"slant_range", inv.slant_range},
+    {"horizontal_range", inv.horizontal_range}, {"height_difference", inv.height_difference},
+    {"azimuth", inv.azimuth}, {"elevation", inv.elevation},
+    {"sigma", {{"slant_range", sigma(u.slant_range)}, {"horizontal_range", sigma(u.horizontal_range)},
+                {"height_difference", sigma(u.height_difference)}, {"azimuth", sigma(u.azimuth)},
+                {"elevation", sigma(u.elevation)}}}};
+}
+
+void print_measure(const storage::TargetRow& a, const storage::TargetRow& b)
+{
+  const Inverse inv = inverse(a.position, b.position);
+  const InverseUncertainty u = measure_uncertainty(a, b);
+  Table(fmt::format("{} -> {} (uncertainty: paper's sensor model)", a.name, b.name))
+    .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
+    .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
+    .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")
+    .row("azimuth", plus_minus(inv.azimuth, u.azimuth, 10, "deg"))
+    .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"))
+    .print();
+}
+
+} // namespace tnav::app
