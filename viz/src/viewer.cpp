@@ -7,6 +7,8 @@
 #include <tnav/viz/viewer.hpp>
 
 #include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkNew.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkObjectFactory.h>
@@ -591,6 +593,95 @@ const SceneOptions& Viewer::scene_options() const
 std::filesystem::path Viewer::last_screenshot() const
 {
   return impl_->screenshot;
+}
+
+void Viewer::run(const std::function<bool()>& tick, int interval_ms)
+{
+  Impl& p = *impl_;
+  bool stopped = false;
+  vtkNew<vtkCallbackCommand> on_timer;
+  struct TimerState
+  {
+    const std::function<bool()>* tick;
+    vtkRenderWindowInteractor* interactor;
+    bool* stopped;
+  } state{&tick, p.interactor, &stopped};
+  on_timer->SetClientData(&state);
+  on_timer->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
+    auto* s = static_cast<TimerState*>(client);
+    if (*s->stopped)
+    {
+      return;
+    }
+    if (!(*s->tick)())
+    {
+      *s->stopped = true;
+      s->interactor->TerminateApp();
+    }
+  });
+  const unsigned long observer = p.interactor->AddObserver(vtkCommand::TimerEvent, on_timer);
+  const int timer = p.interactor->CreateRepeatingTimer(static_cast<unsigned long>(std::max(1, interval_ms)));
+  p.window->Render();
+  p.interactor->Start();
+  p.interactor->DestroyTimer(timer);
+  p.interactor->RemoveObserver(observer);
+}
+
+void Viewer::set_scene(SceneData scene,
+  std::function<std::optional<Covariance3>(std::size_t from, std::size_t to)> difference_covariance)
+{
+  Impl& p = *impl_;
+  auto next = std::make_unique<detail::SceneView>(std::move(scene), p.view->options(), p.options.size);
+  // In the window first: where a target is drawn depends on the renderer's size.
+  p.window->RemoveRenderer(p.view->renderer());
+  p.window->AddRenderer(next->renderer());
+  vtkCamera* camera = next->renderer()->GetActiveCamera();
+  vtkNew<vtkCamera> framed;
+  framed->DeepCopy(camera);
+  camera->DeepCopy(p.view->renderer()->GetActiveCamera());
+  // The old camera is kept only if it shows every target of the new scene.
+  const int* size = next->renderer()->GetSize();
+  bool all_in_view = next->frame().origin() == p.view->frame().origin();
+  for (std::size_t i = 0; all_in_view && i < next->data().targets.size(); ++i)
+  {
+    const auto d = next->display_of(next->shown_enu(i));
+    all_in_view = d && (*d)[0] >= 0 && (*d)[0] <= size[0] && (*d)[1] >= 0 && (*d)[1] <= size[1];
+  }
+  if (all_in_view)
+  {
+    next->renderer()->ResetCameraClippingRange();
+  }
+  else
+  {
+    camera->DeepCopy(framed);
+  }
+  for (vtkTextActor* actor : {p.help_actor.Get(), p.measure_actor.Get(), p.status_actor.Get()})
+  {
+    p.view->renderer()->RemoveActor2D(actor);
+    next->renderer()->AddActor2D(actor);
+  }
+  p.view = std::move(next);
+  p.options.difference_covariance = std::move(difference_covariance);
+  p.selected.clear();
+  p.update_selection_texts();
+  p.window->Render();
+}
+
+const SceneData& Viewer::scene() const
+{
+  return impl_->view->data();
+}
+
+void Viewer::save_screenshot(const std::filesystem::path& png)
+{
+  Impl& p = *impl_;
+  const std::string status = p.status;
+  p.set_status("");
+  p.window->Render();
+  detail::write_png(p.window, png);
+  p.screenshot = png;
+  p.set_status(status);
+  p.window->Render();
 }
 
 } // namespace tnav::viz

@@ -94,6 +94,24 @@ public:
   /// The last screenshot written, or empty.
   [[nodiscard]] std::filesystem::path last_screenshot() const;
 
+  // Live updates (tnav survey): the caller's thread is the one that built the viewer; other
+  // threads hand it work through their own queue, which `tick` drains.
+
+  /// Runs the event loop as run() does, and calls `tick` every `interval_ms` milliseconds on this
+  /// thread (a repeating VTK timer) until it returns false or the window is closed. On-screen only.
+  void run(const std::function<bool()>& tick, int interval_ms);
+  /// Shows another scene (e.g. with one more target) with the current options. The camera stays
+  /// where it is when every target of the new scene is in the window, else it goes back to the
+  /// current view preset. The selection is cleared. `difference_covariance` replaces the option of
+  /// that name (its indices are the new scene's).
+  void set_scene(SceneData scene,
+    std::function<std::optional<Covariance3>(std::size_t from, std::size_t to)> difference_covariance = {});
+  /// The scene shown now.
+  [[nodiscard]] const SceneData& scene() const;
+  /// Writes the window's picture as it is now to `png` (the status line left out). Throws
+  /// RenderError when the file cannot be written.
+  void save_screenshot(const std::filesystem::path& png);
+
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
