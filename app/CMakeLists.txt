@@ -15,18 +15,26 @@ add_executable(tnav
   src/cmd_new.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
+  src/cmd_survey.cpp
   src/cmd_snapshot.cpp
   src/cmd_targets.cpp
   src/cmd_view.cpp
   src/device_input.cpp
+  src/line_reader.cpp
   src/measure_report.cpp
   src/output.cpp
   src/progress.cpp
   src/project_io.cpp
+  src/project_scene.cpp
   src/scene_source.cpp
   src/sensor_options.cpp
+  src/survey_shell.cpp
 )
+# libedit (Debian's BSD line editor, readline-compatible API): the survey shell's line editing.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
+find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GeographicLib: tnav bench times GeographicLib beside the batch kernel.
 target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
-  nlohmann_json::nlohmann_json GeographicLib::GeographicLib)
+  nlohmann_json::nlohmann_json GeographicLib::GeographicLib PkgConfig::LIBEDIT Threads::Threads)

@@ -9,6 +9,8 @@ packages=(
   # libraries (DESIGN.md: Debian packages only)
   libvtk9-dev libeigen3-dev libgeographiclib-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
+  # the survey shell's line editing and history
+  libedit-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)

@@ -58,6 +58,7 @@ int run(int argc, char** argv)
   add_snapshot(app);
   add_view(app);
   add_nmea(app);
+  add_survey(app);
 
   try
   {

@@ -33,6 +33,7 @@ void add_export(CLI::App& app);
 void add_snapshot(CLI::App& app);
 void add_view(CLI::App& app);
 void add_nmea(CLI::App& app);
+void add_survey(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

@@ -26,6 +26,8 @@ public:
   [[nodiscard]] std::istream& stream() { return stream_; }
   /// True for a regular file (which can be read twice, e.g. to detect its format).
   [[nodiscard]] bool seekable() const noexcept { return seekable_; }
+  /// The file descriptor read (for poll(); still owned by this object).
+  [[nodiscard]] int fd() const noexcept { return fd_; }
 
 private:
   class Buffer : public std::streambuf

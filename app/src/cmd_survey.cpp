@@ -1,0 +1,414 @@
+// tnav survey: the interactive survey, a shell on the terminal and the live window beside it.
+//
+// Threads: the main thread owns the project and VTK. It runs the window's event loop with a
+// repeating timer (or, without a window, waits on its queue) and drains a queue of tasks: the
+// shell's command lines and the stream's shots. The shell thread reads lines (libedit on a
+// terminal) and waits for each command's answer before prompting again; the input thread reads
+// the --input stream and queues its shots. So the project and VTK are only ever touched on the
+// main thread, and rendering never blocks line editing.
+
+#include "cli.hpp"
+#include "device_input.hpp"
+#include "line_reader.hpp"
+#include "project_io.hpp"
+#include "sensor_options.hpp"
+#include "survey_shell.hpp"
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/nmea.hpp>
+#include <tnav/viz/render.hpp>
+#include <tnav/viz/viewer.hpp>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <cerrno>
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+namespace tnav::app
+{
+namespace
+{
+
+struct SurveyOptions
+{
+  std::string file;
+  std::string session;
+  std::string input;
+  int baud = 4800;
+  bool no_window = false;
+  std::string size = "1024x768";
+  SensorOptions sensor;
+};
+
+// How often the window's timer drains the queue: a shot typed in the shell shows within this.
+constexpr int kTickMs = 50;
+
+/// Work for the main thread, from any thread.
+class MainQueue
+{
+public:
+  void post(std::function<void()> task)
+  {
+    {
+      const std::lock_guard lock(mutex_);
+      tasks_.push_back(std::move(task));
+    }
+    wake_.notify_all();
+  }
+  /// Runs what is queued now.
+  void drain()
+  {
+    std::deque<std::function<void()>> now;
+    {
+      const std::lock_guard lock(mutex_);
+      now.swap(tasks_);
+    }
+    for (auto& task : now)
+    {
+      task();
+    }
+  }
+  /// Waits up to `timeout` for work, then runs it.
+  void wait_and_drain(std::chrono::milliseconds timeout)
+  {
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, timeout, [this] { return !tasks_.empty(); });
+    }
+    drain();
+  }
+
+private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> tasks_;
+};
+
+/// The stream's end, which `stream wait` waits for on the shell thread.
+struct StreamEnd
+{
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool ended = false;
+
+  void set()
+  {
+    {
+      const std::lock_guard lock(mutex);
+      ended = true;
+    }
+    cv.notify_all();
+  }
+  void wait()
+  {
+    std::unique_lock lock(mutex);
+    cv.wait(lock, [this] { return ended; });
+  }
+};
+
+class ViewerWindow final : public SurveyWindow
+{
+public:
+  explicit ViewerWindow(viz::Viewer& viewer) : viewer_(viewer) {}
+  void show(const LoadedScene& loaded) override
+  {
+    auto observations = std::make_shared<std::vector<Observation>>(loaded.target_observations);
+    const SensorModel model = model_;
+    viewer_.set_scene(loaded.scene, [observations, model](std::size_t a, std::size_t b) -> std::optional<Covariance3> {
+      const Observation& oa = observations->at(a);
+      const Observation& ob = observations->at(b);
+      const bool same_fix = LocalFrame(oa.observer).enu(ob.observer).norm() < 1e-3;
+      return difference_covariance(oa, ob, model, same_fix);
+    });
+  }
+  [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
+  void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }
+  SensorModel model_ = SensorModel::paper();
+
+private:
+  viz::Viewer& viewer_;
+};
+
+// Reads the stream on its own thread: lines into the NMEA reader, its shots and issues onto the
+// main queue. Polls so that it can be told to stop while a FIFO or serial line is silent.
+void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue, SurveyShell& shell,
+  const std::atomic<bool>& stop, StreamEnd& end)
+{
+  NmeaOptions options;
+  options.default_prefix = std::string(kUnnamedStreamPrefix);
+  NmeaReader reader(source, options);
+  std::size_t issues = 0;
+  const auto hand_over = [&](std::vector<NmeaShot> shots) {
+    for (std::size_t i = issues; i < reader.issues().size(); ++i)
+    {
+      queue.post([&shell, issue = reader.issues()[i]] { shell.stream_issue(issue); });
+    }
+    issues = reader.issues().size();
+    for (NmeaShot& shot : shots)
+    {
+      queue.post([&shell, shot = std::move(shot)] { shell.stream_shot(shot); });
+    }
+  };
+  std::string pending;
+  char buffer[4096];
+  while (!stop.load())
+  {
+    pollfd p{input.fd(), POLLIN, 0};
+    const int ready = ::poll(&p, 1, 200);
+    if (ready < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (ready == 0)
+    {
+      continue;
+    }
+    const ssize_t n = ready < 0 ? -1 : ::read(input.fd(), buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (n <= 0)
+    {
+      break; // the end of the stream (or an error reading it)
+    }
+    pending.append(buffer, static_cast<std::size_t>(n));
+    std::size_t start = 0;
+    for (std::size_t nl = pending.find('\n'); nl != std::string::npos; nl = pending.find('\n', start))
+    {
+      hand_over(reader.feed(std::string_view(pending).substr(start, nl - start)));
+      start = nl + 1;
+    }
+    pending.erase(0, start);
+  }
+  if (!pending.empty())
+  {
+    hand_over(reader.feed(pending));
+  }
+  hand_over(reader.finish());
+  queue.post([&shell, &end, counts = reader.counts()] {
+    shell.stream_ended(counts);
+    end.set();
+  });
+}
+
+std::string default_session(const storage::Project& project, const std::string& file)
+{
+  const std::vector<storage::SessionInfo> sessions = project.sessions();
+  if (sessions.size() == 1)
+  {
+    return sessions.front().name;
+  }
+  if (sessions.empty())
+  {
+    return "survey";
+  }
+  std::string names;
+  for (const storage::SessionInfo& s : sessions)
+  {
+    names += (names.empty() ? "'" : ", '") + s.name + "'";
+  }
+  throw UsageError(fmt::format("{} has several sessions: --session names the one to survey into (one of {}, or a new "
+                               "name)",
+    file, names));
+}
+
+void run_survey(const SurveyOptions& o)
+{
+  viz::ImageSize size;
+  try
+  {
+    size = viz::parse_image_size(o.size, "--size");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+  if (o.input == "-")
+  {
+    throw UsageError("--input -: standard input is the shell's; give the stream as a file, FIFO or serial device");
+  }
+  storage::Project project = open_project(o.file, true);
+  const std::string session = o.session.empty() ? default_session(project, o.file) : o.session;
+  if (!o.input.empty())
+  {
+    std::error_code ec;
+    if (!std::filesystem::exists(o.input, ec))
+    {
+      throw Error(fmt::format("{}: no such file, FIFO or device (expected the stream for --input)", o.input));
+    }
+  }
+  const SensorModel model = sensor_model_from(o.sensor);
+  SurveyShell shell(std::move(project), session, model, o.input);
+  LineReader reader(LineReader::default_history(o.file));
+
+  // The window, when there is a display and it is wanted.
+  std::unique_ptr<viz::Viewer> viewer;
+  std::unique_ptr<ViewerWindow> window;
+  if (!o.no_window && viz::x_display_available())
+  {
+    try
+    {
+      viz::ViewerOptions options;
+      options.size = size;
+      const std::filesystem::path file(o.file);
+      options.screenshot_dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+      options.screenshot_stem = file.stem().string();
+      viz::SceneData empty;
+      empty.session = session;
+      viewer = std::make_unique<viz::Viewer>(std::move(empty), std::move(options));
+      window = std::make_unique<ViewerWindow>(*viewer);
+      window->model_ = model;
+      shell.set_window(window.get());
+      shell.refresh_window();
+    }
+    catch (const viz::RenderError& e)
+    {
+      std::cerr << "tnav: warning: no window (" << e.what() << "); the shell goes on without it\n";
+      window.reset();
+      viewer.reset();
+    }
+  }
+  else if (!o.no_window && reader.interactive())
+  {
+    std::cerr << "tnav: note: no X display (DISPLAY), so no window; the shell goes on without it\n";
+  }
+  if (reader.interactive())
+  {
+    std::cout << fmt::format("tnav survey: session '{}' in {}{}{}; 'help' lists the commands\n", session, o.file,
+      o.input.empty() ? "" : fmt::format(", stream {}", o.input), viewer ? ", window open" : "");
+  }
+
+  MainQueue queue;
+  std::atomic<bool> quit{false};
+  std::atomic<bool> stop_input{false};
+  std::atomic<bool> input_open{false};
+  StreamEnd stream_end;
+  std::thread input_thread;
+  if (!o.input.empty())
+  {
+    // Opened on the input thread: opening a FIFO waits until its writer opens it too.
+    input_thread = std::thread([&] {
+      try
+      {
+        DeviceInput input(o.input, o.baud);
+        input_open = true;
+        read_stream(input, o.input, queue, shell, stop_input, stream_end);
+      }
+      catch (const std::exception& e)
+      {
+        queue.post([&stream_end, what = std::string(e.what())] {
+          std::cerr << "stream: error: " << what << std::endl;
+          stream_end.set();
+        });
+      }
+    });
+  }
+  std::thread shell_thread([&] {
+    const std::string prompt = fmt::format("survey:{}> ", session);
+    while (const std::optional<std::string> line = reader.read(prompt))
+    {
+      std::istringstream words(line->substr(0, line->find('#')));
+      std::string first;
+      std::string second;
+      words >> first >> second;
+      if (!o.input.empty() && first == "stream" && second == "wait")
+      {
+        stream_end.wait(); // its shots are on the queue before the end is
+      }
+      std::promise<bool> answered;
+      std::future<bool> answer = answered.get_future();
+      queue.post([&] { answered.set_value(shell.execute(*line)); });
+      if (!answer.get())
+      {
+        break;
+      }
+    }
+    quit = true;
+    queue.post([] {});
+  });
+
+  if (viewer)
+  {
+    viewer->run(
+      [&] {
+        queue.drain();
+        shell.refresh_window();
+        return !quit.load();
+      },
+      kTickMs);
+    // Destroyed on this thread, before the shell can ask anything of it again.
+    queue.post([&] { shell.set_window(nullptr); });
+    queue.drain();
+    window.reset();
+    viewer.reset();
+    if (!quit.load())
+    {
+      std::cout << "window closed; the shell goes on without it\n" << std::flush;
+    }
+  }
+  while (!quit.load())
+  {
+    queue.wait_and_drain(std::chrono::milliseconds(200));
+  }
+  shell_thread.join();
+  stop_input = true;
+  if (input_thread.joinable())
+  {
+    if (!input_open.load())
+    {
+      // A FIFO nobody has opened for writing yet: the input thread waits in open(); a writer that
+      // comes and goes lets it through, to the end of the stream.
+      const int fd = ::open(o.input.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+      if (fd >= 0)
+      {
+        ::close(fd);
+      }
+    }
+    input_thread.join();
+  }
+  queue.drain(); // the stream's last shots are stored too
+  window.reset();
+  viewer.reset();
+}
+
+} // namespace
+
+void add_survey(CLI::App& app)
+{
+  auto opts = std::make_shared<SurveyOptions>();
+  CLI::App* cmd = app.add_subcommand("survey",
+    "Survey interactively: a shell (line editing, history) that stores every shot at once, a live 3D window "
+    "beside it, and optionally a device stream whose shots flow in live");
+  cmd->add_option("FILE", opts->file, "The project file (*.gpkg; create it with tnav new)")->required();
+  cmd->add_option("--session", opts->session,
+       "Session to survey into (created at the first shot; default: the project's only session, or 'survey')")
+    ->type_name("S");
+  cmd->add_option("--input", opts->input,
+       "A device stream (NMEA 0183 + TruPulse, see tnav nmea2csv): a file, a FIFO or a serial device")
+    ->type_name("SOURCE");
+  cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
+  cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");
+  cmd->add_option("--size", opts->size, "Window size in pixels (default 1024x768)")->type_name("WxH");
+  add_sensor_options(*cmd, opts->sensor);
+  cmd->footer("\n" + SurveyShell::help_text());
+  cmd->callback([opts] { run_survey(*opts); });
+}
+
+} // namespace tnav::app

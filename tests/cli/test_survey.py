@@ -1,0 +1,269 @@
+"""tnav survey driven through a pipe (commands in, answers out), and what it leaves in the file.
+
+The shell runs with --no-window; every answer is checked against the stored result (tnav targets,
+tnav measure, ogrinfo, validate_gpkg). A SIGKILL after N shots leaves exactly those N. --input
+replays resources/sample-survey.nmea as a live stream. Progress bars never reach a pipe."""
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import unittest
+
+from projectdata import HAVE_GDAL, ProjectCase, gdal
+from tnavcli import TNAV, run, run_json
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SAMPLE_LOG = os.path.join(HERE, "..", "..", "resources", "sample-survey.nmea")
+OBSERVER = "45,126,200"
+
+
+def survey(gpkg, commands, *args, timeout=120):
+    """Runs tnav survey --no-window with `commands` (lines) on stdin; returns the CompletedProcess."""
+    env = dict(os.environ, TNAV_HISTORY=os.devnull)
+    env.pop("DISPLAY", None)
+    return subprocess.run([TNAV, "survey", gpkg, "--no-window", *map(str, args)], input="\n".join(commands) + "\n",
+                          capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def json_lines(stdout):
+    return [json.loads(line) for line in stdout.splitlines() if line.startswith(("{", "["))]
+
+
+class SurveyPipe(ProjectCase):
+    def new(self, name="s.gpkg"):
+        gpkg = self.path(name)
+        run("new", gpkg)
+        return gpkg
+
+    def test_commands_in_answers_out_and_the_stored_result(self):
+        gpkg = self.new()
+        # A reference point 400 m away, sighted with a heading bias of +0.25 deg and a pitch bias of 0.1 deg.
+        ref = run_json("locate", "--observer", OBSERVER, "--heading", "200", "--pitch", "2", "--range", "400")
+        ref_pos = f"{ref['lat']!r},{ref['lon']!r},{ref['h']!r}"
+        proc = survey(gpkg, [
+            "# a comment, then a blank line",
+            "",
+            "help",
+            f"observer {OBSERVER} 30 2",
+            "observer",
+            "shoot 1000",                 # T1, along the observer's attitude
+            "shoot 120 -1.5 850 house",   # typed heading, pitch, range
+            "shoot 250 0.5 600",          # T2
+            "name well",                  # T2 -> well
+            "rename house barn",
+            "frobnicate 1 2",             # bad command: a message, the shell goes on
+            "shoot 10 2",                 # bad arguments
+            "shoot 10 2 -5",              # bad range
+            "measure T1 nobody",          # unknown target
+            "measure T1 barn --json",
+            f"reference REF1 {ref_pos} 0.02",
+            "sight REF1 200.25 2.1 400",
+            "calibrate exact --json",
+            "uncertainty barn",
+            "shoot 45 1 300 oops",
+            "undo",                       # removes oops
+            "list --json",
+            "status",
+            f"export geojson {self.path('t.geojson')}",
+            "quit",
+            "shoot 1 1 1 after-quit",     # never read
+        ])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        out, err = proc.stdout, proc.stderr
+        self.assertIn("commands (angles in degrees", out)
+        for command in ("observer", "reference", "sight", "shoot", "shoot next", "name", "rename", "measure", "list",
+                        "undo", "uncertainty", "calibrate", "snapshot", "export", "status", "help", "quit"):
+            self.assertRegex(out, rf"\n  {command}\b", f"help lists {command}")
+        self.assertIn("shot T1 stored", out)
+        self.assertIn("shot house stored", out)
+        self.assertIn("shot T2 stored", out)
+        self.assertIn("target T2 is now well", out)
+        self.assertIn("target house is now barn", out)
+        self.assertIn("error: 'frobnicate' is not a survey command", err)
+        self.assertIn("error: 'shoot' takes a range, or a heading, a pitch and a range", err)
+        self.assertIn("range", err.split("error:")[3])
+        self.assertIn("no target named 'nobody'", err)
+        self.assertEqual(err.count("error:"), 4, err)
+        self.assertIn("removed the shot of oops", out)
+        self.assertIn("CE90", out)
+        self.assertIn("window: none", out)
+        self.assertNotIn("after-quit", out)
+
+        measure, calibration, listed = json_lines(out)
+        # The same numbers as tnav measure (before the calibration changed the targets).
+        self.assertEqual(measure["from"], "T1")
+        self.assertEqual(measure["to"], "barn")
+        self.assertAlmostEqual(calibration["heading_bias_deg"], 0.25, places=6)
+        self.assertAlmostEqual(calibration["pitch_bias_deg"], 0.1, places=6)
+        self.assertEqual(calibration["method"], "exact")
+
+        stored = run_json("targets", gpkg, "--session", "survey")
+        self.assertEqual([t["name"] for t in stored], ["T1", "barn", "well"])
+        self.assertTrue(all(t["calibrated"] for t in stored))
+        self.assertEqual(listed, stored)
+        raw = run_json("targets", gpkg, "--session", "survey", "--raw")
+        t1 = run_json("locate", "--observer", OBSERVER, "--heading", "30", "--pitch", "2", "--range", "1000")
+        self.assertAlmostEqual(raw[0]["lat"], t1["lat"], places=10)
+        self.assertAlmostEqual(raw[0]["lon"], t1["lon"], places=10)
+        self.assertAlmostEqual(raw[0]["h"], t1["h"], places=6)
+        # Raw measure from the shell (taken before calibrating) equals tnav locate + tnav inverse.
+        barn = run_json("locate", "--observer", OBSERVER, "--heading", "120", "--pitch", "-1.5", "--range", "850")
+        inv = run_json("inverse", "--from", f"{t1['lat']!r},{t1['lon']!r},{t1['h']!r}",
+                       "--to", f"{barn['lat']!r},{barn['lon']!r},{barn['h']!r}")
+        for key in ("slant_range", "horizontal_range", "height_difference", "azimuth", "elevation"):
+            self.assertAlmostEqual(measure[key], inv[key], places=6, msg=key)
+        # ... and the shell's measure of the calibrated targets equals tnav measure's, to the digit.
+        proc = survey(gpkg, ["measure T1 barn --json"])
+        self.assertEqual(json_lines(proc.stdout)[0], run_json("measure", gpkg, "T1", "barn", "--session", "survey"))
+
+        with open(self.path("t.geojson"), encoding="utf-8") as f:
+            self.assertEqual(len(json.load(f)["features"]), 3)
+        db = sqlite3.connect(gpkg)
+        try:
+            self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            self.assertEqual(db.execute("SELECT count(*) FROM observations").fetchone()[0], 4)
+            self.assertEqual(db.execute("SELECT count(*) FROM observer_positions").fetchone()[0], 4)
+        finally:
+            db.close()
+        if HAVE_GDAL:
+            info = gdal("ogrinfo", "-so", "-al", gpkg).stdout
+            self.assertRegex(info, r"Layer name: targets[\s\S]*?Feature Count: 3")
+            self.assertRegex(info, r"Layer name: reference_points[\s\S]*?Feature Count: 1")
+            self.validate(gpkg)
+
+    def test_sigkill_after_n_shots_keeps_exactly_n(self):
+        gpkg = self.new()
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        env.pop("DISPLAY", None)
+        child = subprocess.Popen([TNAV, "survey", gpkg, "--no-window", "--session", "k"], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, bufsize=1)
+        try:
+            child.stdin.write(f"observer {OBSERVER} 0 1\n")
+            child.stdin.flush()
+            self.assertIn("observer at", child.stdout.readline())
+            n = 7
+            for i in range(n):
+                child.stdin.write(f"shoot {i * 40} 1 {200 + i} K{i}\n")
+                child.stdin.flush()
+                answer = child.stdout.readline()
+                self.assertIn(f"shot K{i} stored", answer)
+            # One more in flight: written, not answered, then the kill.
+            child.stdin.write("shoot 300 1 999 inflight\n")
+            child.stdin.flush()
+            child.send_signal(signal.SIGKILL)
+            child.wait(timeout=30)
+        finally:
+            if child.poll() is None:
+                child.kill()
+            child.stdin.close()
+            child.stdout.close()
+            child.stderr.close()
+        names = [t["name"] for t in run_json("targets", gpkg, "--session", "k")]
+        self.assertIn(names, ([f"K{i}" for i in range(n)], [f"K{i}" for i in range(n)] + ["inflight"]))
+        db = sqlite3.connect(gpkg)
+        try:
+            self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")
+            self.assertEqual(db.execute("PRAGMA foreign_key_check").fetchall(), [])
+            self.assertEqual(db.execute("SELECT count(*) FROM observations").fetchone()[0], len(names))
+        finally:
+            db.close()
+        self.validate(gpkg)
+
+    def test_input_stream_shots_flow_in(self):
+        gpkg = self.new()
+        proc = survey(gpkg, ["stream wait", "status", "list --json", "quit"], "--input", SAMPLE_LOG,
+                      "--session", "live")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("stream: ", proc.stdout)
+        self.assertIn("ended", proc.stdout)
+        self.assertIn("stream: warning:", proc.stderr)  # the sample's corrupt lines, reported, not fatal
+        listed = json_lines(proc.stdout)[0]
+        # The same targets as a batch import of the same log.
+        other = self.path("batch.gpkg")
+        run("new", other)
+        run("import", other, SAMPLE_LOG, "--session", "live")
+        batch = run_json("targets", other, "--session", "live")
+        stored = run_json("targets", gpkg, "--session", "live")
+        self.assertEqual(listed, stored)
+        self.assertEqual(len(stored), len(batch))
+        self.assertGreater(len(stored), 10)
+        for a, b in zip(stored, batch):
+            self.assertEqual(a["name"], b["name"])
+            self.assertAlmostEqual(a["lat"], b["lat"], places=10)
+            self.assertAlmostEqual(a["lon"], b["lon"], places=10)
+            self.assertAlmostEqual(a["h"], b["h"], places=6)
+        self.assertEqual(run_json("sessions", gpkg)[0]["observations"], run_json("sessions", other)[0]["observations"])
+        self.validate(gpkg)
+
+    def test_shoot_next_names_the_next_stream_shot(self):
+        gpkg = self.new()
+        fifo = self.path("stream.fifo")
+        os.mkfifo(fifo)
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        env.pop("DISPLAY", None)
+        child = subprocess.Popen([TNAV, "survey", gpkg, "--no-window", "--input", fifo, "--session", "f"],
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                 env=env, bufsize=1)
+        try:
+            child.stdin.write("shoot next chimney\n")
+            child.stdin.flush()
+            self.assertIn("the next shot from the stream will be target chimney", child.stdout.readline())
+            with open(fifo, "w", encoding="ascii") as writer, open(SAMPLE_LOG, encoding="ascii") as log:
+                writer.write(log.read())
+            out, err = child.communicate("stream wait\nlist --json\nquit\n", timeout=120)
+        finally:
+            if child.poll() is None:
+                child.kill()
+        self.assertEqual(child.returncode, 0, err)
+        names = [t["name"] for t in json_lines(out)[0]]
+        self.assertEqual(names[0], "chimney")
+
+    def test_refusals(self):
+        gpkg = self.new()
+        proc = subprocess.run([TNAV, "survey", gpkg, "--no-window", "--input", "-"], input="", capture_output=True,
+                              text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("standard input is the shell's", proc.stderr)
+        proc = subprocess.run([TNAV, "survey", self.path("missing.gpkg"), "--no-window"], input="",
+                              capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 1)
+        proc = survey(gpkg, ["shoot 100", "undo", "calibrate", "stream", "shoot next x", "uncertainty"])
+        self.assertEqual(proc.returncode, 0)
+        self.assertIn("no observer yet", proc.stderr)
+        self.assertIn("nothing to undo", proc.stderr)
+        self.assertIn("no sightings yet", proc.stderr)
+        self.assertIn("there is no stream", proc.stderr)
+        self.assertEqual(proc.stderr.count("error:"), 6, proc.stderr)
+        self.assertEqual(run_json("sessions", gpkg), [])
+
+
+class NoProgressInPipes(ProjectCase):
+    def test_no_progress_output_when_stderr_is_not_a_terminal(self):
+        # Long enough (over a second) that a terminal would show a bar.
+        proc = run("simulate", "paper", "--out", self.path("sim"), "--trials", "30000")
+        self.assertNotIn("\r", proc.stderr)
+        self.assertNotIn("\x1b", proc.stderr)
+        self.assertEqual(proc.stderr, "")
+        gpkg = self.path("p.gpkg")
+        run("new", gpkg)
+        proc = run("import", gpkg, SAMPLE_LOG, "--session", "s")
+        self.assertNotIn("\r", proc.stderr)
+        self.assertNotIn("\x1b", proc.stderr)
+        self.assertNotIn("import:", proc.stderr)
+
+    @unittest.skipUnless(os.path.exists("/usr/bin/script"), "needs script(1) for a pseudo-terminal")
+    def test_progress_shows_on_a_terminal(self):
+        # The same work on a pseudo-terminal (script -c) does draw the line, and erases it.
+        out = self.path("sim")
+        proc = subprocess.run(["/usr/bin/script", "-q", "-e", "-c",
+                               f"{TNAV} simulate paper --out {out} --trials 30000 >/dev/null", os.devnull],
+                              capture_output=True, timeout=300, env=dict(os.environ, TERM="xterm"))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertTrue(b"\r\x1b[Ksimulate paper: 30000 Monte Carlo trials" in proc.stdout, proc.stdout[:300])
+        self.assertTrue(proc.stdout.rstrip(b"\r\n").endswith(b"\r\x1b[K"), "the line is erased at the end")
+
+
+if __name__ == "__main__":
+    unittest.main()
