@@ -45,3 +45,13 @@ add_test(NAME viz.cli_snapshot_demo
     -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot.cmake)
 set_tests_properties(viz.cli_snapshot_demo PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)
+
+# tnav survey with its live window under Xvfb: a shot typed in the shell shows in the window.
+if(TNAV_XVFB_RUN)
+  add_test(NAME viz.survey_window_xvfb
+    COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=${CMAKE_CURRENT_SOURCE_DIR}/survey_window_test.py
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
+  set_tests_properties(viz.survey_window_xvfb PROPERTIES
+    ENVIRONMENT "${_viz_env};TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1"
+    LABELS "viz;window;survey" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""tnav survey with its window (run under xvfb-run): a shot typed in the shell shows in the window.
+
+The shell is driven through a pipe; `status` reports how many targets the window shows (asked on
+the window's thread, after its timer drained the queue), and `snapshot` writes the window."""
+
+import os
+import shutil
+import struct
+import subprocess
+import tempfile
+import unittest
+
+TNAV = os.environ.get("TNAV", "tnav")
+
+
+class SurveyWindow(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="tnav_survey_window_")
+        self.addCleanup(shutil.rmtree, self.dir, True)
+
+    def test_a_typed_shot_shows_in_the_window(self):
+        self.assertTrue(os.environ.get("DISPLAY"), "run under xvfb-run")
+        gpkg = os.path.join(self.dir, "w.gpkg")
+        png = os.path.join(self.dir, "w.png")
+        subprocess.run([TNAV, "new", gpkg], check=True, capture_output=True, timeout=60)
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        child = subprocess.Popen([TNAV, "survey", gpkg, "--size", "640x480"], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, bufsize=1)
+
+        def ask(command, until):
+            child.stdin.write(command + "\n")
+            child.stdin.flush()
+            lines = []
+            while True:
+                line = child.stdout.readline()
+                self.assertTrue(line, f"tnav survey ended while answering {command!r}: {lines}")
+                lines.append(line)
+                if until in line:
+                    return "".join(lines)
+
+        try:
+            self.assertIn("window: 0 targets shown", ask("status", "window:"))
+            ask("observer 45,126,200 30 2", "observer at")
+            ask("shoot 1000 mast", "shot mast stored")
+            self.assertIn("window: 1 targets shown", ask("status", "window:"))
+            ask("shoot 120 -1 700", "shot T1 stored")
+            ask("undo", "removed")
+            ask("shoot 200 1 500 gate", "shot gate stored")
+            self.assertIn("window: 2 targets shown", ask("status", "window:"))
+            self.assertIn("the window, 2 targets", ask(f"snapshot {png}", "wrote"))
+            out, err = child.communicate("quit\n", timeout=60)
+        finally:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
+        self.assertEqual(child.returncode, 0, err)
+        with open(png, "rb") as f:
+            header = f.read(24)
+        self.assertEqual(header[:8], b"\x89PNG\r\n\x1a\n")
+        self.assertEqual(struct.unpack(">II", header[16:24]), (640, 480))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
