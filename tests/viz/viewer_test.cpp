@@ -246,4 +246,39 @@ TEST_F(ViewerTest, SelectionAndMeasurementLookRight)
 }
 
 } // namespace
+
+// tnav survey's live window: a new scene replaces the old one; the camera stays while every
+// target is in the window and goes back to the view preset when one is not.
+TEST_F(ViewerTest, SetSceneShowsTheNewSceneAndKeepsTheCameraWhileAllIsInView)
+{
+  const auto before = viewer_->display_position(0);
+  ASSERT_TRUE(before.has_value());
+  SceneData more = loaded_.scene;
+  more.targets.push_back(more.targets.front());
+  more.targets.back().name = "copy";
+  viewer_->set_scene(more);
+  EXPECT_EQ(viewer_->scene().targets.size(), loaded_.scene.targets.size() + 1);
+  EXPECT_TRUE(viewer_->selection().empty());
+  const auto after = viewer_->display_position(0);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_NEAR((*after)[0], (*before)[0], 1e-6);
+  EXPECT_NEAR((*after)[1], (*before)[1], 1e-6);
+
+  // A target 20 km away is out of the old view: the camera reframes to show it.
+  SceneData far = more;
+  far.targets.back().position = LocalFrame(far.frame_origin()).geodetic(Vector3(20000, 0, 0));
+  viewer_->set_scene(far);
+  const std::size_t last = far.targets.size() - 1;
+  const auto shown = viewer_->display_position(last);
+  ASSERT_TRUE(shown.has_value());
+  EXPECT_GE((*shown)[0], 0);
+  EXPECT_LE((*shown)[0], 800);
+  EXPECT_GE((*shown)[1], 0);
+  EXPECT_LE((*shown)[1], 500);
+
+  viewer_->save_screenshot(dir_ / "live.png");
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "live.png"));
+  EXPECT_EQ(viewer_->last_screenshot(), dir_ / "live.png");
+}
+
 } // namespace tnav::viz
