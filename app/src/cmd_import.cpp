@@ -41,7 +41,7 @@ struct Observations
 /// An observation CSV or a device log (nmea.hpp), told apart by content. A CSV with a bad row is
 /// an error (nothing is imported); a log's bad lines and rejected shots are reported on stderr and
 /// the rest is imported.
-Observations read_observations(const std::string& path)
+Observations read_observations(const std::string& path, Progress& progress)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -56,10 +56,12 @@ Observations read_observations(const std::string& path)
     return out;
   }
   const NmeaLog log = read_nmea_log(in, path);
-  for (const NmeaIssue& issue : log.issues)
-  {
-    std::cerr << "tnav: warning: " << issue.message << '\n';
-  }
+  progress.without_line([&] {
+    for (const NmeaIssue& issue : log.issues)
+    {
+      std::cerr << "tnav: warning: " << issue.message << '\n';
+    }
+  });
   out.log_issues = log.issues.size();
   out.sightings = log.sightings();
   if (out.sightings.empty())
@@ -75,7 +77,7 @@ void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
   Progress progress(fmt::format("import: reading {}", o.observations));
-  const Observations observations = read_observations(o.observations);
+  const Observations observations = read_observations(o.observations, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
     o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));

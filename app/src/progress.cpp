@@ -84,6 +84,17 @@ void Progress::done()
   }
 }
 
+void Progress::without_line(const std::function<void()>& print)
+{
+  const std::lock_guard lock(mutex_);
+  if (drawn_)
+  {
+    std::fprintf(out_, "\r\033[K");
+    std::fflush(out_);
+  }
+  print();
+}
+
 std::string Progress::line(
   const std::string& label, double seconds, std::size_t done, std::size_t total, std::size_t frame, int width)
 {

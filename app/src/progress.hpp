@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -39,6 +40,9 @@ public:
   void phase(std::string label, std::size_t total = 0);
   /// Stops drawing and erases the line.
   void done();
+  /// Runs `print` (which writes messages, e.g. warnings on stderr) with the line erased, so the
+  /// messages do not run into it; the line comes back at the next redraw.
+  void without_line(const std::function<void()>& print);
 
   /// Whether progress is drawn on stderr: it is a terminal and TERM is not "dumb".
   [[nodiscard]] static bool stderr_is_terminal();
