@@ -59,6 +59,7 @@ int run(int argc, char** argv)
   add_view(app);
   add_nmea(app);
   add_demo(app);
+  add_survey(app);
 
   try
   {

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "project_io.hpp"
 
 #include <tnav/core/csv.hpp>
@@ -40,7 +41,7 @@ struct Observations
 /// An observation CSV or a device log (nmea.hpp), told apart by content. A CSV with a bad row is
 /// an error (nothing is imported); a log's bad lines and rejected shots are reported on stderr and
 /// the rest is imported.
-Observations read_observations(const std::string& path)
+Observations read_observations(const std::string& path, Progress& progress)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -55,10 +56,12 @@ Observations read_observations(const std::string& path)
     return out;
   }
   const NmeaLog log = read_nmea_log(in, path);
-  for (const NmeaIssue& issue : log.issues)
-  {
-    std::cerr << "tnav: warning: " << issue.message << '\n';
-  }
+  progress.without_line([&] {
+    for (const NmeaIssue& issue : log.issues)
+    {
+      std::cerr << "tnav: warning: " << issue.message << '\n';
+    }
+  });
   out.log_issues = log.issues.size();
   out.sightings = log.sightings();
   if (out.sightings.empty())
@@ -73,7 +76,8 @@ Observations read_observations(const std::string& path)
 void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
-  const Observations observations = read_observations(o.observations);
+  Progress progress(fmt::format("import: reading {}", o.observations));
+  const Observations observations = read_observations(o.observations, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
     o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
@@ -83,7 +87,9 @@ void run_import(const ImportCmdOptions& o)
   options.allow_duplicates = o.allow_duplicates;
   options.source = o.observations;
   options.references_source = o.references;
+  progress.phase(fmt::format("import: storing {} observations", sightings.size()));
   const storage::ImportResult r = project.import(sightings, references, options);
+  progress.done();
   if (o.json)
   {
     print_json({{"session", options.session}, {"created_session", r.created_session},
