@@ -8,6 +8,7 @@
 #include "calibration_report.hpp"
 #include "cli.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "scene_source.hpp"
 
 #include <tnav/core/calibrate.hpp>
@@ -244,6 +245,8 @@ void run_demo(const DemoOptions& o)
   }
 
   // 1. Simulate.
+  Progress progress("demo: simulating a survey");
+  const auto say = [&progress](const std::string& text) { progress.without_line([&text] { std::cout << text << std::flush; }); };
   SurveySimulationOptions simulation;
   simulation.seed = o.seed;
   const SimulatedSurvey survey = simulate_survey(simulation);
@@ -253,12 +256,12 @@ void run_demo(const DemoOptions& o)
   write_text(ref_csv, references_csv(survey.references));
   const fs::path truth_file = dir / "demo-truth.csv";
   write_text(truth_file, truth_csv(survey));
-  std::cout << fmt::format("1. simulated a survey of the paper's scenario (seed {}): {} shots, {} reference points\n",
-    o.seed, survey.sightings.size(), survey.references.size());
-  std::cout << fmt::format("   the unit's true errors: heading {:+.3f} deg, pitch {:+.3f} deg, range scale {:.5f}, "
+  say(fmt::format("1. simulated a survey of the paper's scenario (seed {}): {} shots, {} reference points\n",
+    o.seed, survey.sightings.size(), survey.references.size()));
+  say(fmt::format("   the unit's true errors: heading {:+.3f} deg, pitch {:+.3f} deg, range scale {:.5f}, "
                            "GNSS offset E {:+.3f} N {:+.3f} m\n",
     survey.true_errors.heading_bias, survey.true_errors.pitch_bias, survey.true_errors.range_scale,
-    -survey.true_errors.observer_offset_enu.x(), -survey.true_errors.observer_offset_enu.y());
+    -survey.true_errors.observer_offset_enu.x(), -survey.true_errors.observer_offset_enu.y()));
 
   // 2. Import into a fresh project, built beside the final name and moved there when complete, so
   //    an earlier demo.gpkg is replaced whole or not at all.
@@ -274,9 +277,11 @@ void run_demo(const DemoOptions& o)
     import.session = kSession;
     import.source = obs_csv.string();
     import.references_source = ref_csv.string();
+    progress.phase("demo: importing into the project file");
     const storage::ImportResult imported = project.import(survey.sightings, survey.references, import);
-    std::cout << fmt::format("2. imported {} observations ({} targets) and {} reference points into session '{}'\n",
-      imported.observations, imported.targets, imported.references, kSession);
+    say(fmt::format("2. imported {} observations ({} targets) and {} reference points into session '{}'\n",
+      imported.observations, imported.targets, imported.references, kSession));
+    progress.phase("demo: calibrating");
     const std::vector<storage::TargetRow> before = project.targets(std::string(kSession));
 
     // 3. Calibrate against the reference points.
@@ -302,6 +307,7 @@ void run_demo(const DemoOptions& o)
   {
     throw Error(fmt::format("{}: cannot move the finished project to {} ({})", partial.string(), gpkg.string(), ec.message()));
   }
+  progress.done();
   std::cout << fmt::format("3. calibrated session '{}' against its reference points (method full, estimating "
                            "heading, pitch, range scale and GNSS offset):\n\n",
     kSession);
@@ -312,12 +318,14 @@ void run_demo(const DemoOptions& o)
   std::vector<fs::path> written{gpkg, obs_csv, ref_csv, truth_file};
   if (o.pictures)
   {
+    Progress rendering("demo: rendering the snapshot and the plots");
     try
     {
       write_pictures(result, survey.model, obs_csv, ref_csv, dir, written);
     }
     catch (const viz::RenderError& e)
     {
+      rendering.done();
       std::cerr << fmt::format("tnav: warning: no pictures: {}\n", e.what());
     }
   }
