@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -163,6 +164,33 @@ void target_covariance(
   check(cov, n);
   const detail::CovarianceModel m = covariance_model(model);
   run_columns(in, nullptr, &m, &cov, n, options);
+}
+
+void accuracy_figures(const CovarianceColumns& cov, const FigureColumns& out, BatchOptions options)
+{
+  const std::size_t n = cov.ee.size();
+  check(cov, n);
+  check_size(out.ce90.size(), n, "ce90");
+  check_size(out.le90.size(), n, "le90");
+  check_size(out.sep50.size(), n, "sep50");
+  // Each figure costs about a thousand times a kernel observation: smaller chunks still pay for a thread.
+  options.min_chunk = std::max<std::size_t>(1, options.min_chunk / 64);
+  split(n, options, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+    {
+      Matrix3 c;
+      c << cov.ee[i], cov.en[i], cov.eu[i], cov.en[i], cov.nn[i], cov.nu[i], cov.eu[i], cov.nu[i], cov.uu[i];
+      if (!c.allFinite())
+      {
+        out.ce90[i] = out.le90[i] = out.sep50[i] = std::nan("");
+        continue;
+      }
+      const TargetFigures f = target_figures(c);
+      out.ce90[i] = f.ce90;
+      out.le90[i] = f.le90;
+      out.sep50[i] = f.sep50;
+    }
+  });
 }
 
 std::string simd_target_name()

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 
 namespace tnav
@@ -26,123 +28,269 @@ ErrorVector variances(const SensorModel& m, bool systematic)
   return out;
 }
 
-// Gauss-Legendre nodes and weights on [0, 1], computed once by Newton's method on P_n.
-template <int N>
-struct GaussLegendre01
+// The standard normal quantile: Acklam's rational approximation (relative error 1.2e-9), then two
+// Halley steps on erfc, which take it to the last bits.
+double normal_quantile(double p)
 {
-  std::array<double, N> x{};
-  std::array<double, N> w{};
-  GaussLegendre01()
+  static constexpr std::array<double, 6> a{-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+    1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr std::array<double, 5> b{-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+    6.680131188771972e+01, -1.328068155288572e+01};
+  static constexpr std::array<double, 6> c{-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+    -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static constexpr std::array<double, 4> d{
+    7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00};
+  constexpr double kLow = 0.02425;
+  double x = 0;
+  if (p < kLow || p > 1 - kLow)
   {
-    for (int i = 0; i < N; ++i)
-    {
-      double z = std::cos(std::numbers::pi * (i + 0.75) / (N + 0.5));
-      double dp = 0;
-      for (int iter = 0; iter < 100; ++iter)
-      {
-        double p0 = 1;
-        double p1 = z;
-        for (int k = 2; k <= N; ++k)
-        {
-          const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = N * (z * p1 - p0) / (z * z - 1);
-        const double dz = p1 / dp;
-        z -= dz;
-        if (std::abs(dz) < 1e-16)
-        {
-          break;
-        }
-      }
-      x[static_cast<std::size_t>(i)] = 0.5 * (1 - z);
-      w[static_cast<std::size_t>(i)] = 1 / ((1 - z * z) * dp * dp); // 2 / ((1 - z^2) P'^2), halved for [0, 1]
-    }
+    const double q = std::sqrt(-2 * std::log(p < kLow ? p : 1 - p));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+    x = p < kLow ? x : -x;
   }
-};
+  else
+  {
+    const double q = p - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+  }
+  for (int i = 0; i < 2; ++i)
+  {
+    const double e = 0.5 * std::erfc(-x / std::numbers::sqrt2) - p;
+    const double u = e * std::sqrt(2 * std::numbers::pi) * std::exp(0.5 * x * x);
+    x -= u / (1 + 0.5 * x * u);
+  }
+  return x;
+}
 
-// Probability that |x| < R for x ~ N(0, diag(variances)), and its derivative in R.
-// Dimension 2: x = r_z (s1 cos t, s2 sin t) with r_z Rayleigh and t uniform, so
-//   P(R) = (2 / pi) int_0^{pi/2} F2(R / s(t)) dt,  s(t)^2 = l1 cos^2 t + l2 sin^2 t,
-// with F2 the CDF of a chi with 2 degrees of freedom; the integrand is smooth and periodic, so
-// the trapezoid rule converges exponentially. Dimension 3 likewise over the unit sphere's octant,
-// Gauss-Legendre in u = cos(polar angle) and trapezoid in azimuth, with F3 the chi(3) CDF. This
-// form stays well-behaved for degenerate (zero) variances, where the density form does not.
+// P(|x| < r) for x ~ N(0, diag(l1, l2[, l3])), l1 >= l2 >= l3 >= 0, and its first two derivatives.
 struct Cdf
 {
   double p = 0;
   double dp = 0;
+  double d2p = 0;
 };
 
-Cdf cdf2(double l1, double l2, double r)
+// The radius holding a probability of a 2D or 3D Gaussian, for one set of variances (several
+// probabilities share the nodes).
+//
+// Method. Write the two largest components in polar form, (z1, z2) = rho (cos t, sin t) with rho^2
+// chi-square(2) and t uniform: |x|^2 = A(t) rho^2 + l3 z3^2, A(t) = l1 cos^2 t + l2 sin^2 t. For a
+// fixed t the probability has a closed form (the expectation over z3 of 1 - exp(-(r^2 - l3 z3^2)
+// / (2 A)), a Gaussian integral):
+//   P(r | t) = erf(y) - exp(-r^2 / (2 A)) erf(sqrt(k) y) / sqrt(k),  y = r / sqrt(2 l3),
+//   k = 1 - l3 / A in [0, 1] (l3 is the smallest variance),
+// and dP/dr = (r / A) exp(-r^2 / (2 A)) erf(sqrt(k) y) / sqrt(k) (the erf(y) terms cancel). In 2D
+// the same with l3 = 0: P(r | t) = 1 - exp(-r^2 / (2 A)). P(r) is the mean over t of an analytic
+// function of period pi, so the trapezoid rule converges geometrically; the node count is doubled
+// until the rule and its half agree to 1e-8 in probability (the error of the finer one is then
+// about the square of that). A zero variance (below 1e-15 of the largest) lowers the dimension.
+// The root is found by Halley's method from a scaled chi-square with the same first two moments
+// (Wilson-Hilferty quantile), kept in a bracket: two or three evaluations.
+class RadiusSolver
 {
-  constexpr int kNodes = 64;
-  Cdf out;
-  for (int k = 0; k <= kNodes; ++k)
+public:
+  explicit RadiusSolver(std::span<const double> variances)
   {
-    const double t = 0.5 * std::numbers::pi * k / kNodes;
-    const double weight = (k == 0 || k == kNodes) ? 0.5 : 1.0;
-    const double c = std::cos(t);
-    const double s = std::sqrt(l1 * c * c + l2 * (1 - c * c));
-    if (s == 0)
+    const std::size_t n = variances.size();
+    for (std::size_t i = 0; i < n; ++i)
     {
-      out.p += weight;
-      continue;
+      nan_ = nan_ || std::isnan(variances[i]);
+      l_[i] = std::max(0.0, variances[i]);
     }
-    const double x = r / s;
-    const double e = std::exp(-0.5 * x * x);
-    out.p += weight * (1 - e);
-    out.dp += weight * x * e / s;
-  }
-  out.p /= kNodes;
-  out.dp /= kNodes;
-  return out;
-}
-
-Cdf cdf3(double l1, double l2, double l3, double r)
-{
-  constexpr int kAzimuths = 32;
-  static const GaussLegendre01<24> gl;
-  const double sqrt_2_over_pi = std::sqrt(2 / std::numbers::pi);
-  Cdf out;
-  for (std::size_t i = 0; i < gl.x.size(); ++i)
-  {
-    const double u = gl.x[i];
-    Cdf ring;
-    for (int k = 0; k <= kAzimuths; ++k)
+    std::sort(l_.begin(), l_.begin() + static_cast<std::ptrdiff_t>(n), std::greater<>());
+    for (std::size_t i = 0; i < n; ++i)
     {
-      const double t = 0.5 * std::numbers::pi * k / kAzimuths;
-      const double weight = (k == 0 || k == kAzimuths) ? 0.5 : 1.0;
-      const double c = std::cos(t);
-      const double s = std::sqrt(l3 * u * u + (1 - u * u) * (l1 * c * c + l2 * (1 - c * c)));
-      if (s == 0)
+      sum_ += l_[i];
+      sum_sq_ += l_[i] * l_[i];
+      if (l_[i] > 1e-15 * l_[0])
       {
-        ring.p += weight;
-        continue;
+        dim_ = static_cast<int>(i) + 1;
       }
-      const double x = r / s;
-      const double e = std::exp(-0.5 * x * x);
-      ring.p += weight * (std::erf(x / std::numbers::sqrt2) - sqrt_2_over_pi * x * e);
-      ring.dp += weight * sqrt_2_over_pi * x * x * e / s;
     }
-    out.p += gl.w[i] * ring.p / kAzimuths;
-    out.dp += gl.w[i] * ring.dp / kAzimuths;
+    if (dim_ == 3)
+    {
+      inv_sqrt_2l3_ = 1 / std::sqrt(2 * l_[2]);
+    }
   }
-  return out;
-}
 
-// Standard normal quantile, by bisection on erfc (used once per figure, not on a hot path).
-double normal_quantile(double p)
-{
-  double lo = -40;
-  double hi = 40;
-  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i)
+  [[nodiscard]] double radius(double probability)
   {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
+    if (nan_)
+    {
+      return std::nan("");
+    }
+    if (!(sum_ > 0))
+    {
+      return 0.0;
+    }
+    if (dim_ == 1)
+    {
+      return std::sqrt(l_[0]) * normal_quantile(0.5 * (1 + probability));
+    }
+    const double h = sum_ * sum_ / sum_sq_;
+    const double g = sum_sq_ / sum_;
+    const double z = normal_quantile(probability);
+    const double wh = h * std::pow(std::max(0.0, 1 - 2 / (9 * h) + z * std::sqrt(2 / (9 * h))), 3);
+    double r = std::sqrt(std::max(g * wh, 1e-6 * sum_));
+    double lo = 0;
+    double hi = 10 * std::sqrt(sum_);
+    for (int i = 0; i < 60; ++i)
+    {
+      const Cdf c = cdf(r);
+      const double f = c.p - probability;
+      if (f == 0)
+      {
+        return r;
+      }
+      (f < 0 ? lo : hi) = r;
+      double next = 0.5 * (lo + hi);
+      if (c.dp > 0)
+      {
+        const double newton = f / c.dp;
+        const double halley = 1 - 0.5 * newton * c.d2p / c.dp;
+        next = r - (halley > 0.5 && halley < 2 ? newton / halley : newton);
+        if (!(next > lo && next < hi))
+        {
+          next = 0.5 * (lo + hi);
+        }
+      }
+      if (std::abs(next - r) <= 1e-12 * r)
+      {
+        return next;
+      }
+      r = next;
+    }
+    return r;
   }
-  return 0.5 * (lo + hi);
+
+private:
+  static constexpr int kMaxIntervals = 1024;
+
+  Cdf cdf(double r)
+  {
+    if (n_ == 0)
+    {
+      // A first guess of the node count from the axis ratio, so that doubling is rare.
+      const double q = l_[1] / l_[0];
+      n_ = q > 0.7 ? 8 : q > 0.3 ? 16 : 32;
+      for (int k = 0; k <= n_; ++k)
+      {
+        set_node(k);
+      }
+    }
+    for (;;)
+    {
+      const double r2 = r * r;
+      const double y = r * inv_sqrt_2l3_;
+      double sum = 0;
+      double sum_even = 0;
+      double sum_d = 0;
+      double sum_d2 = 0;
+      double sum_ia = 0;
+      for (int k = 0; k <= n_; ++k)
+      {
+        const double w = (k == 0 || k == n_) ? 0.5 : 1.0;
+        const auto i = static_cast<std::size_t>(k);
+        const double ia = inv_a_[i];
+        if (ia == 0)
+        {
+          continue; // A = 0: that direction holds all of its probability at any r > 0
+        }
+        const double x = 0.5 * r2 * ia;
+        double f = 0;
+        if (x < 745) // exp underflows to 0 beyond
+        {
+          f = std::exp(-x);
+          if (dim_ == 3)
+          {
+            const double sk = sqrt_kappa_[i];
+            const double a = sk * y;
+            f *= a > 1e-6 ? std::erf(a) / sk : y * (2 / std::sqrt(std::numbers::pi)) * (1 - a * a / 3);
+          }
+        }
+        sum += w * f;
+        sum_d += w * r * ia * f;
+        sum_d2 += w * (ia - r2 * ia * ia) * f;
+        sum_ia += w * r * ia;
+        if (k % 2 == 0)
+        {
+          sum_even += w * f;
+        }
+      }
+      const double t_n = sum / n_;
+      // The trapezoid rule of n/2 intervals is the even nodes; the weights of its end points are
+      // those of the finer rule.
+      const double t_half = sum_even / (n_ / 2);
+      if (std::abs(t_n - t_half) < 1e-8 || n_ >= kMaxIntervals)
+      {
+        Cdf out;
+        out.p = (dim_ == 3 ? std::erf(y) : 1.0) - t_n;
+        out.dp = sum_d / n_;
+        out.d2p = sum_d2 / n_;
+        if (dim_ == 3)
+        {
+          out.d2p += sum_ia / n_ * (2 / std::sqrt(std::numbers::pi)) * std::exp(-y * y) * inv_sqrt_2l3_;
+        }
+        return out;
+      }
+      // Twice the nodes: node k becomes node 2k, the odd ones are new.
+      for (int k = n_; k >= 0; --k)
+      {
+        inv_a_[static_cast<std::size_t>(2 * k)] = inv_a_[static_cast<std::size_t>(k)];
+        sqrt_kappa_[static_cast<std::size_t>(2 * k)] = sqrt_kappa_[static_cast<std::size_t>(k)];
+      }
+      n_ *= 2;
+      for (int k = 1; k < n_; k += 2)
+      {
+        set_node(k);
+      }
+    }
+  }
+
+  // Node k of n_ at t = (pi / 2) k / n_.
+  void set_node(int k)
+  {
+    static const std::array<double, kMaxIntervals + 1> cos2 = [] {
+      std::array<double, kMaxIntervals + 1> out{};
+      for (std::size_t i = 0; i < out.size(); ++i)
+      {
+        const double c = std::cos(0.5 * std::numbers::pi * static_cast<double>(i) / kMaxIntervals);
+        out[i] = c * c;
+      }
+      return out;
+    }();
+    const double c2 = cos2[static_cast<std::size_t>(k * (kMaxIntervals / n_))];
+    const double a = l_[0] * c2 + l_[1] * (1 - c2);
+    const auto i = static_cast<std::size_t>(k);
+    inv_a_[i] = a > 0 ? 1 / a : 0;
+    sqrt_kappa_[i] = dim_ == 3 ? std::sqrt(std::max(0.0, 1 - l_[2] * inv_a_[i])) : 1.0;
+  }
+
+  std::array<double, 3> l_{0, 0, 0};
+  double sum_ = 0;
+  double sum_sq_ = 0;
+  int dim_ = 0;
+  bool nan_ = false;
+  int n_ = 0;
+  double inv_sqrt_2l3_ = 0;
+  // Filled up to n_ as nodes are added (uninitialised beyond: 16 KiB a solver).
+  std::array<double, kMaxIntervals + 1> inv_a_;
+  std::array<double, kMaxIntervals + 1> sqrt_kappa_;
+};
+
+void check_radius_arguments(std::span<const double> variances, double probability)
+{
+  if (!(probability > 0 && probability < 1))
+  {
+    throw std::invalid_argument("radius_holding: probability must be in (0, 1)");
+  }
+  if (variances.empty() || variances.size() > 3)
+  {
+    throw std::invalid_argument("radius_holding: 1 to 3 variances");
+  }
 }
 
 } // namespace
@@ -213,58 +361,9 @@ Covariance3 difference_covariance(const Observation& a, const Observation& b, co
 
 double radius_holding(std::span<const double> variances, double probability)
 {
-  if (!(probability > 0 && probability < 1))
-  {
-    throw std::invalid_argument("radius_holding: probability must be in (0, 1)");
-  }
-  std::array<double, 3> l{0, 0, 0};
-  if (variances.empty() || variances.size() > 3)
-  {
-    throw std::invalid_argument("radius_holding: 1 to 3 variances");
-  }
-  double sum = 0;
-  double sum_sq = 0;
-  for (std::size_t i = 0; i < variances.size(); ++i)
-  {
-    l[i] = std::max(0.0, variances[i]);
-    sum += l[i];
-    sum_sq += l[i] * l[i];
-  }
-  if (!(sum > 0))
-  {
-    return std::isnan(sum) ? std::nan("") : 0.0;
-  }
-  if (variances.size() == 1)
-  {
-    return std::sqrt(l[0]) * normal_quantile(0.5 * (1 + probability));
-  }
-  const auto cdf = [&](double r) { return variances.size() == 2 ? cdf2(l[0], l[1], r) : cdf3(l[0], l[1], l[2], r); };
-  // Start from a scaled chi-square with the same first two moments (Wilson-Hilferty quantile);
-  // Newton's method, kept inside a bracket, then needs a few steps.
-  const double h = sum * sum / sum_sq;
-  const double g = sum_sq / sum;
-  const double z = normal_quantile(probability);
-  const double wh = h * std::pow(std::max(0.0, 1 - 2 / (9 * h) + z * std::sqrt(2 / (9 * h))), 3);
-  double r = std::sqrt(std::max(g * wh, 1e-6 * sum));
-  double lo = 0;
-  double hi = 10 * std::sqrt(sum);
-  for (int i = 0; i < 60; ++i)
-  {
-    const Cdf c = cdf(r);
-    const double f = c.p - probability;
-    (f < 0 ? lo : hi) = r;
-    double next = c.dp > 0 ? r - f / c.dp : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi))
-    {
-      next = 0.5 * (lo + hi);
-    }
-    if (std::abs(next - r) <= 1e-10 * r)
-    {
-      return next;
-    }
-    r = next;
-  }
-  return r;
+  check_radius_arguments(variances, probability);
+  RadiusSolver solver(variances);
+  return solver.radius(probability);
 }
 
 Accuracy accuracy(const Covariance3& enu)
@@ -285,12 +384,36 @@ Accuracy accuracy(const Covariance3& enu)
   const std::array<double, 2> lh{horizontal.eigenvalues()[0], horizontal.eigenvalues()[1]};
   const std::array<double, 3> l3{eig.eigenvalues()[0], eig.eigenvalues()[1], eig.eigenvalues()[2]};
   const std::array<double, 1> lv{enu(2, 2)};
-  a.cep50 = radius_holding(lh, 0.5);
-  a.ce90 = radius_holding(lh, 0.9);
+  RadiusSolver circle(lh);
+  a.cep50 = circle.radius(0.5);
+  a.ce90 = circle.radius(0.9);
   a.le90 = radius_holding(lv, 0.9);
-  a.sep50 = radius_holding(l3, 0.5);
-  a.sep90 = radius_holding(l3, 0.9);
+  RadiusSolver sphere(l3);
+  a.sep50 = sphere.radius(0.5);
+  a.sep90 = sphere.radius(0.9);
   return a;
+}
+
+TargetFigures target_figures(const Covariance3& enu)
+{
+  // Eigenvalues only: the 2x2 in closed form, the 3x3 by Eigen's QR (its closed form loses the
+  // small eigenvalues' relative accuracy).
+  const double a = enu(0, 0);
+  const double b = enu(0, 1);
+  const double d = enu(1, 1);
+  const double mean = 0.5 * (a + d);
+  const double radius = std::hypot(0.5 * (a - d), b);
+  const std::array<double, 2> lh{mean + radius, std::max(0.0, mean - radius)};
+  const Eigen::SelfAdjointEigenSolver<Matrix3> eig(enu, Eigen::EigenvaluesOnly);
+  const std::array<double, 3> l3{eig.eigenvalues()[0], eig.eigenvalues()[1], eig.eigenvalues()[2]};
+  const std::array<double, 1> lv{enu(2, 2)};
+  TargetFigures f;
+  RadiusSolver circle(lh);
+  f.ce90 = circle.radius(0.9);
+  f.le90 = radius_holding(lv, 0.9);
+  RadiusSolver sphere(l3);
+  f.sep50 = sphere.radius(0.5);
+  return f;
 }
 
 } // namespace tnav

@@ -9,6 +9,13 @@ set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
 
 add_executable(tnav_bench_montecarlo montecarlo_bench.cpp)
 target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::core benchmark::benchmark)
+
+# The uncertainty figures of one covariance (tnav::accuracy), README "Performance".
+add_executable(tnav_bench_accuracy accuracy_bench.cpp)
+target_link_libraries(tnav_bench_accuracy PRIVATE tnav::options tnav::core benchmark::benchmark)
+add_test(NAME bench.accuracy_smoke COMMAND tnav_bench_accuracy --benchmark_min_time=0.01)
+set_tests_properties(bench.accuracy_smoke PROPERTIES LABELS bench)
+
 find_package(SQLite3 REQUIRED)
 add_executable(tnav_bench_import import_bench.cpp)
 target_link_libraries(tnav_bench_import PRIVATE tnav::options tnav::storage SQLite::SQLite3 benchmark::benchmark)

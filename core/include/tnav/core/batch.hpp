@@ -91,6 +91,20 @@ void locate(const ObservationColumns& in, const TargetColumns& out, const Sensor
 void target_covariance(
   const ObservationColumns& in, const SensorModel& model, const CovarianceColumns& cov, BatchOptions options = {});
 
+/// Uncertainty figures as columns, all of the size of the covariances (metres).
+struct FigureColumns
+{
+  std::span<double> ce90;
+  std::span<double> le90;
+  std::span<double> sep50;
+};
+
+/// CE90, LE90 and SEP50 of each covariance, as `target_figures` (uncertainty.hpp) computes them,
+/// split across threads as the batch path is (about 5 microseconds a covariance on one thread).
+/// A covariance with a non-finite entry gives NaN figures. Throws std::invalid_argument when a
+/// column's size differs from `cov.ee`'s.
+void accuracy_figures(const CovarianceColumns& cov, const FigureColumns& out, BatchOptions options = {});
+
 /// The instruction set the SIMD kernel runs on here (Highway's name: "AVX3" is AVX-512, then
 /// "AVX2", "SSE4", "SSSE3", "EMU128" for portable scalar code).
 [[nodiscard]] std::string simd_target_name();

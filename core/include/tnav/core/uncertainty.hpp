@@ -98,8 +98,10 @@ struct ErrorEllipsoid
 
 /// The figures derived from a covariance. Circular figures use the horizontal (east, north) part,
 /// linear ones the vertical, spherical ones all three; all are exact for a Gaussian error (not the
-/// usual circular-normal approximations), computed by quadrature and Newton's method to a
-/// relative 1e-6 (tests/core/uncertainty_test.cpp).
+/// usual circular-normal approximations): a closed form over the smallest axis, a trapezoid rule
+/// (geometrically convergent, nodes doubled until converged) over the azimuth of the other two,
+/// and Halley's method, to a relative 1e-9 for any ratio of the variances, zero ones included
+/// (tests/core/uncertainty_test.cpp). About 2 microseconds a figure.
 struct Accuracy
 {
   ErrorEllipsoid ellipsoid;
@@ -111,6 +113,17 @@ struct Accuracy
 };
 
 [[nodiscard]] Accuracy accuracy(const Covariance3& enu);
+
+/// The three figures a project stores for a target (metres): CE90, LE90 and SEP50, as `accuracy`
+/// computes them, without the ellipsoid's axes and the other two radii.
+struct TargetFigures
+{
+  double ce90 = 0;
+  double le90 = 0;
+  double sep50 = 0;
+};
+
+[[nodiscard]] TargetFigures target_figures(const Covariance3& enu);
 
 /// Radius of the circle (dimension 2) or sphere (dimension 3) holding `probability` of a zero-mean
 /// Gaussian error with the given variances along its principal axes.
