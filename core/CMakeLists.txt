@@ -10,8 +10,10 @@ add_library(tnav_core
   src/inverse.cpp
   src/nmea.cpp
   src/nmea_simulation.cpp
+  src/pairs.cpp
   src/parse.cpp
   src/positioning.cpp
+  src/random.cpp
   src/simulation.cpp
   src/track.cpp
   src/uncertainty.cpp

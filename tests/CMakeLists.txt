@@ -11,8 +11,10 @@ add_executable(tnav_core_tests
   core/grid_test.cpp
   core/inverse_test.cpp
   core/nmea_test.cpp
+  core/pairs_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp
+  core/random_test.cpp
   core/simulation_test.cpp
   core/track_test.cpp
   core/uncertainty_test.cpp

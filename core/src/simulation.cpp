@@ -3,13 +3,16 @@
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/batch.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/random.hpp>
 
 #include <GeographicLib/Math.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -298,48 +301,102 @@ PaperSimulation simulate_paper(const PaperSimulationOptions& options)
 Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double, 7> variances, std::size_t draws,
   std::uint64_t seed, unsigned threads)
 {
-  const LocalFrame frame(truth.observer);
-  const TargetFix fix = locate(truth);
   std::array<double, 7> sd{};
   for (std::size_t i = 0; i < 7; ++i)
   {
     sd[i] = std::sqrt(variances[i]);
   }
+  // The two range parameters enter only as their sum, constant + proportional * range: one normal
+  // with the summed variance has the same distribution.
+  const double sd_range = std::sqrt(variances[5] + variances[6] * truth.range * truth.range);
+  const double to_deg = 180 / kPi;
   // Each worker draws, locates and accumulates its own chunk, with its own generator (seeded from
-  // `seed` and the chunk), in blocks that stay in cache. The attitude and range errors go through
-  // the exact positioning; the observer position error is added in the ENU frame, which is exact
-  // but for the tilt of the moved observer's frame (|error| / R, 3e-8 rad for 0.2 m).
-  constexpr std::size_t kBlock = 4096;
+  // `seed` and the chunk), in blocks that stay in cache: normals by the ziggurat (random.hpp), the
+  // perturbed observations through the column kernel (batch.hpp), whose ENU output is the target
+  // from the observer in the observer's frame, the frame of the result. The observer position
+  // error is added in that frame, which is exact but for the tilt of the moved observer's frame
+  // (|error| / R, 3e-8 rad for 0.2 m).
+  constexpr std::size_t kBlock = 1024;
   const std::size_t n_threads = std::clamp<std::size_t>(
     threads != 0 ? threads : std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, draws / kBlock));
-  std::vector<Matrix3> partial(n_threads, Matrix3::Zero());
+  // The unperturbed target through the same kernel, so that the kernel's rounding cancels.
+  const auto enu_of = [](std::span<const double> lat, std::span<const double> lon, std::span<const double> h,
+                        std::span<const double> heading, std::span<const double> pitch, std::span<const double> range,
+                        std::array<std::vector<double>, 9>& out) {
+    const std::size_t n = lat.size();
+    const auto col = [n, &out](std::size_t k) { return std::span(out[k].data(), n); };
+    const TargetColumns t{col(0), col(1), col(2), col(3), col(4), col(5), col(6), col(7), col(8)};
+    locate(ObservationColumns{lat, lon, h, heading, pitch, range}, t, BatchOptions{.threads = 1});
+  };
+  Vector3 truth_enu;
+  {
+    std::array<std::vector<double>, 9> out;
+    for (auto& c : out)
+    {
+      c.resize(1);
+    }
+    const std::array<double, 1> lat{truth.observer.lat};
+    const std::array<double, 1> lon{truth.observer.lon};
+    const std::array<double, 1> h{truth.observer.h};
+    const std::array<double, 1> heading{truth.attitude.heading};
+    const std::array<double, 1> pitch{truth.attitude.pitch};
+    const std::array<double, 1> range{truth.range};
+    enu_of(lat, lon, h, heading, pitch, range, out);
+    truth_enu = Vector3(out[6][0], out[7][0], out[8][0]);
+  }
+  // Per-thread sums of the six products, each on its own cache line.
+  struct alignas(64) Sums
+  {
+    std::array<double, 6> s{};
+  };
+  std::vector<Sums> partial(n_threads);
   const auto work = [&](std::size_t t) {
-    std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + t);
-    std::normal_distribution<double> z;
+    NormalGenerator z(seed * 0x9E3779B97F4A7C15ULL + t);
     const std::size_t begin = draws * t / n_threads;
     const std::size_t end = draws * (t + 1) / n_threads;
-    std::vector<Observation> in(kBlock, truth);
-    std::vector<TargetFix> out(kBlock);
-    std::vector<Vector3> position(kBlock);
-    Matrix3 sum = Matrix3::Zero();
+    const std::vector<double> lat(kBlock, truth.observer.lat);
+    const std::vector<double> lon(kBlock, truth.observer.lon);
+    const std::vector<double> h(kBlock, truth.observer.h);
+    std::vector<double> heading(kBlock);
+    std::vector<double> pitch(kBlock);
+    std::vector<double> range(kBlock);
+    std::vector<double> normals(6 * kBlock);
+    std::array<std::vector<double>, 9> out;
+    for (auto& c : out)
+    {
+      c.resize(kBlock);
+    }
+    std::array<double, 6> sum{};
     for (std::size_t i = begin; i < end; i += kBlock)
     {
       const std::size_t n = std::min(kBlock, end - i);
+      z.fill(std::span(normals.data(), 6 * n));
+      const double* g = normals.data();
       for (std::size_t k = 0; k < n; ++k)
       {
-        position[k] = Vector3(sd[0] * z(rng), sd[1] * z(rng), sd[2] * z(rng));
-        in[k].attitude.heading = truth.attitude.heading + sd[3] * z(rng) * 180 / kPi;
-        in[k].attitude.pitch = truth.attitude.pitch + sd[4] * z(rng) * 180 / kPi;
-        in[k].range = truth.range + sd[5] * z(rng) + sd[6] * z(rng) * truth.range;
+        heading[k] = truth.attitude.heading + sd[3] * to_deg * g[3 * n + k];
+        pitch[k] = truth.attitude.pitch + sd[4] * to_deg * g[4 * n + k];
+        range[k] = truth.range + sd_range * g[5 * n + k];
       }
-      locate(std::span(in.data(), n), std::span(out.data(), n), {.threads = 1});
+      const auto first = [n](const std::vector<double>& v) { return std::span(v.data(), n); };
+      enu_of(first(lat), first(lon), first(h), first(heading), first(pitch), first(range), out);
+      const double* east = out[6].data();
+      const double* north = out[7].data();
+      const double* up = out[8].data();
       for (std::size_t k = 0; k < n; ++k)
       {
-        const Vector3 e = frame.rotate_to_enu(out[k].ecef - fix.ecef) + position[k];
-        sum.noalias() += e * e.transpose();
+        const double e = east[k] - truth_enu.x() + sd[0] * g[k];
+        const double nn = north[k] - truth_enu.y() + sd[1] * g[n + k];
+        const double u = up[k] - truth_enu.z() + sd[2] * g[2 * n + k];
+        sum[0] += e * e;
+        sum[1] += e * nn;
+        sum[2] += e * u;
+        sum[3] += nn * nn;
+        sum[4] += nn * u;
+        sum[5] += u * u;
       }
     }
-    partial[t] = sum;
+    partial[t].s = sum;
   };
   {
     std::vector<std::jthread> workers;
@@ -349,11 +406,16 @@ Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double,
     }
     work(0);
   }
-  Matrix3 c = Matrix3::Zero();
-  for (const Matrix3& m : partial)
+  std::array<double, 6> total{};
+  for (const Sums& p : partial)
   {
-    c += m;
+    for (std::size_t k = 0; k < 6; ++k)
+    {
+      total[k] += p.s[k];
+    }
   }
+  Matrix3 c;
+  c << total[0], total[1], total[2], total[1], total[3], total[4], total[2], total[4], total[5];
   return c / static_cast<double>(draws);
 }
 

@@ -105,4 +105,34 @@ TEST(MonteCarlo, BatchCovarianceMatchesPropagation)
   }
 }
 
+TEST(MonteCarlo, WholeCovarianceMatchesPropagationOnOneAndTwoThreads)
+{
+  // 1e6 draws: every entry within 1.5 % of the largest variance (the sampling error of a variance
+  // is sqrt(2 / 1e6) = 0.14 %), with a pitch that couples north and up and all seven sources.
+  const tnav::Observation truth{0, {-33, 151, 50}, {120, 25, 0}, 2500};
+  tnav::SensorModel model;
+  model.east.sigma = 0.3;
+  model.north.sigma = 0.2;
+  model.up.sigma = 0.5;
+  model.heading.sigma = 0.05;
+  model.pitch.sigma = 0.03;
+  model.range.constant.sigma = 0.1;
+  model.range.proportional.sigma = 0.0005;
+  const tnav::ErrorVector v = tnav::random_variances(model);
+  const std::array<double, 7> variances{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+  const tnav::Matrix3 analytic = tnav::target_covariance(truth, model);
+  for (const unsigned threads : {1U, 2U})
+  {
+    const tnav::Matrix3 mc = tnav::monte_carlo_covariance(truth, variances, 1'000'000, 9, threads);
+    const double scale = analytic.diagonal().maxCoeff();
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        EXPECT_NEAR(mc(r, c), analytic(r, c), 0.015 * scale) << r << ' ' << c << " threads " << threads;
+      }
+    }
+  }
+}
+
 } // namespace

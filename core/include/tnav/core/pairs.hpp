@@ -1,0 +1,40 @@
+#pragma once
+/// @file
+/// The all-pairs measure table (`tnav measure --all`) as one batch: for every pair i < j of a set
+/// of targets, the inverse of inverse.hpp from i to j and its 1-sigma uncertainty from the
+/// covariance of the difference (uncertainty.hpp `difference_covariance`, `inverse_uncertainty`),
+/// split across threads. Per target, its ECEF position, its ENU frame, its Jacobian and its own
+/// random covariance are computed once instead of once per pair; the geodesic (GeographicLib
+/// `Geodesic::Inverse`) is the per-pair cost that remains. Agrees with the pair-by-pair
+/// computation to rounding (tests/core/pairs_test.cpp).
+///
+/// Thread safety: reentrant.
+
+#include <tnav/core/inverse.hpp>
+#include <tnav/core/positioning.hpp>
+#include <tnav/core/uncertainty.hpp>
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace tnav
+{
+
+/// One row of the table.
+struct PairMeasure
+{
+  std::size_t from = 0; ///< index of the first target
+  std::size_t to = 0;   ///< index of the second
+  Inverse inverse;
+  InverseUncertainty sigma;
+};
+
+/// Every pair (i, j), i < j, in the order i then j, of the targets at `positions` (WGS84) that were
+/// shot by `observations` (the same size; a pair shot from one observer position shares its
+/// error, as `difference_covariance`'s `same_fix`). Throws std::invalid_argument when the sizes
+/// differ.
+[[nodiscard]] std::vector<PairMeasure> measure_all_pairs(std::span<const Geodetic> positions,
+  std::span<const Observation> observations, const SensorModel& model, BatchOptions options = {});
+
+} // namespace tnav
