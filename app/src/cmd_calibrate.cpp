@@ -70,7 +70,7 @@ void run_calibrate(const CalibrateOptions& o)
 {
   const CalibrationMethod method = method_option(o.method);
   const Unknowns unknowns = estimate_option(o.estimate);
-  const SensorModel model = sensor_model_from(o.sensor);
+  SensorModel model = sensor_model_from(o.sensor);
   const std::filesystem::path source(o.source);
   if (source.extension() == ".gpkg")
   {
@@ -84,6 +84,11 @@ void run_calibrate(const CalibrateOptions& o)
                        "import FILE.gpkg OBS.csv --references REF.csv`");
     }
     storage::Project project = open_project(o.source, true);
+    if (!given(o.sensor))
+    {
+      // The session's own model (imported with it), unless the options give another.
+      model = project.session(o.session).sensor_model;
+    }
     const std::vector<Sighting> sightings = project.observations(o.session);
     std::vector<ReferencePoint> references;
     for (const storage::StoredReference& r : project.references(o.session))
@@ -100,8 +105,11 @@ void run_calibrate(const CalibrateOptions& o)
     const CalibrationResult result = calibrate(pairs, method, unknowns, model);
     nlohmann::ordered_json report_json = to_json(result);
     report_json["sensor_model"] = to_json(model);
-    const std::int64_t id = project.store_calibration(
-      o.session, std::string(to_string(result.method)), result.calibration, result.residual_rms_m, report_json.dump());
+    // The targets' figures after it: the estimated systematic parts replaced by their uncertainty.
+    const SensorModel after = calibrated_model(model, result);
+    report_json["calibrated_sensor_model"] = to_json(after);
+    const std::int64_t id = project.store_calibration(o.session, std::string(to_string(result.method)),
+      result.calibration, result.residual_rms_m, report_json.dump(), after);
     if (o.json)
     {
       nlohmann::ordered_json j = to_json(result);

@@ -3,6 +3,7 @@
 #include "cli.hpp"
 #include "output.hpp"
 #include "project_io.hpp"
+#include "sensor_options.hpp"
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
@@ -28,6 +29,7 @@ struct ImportCmdOptions
   std::string session;
   bool allow_duplicates = false;
   bool json = false;
+  SensorOptions sensor;
 };
 
 struct Observations
@@ -73,6 +75,8 @@ Observations read_observations(const std::string& path)
 void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
+  const std::optional<SensorModel> model =
+    given(o.sensor) ? std::optional<SensorModel>(sensor_model_from(o.sensor)) : std::nullopt;
   const Observations observations = read_observations(o.observations);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
@@ -83,6 +87,7 @@ void run_import(const ImportCmdOptions& o)
   options.allow_duplicates = o.allow_duplicates;
   options.source = o.observations;
   options.references_source = o.references;
+  options.sensor_model = model;
   const storage::ImportResult r = project.import(sightings, references, options);
   if (o.json)
   {
@@ -120,6 +125,9 @@ void add_import(CLI::App& app)
     "Import observations identical to ones already in the session");
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: session, created_session, observations, targets, references");
+  add_sensor_options(*cmd, opts->sensor);
+  cmd->footer("The sensor options give a new session's model (kept with it; default: the paper's), under which "
+              "the targets' CE90, LE90 and SEP are computed; for an existing session they must repeat its model.");
   cmd->callback([opts] { run_import(*opts); });
 }
 

@@ -3,6 +3,7 @@
 #include "cli.hpp"
 #include "output.hpp"
 #include "project_io.hpp"
+#include "sensor_options.hpp"
 
 #include <fmt/format.h>
 
@@ -32,7 +33,9 @@ void run_sessions(const SessionsOptions& o)
       out.push_back({{"name", s.name}, {"id", s.id}, {"created", s.created},
         {"origin", {{"lat", s.origin.lat}, {"lon", s.origin.lon}, {"h", s.origin.h}}},
         {"observations", s.observations}, {"targets", s.targets}, {"references", s.references},
-        {"calibration", s.calibration ? nlohmann::ordered_json(*s.calibration) : nullptr}});
+        {"calibration", s.calibration ? nlohmann::ordered_json(*s.calibration) : nullptr},
+        {"sensor_model", to_json(s.sensor_model)},
+        {"calibrated_sensor_model", s.calibrated_model ? to_json(*s.calibrated_model) : nullptr}});
     }
     print_json(out);
     return;
@@ -60,7 +63,8 @@ void add_sessions(CLI::App& app)
   CLI::App* cmd = app.add_subcommand("sessions", "List the survey sessions of a project");
   cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
   cmd->add_flag("--json", opts->json,
-    "Print a JSON array: name, id, created, origin, observations, targets, references, calibration");
+    "Print a JSON array: name, id, created, origin, observations, targets, references, calibration, "
+    "sensor_model (as imported), calibrated_sensor_model (after the active calibration, or null)");
   cmd->callback([opts] { run_sessions(*opts); });
 }
 

@@ -99,6 +99,13 @@ nlohmann::ordered_json source(const ErrorSource& e)
 
 } // namespace
 
+bool given(const SensorOptions& o)
+{
+  return o.base != "paper" || !o.bias_position.empty() || !o.sigma_position.empty() || !o.bias_heading.empty() ||
+         !o.sigma_heading.empty() || !o.bias_pitch.empty() || !o.sigma_pitch.empty() || !o.bias_range.empty() ||
+         !o.sigma_range.empty();
+}
+
 void add_sensor_options(CLI::App& cmd, SensorOptions& o)
 {
   const char* group = "Sensor model (1-sigma; bias: systematic over a set-up, sigma: random per shot)";

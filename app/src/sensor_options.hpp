@@ -26,6 +26,9 @@ struct SensorOptions
 /// Adds `--sensor paper|zero` and the `--bias-*` / `--sigma-*` options to `cmd`.
 void add_sensor_options(CLI::App& cmd, SensorOptions& options);
 
+/// Whether any option differs from its default (`--sensor paper`, no `--bias-*` / `--sigma-*`).
+[[nodiscard]] bool given(const SensorOptions& options);
+
 /// The model the options describe, or a UsageError naming the option.
 [[nodiscard]] SensorModel sensor_model_from(const SensorOptions& options);
 

@@ -3,6 +3,7 @@
 #include "schema.hpp"
 #include "sqlite.hpp"
 
+#include <tnav/core/batch.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -10,7 +11,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
@@ -19,7 +19,6 @@
 #include <cstring>
 #include <map>
 #include <set>
-#include <thread>
 #include <unordered_map>
 
 namespace tnav::storage
@@ -94,48 +93,53 @@ void bind_point(Statement& s, int index, const Geodetic& g)
 }
 
 // The uncertainty figures of one target (metres): CE90, LE90 and SEP (50 %).
-struct Figures
-{
-  double ce90 = 0;
-  double le90 = 0;
-  double sep = 0;
-};
+using Figures = TargetFigures;
 
-// Targets and their figures under the paper's sensor model, split across the hardware threads.
+// Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
+// kernel, batch figures), on every hardware thread.
 void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
-  bool with_uncertainty = true)
+  const SensorModel& model, bool with_uncertainty = true)
 {
-  fixes.resize(corrected.size());
-  figures.resize(corrected.size());
-  const SensorModel model = SensorModel::paper();
-  const auto run = [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-    {
-      fixes[i] = locate(corrected[i]);
-      if (!with_uncertainty)
-      {
-        continue;
-      }
-      // The three figures tnav stores, as `accuracy()` computes them, without the two it would
-      // add (CEP50, SEP90): the spherical quadrature is most of an import's time.
-      const Covariance3 c = target_covariance(corrected[i], model);
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> horizontal(c.topLeftCorner<2, 2>());
-      const Eigen::SelfAdjointEigenSolver<Matrix3> all(c);
-      const std::array<double, 2> lh{horizontal.eigenvalues()[0], horizontal.eigenvalues()[1]};
-      const std::array<double, 1> lv{c(2, 2)};
-      const std::array<double, 3> l3{all.eigenvalues()[0], all.eigenvalues()[1], all.eigenvalues()[2]};
-      figures[i] = {radius_holding(lh, 0.9), radius_holding(lv, 0.9), radius_holding(l3, 0.5)};
-    }
-  };
   const std::size_t n = corrected.size();
-  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, n / 2048));
-  std::vector<std::jthread> workers;
-  const std::size_t chunk = (n + threads - 1) / threads;
-  for (std::size_t t = 1; t < threads; ++t)
+  fixes.resize(n);
+  figures.assign(n, Figures{});
+  const BatchOptions batch{.threads = 0};
+  locate(corrected, std::span(fixes), batch);
+  if (!with_uncertainty || n == 0)
   {
-    workers.emplace_back(run, std::min(n, t * chunk), std::min(n, (t + 1) * chunk));
+    return;
   }
-  run(0, std::min(n, chunk));
+  // Columns: heading, pitch, range in; the six covariance entries; the three figures.
+  std::vector<double> col(12 * n);
+  const auto column = [&](std::size_t k) { return std::span(col.data() + k * n, n); };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    col[i] = corrected[i].attitude.heading;
+    col[n + i] = corrected[i].attitude.pitch;
+    col[2 * n + i] = corrected[i].range;
+  }
+  ObservationColumns in;
+  in.heading = column(0);
+  in.pitch = column(1);
+  in.range = column(2);
+  const CovarianceColumns cov{column(3), column(4), column(5), column(6), column(7), column(8)};
+  target_covariance(in, model, cov, batch);
+  const FigureColumns out{column(9), column(10), column(11)};
+  accuracy_figures(cov, out, batch);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    figures[i] = {out.ce90[i], out.le90[i], out.sep50[i]};
+  }
+}
+
+std::array<double, 14> read_sensor_values(const Statement& s, int first)
+{
+  std::array<double, 14> v{};
+  for (std::size_t i = 0; i < v.size(); ++i)
+  {
+    v[i] = s.column_double(first + static_cast<int>(i));
+  }
+  return v;
 }
 
 } // namespace
@@ -207,6 +211,53 @@ struct Project::Impl
     return std::nullopt;
   }
 
+  // The sensor model of a session (the paper's before schema 3 or when a column is NULL).
+  [[nodiscard]] SensorModel session_model(std::int64_t id) const
+  {
+    if (schema < 3)
+    {
+      return SensorModel::paper();
+    }
+    Statement s = db.prepare(fmt::format("SELECT {}, {} IS NULL FROM sessions WHERE id = ?",
+      detail::sensor_column_list(), fmt::format("coalesce({})", detail::sensor_column_list())));
+    s.bind(1, id);
+    if (!s.step() || s.column_int(14) != 0)
+    {
+      return SensorModel::paper();
+    }
+    return detail::sensor_model_of(read_sensor_values(s, 0));
+  }
+
+  // The model after the calibration `id`, if it was stored with one.
+  [[nodiscard]] std::optional<SensorModel> calibration_model(std::int64_t id) const
+  {
+    if (schema < 3)
+    {
+      return std::nullopt;
+    }
+    Statement s = db.prepare(fmt::format("SELECT {}, {} IS NULL FROM calibrations WHERE id = ?",
+      detail::sensor_column_list(), fmt::format("coalesce({})", detail::sensor_column_list())));
+    s.bind(1, id);
+    if (!s.step() || s.column_int(14) != 0)
+    {
+      return std::nullopt;
+    }
+    return detail::sensor_model_of(read_sensor_values(s, 0));
+  }
+
+  // The model a session's targets' figures are computed under: its active calibration's, else its own.
+  [[nodiscard]] SensorModel figures_model(std::int64_t session, const std::optional<std::pair<std::int64_t, Calibration>>& cal) const
+  {
+    if (cal)
+    {
+      if (auto m = calibration_model(cal->first))
+      {
+        return *m;
+      }
+    }
+    return session_model(session);
+  }
+
   void check_writable() const
   {
     if (read_only)
@@ -232,7 +283,7 @@ struct Project::Impl
     }
     std::vector<TargetFix> fixes;
     std::vector<Figures> figures;
-    position_all(obs, fixes, figures);
+    position_all(obs, fixes, figures, figures_model(session, cal));
     // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
     const bool with_figures = schema >= 2;
     Statement update = db.prepare(with_figures
@@ -259,7 +310,7 @@ struct Project::Impl
       }
       if (with_figures)
       {
-        update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep);
+        update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep50);
       }
       update.bind(with_figures ? 13 : 10, ids[i]);
       update.run();
@@ -472,16 +523,40 @@ ImportResult Project::import(
     if (find.step())
     {
       result.session_id = find.column_int(0);
+      if (options.sensor_model &&
+          detail::sensor_values(*options.sensor_model) != detail::sensor_values(p.session_model(result.session_id)))
+      {
+        throw UsageError(fmt::format("{}: session '{}' was imported with another sensor model (expected the same "
+                                     "sensor options as before, or none to use the session's; `tnav sessions --json` "
+                                     "shows it)",
+          p.where(), options.session));
+      }
     }
     else
     {
       const Geodetic origin = !sightings.empty() ? sightings.front().observation.observer : references.front().position;
-      db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
-        .bind(1, options.session)
-        .bind(2, origin.lat)
-        .bind(3, origin.lon)
-        .bind(4, origin.h)
-        .run();
+      if (p.schema >= 3)
+      {
+        Statement insert = db.prepare(fmt::format("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h, {}) "
+                                                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          detail::sensor_column_list()));
+        insert.bind(1, options.session).bind(2, origin.lat).bind(3, origin.lon).bind(4, origin.h);
+        const auto values = detail::sensor_values(options.sensor_model.value_or(SensorModel::paper()));
+        for (std::size_t i = 0; i < values.size(); ++i)
+        {
+          insert.bind(5 + static_cast<int>(i), values[i]);
+        }
+        insert.run();
+      }
+      else
+      {
+        db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
+          .bind(1, options.session)
+          .bind(2, origin.lat)
+          .bind(3, origin.lon)
+          .bind(4, origin.h)
+          .run();
+      }
       result.session_id = db.last_insert_rowid();
       result.created_session = true;
     }
@@ -609,7 +684,7 @@ ImportResult Project::import(
   }
   std::vector<TargetFix> fixes;
   std::vector<Figures> figures;
-  position_all(corrected, fixes, figures, options.uncertainty);
+  position_all(corrected, fixes, figures, p.figures_model(session, cal), options.uncertainty);
 
   Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
                              "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
@@ -660,7 +735,7 @@ ImportResult Project::import(
       }
       if (p.schema >= 2 && options.uncertainty)
       {
-        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep);
+        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep50);
       }
       else if (p.schema >= 2)
       {
@@ -690,7 +765,8 @@ std::vector<SessionInfo> Project::sessions() const
     "(SELECT count(*) FROM observations o WHERE o.session_id = s.id), "
     "(SELECT count(*) FROM targets t WHERE t.session_id = s.id), "
     "(SELECT count(*) FROM reference_points r WHERE r.session_id = s.id), "
-    "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
+    "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1), "
+    "(SELECT id FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
     "FROM sessions s ORDER BY s.id");
   std::vector<SessionInfo> out;
   while (s.step())
@@ -706,6 +782,11 @@ std::vector<SessionInfo> Project::sessions() const
     if (!s.is_null(9))
     {
       i.calibration = s.column_text(9);
+    }
+    i.sensor_model = impl_->session_model(i.id);
+    if (!s.is_null(10))
+    {
+      i.calibrated_model = impl_->calibration_model(s.column_int(10));
     }
     out.push_back(std::move(i));
   }
@@ -743,6 +824,7 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     s.bind(1, *id);
   }
   std::map<std::int64_t, LocalFrame> frames;
+  std::vector<std::int64_t> sessions; // of each row, with `raw`
   std::vector<TargetRow> out;
   while (s.step())
   {
@@ -763,20 +845,34 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     if (raw)
     {
       const std::int64_t sid = s.column_int(15);
-      auto it = frames.find(sid);
-      if (it == frames.end())
+      if (!frames.contains(sid))
       {
-        it = frames.emplace(sid, LocalFrame(p.session_origin(sid))).first;
+        frames.emplace(sid, LocalFrame(p.session_origin(sid)));
       }
-      const TargetFix f = locate(t.observation);
-      t.position = f.geodetic;
-      t.enu = it->second.enu_from_ecef(f.ecef);
-      t.calibrated = false;
-      t.calibration_id.reset();
+      sessions.push_back(sid);
     }
     out.push_back(std::move(t));
   }
   tx.commit();
+  if (raw)
+  {
+    // Through the batch path, as import and recompute position them.
+    std::vector<Observation> obs;
+    obs.reserve(out.size());
+    for (const TargetRow& t : out)
+    {
+      obs.push_back(t.observation);
+    }
+    std::vector<TargetFix> fixes(out.size());
+    locate(obs, std::span(fixes), BatchOptions{.threads = 0});
+    for (std::size_t i = 0; i < out.size(); ++i)
+    {
+      out[i].position = fixes[i].geodetic;
+      out[i].enu = frames.at(sessions[i]).enu_from_ecef(fixes[i].ecef);
+      out[i].calibrated = false;
+      out[i].calibration_id.reset();
+    }
+  }
   return out;
 }
 
@@ -828,7 +924,8 @@ std::vector<StoredReference> Project::references(const std::optional<std::string
 }
 
 std::int64_t Project::store_calibration(const std::string& session, const std::string& method,
-  const Calibration& calibration, double residual_rms_m, const std::string& report_json)
+  const Calibration& calibration, double residual_rms_m, const std::string& report_json,
+  const std::optional<SensorModel>& calibrated_model)
 {
   Impl& p = *impl_;
   p.check_writable();
@@ -858,6 +955,22 @@ std::int64_t Project::store_calibration(const std::string& session, const std::s
     .bind(10, report_json)
     .run();
   const std::int64_t cal_id = db.last_insert_rowid();
+  if (calibrated_model && p.schema >= 3)
+  {
+    std::string set;
+    for (const std::string_view column : detail::kSensorColumns)
+    {
+      set += fmt::format("{}{} = ?", set.empty() ? "" : ", ", column);
+    }
+    Statement update = db.prepare(fmt::format("UPDATE calibrations SET {} WHERE id = ?", set));
+    const auto values = detail::sensor_values(*calibrated_model);
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+      update.bind(static_cast<int>(i) + 1, values[i]);
+    }
+    update.bind(static_cast<int>(values.size()) + 1, cal_id);
+    update.run();
+  }
   detail::touch_contents(db, "calibrations");
   p.recompute(id);
   tx.commit();

@@ -233,7 +233,64 @@ void st_geometry_type(sqlite3_context* ctx, int, sqlite3_value** argv)
   sqlite3_result_text(ctx, name.data(), static_cast<int>(name.size()), SQLITE_STATIC);
 }
 
+// Schema 3: the sensor model of each session and of each calibration (kSensorColumns). Sessions
+// made before it were computed under the paper's model, which is what they get.
+void migrate_to_3(Connection& db)
+{
+  for (const std::string_view table : {"sessions", "calibrations"})
+  {
+    for (const std::string_view column : kSensorColumns)
+    {
+      db.exec(fmt::format("ALTER TABLE {} ADD COLUMN {} DOUBLE", table, column), "migrating to schema 3");
+    }
+  }
+  std::string set;
+  for (const std::string_view column : kSensorColumns)
+  {
+    set += fmt::format("{}{} = ?", set.empty() ? "" : ", ", column);
+  }
+  Statement update = db.prepare("UPDATE sessions SET " + set);
+  const auto paper = sensor_values(SensorModel::paper());
+  for (std::size_t i = 0; i < paper.size(); ++i)
+  {
+    update.bind(static_cast<int>(i) + 1, paper[i]);
+  }
+  update.run();
+  touch_contents(db, "sessions");
+  touch_contents(db, "calibrations");
+}
+
 } // namespace
+
+std::array<double, 14> sensor_values(const SensorModel& m)
+{
+  return {m.east.bias, m.east.sigma, m.north.bias, m.north.sigma, m.up.bias, m.up.sigma, m.heading.bias,
+    m.heading.sigma, m.pitch.bias, m.pitch.sigma, m.range.constant.bias, m.range.constant.sigma,
+    m.range.proportional.bias, m.range.proportional.sigma};
+}
+
+SensorModel sensor_model_of(const std::array<double, 14>& v)
+{
+  SensorModel m;
+  m.east = {v[0], v[1]};
+  m.north = {v[2], v[3]};
+  m.up = {v[4], v[5]};
+  m.heading = {v[6], v[7]};
+  m.pitch = {v[8], v[9]};
+  m.range.constant = {v[10], v[11]};
+  m.range.proportional = {v[12], v[13]};
+  return m;
+}
+
+std::string sensor_column_list(std::string_view prefix)
+{
+  std::string out;
+  for (const std::string_view column : kSensorColumns)
+  {
+    out += fmt::format("{}{}{}", out.empty() ? "" : ", ", prefix, column);
+  }
+  return out;
+}
 
 void migrate(Connection& db, int from, int to)
 {
@@ -247,6 +304,10 @@ void migrate(Connection& db, int from, int to)
   {
     db.exec(std::string(kSchema2), "migrating to schema 2");
     touch_contents(db, "targets");
+  }
+  if (from < 3 && to >= 3)
+  {
+    migrate_to_3(db);
   }
   set_version(db, to);
 }

@@ -4,6 +4,10 @@
 
 #include "sqlite.hpp"
 
+#include <tnav/core/uncertainty.hpp>
+
+#include <array>
+#include <string>
 #include <string_view>
 
 namespace tnav::storage::detail
@@ -12,6 +16,21 @@ namespace tnav::storage::detail
 /// The feature tables (PointZ, EPSG:4979) and the attribute tables tnav writes.
 inline constexpr std::string_view kFeatureTables[] = {"targets", "reference_points", "observer_positions"};
 inline constexpr std::string_view kAttributeTables[] = {"sessions", "observations", "calibrations", "app_meta"};
+
+/// The sensor model's columns (schema 3), on `sessions` (the model the session was imported with)
+/// and on `calibrations` (the model after that calibration, `calibrated_model`; NULL for
+/// calibrations stored before schema 3), in the order of `sensor_values`.
+inline constexpr std::array<std::string_view, 14> kSensorColumns{"sensor_east_bias_m", "sensor_east_sigma_m",
+  "sensor_north_bias_m", "sensor_north_sigma_m", "sensor_up_bias_m", "sensor_up_sigma_m", "sensor_heading_bias_deg",
+  "sensor_heading_sigma_deg", "sensor_pitch_bias_deg", "sensor_pitch_sigma_deg", "sensor_range_bias_m",
+  "sensor_range_sigma_m", "sensor_range_bias_fraction", "sensor_range_sigma_fraction"};
+
+/// The model's 14 values in the order of kSensorColumns, and back.
+[[nodiscard]] std::array<double, 14> sensor_values(const SensorModel& model);
+[[nodiscard]] SensorModel sensor_model_of(const std::array<double, 14>& values);
+
+/// `prefix` + each sensor column, comma-separated (for SELECT and INSERT lists).
+[[nodiscard]] std::string sensor_column_list(std::string_view prefix = {});
 
 /// Applies the migrations that take a file at schema `from` to `to` (0 is an empty file) inside
 /// the caller's transaction, and records `to` in app_meta.

@@ -36,9 +36,12 @@ class Commands(ProjectCase):
             self.assertIs(t["calibrated"], False)
             self.assertGreater(t["ce90"], 0)
             self.assertGreater(t["le90"], 0)
-        # The target of T1 is `tnav locate` of its observation.
+        # The target of T1 is `tnav locate` of its observation, to the batch kernel's 1e-8 m (1e-12 deg
+        # is 0.1 um).
         loc = run_json("locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1000")
-        self.assertEqual((targets[0]["lat"], targets[0]["lon"], targets[0]["h"]), (loc["lat"], loc["lon"], loc["h"]))
+        self.assertAlmostEqual(targets[0]["lat"], loc["lat"], delta=1e-12)
+        self.assertAlmostEqual(targets[0]["lon"], loc["lon"], delta=1e-12)
+        self.assertAlmostEqual(targets[0]["h"], loc["h"], delta=1e-8)
         self.assertEqual(self.targets_json(gpkg, "--raw"), targets)
         self.validate(gpkg)
 
@@ -135,8 +138,12 @@ class Gdal(ProjectCase):
 
     def test_a_first_schema_file_opens_and_migrates(self):
         gpkg = self.demo()
-        # Schema 1 is schema 2 without the uncertainty columns: make one as the first tnav wrote it.
+        # Schema 1 is schema 3 without the sensor model and uncertainty columns: make one as the first
+        # tnav wrote it.
         db = sqlite3.connect(gpkg)
+        for table in ("sessions", "calibrations"):
+            for (column,) in db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall():
+                db.execute(f"ALTER TABLE {table} DROP COLUMN {column}")
         for column in ("ce90", "le90", "sep"):
             db.execute(f"ALTER TABLE targets DROP COLUMN {column}")
         db.execute("UPDATE app_meta SET value = '1' WHERE key = 'schema_version'")
@@ -148,12 +155,48 @@ class Gdal(ProjectCase):
         write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
         run("import", gpkg, self.path("more.csv"), "--session", "demo")
         db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "2")
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "3")
         db.close()
         targets = self.targets_json(gpkg)
         self.assertEqual(len(targets), 8)
         self.assertTrue(all(t["ce90"] > 0 for t in targets))
         self.assertFalse(os.path.exists(gpkg + ".schema1.bak"))
+        self.validate(gpkg)
+
+    def make_schema2(self, gpkg):
+        """Turns a file into one as tnav with schema 2 wrote it: no sensor model columns."""
+        db = sqlite3.connect(gpkg)
+        for table in ("sessions", "calibrations"):
+            columns = db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall()
+            self.assertEqual(len(columns), 14)
+            for (column,) in columns:
+                db.execute(f"ALTER TABLE {table} DROP COLUMN {column}")
+        db.execute("UPDATE app_meta SET value = '2' WHERE key = 'schema_version'")
+        db.commit()
+        db.close()
+
+    def test_a_second_schema_file_opens_and_migrates(self):
+        gpkg = self.demo()
+        before = self.targets_json(gpkg)
+        self.make_schema2(gpkg)
+        self.validate(gpkg)
+        # Read-only: as it is, the paper's model.
+        self.assertEqual(self.targets_json(gpkg), before)
+        session = run_json("sessions", gpkg)[0]
+        self.assertEqual(session["sensor_model"]["heading_deg"]["bias"], 0.2)
+        # A write migrates it to schema 3, the sessions under the paper's model, and it stays valid.
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
+        run("import", gpkg, self.path("more.csv"), "--session", "demo")
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "3")
+        self.assertEqual(db.execute("SELECT sensor_heading_bias_deg, sensor_range_bias_fraction FROM sessions").fetchone(),
+                         (0.2, 0.0015))
+        db.close()
+        after = self.targets_json(gpkg)
+        self.assertEqual(len(after), 8)
+        for a, b in zip(before, after):
+            self.assertAlmostEqual(a["ce90"], b["ce90"], delta=1e-9)
+        self.assertFalse(os.path.exists(gpkg + ".schema2.bak"))
         self.validate(gpkg)
 
     def test_stays_valid_after_gdal_edits_it(self):
@@ -264,3 +307,75 @@ class Export(ProjectCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class SensorModelPerSession(ProjectCase):
+    """The sensor model kept with each session (schema 3): given at import, shown by sessions, replaced
+    by the calibrated model after `tnav calibrate`; GDAL's validator after each write."""
+
+    SENSOR = ["--sensor", "zero", "--sigma-position", "0.02,0.02,0.05", "--bias-heading", "0.3",
+              "--bias-pitch", "0.15", "--sigma-heading", "0.01", "--sigma-pitch", "0.01",
+              "--sigma-range", "0.02,0.0005"]
+
+    def simulated(self):
+        out = self.path("sim")
+        run("simulate", "survey", "--out", out)
+        return os.path.join(out, "obs.csv"), os.path.join(out, "ref.csv")
+
+    def test_import_keeps_the_model_and_calibrate_uses_the_calibrated_one(self):
+        obs, ref = self.simulated()
+        gpkg = self.path("p.gpkg")
+        run("new", gpkg)
+        run("import", gpkg, obs, "--references", ref, "--session", "s", *self.SENSOR)
+        self.validate(gpkg)
+        session = run_json("sessions", gpkg)[0]
+        model = session["sensor_model"]
+        self.assertEqual(model["heading_deg"], {"bias": 0.3, "sigma": 0.01})
+        self.assertEqual(model["pitch_deg"], {"bias": 0.15, "sigma": 0.01})
+        self.assertIsNone(session["calibrated_sensor_model"])
+        # The figures are the session model's: not the paper's.
+        paper = self.path("paper.gpkg")
+        run("new", paper)
+        run("import", paper, obs, "--references", ref, "--session", "s")
+        under_model = self.targets_json(gpkg)
+        under_paper = self.targets_json(paper)
+        self.assertNotAlmostEqual(under_model[0]["ce90"], under_paper[0]["ce90"], delta=1e-3)
+        # Another model for the session is refused; the same one, or none, is accepted.
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(3, prefix="M"))
+        proc = run("import", gpkg, self.path("more.csv"), "--session", "s", "--sensor", "paper", "--bias-heading",
+                   "1", check=False)
+        self.assertEqual(proc.returncode, 2, proc.stderr)
+        self.assertIn("another sensor model", proc.stderr)
+        run("import", gpkg, self.path("more.csv"), "--session", "s")
+        # Calibrate: the heading and pitch biases are estimated, so the calibrated model keeps only
+        # their uncertainty and every target's CE90 shrinks.
+        before = {t["name"]: t for t in self.targets_json(gpkg)}
+        run("calibrate", gpkg, "--session", "s", "--json")
+        self.validate(gpkg)
+        session = run_json("sessions", gpkg)[0]
+        calibrated = session["calibrated_sensor_model"]
+        self.assertIsNotNone(calibrated)
+        self.assertLess(calibrated["heading_deg"]["bias"], 0.05)
+        self.assertEqual(session["sensor_model"]["heading_deg"]["bias"], 0.3)
+        after = self.targets_json(gpkg)
+        self.assertTrue(all(t["calibrated"] for t in after))
+        for t in after:
+            self.assertLess(t["ce90"], before[t["name"]]["ce90"], t["name"])
+        # Imports after the calibration get the calibrated figures too, and the file stays valid.
+        write_csv(self.path("late.csv"), OBS_HEADER, observation_rows(3, prefix="L"))
+        run("import", gpkg, self.path("late.csv"), "--session", "s")
+        self.validate(gpkg)
+
+    def test_calibrate_without_options_starts_from_the_sessions_model(self):
+        obs, ref = self.simulated()
+        gpkg = self.path("p.gpkg")
+        run("new", gpkg)
+        run("import", gpkg, obs, "--references", ref, "--session", "s", *self.SENSOR)
+        j = run_json("calibrate", gpkg, "--session", "s")
+        self.assertIn("calibration_id", j)
+        db = sqlite3.connect(gpkg)
+        report = json.loads(db.execute("SELECT report_json FROM calibrations").fetchone()[0])
+        db.close()
+        self.assertEqual(report["sensor_model"]["heading_deg"]["sigma"], 0.01)
+        self.assertIn("calibrated_sensor_model", report)
+        self.validate(gpkg)

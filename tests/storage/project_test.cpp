@@ -125,6 +125,15 @@ std::string error_of(const auto& f)
   return "(no error)";
 }
 
+// Targets come from the batch kernel (batch.hpp), within 1e-8 m of the one-observation `locate`:
+// 1e-12 deg is 0.1 um.
+void expect_same_position(const tnav::Geodetic& a, const tnav::Geodetic& b)
+{
+  EXPECT_NEAR(a.lat, b.lat, 1e-12);
+  EXPECT_NEAR(a.lon, b.lon, 1e-12);
+  EXPECT_NEAR(a.h, b.h, 1e-8);
+}
+
 TEST_F(ProjectTest, NewFileIsAGeoPackage13)
 {
   {
@@ -175,15 +184,16 @@ TEST_F(ProjectTest, ImportStoresRawObservationsAndPositionedTargets)
   {
     const tnav::TargetFix f = tnav::locate(rows[i].observation);
     EXPECT_EQ(targets[i].name, rows[i].name);
-    EXPECT_EQ(targets[i].position, f.geodetic);
+    expect_same_position(targets[i].position, f.geodetic);
     EXPECT_LT((targets[i].enu - frame.enu_from_ecef(f.ecef)).norm(), 1e-9);
     EXPECT_EQ(targets[i].observation, rows[i].observation);
     EXPECT_FALSE(targets[i].calibrated);
     const tnav::Accuracy a = tnav::accuracy(tnav::target_covariance(rows[i].observation, tnav::SensorModel::paper()));
     ASSERT_TRUE(targets[i].ce90 && targets[i].le90 && targets[i].sep);
-    EXPECT_EQ(*targets[i].ce90, a.ce90);
-    EXPECT_EQ(*targets[i].le90, a.le90);
-    EXPECT_EQ(*targets[i].sep, a.sep50);
+    // The batch covariance agrees with target_covariance to a relative 1e-12.
+    EXPECT_NEAR(*targets[i].ce90, a.ce90, 1e-9 * a.ce90);
+    EXPECT_NEAR(*targets[i].le90, a.le90, 1e-9 * a.le90);
+    EXPECT_NEAR(*targets[i].sep, a.sep50, 1e-9 * a.sep50);
   }
   const auto sessions = p.sessions();
   ASSERT_EQ(sessions.size(), 1U);
@@ -288,25 +298,25 @@ TEST_F(ProjectTest, ACalibrationIsStoredAndTheTargetsRecomputed)
   for (std::size_t i = 0; i < 2; ++i)
   {
     const tnav::TargetFix f = tnav::locate(tnav::apply(cal, rows[i].observation));
-    EXPECT_EQ(targets[i].position, f.geodetic);
+    expect_same_position(targets[i].position, f.geodetic);
     EXPECT_TRUE(targets[i].calibrated);
     EXPECT_EQ(targets[i].calibration_id, id);
     EXPECT_EQ(targets[i].observation, rows[i].observation) << "raw observations are kept as measured";
   }
   const auto raw = p.targets(std::string("s1"), true);
-  EXPECT_EQ(raw[0].position, tnav::locate(rows[0].observation).geodetic);
+  expect_same_position(raw[0].position, tnav::locate(rows[0].observation).geodetic);
   EXPECT_FALSE(raw[0].calibrated);
 
   // Later imports into the session are positioned with its calibration.
   std::vector<tnav::Sighting> more{sighting("T3", 300, 500, 5)};
   p.import(more, {}, options());
-  EXPECT_EQ(p.targets(std::string("s1")).back().position, tnav::locate(tnav::apply(cal, more[0].observation)).geodetic);
+  expect_same_position(p.targets(std::string("s1")).back().position, tnav::locate(tnav::apply(cal, more[0].observation)).geodetic);
 
   p.remove_calibration("s1");
   EXPECT_FALSE(p.active_calibration("s1"));
   EXPECT_EQ(p.calibrations("s1").size(), 1U);
   const auto back = p.targets(std::string("s1"));
-  EXPECT_EQ(back[0].position, tnav::locate(rows[0].observation).geodetic);
+  expect_same_position(back[0].position, tnav::locate(rows[0].observation).geodetic);
   EXPECT_FALSE(back[0].calibrated);
   EXPECT_TRUE(p.check_integrity().ok);
 }
@@ -348,15 +358,123 @@ TEST_F(ProjectTest, AFirstSchemaFileMigrates)
   }
   {
     Project p = Project::open(path("old.gpkg"));
-    EXPECT_EQ(p.schema_version(), 2);
+    EXPECT_EQ(p.schema_version(), tnav::storage::kSchemaVersion);
     EXPECT_EQ(p.targets(std::nullopt).size(), 2U);
     EXPECT_TRUE(p.targets(std::nullopt)[0].ce90) << "the migration recomputes the targets";
     EXPECT_TRUE(p.check_integrity().ok);
   }
   RawDb db(path("old.gpkg"));
-  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "2");
+  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"),
+    std::to_string(tnav::storage::kSchemaVersion));
   EXPECT_EQ(db.integer("SELECT count(*) FROM pragma_table_info('targets') WHERE name IN ('ce90', 'le90', 'sep')"), 3);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM pragma_table_info('sessions') WHERE name LIKE 'sensor_%'"), 14);
   EXPECT_FALSE(fs::exists(path("old.gpkg.schema1.bak")));
+}
+
+TEST_F(ProjectTest, ASecondSchemaFileMigratesWithThePapersModel)
+{
+  // A file made by schema 2 (the DDL tnav wrote before the sensor model was kept), with a
+  // calibration, as tnav 2 left it: figures under the paper's model.
+  std::vector<double> ce90_before;
+  {
+    Project p = Project::create(path("v2.gpkg"), {.schema_version = 2, .name = {}});
+    p.import(survey(), references(), options());
+    tnav::Calibration cal;
+    cal.heading_bias = 0.1;
+    p.store_calibration("s1", "exact", cal, 0.01, "{}");
+    for (const auto& t : p.targets(std::nullopt))
+    {
+      ce90_before.push_back(t.ce90.value_or(-1));
+    }
+  }
+  {
+    RawDb db(path("v2.gpkg"));
+    EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "2");
+    EXPECT_EQ(db.integer("SELECT count(*) FROM pragma_table_info('sessions') WHERE name LIKE 'sensor_%'"), 0);
+  }
+  {
+    const Project ro = Project::open(path("v2.gpkg"), tnav::storage::OpenMode::read_only);
+    EXPECT_EQ(ro.schema_version(), 2);
+    EXPECT_EQ(ro.sessions().at(0).sensor_model.heading.bias, 0.2) << "schema 2 reads as the paper's model";
+  }
+  {
+    Project p = Project::open(path("v2.gpkg"));
+    EXPECT_EQ(p.schema_version(), 3);
+    const auto s = p.session("s1");
+    EXPECT_EQ(tnav::systematic_variances(s.sensor_model), tnav::systematic_variances(tnav::SensorModel::paper()));
+    EXPECT_EQ(tnav::random_variances(s.sensor_model), tnav::random_variances(tnav::SensorModel::paper()));
+    EXPECT_FALSE(s.calibrated_model) << "a calibration stored before schema 3 has no model of its own";
+    const auto targets = p.targets(std::nullopt);
+    ASSERT_EQ(targets.size(), ce90_before.size());
+    for (std::size_t i = 0; i < targets.size(); ++i)
+    {
+      EXPECT_NEAR(*targets[i].ce90, ce90_before[i], 1e-12) << "recomputed under the same (paper's) model";
+    }
+    EXPECT_TRUE(p.check_integrity().ok);
+  }
+  RawDb db(path("v2.gpkg"));
+  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "3");
+  EXPECT_EQ(db.real("SELECT sensor_heading_bias_deg FROM sessions"), 0.2);
+  EXPECT_EQ(db.real("SELECT sensor_range_bias_fraction FROM sessions"), 0.0015);
+  EXPECT_EQ(db.text("SELECT sensor_heading_bias_deg IS NULL FROM calibrations"), "1");
+  EXPECT_FALSE(fs::exists(path("v2.gpkg.schema2.bak")));
+}
+
+TEST_F(ProjectTest, TheSessionsSensorModelGivesTheFiguresAndACalibrationsModelReplacesIt)
+{
+  Project p = Project::create(path("p.gpkg"));
+  tnav::SensorModel model;
+  model.east.sigma = 0.05;
+  model.north.sigma = 0.05;
+  model.heading.bias = 0.5;
+  model.pitch.bias = 0.2;
+  model.range.constant.sigma = 0.02;
+  auto o = options();
+  o.sensor_model = model;
+  const auto rows = survey();
+  p.import(rows, references(), o);
+  const auto s = p.session("s1");
+  EXPECT_EQ(tnav::systematic_variances(s.sensor_model), tnav::systematic_variances(model));
+  EXPECT_EQ(tnav::random_variances(s.sensor_model), tnav::random_variances(model));
+  const auto figures = [&](const tnav::SensorModel& m, std::size_t i) {
+    return tnav::target_figures(tnav::target_covariance(rows[i].observation, m));
+  };
+  auto targets = p.targets(std::string("s1"));
+  for (std::size_t i = 0; i < 2; ++i)
+  {
+    EXPECT_NEAR(*targets[i].ce90, figures(model, i).ce90, 1e-9);
+    EXPECT_NEAR(*targets[i].le90, figures(model, i).le90, 1e-9);
+    EXPECT_NEAR(*targets[i].sep, figures(model, i).sep50, 1e-9);
+  }
+  // Another model for the same session is refused; none, or the same, is accepted.
+  auto other = options();
+  other.sensor_model = tnav::SensorModel::paper();
+  const std::vector<tnav::Sighting> more{sighting("T9", 10, 500, 9)};
+  EXPECT_NE(error_of([&] { (void)p.import(more, {}, other); }).find("another sensor model"), std::string::npos);
+  EXPECT_EQ(p.import(more, {}, options()).targets, 1);
+
+  // A calibration stored with its model: the targets' figures follow it.
+  tnav::SensorModel after = model;
+  after.heading.bias = 0.01;
+  after.pitch.bias = 0.01;
+  tnav::Calibration cal;
+  cal.heading_bias = 0.4;
+  const std::int64_t id = p.store_calibration("s1", "full", cal, 0.01, "{}", after);
+  EXPECT_EQ(tnav::systematic_variances(*p.session("s1").calibrated_model), tnav::systematic_variances(after));
+  targets = p.targets(std::string("s1"));
+  for (std::size_t i = 0; i < 2; ++i)
+  {
+    EXPECT_EQ(targets[i].calibration_id, id);
+    const tnav::Observation corrected = tnav::apply(cal, rows[i].observation);
+    const auto f = tnav::target_figures(tnav::target_covariance(corrected, after));
+    EXPECT_NEAR(*targets[i].ce90, f.ce90, 1e-9);
+    EXPECT_NEAR(*targets[i].sep, f.sep50, 1e-9);
+    EXPECT_LT(*targets[i].ce90, figures(model, i).ce90) << "the calibration removed most of the attitude error";
+  }
+  // Removing it goes back to the session's model.
+  p.remove_calibration("s1");
+  EXPECT_FALSE(p.session("s1").calibrated_model);
+  EXPECT_NEAR(*p.targets(std::string("s1"))[0].ce90, figures(model, 0).ce90, 1e-9);
 }
 
 TEST_F(ProjectTest, RefusesNewerAndForeignFiles)

@@ -21,6 +21,7 @@
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/types.hpp>
+#include <tnav/core/uncertainty.hpp>
 
 #include <cstdint>
 #include <filesystem>
@@ -34,8 +35,10 @@ namespace tnav::storage
 {
 
 /// tnav's project schema version, kept in `app_meta` (the GeoPackage `user_version` is taken).
-/// 1: the first schema. 2: uncertainty columns on targets (ce90, le90, sep).
-inline constexpr int kSchemaVersion = 2;
+/// 1: the first schema. 2: uncertainty columns on targets (ce90, le90, sep). 3: the sensor model
+/// of each session and of each calibration (`sensor_*` columns; sessions of older files get the
+/// paper's model, under which their figures were computed).
+inline constexpr int kSchemaVersion = 3;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
@@ -56,6 +59,11 @@ struct SessionInfo
   std::int64_t targets = 0;      ///< target features
   std::int64_t references = 0;   ///< reference points
   std::optional<std::string> calibration; ///< method of the active calibration, if any
+  /// The sensor model the session was imported with (the paper's for sessions made before schema 3).
+  SensorModel sensor_model = SensorModel::paper();
+  /// The model after the active calibration (`calibrated_model`), under which the session's targets'
+  /// figures are computed; none without a calibration or for one stored before schema 3.
+  std::optional<SensorModel> calibrated_model;
 };
 
 /// One target feature.
@@ -107,7 +115,10 @@ struct ImportOptions
   std::string source;
   /// Name of the reference point source, used in messages.
   std::string references_source;
-  /// Compute each target's CE90, LE90 and SEP under the paper's sensor model. Without, those
+  /// The sensor model of a new session (none: the paper's). For an existing session it must equal
+  /// the session's stored model (none: the stored one is used).
+  std::optional<SensorModel> sensor_model;
+  /// Compute each target's CE90, LE90 and SEP under the session's sensor model. Without, those
   /// columns stay NULL until the session's targets are recomputed (store or remove a calibration,
   /// `recompute_targets`); the uncertainty is most of an import's time.
   bool uncertainty = true;
@@ -184,9 +195,12 @@ public:
 
   /// Stores a calibration of `session` with its method, estimator report (JSON text) and the time
   /// (now), makes it the session's active calibration, and recomputes the session's targets from
-  /// the raw observations with `tnav::apply` + `tnav::locate`. One transaction. Returns its id.
+  /// the raw observations with `tnav::apply` + `tnav::locate`; their figures under
+  /// `calibrated_model` (kept with the calibration), or the session's model when none is given.
+  /// One transaction. Returns its id.
   std::int64_t store_calibration(const std::string& session, const std::string& method,
-    const Calibration& calibration, double residual_rms_m, const std::string& report_json);
+    const Calibration& calibration, double residual_rms_m, const std::string& report_json,
+    const std::optional<SensorModel>& calibrated_model = std::nullopt);
   /// Deactivates the session's calibration (kept in the history) and recomputes raw targets.
   void remove_calibration(const std::string& session);
   [[nodiscard]] std::optional<StoredCalibration> active_calibration(const std::string& session) const;
