@@ -7,12 +7,14 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/pairs.hpp>
 #include <tnav/core/uncertainty.hpp>
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <memory>
 
@@ -127,33 +129,77 @@ void run_measure(const MeasureOptions& o)
       .print();
     return;
   }
-  auto out = nlohmann::ordered_json::array();
-  std::string text = fmt::format("{:<16} {:<16} {:>14} {:>14} {:>12} {:>12} {:>11}\n", "from", "to", "slant (m)",
-    "horizontal (m)", "dh (m)", "azimuth", "elevation");
-  for (std::size_t i = 0; i < order.size(); ++i)
+  // Every pair through the batch path (core pairs.hpp), on every hardware thread; the JSON is
+  // written as text, one object a pair, with the keys and numbers measure_json gives (shortest
+  // round-trip digits, NaN as null).
+  std::vector<Geodetic> positions;
+  std::vector<Observation> observations;
+  for (const storage::TargetRow* t : order)
   {
-    for (std::size_t j = i + 1; j < order.size(); ++j)
+    positions.push_back(t->position);
+    observations.push_back(t->observation);
+  }
+  const std::vector<PairMeasure> pairs =
+    measure_all_pairs(positions, observations, SensorModel::paper(), BatchOptions{.threads = 0});
+  fmt::memory_buffer buffer;
+  const auto out = std::back_inserter(buffer);
+  if (o.json)
+  {
+    std::vector<std::string> names;
+    for (const storage::TargetRow* t : order)
     {
-      const Inverse inv = inverse(order[i]->position, order[j]->position);
-      if (o.json)
+      names.push_back(nlohmann::json(t->name).dump());
+    }
+    const auto number = [&out](double v) {
+      if (std::isfinite(v))
       {
-        out.push_back(measure_json(*order[i], *order[j], inv));
+        fmt::format_to(out, "{}", v);
       }
       else
       {
-        text += fmt::format("{:<16} {:<16} {:>14.4f} {:>14.4f} {:>12.4f} {:>12.6f} {:>11.6f}\n", order[i]->name,
-          order[j]->name, inv.slant_range, inv.horizontal_range, inv.height_difference, inv.azimuth, inv.elevation);
+        fmt::format_to(out, "null");
       }
+    };
+    fmt::format_to(out, "[");
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+    {
+      const PairMeasure& m = pairs[k];
+      fmt::format_to(out, "{}{{\"from\":{},\"to\":{},\"slant_range\":", k == 0 ? "" : ",", names[m.from], names[m.to]);
+      number(m.inverse.slant_range);
+      fmt::format_to(out, ",\"horizontal_range\":");
+      number(m.inverse.horizontal_range);
+      fmt::format_to(out, ",\"height_difference\":");
+      number(m.inverse.height_difference);
+      fmt::format_to(out, ",\"azimuth\":");
+      number(m.inverse.azimuth);
+      fmt::format_to(out, ",\"elevation\":");
+      number(m.inverse.elevation);
+      fmt::format_to(out, ",\"sigma\":{{\"slant_range\":");
+      number(m.sigma.slant_range);
+      fmt::format_to(out, ",\"horizontal_range\":");
+      number(m.sigma.horizontal_range);
+      fmt::format_to(out, ",\"height_difference\":");
+      number(m.sigma.height_difference);
+      fmt::format_to(out, ",\"azimuth\":");
+      number(m.sigma.azimuth);
+      fmt::format_to(out, ",\"elevation\":");
+      number(m.sigma.elevation);
+      fmt::format_to(out, "}}}}");
     }
-  }
-  if (o.json)
-  {
-    print_json(out);
+    fmt::format_to(out, "]\n");
   }
   else
   {
-    std::cout << text;
+    fmt::format_to(out, "{:<16} {:<16} {:>14} {:>14} {:>12} {:>12} {:>11}\n", "from", "to", "slant (m)",
+      "horizontal (m)", "dh (m)", "azimuth", "elevation");
+    for (const PairMeasure& m : pairs)
+    {
+      fmt::format_to(out, "{:<16} {:<16} {:>14.4f} {:>14.4f} {:>12.4f} {:>12.6f} {:>11.6f}\n", order[m.from]->name,
+        order[m.to]->name, m.inverse.slant_range, m.inverse.horizontal_range, m.inverse.height_difference,
+        m.inverse.azimuth, m.inverse.elevation);
+    }
   }
+  std::cout.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
 }
 
 } // namespace

@@ -8,6 +8,7 @@
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/pairs.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/geometry.hpp>
@@ -261,9 +262,41 @@ void BM_TnavImportWithoutUncertainty(benchmark::State& state)
   tnav_import(state, false);
 }
 
-// What `tnav measure --all --json` computes for 1e3 targets: 499500 pairs, each an inverse and its
-// uncertainty.
+// What `tnav measure --all` computes for 1e3 targets (499500 pairs, each an inverse and its
+// uncertainty), through the batch path it uses (tnav::measure_all_pairs, every hardware thread),
+// from opening the project to the table in memory.
 void BM_MeasureAll1000(benchmark::State& state)
+{
+  const fs::path file = fresh_file("measure_batch.gpkg");
+  {
+    tnav::storage::Project project = tnav::storage::Project::create(file);
+    tnav::storage::ImportOptions options;
+    options.session = "bench";
+    project.import(sightings(1000), {}, options);
+  }
+  const tnav::SensorModel model = tnav::SensorModel::paper();
+  std::size_t pairs = 0;
+  for (auto _ : state)
+  {
+    const tnav::storage::Project project = tnav::storage::Project::open(file, tnav::storage::OpenMode::read_only);
+    const auto targets = project.targets(std::nullopt);
+    std::vector<tnav::Geodetic> positions;
+    std::vector<tnav::Observation> observations;
+    for (const auto& t : targets)
+    {
+      positions.push_back(t.position);
+      observations.push_back(t.observation);
+    }
+    const auto table =
+      tnav::measure_all_pairs(positions, observations, model, {.threads = static_cast<unsigned>(state.range(0))});
+    benchmark::DoNotOptimize(table.data());
+    pairs = table.size();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pairs));
+}
+
+// The same, pair by pair as `tnav measure` did before the batch path (one thread).
+void BM_MeasureAll1000PairByPair(benchmark::State& state)
 {
   const fs::path file = fresh_file("measure.gpkg");
   {
@@ -300,7 +333,8 @@ BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_MeasureAll1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_MeasureAll1000PairByPair)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_MeasureAll1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 class RatioReporter : public benchmark::ConsoleReporter
 {
@@ -348,7 +382,9 @@ int main(int argc, char** argv)
   const double rows = reporter.rate["BM_BareSqliteInsertProjectRows/real_time"];
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
-  const double pairs = reporter.rate["BM_MeasureAll1000/iterations:1/real_time"];
+  const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
+  const double pairs_1 = reporter.rate["BM_MeasureAll1000/1/iterations:1/real_time"];
+  const double pairs_2 = reporter.rate["BM_MeasureAll1000/2/iterations:1/real_time"];
   if (bare > 0 && full > 0 && plain > 0)
   {
     std::printf("\nobservations per second: bare SQLite insert %.3g, tnav import without uncertainty %.3g, "
@@ -363,10 +399,12 @@ int main(int argc, char** argv)
         rows, plain / rows);
     }
   }
-  if (pairs > 0)
+  if (pairs_1 > 0)
   {
-    std::printf("measure --all, 1000 targets: %.3g pairs per second, %.2f s for the 499500 pairs\n", pairs,
-      499500.0 / pairs);
+    std::printf("measure --all, 1000 targets (open, read, 499500 pairs): batch path %.3g pairs per second on 1 thread "
+                "(%.2f s), %.3g on 2 (%.2f s, x%.2f); pair by pair %.3g (%.2f s); batch / pair by pair x%.2f\n",
+      pairs_1, 499500.0 / pairs_1, pairs_2, 499500.0 / pairs_2, pairs_2 / pairs_1, pairs_old, 499500.0 / pairs_old,
+      pairs_1 / pairs_old);
   }
   fs::remove_all(fs::temp_directory_path() / ("tnav_bench_import_" + std::to_string(::getpid())));
   benchmark::Shutdown();
