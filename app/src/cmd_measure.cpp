@@ -143,6 +143,14 @@ void run_measure(const MeasureOptions& o)
     measure_all_pairs(positions, observations, SensorModel::paper(), BatchOptions{.threads = 0});
   fmt::memory_buffer buffer;
   const auto out = std::back_inserter(buffer);
+  // Written out a megabyte at a time: the JSON of 1e3 targets is 1e8 bytes.
+  const auto flush = [&buffer](bool force) {
+    if (force || buffer.size() > (std::size_t{1} << 20))
+    {
+      std::cout.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      buffer.clear();
+    }
+  };
   if (o.json)
   {
     std::vector<std::string> names;
@@ -185,6 +193,7 @@ void run_measure(const MeasureOptions& o)
       fmt::format_to(out, ",\"elevation\":");
       number(m.sigma.elevation);
       fmt::format_to(out, "}}}}");
+      flush(false);
     }
     fmt::format_to(out, "]\n");
   }
@@ -197,9 +206,10 @@ void run_measure(const MeasureOptions& o)
       fmt::format_to(out, "{:<16} {:<16} {:>14.4f} {:>14.4f} {:>12.4f} {:>12.6f} {:>11.6f}\n", order[m.from]->name,
         order[m.to]->name, m.inverse.slant_range, m.inverse.horizontal_range, m.inverse.height_difference,
         m.inverse.azimuth, m.inverse.elevation);
+      flush(false);
     }
   }
-  std::cout.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  flush(true);
 }
 
 } // namespace
