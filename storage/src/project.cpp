@@ -17,8 +17,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <map>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 namespace tnav::storage
@@ -95,20 +97,17 @@ void bind_point(Statement& s, int index, const Geodetic& g)
 // The uncertainty figures of one target (metres): CE90, LE90 and SEP (50 %).
 using Figures = TargetFigures;
 
-// Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
-// kernel, batch figures), on every hardware thread.
-void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
-  const SensorModel& model, bool with_uncertainty = true)
+// The figures of each target under `model`: the covariance kernel, then the batch figures, on
+// every hardware thread.
+void compute_figures(std::span<const Observation> corrected, std::vector<Figures>& figures, const SensorModel& model)
 {
   const std::size_t n = corrected.size();
-  fixes.resize(n);
   figures.assign(n, Figures{});
-  const BatchOptions batch{.threads = 0};
-  locate(corrected, std::span(fixes), batch);
-  if (!with_uncertainty || n == 0)
+  if (n == 0)
   {
     return;
   }
+  const BatchOptions batch{.threads = 0};
   // Columns: heading, pitch, range in; the six covariance entries; the three figures.
   std::vector<double> col(12 * n);
   const auto column = [&](std::size_t k) { return std::span(col.data() + k * n, n); };
@@ -129,6 +128,23 @@ void position_all(std::span<const Observation> corrected, std::vector<TargetFix>
   for (std::size_t i = 0; i < n; ++i)
   {
     figures[i] = {out.ce90[i], out.le90[i], out.sep50[i]};
+  }
+}
+
+// Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
+// kernel, batch figures), on every hardware thread.
+void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
+  const SensorModel& model, bool with_uncertainty = true)
+{
+  fixes.resize(corrected.size());
+  locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
+  if (with_uncertainty)
+  {
+    compute_figures(corrected, figures, model);
+  }
+  else
+  {
+    figures.assign(corrected.size(), Figures{});
   }
 }
 
@@ -563,6 +579,9 @@ ImportResult Project::import(
   }
   const std::int64_t session = result.session_id;
 
+  detail::Bounds target_bounds;
+  detail::Bounds observer_bounds;
+  detail::Bounds reference_bounds;
   // Reference points: new ones are added; one already in the session must be identical.
   std::set<std::string> reference_names;
   {
@@ -594,6 +613,7 @@ ImportResult Project::import(
         continue;
       }
       existing.reset();
+      reference_bounds.add(r.position.lon, r.position.lat);
       bind_point(insert, 1, r.position);
       insert.bind(2, session).bind(3, r.name).bind(4, options.session);
       insert.bind(5, r.position.lat).bind(6, r.position.lon).bind(7, r.position.h).bind(8, r.sigma);
@@ -683,13 +703,62 @@ ImportResult Project::import(
     corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
   }
   std::vector<TargetFix> fixes;
-  std::vector<Figures> figures;
-  position_all(corrected, fixes, figures, p.figures_model(session, cal), options.uncertainty);
+  std::vector<Figures> figures(sightings.size());
+  position_all(corrected, fixes, figures, SensorModel{}, false);
+  // The figures (most of the computing) on worker threads while this one writes the observations
+  // and the observer positions; the targets, which need them, are written after.
+  const SensorModel model = p.figures_model(session, cal);
+  std::exception_ptr figures_error;
+  std::jthread figure_worker;
+  if (options.uncertainty)
+  {
+    figure_worker = std::jthread([&corrected, &figures, &model, &figures_error] {
+      try
+      {
+        compute_figures(corrected, figures, model);
+      }
+      catch (...)
+      {
+        figures_error = std::current_exception();
+      }
+    });
+  }
 
   Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
                              "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
                                   "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  std::vector<std::int64_t> ids(sightings.size());
+  std::vector<std::string> times(sightings.size());
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Sighting& s = sightings[i];
+    const Observation& o = s.observation;
+    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
+    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
+    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
+    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
+    obs.run();
+    ids[i] = db.last_insert_rowid();
+    times[i] = format_time_iso8601(o.time);
+
+    observer_bounds.add(o.observer.lon, o.observer.lat);
+    bind_point(observer, 1, o.observer);
+    observer.bind(2, session).bind(3, ids[i]).bind(4, options.session).bind(5, s.name).bind(6, times[i]);
+    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
+    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
+    observer.run();
+    ++result.observations;
+  }
+  if (figure_worker.joinable())
+  {
+    figure_worker.join();
+  }
+  if (figures_error)
+  {
+    std::rethrow_exception(figures_error);
+  }
+
   // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
   Statement target = db.prepare(p.schema >= 2
                                   ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
@@ -701,25 +770,13 @@ ImportResult Project::import(
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
-    const Observation& o = s.observation;
-    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
-    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
-    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
-    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
-    obs.run();
-    const std::int64_t id = db.last_insert_rowid();
-    const std::string time = format_time_iso8601(o.time);
-
-    bind_point(observer, 1, o.observer);
-    observer.bind(2, session).bind(3, id).bind(4, options.session).bind(5, s.name).bind(6, time);
-    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
-    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
-    observer.run();
-
     if (s.kind == SightingKind::target)
     {
+      const std::int64_t id = ids[i];
+      const std::string& time = times[i];
       const TargetFix& f = fixes[i];
       const Vector3 enu = frame.enu_from_ecef(f.ecef);
+      target_bounds.add(f.geodetic.lon, f.geodetic.lat);
       bind_point(target, 1, f.geodetic);
       target.bind(2, session).bind(3, id).bind(4, s.name).bind(5, options.session).bind(6, time);
       target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
@@ -744,12 +801,11 @@ ImportResult Project::import(
       target.run();
       ++result.targets;
     }
-    ++result.observations;
   }
-  for (const std::string_view table : detail::kFeatureTables)
-  {
-    detail::touch_contents(db, table);
-  }
+  // The layers' extents grow by the rows added (no scan of the tables).
+  detail::touch_contents_added(db, "targets", target_bounds);
+  detail::touch_contents_added(db, "observer_positions", observer_bounds);
+  detail::touch_contents_added(db, "reference_points", reference_bounds);
   detail::touch_contents(db, "observations");
   detail::touch_contents(db, "sessions");
   tx.commit();

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 #include <string>
 
@@ -339,6 +341,46 @@ void register_sql_functions(Connection& db)
       fail(db.handle(), rc, db.file(), fmt::format("registering the SQL function {}", fn.name));
     }
   }
+}
+
+void Bounds::add(double x, double y)
+{
+  if (!(std::isfinite(x) && std::isfinite(y)))
+  {
+    return; // ST_MinX and friends skip such points too (NULL geometries aside, tnav writes none)
+  }
+  if (empty)
+  {
+    min_x = max_x = x;
+    min_y = max_y = y;
+    empty = false;
+    return;
+  }
+  min_x = std::min(min_x, x);
+  max_x = std::max(max_x, x);
+  min_y = std::min(min_y, y);
+  max_y = std::max(max_y, y);
+}
+
+void touch_contents_added(Connection& db, std::string_view table, const Bounds& added)
+{
+  if (added.empty)
+  {
+    db.prepare("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now') WHERE table_name = ?")
+      .bind(1, table)
+      .run();
+    return;
+  }
+  // An empty layer has NULL bounds: coalesce takes the new rows' then.
+  db.prepare("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now'), "
+             "min_x = min(coalesce(min_x, ?1), ?1), max_x = max(coalesce(max_x, ?2), ?2), "
+             "min_y = min(coalesce(min_y, ?3), ?3), max_y = max(coalesce(max_y, ?4), ?4) WHERE table_name = ?5")
+    .bind(1, added.min_x)
+    .bind(2, added.max_x)
+    .bind(3, added.min_y)
+    .bind(4, added.max_y)
+    .bind(5, table)
+    .run();
 }
 
 void touch_contents(Connection& db, std::string_view table)

@@ -45,4 +45,20 @@ void register_sql_functions(Connection& db);
 /// names above, never user input.
 void touch_contents(Connection& db, std::string_view table);
 
+/// Longitude and latitude bounds of rows added to a feature table (degrees).
+struct Bounds
+{
+  double min_x = 0;
+  double max_x = 0;
+  double min_y = 0;
+  double max_y = 0;
+  bool empty = true;
+
+  void add(double x, double y);
+};
+
+/// As touch_contents after rows within `added` were inserted (and none deleted or moved): the
+/// extent grows to include them, without reading the table.
+void touch_contents_added(Connection& db, std::string_view table, const Bounds& added);
+
 } // namespace tnav::storage::detail

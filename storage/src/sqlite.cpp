@@ -51,6 +51,11 @@ void fail(sqlite3* db, int rc, std::string_view file, std::string_view doing)
 Connection::Connection(const std::string& file, int flags)
   : file_(file)
 {
+  // Without memory statistics SQLite's allocator takes no global mutex (7 % of an import's time
+  // in a profile). sqlite3_config only works before SQLite initialises: when something in the
+  // process opened a database first it returns SQLITE_MISUSE and changes nothing, which is fine.
+  static const int memstatus = sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+  (void)memstatus;
   const int rc = sqlite3_open_v2(file.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK)
   {

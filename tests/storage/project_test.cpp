@@ -213,6 +213,36 @@ TEST_F(ProjectTest, ImportStoresRawObservationsAndPositionedTargets)
   EXPECT_EQ(db.text("SELECT length(last_change) FROM gpkg_contents WHERE table_name = 'targets'"), "24");
 }
 
+TEST_F(ProjectTest, ImportsGrowTheExtentsToWhatAScanGives)
+{
+  // An import updates the extents from the rows it adds, without a scan: after several imports
+  // (one of them a second session far away) they equal the bounds a scan of the geometries gives.
+  Project p = Project::create(path("p.gpkg"));
+  p.import(survey(), references(), options());
+  std::vector<tnav::Sighting> far{sighting("F1", 10, 700, 2), sighting("F2", 250, 900, 3)};
+  for (auto& s : far)
+  {
+    s.observation.observer = {-33.8, 151.2, 20};
+  }
+  p.import(far, {}, options("s2"));
+  const std::vector<tnav::Sighting> late{sighting("T3", 300, 1500, 7)};
+  p.import(late, {}, options());
+  RawDb db(path("p.gpkg"));
+  // The scan reads each layer's lon and lat columns (RawDb has no ST_* functions); they hold the
+  // geometries' x and y.
+  const std::vector<std::pair<std::string, std::string>> bounds{
+    {"min_x", "min(lon)"}, {"max_x", "max(lon)"}, {"min_y", "min(lat)"}, {"max_y", "max(lat)"}};
+  for (const std::string table : {"targets", "observer_positions", "reference_points"})
+  {
+    for (const auto& [column, scan] : bounds)
+    {
+      EXPECT_EQ(db.real("SELECT " + column + " FROM gpkg_contents WHERE table_name = '" + table + "'"),
+        db.real("SELECT " + scan + " FROM " + table))
+        << table << ' ' << column;
+    }
+  }
+}
+
 TEST_F(ProjectTest, ABadRowImportsNothing)
 {
   Project p = Project::create(path("p.gpkg"));
