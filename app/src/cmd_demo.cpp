@@ -10,6 +10,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "scene_source.hpp"
+#include "sensor_options.hpp"
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/error.hpp>
@@ -277,6 +278,7 @@ void run_demo(const DemoOptions& o)
     import.session = kSession;
     import.source = obs_csv.string();
     import.references_source = ref_csv.string();
+    import.sensor_model = survey.model;
     progress.phase("demo: importing into the project file");
     const storage::ImportResult imported = project.import(survey.sightings, survey.references, import);
     say(fmt::format("2. imported {} observations ({} targets) and {} reference points into session '{}'\n",
@@ -297,8 +299,11 @@ void run_demo(const DemoOptions& o)
     calibration = calibrate(pair_references(sightings, references, obs_csv.string()), CalibrationMethod::full,
       unknowns, survey.model);
     nlohmann::ordered_json report = to_json(calibration);
+    const SensorModel after_model = calibrated_model(survey.model, calibration);
+    report["sensor_model"] = to_json(survey.model);
+    report["calibrated_sensor_model"] = to_json(after_model);
     project.store_calibration(kSession, std::string(to_string(calibration.method)), calibration.calibration,
-      calibration.residual_rms_m, report.dump());
+      calibration.residual_rms_m, report.dump(), after_model);
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
     result = compare(survey, before, after);
   }

@@ -4,6 +4,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "project_io.hpp"
+#include "sensor_options.hpp"
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
@@ -29,6 +30,7 @@ struct ImportCmdOptions
   std::string session;
   bool allow_duplicates = false;
   bool json = false;
+  SensorOptions sensor;
 };
 
 struct Observations
@@ -76,6 +78,8 @@ Observations read_observations(const std::string& path, Progress& progress)
 void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
+  const std::optional<SensorModel> model =
+    given(o.sensor) ? std::optional<SensorModel>(sensor_model_from(o.sensor)) : std::nullopt;
   Progress progress(fmt::format("import: reading {}", o.observations));
   const Observations observations = read_observations(o.observations, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
@@ -87,6 +91,7 @@ void run_import(const ImportCmdOptions& o)
   options.allow_duplicates = o.allow_duplicates;
   options.source = o.observations;
   options.references_source = o.references;
+  options.sensor_model = model;
   progress.phase(fmt::format("import: storing {} observations", sightings.size()));
   const storage::ImportResult r = project.import(sightings, references, options);
   progress.done();
@@ -126,6 +131,9 @@ void add_import(CLI::App& app)
     "Import observations identical to ones already in the session");
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: session, created_session, observations, targets, references");
+  add_sensor_options(*cmd, opts->sensor);
+  cmd->footer("The sensor options give a new session's model (kept with it; default: the paper's), under which "
+              "the targets' CE90, LE90 and SEP are computed; for an existing session they must repeat its model.");
   cmd->callback([opts] { run_import(*opts); });
 }
 

@@ -254,7 +254,22 @@ void run_survey(const SurveyOptions& o)
       throw Error(fmt::format("{}: no such file, FIFO or device (expected the stream for --input)", o.input));
     }
   }
-  const SensorModel model = sensor_model_from(o.sensor);
+  // The session's own sensor model when it exists; the options (or the paper's) for a new one.
+  SensorModel model = sensor_model_from(o.sensor);
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    if (s.name == session)
+    {
+      if (given(o.sensor) && to_json(model) != to_json(s.sensor_model))
+      {
+        throw UsageError(fmt::format("{}: session '{}' was imported with another sensor model (expected the same "
+                                     "sensor options as before, or none to use the session's; `tnav sessions --json` "
+                                     "shows it)",
+          o.file, session));
+      }
+      model = s.sensor_model;
+    }
+  }
   SurveyShell shell(std::move(project), session, model, o.input);
   LineReader reader(LineReader::default_history(o.file));
 

@@ -432,6 +432,7 @@ void SurveyShell::cmd_reference(const std::vector<std::string>& args)
   o.session = session_;
   o.source = "survey";
   o.references_source = fmt::format("survey:{}", line_);
+  o.sensor_model = model_;
   const storage::ImportResult result = project_.import({}, std::span(&r, 1), o);
   dirty_ = true;
   std::cout << fmt::format("reference {} at {:.10f},{:.10f},{:.6f} (sigma {} m){}\n", r.name, r.position.lat,
@@ -499,6 +500,7 @@ void SurveyShell::store(Sighting sighting, const std::string& source, const std:
   storage::ImportOptions o;
   o.session = session_;
   o.source = source;
+  o.sensor_model = model_;
   project_.import(std::span(&sighting, 1), {}, o);
   dirty_ = true;
   const std::optional<std::int64_t> id = project_.last_observation_id(session_);
@@ -706,7 +708,9 @@ void SurveyShell::cmd_uncertainty(const std::vector<std::string>& args)
     args.size() == 2 ? latest.find(args[1], project_.file().string(), fmt::format("session '{}'", session_)) : rows.back();
   const std::optional<storage::StoredCalibration> cal = project_.active_calibration(session_);
   const Observation corrected = cal && t.calibrated ? apply(cal->calibration, t.observation) : t.observation;
-  const Covariance3 c = target_covariance(corrected, model_);
+  // A calibrated target's figures are under the calibrated model, as the stored ones are.
+  const SensorModel model = t.calibrated ? project_.session(session_).calibrated_model.value_or(model_) : model_;
+  const Covariance3 c = target_covariance(corrected, model);
   const Accuracy a = accuracy(c);
   const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
   Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
@@ -747,8 +751,10 @@ void SurveyShell::cmd_calibrate(const std::vector<std::string>& in)
   const CalibrationResult result = calibrate(pairs, method, unknowns, model_);
   nlohmann::ordered_json report = to_json(result);
   report["sensor_model"] = to_json(model_);
+  const SensorModel after = calibrated_model(model_, result);
+  report["calibrated_sensor_model"] = to_json(after);
   const std::int64_t id = project_.store_calibration(
-    session_, std::string(to_string(result.method)), result.calibration, result.residual_rms_m, report.dump());
+    session_, std::string(to_string(result.method)), result.calibration, result.residual_rms_m, report.dump(), after);
   dirty_ = true;
   if (json)
   {

@@ -3,6 +3,7 @@
 #include "schema.hpp"
 #include "sqlite.hpp"
 
+#include <tnav/core/batch.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -10,13 +11,13 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <map>
 #include <set>
 #include <thread>
@@ -94,48 +95,67 @@ void bind_point(Statement& s, int index, const Geodetic& g)
 }
 
 // The uncertainty figures of one target (metres): CE90, LE90 and SEP (50 %).
-struct Figures
-{
-  double ce90 = 0;
-  double le90 = 0;
-  double sep = 0;
-};
+using Figures = TargetFigures;
 
-// Targets and their figures under the paper's sensor model, split across the hardware threads.
+// The figures of each target under `model`: the covariance kernel, then the batch figures, on
+// every hardware thread.
+void compute_figures(std::span<const Observation> corrected, std::vector<Figures>& figures, const SensorModel& model)
+{
+  const std::size_t n = corrected.size();
+  figures.assign(n, Figures{});
+  if (n == 0)
+  {
+    return;
+  }
+  const BatchOptions batch{.threads = 0};
+  // Columns: heading, pitch, range in; the six covariance entries; the three figures.
+  std::vector<double> col(12 * n);
+  const auto column = [&](std::size_t k) { return std::span(col.data() + k * n, n); };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    col[i] = corrected[i].attitude.heading;
+    col[n + i] = corrected[i].attitude.pitch;
+    col[2 * n + i] = corrected[i].range;
+  }
+  ObservationColumns in;
+  in.heading = column(0);
+  in.pitch = column(1);
+  in.range = column(2);
+  const CovarianceColumns cov{column(3), column(4), column(5), column(6), column(7), column(8)};
+  target_covariance(in, model, cov, batch);
+  const FigureColumns out{column(9), column(10), column(11)};
+  accuracy_figures(cov, out, batch);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    figures[i] = {out.ce90[i], out.le90[i], out.sep50[i]};
+  }
+}
+
+// Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
+// kernel, batch figures), on every hardware thread.
 void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
-  bool with_uncertainty = true)
+  const SensorModel& model, bool with_uncertainty = true)
 {
   fixes.resize(corrected.size());
-  figures.resize(corrected.size());
-  const SensorModel model = SensorModel::paper();
-  const auto run = [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i)
-    {
-      fixes[i] = locate(corrected[i]);
-      if (!with_uncertainty)
-      {
-        continue;
-      }
-      // The three figures tnav stores, as `accuracy()` computes them, without the two it would
-      // add (CEP50, SEP90): the spherical quadrature is most of an import's time.
-      const Covariance3 c = target_covariance(corrected[i], model);
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> horizontal(c.topLeftCorner<2, 2>());
-      const Eigen::SelfAdjointEigenSolver<Matrix3> all(c);
-      const std::array<double, 2> lh{horizontal.eigenvalues()[0], horizontal.eigenvalues()[1]};
-      const std::array<double, 1> lv{c(2, 2)};
-      const std::array<double, 3> l3{all.eigenvalues()[0], all.eigenvalues()[1], all.eigenvalues()[2]};
-      figures[i] = {radius_holding(lh, 0.9), radius_holding(lv, 0.9), radius_holding(l3, 0.5)};
-    }
-  };
-  const std::size_t n = corrected.size();
-  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, std::max<std::size_t>(1, n / 2048));
-  std::vector<std::jthread> workers;
-  const std::size_t chunk = (n + threads - 1) / threads;
-  for (std::size_t t = 1; t < threads; ++t)
+  locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
+  if (with_uncertainty)
   {
-    workers.emplace_back(run, std::min(n, t * chunk), std::min(n, (t + 1) * chunk));
+    compute_figures(corrected, figures, model);
   }
-  run(0, std::min(n, chunk));
+  else
+  {
+    figures.assign(corrected.size(), Figures{});
+  }
+}
+
+std::array<double, 14> read_sensor_values(const Statement& s, int first)
+{
+  std::array<double, 14> v{};
+  for (std::size_t i = 0; i < v.size(); ++i)
+  {
+    v[i] = s.column_double(first + static_cast<int>(i));
+  }
+  return v;
 }
 
 } // namespace
@@ -207,6 +227,53 @@ struct Project::Impl
     return std::nullopt;
   }
 
+  // The sensor model of a session (the paper's before schema 3 or when a column is NULL).
+  [[nodiscard]] SensorModel session_model(std::int64_t id) const
+  {
+    if (schema < 3)
+    {
+      return SensorModel::paper();
+    }
+    Statement s = db.prepare(fmt::format("SELECT {}, {} IS NULL FROM sessions WHERE id = ?",
+      detail::sensor_column_list(), fmt::format("coalesce({})", detail::sensor_column_list())));
+    s.bind(1, id);
+    if (!s.step() || s.column_int(14) != 0)
+    {
+      return SensorModel::paper();
+    }
+    return detail::sensor_model_of(read_sensor_values(s, 0));
+  }
+
+  // The model after the calibration `id`, if it was stored with one.
+  [[nodiscard]] std::optional<SensorModel> calibration_model(std::int64_t id) const
+  {
+    if (schema < 3)
+    {
+      return std::nullopt;
+    }
+    Statement s = db.prepare(fmt::format("SELECT {}, {} IS NULL FROM calibrations WHERE id = ?",
+      detail::sensor_column_list(), fmt::format("coalesce({})", detail::sensor_column_list())));
+    s.bind(1, id);
+    if (!s.step() || s.column_int(14) != 0)
+    {
+      return std::nullopt;
+    }
+    return detail::sensor_model_of(read_sensor_values(s, 0));
+  }
+
+  // The model a session's targets' figures are computed under: its active calibration's, else its own.
+  [[nodiscard]] SensorModel figures_model(std::int64_t session, const std::optional<std::pair<std::int64_t, Calibration>>& cal) const
+  {
+    if (cal)
+    {
+      if (auto m = calibration_model(cal->first))
+      {
+        return *m;
+      }
+    }
+    return session_model(session);
+  }
+
   void check_writable() const
   {
     if (read_only)
@@ -232,7 +299,7 @@ struct Project::Impl
     }
     std::vector<TargetFix> fixes;
     std::vector<Figures> figures;
-    position_all(obs, fixes, figures);
+    position_all(obs, fixes, figures, figures_model(session, cal));
     // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
     const bool with_figures = schema >= 2;
     Statement update = db.prepare(with_figures
@@ -259,7 +326,7 @@ struct Project::Impl
       }
       if (with_figures)
       {
-        update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep);
+        update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep50);
       }
       update.bind(with_figures ? 13 : 10, ids[i]);
       update.run();
@@ -472,22 +539,49 @@ ImportResult Project::import(
     if (find.step())
     {
       result.session_id = find.column_int(0);
+      if (options.sensor_model &&
+          detail::sensor_values(*options.sensor_model) != detail::sensor_values(p.session_model(result.session_id)))
+      {
+        throw UsageError(fmt::format("{}: session '{}' was imported with another sensor model (expected the same "
+                                     "sensor options as before, or none to use the session's; `tnav sessions --json` "
+                                     "shows it)",
+          p.where(), options.session));
+      }
     }
     else
     {
       const Geodetic origin = !sightings.empty() ? sightings.front().observation.observer : references.front().position;
-      db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
-        .bind(1, options.session)
-        .bind(2, origin.lat)
-        .bind(3, origin.lon)
-        .bind(4, origin.h)
-        .run();
+      if (p.schema >= 3)
+      {
+        Statement insert = db.prepare(fmt::format("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h, {}) "
+                                                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          detail::sensor_column_list()));
+        insert.bind(1, options.session).bind(2, origin.lat).bind(3, origin.lon).bind(4, origin.h);
+        const auto values = detail::sensor_values(options.sensor_model.value_or(SensorModel::paper()));
+        for (std::size_t i = 0; i < values.size(); ++i)
+        {
+          insert.bind(5 + static_cast<int>(i), values[i]);
+        }
+        insert.run();
+      }
+      else
+      {
+        db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
+          .bind(1, options.session)
+          .bind(2, origin.lat)
+          .bind(3, origin.lon)
+          .bind(4, origin.h)
+          .run();
+      }
       result.session_id = db.last_insert_rowid();
       result.created_session = true;
     }
   }
   const std::int64_t session = result.session_id;
 
+  detail::Bounds target_bounds;
+  detail::Bounds observer_bounds;
+  detail::Bounds reference_bounds;
   // Reference points: new ones are added; one already in the session must be identical.
   std::set<std::string> reference_names;
   {
@@ -519,6 +613,7 @@ ImportResult Project::import(
         continue;
       }
       existing.reset();
+      reference_bounds.add(r.position.lon, r.position.lat);
       bind_point(insert, 1, r.position);
       insert.bind(2, session).bind(3, r.name).bind(4, options.session);
       insert.bind(5, r.position.lat).bind(6, r.position.lon).bind(7, r.position.h).bind(8, r.sigma);
@@ -608,13 +703,62 @@ ImportResult Project::import(
     corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
   }
   std::vector<TargetFix> fixes;
-  std::vector<Figures> figures;
-  position_all(corrected, fixes, figures, options.uncertainty);
+  std::vector<Figures> figures(sightings.size());
+  position_all(corrected, fixes, figures, SensorModel{}, false);
+  // The figures (most of the computing) on worker threads while this one writes the observations
+  // and the observer positions; the targets, which need them, are written after.
+  const SensorModel model = p.figures_model(session, cal);
+  std::exception_ptr figures_error;
+  std::jthread figure_worker;
+  if (options.uncertainty)
+  {
+    figure_worker = std::jthread([&corrected, &figures, &model, &figures_error] {
+      try
+      {
+        compute_figures(corrected, figures, model);
+      }
+      catch (...)
+      {
+        figures_error = std::current_exception();
+      }
+    });
+  }
 
   Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
                              "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
                                   "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  std::vector<std::int64_t> ids(sightings.size());
+  std::vector<std::string> times(sightings.size());
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Sighting& s = sightings[i];
+    const Observation& o = s.observation;
+    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
+    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
+    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
+    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
+    obs.run();
+    ids[i] = db.last_insert_rowid();
+    times[i] = format_time_iso8601(o.time);
+
+    observer_bounds.add(o.observer.lon, o.observer.lat);
+    bind_point(observer, 1, o.observer);
+    observer.bind(2, session).bind(3, ids[i]).bind(4, options.session).bind(5, s.name).bind(6, times[i]);
+    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
+    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
+    observer.run();
+    ++result.observations;
+  }
+  if (figure_worker.joinable())
+  {
+    figure_worker.join();
+  }
+  if (figures_error)
+  {
+    std::rethrow_exception(figures_error);
+  }
+
   // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
   Statement target = db.prepare(p.schema >= 2
                                   ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
@@ -626,25 +770,13 @@ ImportResult Project::import(
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
-    const Observation& o = s.observation;
-    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
-    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
-    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
-    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
-    obs.run();
-    const std::int64_t id = db.last_insert_rowid();
-    const std::string time = format_time_iso8601(o.time);
-
-    bind_point(observer, 1, o.observer);
-    observer.bind(2, session).bind(3, id).bind(4, options.session).bind(5, s.name).bind(6, time);
-    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
-    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
-    observer.run();
-
     if (s.kind == SightingKind::target)
     {
+      const std::int64_t id = ids[i];
+      const std::string& time = times[i];
       const TargetFix& f = fixes[i];
       const Vector3 enu = frame.enu_from_ecef(f.ecef);
+      target_bounds.add(f.geodetic.lon, f.geodetic.lat);
       bind_point(target, 1, f.geodetic);
       target.bind(2, session).bind(3, id).bind(4, s.name).bind(5, options.session).bind(6, time);
       target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
@@ -660,7 +792,7 @@ ImportResult Project::import(
       }
       if (p.schema >= 2 && options.uncertainty)
       {
-        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep);
+        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep50);
       }
       else if (p.schema >= 2)
       {
@@ -669,12 +801,11 @@ ImportResult Project::import(
       target.run();
       ++result.targets;
     }
-    ++result.observations;
   }
-  for (const std::string_view table : detail::kFeatureTables)
-  {
-    detail::touch_contents(db, table);
-  }
+  // The layers' extents grow by the rows added (no scan of the tables).
+  detail::touch_contents_added(db, "targets", target_bounds);
+  detail::touch_contents_added(db, "observer_positions", observer_bounds);
+  detail::touch_contents_added(db, "reference_points", reference_bounds);
   detail::touch_contents(db, "observations");
   detail::touch_contents(db, "sessions");
   tx.commit();
@@ -690,7 +821,8 @@ std::vector<SessionInfo> Project::sessions() const
     "(SELECT count(*) FROM observations o WHERE o.session_id = s.id), "
     "(SELECT count(*) FROM targets t WHERE t.session_id = s.id), "
     "(SELECT count(*) FROM reference_points r WHERE r.session_id = s.id), "
-    "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
+    "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1), "
+    "(SELECT id FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
     "FROM sessions s ORDER BY s.id");
   std::vector<SessionInfo> out;
   while (s.step())
@@ -706,6 +838,11 @@ std::vector<SessionInfo> Project::sessions() const
     if (!s.is_null(9))
     {
       i.calibration = s.column_text(9);
+    }
+    i.sensor_model = impl_->session_model(i.id);
+    if (!s.is_null(10))
+    {
+      i.calibrated_model = impl_->calibration_model(s.column_int(10));
     }
     out.push_back(std::move(i));
   }
@@ -743,6 +880,7 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     s.bind(1, *id);
   }
   std::map<std::int64_t, LocalFrame> frames;
+  std::vector<std::int64_t> sessions; // of each row, with `raw`
   std::vector<TargetRow> out;
   while (s.step())
   {
@@ -763,20 +901,34 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     if (raw)
     {
       const std::int64_t sid = s.column_int(15);
-      auto it = frames.find(sid);
-      if (it == frames.end())
+      if (!frames.contains(sid))
       {
-        it = frames.emplace(sid, LocalFrame(p.session_origin(sid))).first;
+        frames.emplace(sid, LocalFrame(p.session_origin(sid)));
       }
-      const TargetFix f = locate(t.observation);
-      t.position = f.geodetic;
-      t.enu = it->second.enu_from_ecef(f.ecef);
-      t.calibrated = false;
-      t.calibration_id.reset();
+      sessions.push_back(sid);
     }
     out.push_back(std::move(t));
   }
   tx.commit();
+  if (raw)
+  {
+    // Through the batch path, as import and recompute position them.
+    std::vector<Observation> obs;
+    obs.reserve(out.size());
+    for (const TargetRow& t : out)
+    {
+      obs.push_back(t.observation);
+    }
+    std::vector<TargetFix> fixes(out.size());
+    locate(obs, std::span(fixes), BatchOptions{.threads = 0});
+    for (std::size_t i = 0; i < out.size(); ++i)
+    {
+      out[i].position = fixes[i].geodetic;
+      out[i].enu = frames.at(sessions[i]).enu_from_ecef(fixes[i].ecef);
+      out[i].calibrated = false;
+      out[i].calibration_id.reset();
+    }
+  }
   return out;
 }
 
@@ -828,7 +980,8 @@ std::vector<StoredReference> Project::references(const std::optional<std::string
 }
 
 std::int64_t Project::store_calibration(const std::string& session, const std::string& method,
-  const Calibration& calibration, double residual_rms_m, const std::string& report_json)
+  const Calibration& calibration, double residual_rms_m, const std::string& report_json,
+  const std::optional<SensorModel>& calibrated_model)
 {
   Impl& p = *impl_;
   p.check_writable();
@@ -858,6 +1011,22 @@ std::int64_t Project::store_calibration(const std::string& session, const std::s
     .bind(10, report_json)
     .run();
   const std::int64_t cal_id = db.last_insert_rowid();
+  if (calibrated_model && p.schema >= 3)
+  {
+    std::string set;
+    for (const std::string_view column : detail::kSensorColumns)
+    {
+      set += fmt::format("{}{} = ?", set.empty() ? "" : ", ", column);
+    }
+    Statement update = db.prepare(fmt::format("UPDATE calibrations SET {} WHERE id = ?", set));
+    const auto values = detail::sensor_values(*calibrated_model);
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+      update.bind(static_cast<int>(i) + 1, values[i]);
+    }
+    update.bind(static_cast<int>(values.size()) + 1, cal_id);
+    update.run();
+  }
   detail::touch_contents(db, "calibrations");
   p.recompute(id);
   tx.commit();

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 #include <string>
 
@@ -233,7 +235,64 @@ void st_geometry_type(sqlite3_context* ctx, int, sqlite3_value** argv)
   sqlite3_result_text(ctx, name.data(), static_cast<int>(name.size()), SQLITE_STATIC);
 }
 
+// Schema 3: the sensor model of each session and of each calibration (kSensorColumns). Sessions
+// made before it were computed under the paper's model, which is what they get.
+void migrate_to_3(Connection& db)
+{
+  for (const std::string_view table : {"sessions", "calibrations"})
+  {
+    for (const std::string_view column : kSensorColumns)
+    {
+      db.exec(fmt::format("ALTER TABLE {} ADD COLUMN {} DOUBLE", table, column), "migrating to schema 3");
+    }
+  }
+  std::string set;
+  for (const std::string_view column : kSensorColumns)
+  {
+    set += fmt::format("{}{} = ?", set.empty() ? "" : ", ", column);
+  }
+  Statement update = db.prepare("UPDATE sessions SET " + set);
+  const auto paper = sensor_values(SensorModel::paper());
+  for (std::size_t i = 0; i < paper.size(); ++i)
+  {
+    update.bind(static_cast<int>(i) + 1, paper[i]);
+  }
+  update.run();
+  touch_contents(db, "sessions");
+  touch_contents(db, "calibrations");
+}
+
 } // namespace
+
+std::array<double, 14> sensor_values(const SensorModel& m)
+{
+  return {m.east.bias, m.east.sigma, m.north.bias, m.north.sigma, m.up.bias, m.up.sigma, m.heading.bias,
+    m.heading.sigma, m.pitch.bias, m.pitch.sigma, m.range.constant.bias, m.range.constant.sigma,
+    m.range.proportional.bias, m.range.proportional.sigma};
+}
+
+SensorModel sensor_model_of(const std::array<double, 14>& v)
+{
+  SensorModel m;
+  m.east = {v[0], v[1]};
+  m.north = {v[2], v[3]};
+  m.up = {v[4], v[5]};
+  m.heading = {v[6], v[7]};
+  m.pitch = {v[8], v[9]};
+  m.range.constant = {v[10], v[11]};
+  m.range.proportional = {v[12], v[13]};
+  return m;
+}
+
+std::string sensor_column_list(std::string_view prefix)
+{
+  std::string out;
+  for (const std::string_view column : kSensorColumns)
+  {
+    out += fmt::format("{}{}{}", out.empty() ? "" : ", ", prefix, column);
+  }
+  return out;
+}
 
 void migrate(Connection& db, int from, int to)
 {
@@ -247,6 +306,10 @@ void migrate(Connection& db, int from, int to)
   {
     db.exec(std::string(kSchema2), "migrating to schema 2");
     touch_contents(db, "targets");
+  }
+  if (from < 3 && to >= 3)
+  {
+    migrate_to_3(db);
   }
   set_version(db, to);
 }
@@ -278,6 +341,46 @@ void register_sql_functions(Connection& db)
       fail(db.handle(), rc, db.file(), fmt::format("registering the SQL function {}", fn.name));
     }
   }
+}
+
+void Bounds::add(double x, double y)
+{
+  if (!(std::isfinite(x) && std::isfinite(y)))
+  {
+    return; // ST_MinX and friends skip such points too (NULL geometries aside, tnav writes none)
+  }
+  if (empty)
+  {
+    min_x = max_x = x;
+    min_y = max_y = y;
+    empty = false;
+    return;
+  }
+  min_x = std::min(min_x, x);
+  max_x = std::max(max_x, x);
+  min_y = std::min(min_y, y);
+  max_y = std::max(max_y, y);
+}
+
+void touch_contents_added(Connection& db, std::string_view table, const Bounds& added)
+{
+  if (added.empty)
+  {
+    db.prepare("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now') WHERE table_name = ?")
+      .bind(1, table)
+      .run();
+    return;
+  }
+  // An empty layer has NULL bounds: coalesce takes the new rows' then.
+  db.prepare("UPDATE gpkg_contents SET last_change = strftime('%Y-%m-%dT%H:%M:%fZ','now'), "
+             "min_x = min(coalesce(min_x, ?1), ?1), max_x = max(coalesce(max_x, ?2), ?2), "
+             "min_y = min(coalesce(min_y, ?3), ?3), max_y = max(coalesce(max_y, ?4), ?4) WHERE table_name = ?5")
+    .bind(1, added.min_x)
+    .bind(2, added.max_x)
+    .bind(3, added.min_y)
+    .bind(4, added.max_y)
+    .bind(5, table)
+    .run();
 }
 
 void touch_contents(Connection& db, std::string_view table)
