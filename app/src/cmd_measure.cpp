@@ -60,10 +60,10 @@ void run_measure(const MeasureOptions& o)
     const Inverse inv = inverse(a.position, b.position);
     if (o.json)
     {
-      print_json(measure_json(a, b, inv));
+      print_json(measure_json(a, b, inv, target_model(project, a)));
       return;
     }
-    print_measure(a, b);
+    print_measure(a, b, target_model(project, a));
     return;
   }
   // Every pair through the batch path (core pairs.hpp), on every hardware thread; the JSON is
@@ -76,8 +76,10 @@ void run_measure(const MeasureOptions& o)
     positions.push_back(t->position);
     observations.push_back(t->observation);
   }
-  const std::vector<PairMeasure> pairs =
-    measure_all_pairs(positions, observations, SensorModel::paper(), BatchOptions{.threads = 0});
+  // The sigmas are under the first target's model (one session's; sessions imported with different
+  // models are best measured one at a time with --session).
+  const SensorModel model = order.empty() ? SensorModel::paper() : target_model(project, *order.front());
+  const std::vector<PairMeasure> pairs = measure_all_pairs(positions, observations, model, BatchOptions{.threads = 0});
   fmt::memory_buffer buffer;
   const auto out = std::back_inserter(buffer);
   // Written out a megabyte at a time: the JSON of 1e3 targets is 1e8 bytes.

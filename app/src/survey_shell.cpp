@@ -627,10 +627,10 @@ void SurveyShell::cmd_measure(const std::vector<std::string>& in)
   const storage::TargetRow& b = latest.find(args[2], project_.file().string(), where);
   if (json)
   {
-    print_json(measure_json(a, b, inverse(a.position, b.position)));
+    print_json(measure_json(a, b, inverse(a.position, b.position), target_model(project_, a)));
     return;
   }
-  print_measure(a, b);
+  print_measure(a, b, target_model(project_, a));
 }
 
 void SurveyShell::cmd_list(const std::vector<std::string>& in)

@@ -366,6 +366,21 @@ class SensorModelPerSession(ProjectCase):
         run("import", gpkg, self.path("late.csv"), "--session", "s")
         self.validate(gpkg)
 
+    def test_measure_sigmas_follow_the_sessions_model(self):
+        obs, ref = self.simulated()
+        zero, paper = self.path("zero.gpkg"), self.path("paper.gpkg")
+        for gpkg, sensor in ((zero, ["--sensor", "zero"]), (paper, [])):
+            run("new", gpkg)
+            run("import", gpkg, obs, "--references", ref, "--session", "s", *sensor)
+        m_zero = run_json("measure", zero, "T01", "T02")
+        m_paper = run_json("measure", paper, "T01", "T02")
+        self.assertEqual(m_zero["slant_range"], m_paper["slant_range"])
+        # Without any error source the measure is exact; the paper's model gives metres at 1 km.
+        self.assertEqual(m_zero["sigma"]["slant_range"], 0)
+        self.assertGreater(m_paper["sigma"]["slant_range"], 0.1)
+        all_zero = json.loads(run("measure", zero, "--all", "--json").stdout)
+        self.assertTrue(all(p["sigma"]["slant_range"] == 0 for p in all_zero))
+
     def test_calibrate_without_options_starts_from_the_sessions_model(self):
         obs, ref = self.simulated()
         gpkg = self.path("p.gpkg")
