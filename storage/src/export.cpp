@@ -4,9 +4,13 @@
 
 #include <fmt/format.h>
 
-#include <ostream>
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <ostream>
+#include <set>
 #include <string>
+#include <tuple>
 
 namespace tnav::storage
 {
@@ -102,6 +106,81 @@ double normal_lon(double lon)
   return l - 180.0;
 }
 
+// A number, or `none` when it is not finite.
+std::string finite_or(double v, std::string_view none)
+{
+  return std::isfinite(v) ? number(v) : std::string(none);
+}
+
+std::string csv_line(const TargetRow& t)
+{
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(t.name), csv_field(t.session),
+    format_time_iso8601(t.time), number(t.position.lat), number(t.position.lon), number(t.position.h),
+    number(t.enu.x()), number(t.enu.y()), number(t.enu.z()), optional_number(t.ce90, ""), optional_number(t.le90, ""),
+    optional_number(t.sep, ""), t.calibrated ? "true" : "false",
+    t.calibration_id ? std::to_string(*t.calibration_id) : std::string());
+}
+
+constexpr std::string_view kCsvHeader = "name,session,time,lat,lon,h,e,n,u,ce90,le90,sep,calibrated,calibration_id";
+
+// The tracks of one session, in the order given, each once: a session's targets come in more than
+// one run (and Folder) when another session was imported between them.
+std::vector<const TrackRow*> tracks_of_session(std::span<const TrackRow> tracks, const std::string& session,
+  std::set<std::string>& done)
+{
+  std::vector<const TrackRow*> out;
+  if (!done.insert(session).second)
+  {
+    return out;
+  }
+  for (const TrackRow& t : tracks)
+  {
+    if (t.session == session && t.epochs.size() >= 2)
+    {
+      out.push_back(&t);
+    }
+  }
+  return out;
+}
+
+void write_kml_tracks(std::ostream& out, const std::vector<const TrackRow*>& tracks)
+{
+  if (tracks.empty())
+  {
+    return;
+  }
+  out << "<Folder><name>tracks</name>\n";
+  for (const TrackRow* t : tracks)
+  {
+    out << "<Placemark><name>" << xml_text(t->name) << "</name><description>track of " << xml_text(t->name) << ", "
+        << t->epochs.size() << " epochs" << (t->calibrated ? ", calibrated" : "") << "</description>"
+        << "<gx:Track><altitudeMode>clampToGround</altitudeMode>";
+    for (const TrackEpochRow& e : t->epochs)
+    {
+      out << "<when>" << format_time_iso8601(e.time) << "</when>";
+    }
+    for (const TrackEpochRow& e : t->epochs)
+    {
+      out << "<gx:coord>" << number(normal_lon(e.position.lon)) << ' ' << number(e.position.lat) << " 0</gx:coord>";
+    }
+    out << "<ExtendedData><SchemaData schemaUrl=\"#tnav_track\">";
+    const auto array = [&](std::string_view name, auto value) {
+      out << "<gx:SimpleArrayData name=\"" << name << "\">";
+      for (const TrackEpochRow& e : t->epochs)
+      {
+        out << "<gx:value>" << value(e) << "</gx:value>";
+      }
+      out << "</gx:SimpleArrayData>";
+    };
+    array("h", [](const TrackEpochRow& e) { return number(e.position.h); });
+    array("speed", [](const TrackEpochRow& e) { return finite_or(e.speed, ""); });
+    array("course", [](const TrackEpochRow& e) { return finite_or(e.course, ""); });
+    array("gated", [](const TrackEpochRow& e) { return std::string(e.gated ? "true" : "false"); });
+    out << "</SchemaData></ExtendedData></gx:Track></Placemark>\n";
+  }
+  out << "</Folder>\n";
+}
+
 } // namespace
 
 std::optional<ExportFormat> export_format(std::string_view name)
@@ -127,18 +206,46 @@ std::optional<ExportFormat> export_format(std::string_view name)
 
 void write_csv(std::ostream& out, std::span<const TargetRow> targets)
 {
-  out << "name,session,time,lat,lon,h,e,n,u,ce90,le90,sep,calibrated,calibration_id\n";
+  out << kCsvHeader << '\n';
   for (const TargetRow& t : targets)
   {
-    out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(t.name), csv_field(t.session),
-      format_time_iso8601(t.time), number(t.position.lat), number(t.position.lon), number(t.position.h),
-      number(t.enu.x()), number(t.enu.y()), number(t.enu.z()), optional_number(t.ce90, ""),
-      optional_number(t.le90, ""), optional_number(t.sep, ""), t.calibrated ? "true" : "false",
-      t.calibration_id ? std::to_string(*t.calibration_id) : std::string());
+    out << csv_line(t) << '\n';
+  }
+}
+
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
+{
+  std::map<std::tuple<std::string, std::string, double>, std::pair<const TrackRow*, const TrackEpochRow*>> epochs;
+  for (const TrackRow& t : tracks)
+  {
+    for (const TrackEpochRow& e : t.epochs)
+    {
+      epochs.emplace(std::tuple(t.session, t.name, e.time), std::pair(&t, &e));
+    }
+  }
+  out << kCsvHeader << ",track,track_lat,track_lon,track_h,speed,speed_sigma,course,course_sigma,gated\n";
+  for (const TargetRow& t : targets)
+  {
+    out << csv_line(t);
+    const auto it = epochs.find(std::tuple(t.session, t.name, t.observation.time));
+    if (it == epochs.end())
+    {
+      out << ",,,,,,,,,\n";
+      continue;
+    }
+    const TrackEpochRow& e = *it->second.second;
+    out << fmt::format(",{},{},{},{},{},{},{},{},{}\n", csv_field(it->second.first->name), number(e.position.lat),
+      number(e.position.lon), number(e.position.h), finite_or(e.speed, ""), finite_or(e.speed_sigma, ""),
+      finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false");
   }
 }
 
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets)
+{
+  write_geojson(out, targets, {});
+}
+
+void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
 {
   out << "{\"type\":\"FeatureCollection\",\"features\":[";
   bool first = true;
@@ -156,21 +263,74 @@ void write_geojson(std::ostream& out, std::span<const TargetRow> targets)
       optional_number(t.ce90, "null"), optional_number(t.le90, "null"), optional_number(t.sep, "null"),
       t.calibrated ? "true" : "false", t.calibration_id ? std::to_string(*t.calibration_id) : std::string("null"));
   }
+  for (const TrackRow& t : tracks)
+  {
+    if (t.epochs.size() < 2)
+    {
+      continue; // a LineString needs two positions (RFC 7946 section 3.1.4)
+    }
+    out << (first ? "\n" : ",\n");
+    first = false;
+    std::string coordinates;
+    std::string times;
+    std::string speed;
+    std::string speed_sigma;
+    std::string course;
+    std::string course_sigma;
+    std::string gated;
+    for (const TrackEpochRow& e : t.epochs)
+    {
+      const bool more = !coordinates.empty();
+      const std::string comma = more ? "," : "";
+      coordinates += fmt::format("{}[{},{},{}]", comma, number(normal_lon(e.position.lon)), number(e.position.lat),
+        number(e.position.h));
+      times += comma + json_string(format_time_iso8601(e.time));
+      speed += comma + finite_or(e.speed, "null");
+      speed_sigma += comma + finite_or(e.speed_sigma, "null");
+      course += comma + finite_or(e.course, "null");
+      course_sigma += comma + finite_or(e.course_sigma, "null");
+      gated += comma + (e.gated ? "true" : "false");
+    }
+    out << fmt::format("{{\"type\":\"Feature\",\"id\":{},\"geometry\":{{\"type\":\"LineString\",\"coordinates\":[{}]}},"
+                       "\"properties\":{{\"kind\":\"track\",\"name\":{},\"session\":{},\"calibrated\":{},\"start\":{},"
+                       "\"end\":{},\"times\":[{}],\"speed\":[{}],\"speed_sigma\":[{}],\"course\":[{}],"
+                       "\"course_sigma\":[{}],\"gated\":[{}]}}}}",
+      json_string(fmt::format("track:{}:{}", t.session, t.name)), coordinates, json_string(t.name),
+      json_string(t.session), t.calibrated ? "true" : "false", json_string(format_time_iso8601(t.epochs.front().time)),
+      json_string(format_time_iso8601(t.epochs.back().time)), times, speed, speed_sigma, course, course_sigma, gated);
+  }
   out << "\n]}\n";
 }
 
 void write_kml(std::ostream& out, std::span<const TargetRow> targets)
 {
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-         "<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n<name>tnav targets</name>\n";
+  write_kml(out, targets, {});
+}
+
+void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
+{
+  const bool any_track = std::any_of(tracks.begin(), tracks.end(), [](const TrackRow& t) { return t.epochs.size() >= 2; });
+  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\""
+      << (any_track ? " xmlns:gx=\"http://www.google.com/kml/ext/2.2\"" : "") << ">\n<Document>\n<name>tnav targets</name>\n";
+  if (any_track)
+  {
+    out << "<Schema id=\"tnav_track\" name=\"tnav_track\">"
+           "<gx:SimpleArrayField name=\"h\" type=\"double\"><displayName>ellipsoidal height (m)</displayName>"
+           "</gx:SimpleArrayField><gx:SimpleArrayField name=\"speed\" type=\"double\"><displayName>speed (m/s)"
+           "</displayName></gx:SimpleArrayField><gx:SimpleArrayField name=\"course\" type=\"double\"><displayName>"
+           "course (deg)</displayName></gx:SimpleArrayField><gx:SimpleArrayField name=\"gated\" type=\"bool\">"
+           "<displayName>gated</displayName></gx:SimpleArrayField></Schema>\n";
+  }
   std::string session;
   bool open = false;
+  std::set<std::string> done;
   for (const TargetRow& t : targets)
   {
     if (!open || t.session != session)
     {
       if (open)
       {
+        write_kml_tracks(out, tracks_of_session(tracks, session, done));
         out << "</Folder>\n";
       }
       session = t.session;
@@ -194,6 +354,7 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets)
   }
   if (open)
   {
+    write_kml_tracks(out, tracks_of_session(tracks, session, done));
     out << "</Folder>\n";
   }
   out << "</Document>\n</kml>\n";
@@ -217,6 +378,18 @@ void write_cot(std::ostream& out, std::span<const TargetRow> targets)
       xml_text(fmt::format("session {}{}", t.session, t.calibrated ? ", calibrated" : "")));
   }
   out << "</events>\n";
+}
+
+void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
+  std::span<const TrackRow> tracks)
+{
+  switch (format)
+  {
+  case ExportFormat::csv: write_csv(out, targets, tracks); break;
+  case ExportFormat::geojson: write_geojson(out, targets, tracks); break;
+  case ExportFormat::kml: write_kml(out, targets, tracks); break;
+  case ExportFormat::cot: write_cot(out, targets); break;
+  }
 }
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets)

@@ -1,12 +1,17 @@
 #pragma once
 /// @file
-/// Exports of target features: a CSV point table, RFC 7946 GeoJSON, KML and Cursor-on-Target.
+/// Exports of target features: a CSV point table, RFC 7946 GeoJSON, KML and Cursor-on-Target;
+/// and the tracks of moving targets (the app computes them with core's track filter and hands them
+/// in as TrackRow values).
 
 #include <tnav/storage/project.hpp>
 
 #include <iosfwd>
+#include <limits>
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace tnav::storage
 {
@@ -17,6 +22,27 @@ enum class ExportFormat
   geojson,
   kml,
   cot,
+};
+
+/// One epoch of a moving target's track: the estimate at one shot.
+struct TrackEpochRow
+{
+  double time = 0;  ///< seconds since 1970-01-01T00:00:00Z (or the file's epoch), as the shot's
+  Geodetic position; ///< WGS84, ellipsoidal height
+  double speed = std::numeric_limits<double>::quiet_NaN();        ///< horizontal (m/s); NaN: unknown
+  double speed_sigma = std::numeric_limits<double>::quiet_NaN();  ///< 1-sigma (m/s)
+  double course = std::numeric_limits<double>::quiet_NaN();       ///< clockwise from north (degrees)
+  double course_sigma = std::numeric_limits<double>::quiet_NaN(); ///< 1-sigma (degrees)
+  bool gated = false; ///< the shot failed the filter's gate (the estimate did not use it)
+};
+
+/// The track of one named target in one session: its shots over time, in time order.
+struct TrackRow
+{
+  std::string name;
+  std::string session;
+  bool calibrated = false;
+  std::vector<TrackEpochRow> epochs;
 };
 
 /// `csv`, `geojson`, `kml` or `cot`; nullopt otherwise.
@@ -38,5 +64,25 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets);
 void write_cot(std::ostream& out, std::span<const TargetRow> targets);
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets);
+
+/// With tracks (each of two or more epochs):
+/// - CSV: the same rows, with the columns `track,track_lat,track_lon,track_h,speed,speed_sigma,
+///   course,course_sigma,gated` added: on a target row that is a shot of a track (same session,
+///   name and observation time), the track's name and its estimate at that epoch; empty otherwise.
+///   So a track is its rows with that `track` value, one row per epoch.
+/// - GeoJSON: after the Points, one Feature per track with a LineString `[[lon, lat, h], ...]`
+///   (RFC 7946 section 3.1.4) and properties `kind` ("track"), `name`, `session`, `calibrated`,
+///   `start`, `end` and per-vertex arrays `times` (ISO 8601), `speed`, `speed_sigma`, `course`,
+///   `course_sigma`, `gated` (null for unknown values); its `id` is the string
+///   "track:SESSION:NAME". A track that crosses the antimeridian is not split.
+/// - KML: in each session's Folder, a Folder "tracks" with one Placemark per track holding a
+///   `gx:Track` (`when`, `gx:coord` lon lat 0, `clampToGround` as the points; the ellipsoidal
+///   height, speed and course per epoch in `gx:SimpleArrayData` of the Schema `tnav_track`).
+/// - Cursor-on-Target: tracks add nothing (every shot already is an event).
+void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
+  std::span<const TrackRow> tracks);
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
+void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
+void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
 
 } // namespace tnav::storage
