@@ -60,6 +60,7 @@ void run_snapshot(const SnapshotCommandOptions& o)
   request.source = o.source;
   request.session = o.session;
   request.references = o.references;
+  request.raw = o.raw;
   if (o.ellipsoids)
   {
     request.model = sensor_model_from(o.sensor);
@@ -81,19 +82,19 @@ void add_snapshot(CLI::App& app)
   auto opts = std::make_shared<SnapshotCommandOptions>();
   CLI::App* cmd = app.add_subcommand("snapshot",
     "Render a session to a PNG off-screen (EGL, no window or X server needed)");
-  cmd->add_option("SOURCE", opts->source, "Observation file (CSV); project files (FILE.gpkg) need the storage library")
-    ->type_name("OBS.csv")
+  cmd->add_option("SOURCE", opts->source, "Project file (FILE.gpkg) or observation file (OBS.csv)")
+    ->type_name("FILE.gpkg|OBS.csv")
     ->required();
   cmd->add_option("-o,--out", opts->out, "The PNG to write (its folder must exist)")->type_name("OUT.png")->required();
-  cmd->add_option("--session", opts->session, "Session name shown (default: the file's stem)")->type_name("S");
-  cmd->add_option("--references", opts->references, "Reference points with known positions (CSV name,lat,lon,h)")
+  cmd->add_option("--session", opts->session, "Project: the session to show (default: the only one). CSV: the name shown (default: the file's stem)")->type_name("S");
+  cmd->add_option("--references", opts->references, "CSV only: reference points with known positions (CSV name,lat,lon,h)")
     ->type_name("REF.csv");
   cmd->add_option("--size", opts->size, "Picture size in pixels (default 1280x800)")->type_name("WxH");
   cmd->add_option("--view", opts->view, "Camera: top, iso (default), side or observer")->type_name("VIEW");
   cmd->add_flag("--ellipsoids", opts->ellipsoids,
     "Draw each target's 90 % error ellipsoid under the sensor model (--sensor and its options)");
   cmd->add_flag("--one-sigma", opts->one_sigma, "With --ellipsoids: draw 1-sigma ellipsoids instead of 90 %");
-  cmd->add_flag("--raw", opts->raw, "Draw raw (uncalibrated) positions");
+  cmd->add_flag("--raw", opts->raw, "Draw raw (uncalibrated) positions (and track the raw shots)");
   cmd->add_flag("--no-labels", opts->no_labels, "Leave out the name labels");
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the timings and the renderer");
   add_sensor_options(*cmd, opts->sensor);

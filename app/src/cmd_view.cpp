@@ -67,11 +67,11 @@ void add_view(CLI::App& app)
   auto opts = std::make_shared<ViewCommandOptions>();
   CLI::App* cmd = app.add_subcommand("view",
     "Show a session in an interactive 3D window (needs an X display; press h in the window for the keys)");
-  cmd->add_option("SOURCE", opts->source, "Observation file (CSV); project files (FILE.gpkg) need the storage library")
-    ->type_name("OBS.csv")
+  cmd->add_option("SOURCE", opts->source, "Project file (FILE.gpkg) or observation file (OBS.csv)")
+    ->type_name("FILE.gpkg|OBS.csv")
     ->required();
-  cmd->add_option("--session", opts->session, "Session name shown (default: the file's stem)")->type_name("S");
-  cmd->add_option("--references", opts->references, "Reference points with known positions (CSV name,lat,lon,h)")
+  cmd->add_option("--session", opts->session, "Project: the session to show (default: the only one). CSV: the name shown (default: the file's stem)")->type_name("S");
+  cmd->add_option("--references", opts->references, "CSV only: reference points with known positions (CSV name,lat,lon,h)")
     ->type_name("REF.csv");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");
   cmd->add_option("--view", opts->view, "Initial camera: top, iso (default), side or observer")->type_name("VIEW");

@@ -1,5 +1,8 @@
 #include "scene_source.hpp"
 
+#include "project_io.hpp"
+
+#include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -10,6 +13,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <span>
 
 namespace tnav::app
 {
@@ -23,6 +28,49 @@ std::string lower_extension(const std::filesystem::path& p)
   return ext;
 }
 
+// A track as the scene draws it: the smoothed position at each shot.
+viz::SceneTrack scene_track(const NamedTrack& t)
+{
+  const LocalFrame frame(t.origin);
+  viz::SceneTrack out;
+  out.name = t.name;
+  for (const TrackEpoch& e : t.track.smoothed)
+  {
+    out.points.push_back({e.time, frame.geodetic(e.position_enu())});
+  }
+  return out;
+}
+
+// One station per place the observer stood: a new one whenever the observer moved more than
+// 0.5 m from the last one. Returns the station of each observation.
+std::vector<std::size_t> add_stations(std::span<const Observation> observations, viz::SceneData& scene)
+{
+  constexpr double kSameStation = 0.5;
+  std::vector<std::size_t> station_of(observations.size());
+  std::optional<LocalFrame> last;
+  for (std::size_t i = 0; i < observations.size(); ++i)
+  {
+    const Observation& o = observations[i];
+    if (!last || last->enu(o.observer).norm() > kSameStation)
+    {
+      scene.observers.push_back({o.observer, o.attitude.heading});
+      last.emplace(o.observer);
+    }
+    station_of[i] = scene.observers.size() - 1;
+  }
+  return station_of;
+}
+
+std::string session_list(const std::vector<storage::SessionInfo>& sessions)
+{
+  std::string out;
+  for (const storage::SessionInfo& s : sessions)
+  {
+    out += (out.empty() ? "'" : ", '") + s.name + "'";
+  }
+  return out;
+}
+
 } // namespace
 
 LoadedScene load_scene(const SceneRequest& request)
@@ -34,9 +82,7 @@ LoadedScene load_scene(const SceneRequest& request)
   }
   if (ext == ".gpkg")
   {
-    throw UsageError(fmt::format("{}: project files are not readable by this build yet (the storage library "
-                                 "is not part of it); give an observation CSV instead",
-      request.source));
+    return scene_from_project(request);
   }
   throw UsageError(fmt::format("{}: unknown kind of source (expected an observation file OBS.csv or a project "
                                "file FILE.gpkg)",
@@ -72,20 +118,13 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
   scene.session = request.session.empty() ? file.stem().string() : request.session;
   scene.calibration = "none (raw observations from a CSV)";
 
-  // Stations: a new one whenever the observer moved more than 0.5 m from the last one.
-  constexpr double kSameStation = 0.5;
-  std::vector<std::size_t> station_of(sightings.size());
-  std::optional<LocalFrame> last;
-  for (std::size_t i = 0; i < sightings.size(); ++i)
+  std::vector<Observation> observations;
+  observations.reserve(sightings.size());
+  for (const Sighting& s : sightings)
   {
-    const Observation& o = sightings[i].observation;
-    if (!last || last->enu(o.observer).norm() > kSameStation)
-    {
-      scene.observers.push_back({o.observer, o.attitude.heading});
-      last.emplace(o.observer);
-    }
-    station_of[i] = scene.observers.size() - 1;
+    observations.push_back(s.observation);
   }
+  const std::vector<std::size_t> station_of = add_stations(observations, scene);
 
   // Targets by name, in order of first appearance; the last row of a name is its target.
   std::map<std::string, std::size_t> target_index;
@@ -132,10 +171,22 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
       scene.references.push_back({name, position});
     }
   }
+  // Tracks: the smoothed track of each name shot at several times; the shots themselves when the
+  // filter cannot follow them (two at one time).
+  std::map<std::string, viz::SceneTrack> smoothed;
+  for (const NamedTrack& t : tracks_of(sightings, scene.frame_origin(), scene.session))
+  {
+    smoothed.emplace(t.name, scene_track(t));
+  }
   for (std::size_t i = 0; i < fixes.size(); ++i)
   {
     if (fixes[i].size() < 2)
     {
+      continue;
+    }
+    if (const auto it = smoothed.find(scene.targets[i].name); it != smoothed.end())
+    {
+      scene.tracks.push_back(std::move(it->second));
       continue;
     }
     viz::SceneTrack track;
@@ -146,6 +197,127 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
       track.points.push_back({time, position});
     }
     scene.tracks.push_back(std::move(track));
+  }
+  return out;
+}
+
+LoadedScene scene_from_project(const SceneRequest& request)
+{
+  if (!request.references.empty())
+  {
+    throw UsageError(fmt::format("--references: {} is a project file, which keeps its own reference points "
+                                 "(--references is for observation CSVs)",
+      request.source));
+  }
+  const storage::Project project = open_project(request.source, false);
+  storage::SessionInfo session;
+  if (!request.session.empty())
+  {
+    session = project.session(request.session); // throws, listing the sessions there are
+  }
+  else
+  {
+    const std::vector<storage::SessionInfo> sessions = project.sessions();
+    if (sessions.empty())
+    {
+      throw Error(fmt::format("{}: the project has no session yet (tnav import {} OBS.csv adds one)", request.source,
+        request.source));
+    }
+    if (sessions.size() > 1)
+    {
+      throw UsageError(fmt::format("{}: the project has {} sessions ({}): choose one with --session S",
+        request.source, sessions.size(), session_list(sessions)));
+    }
+    session = sessions.front();
+  }
+
+  LoadedScene out;
+  viz::SceneData& scene = out.scene;
+  scene.session = session.name;
+  scene.origin = session.origin;
+  const std::optional<storage::StoredCalibration> calibration = project.active_calibration(session.name);
+  if (calibration)
+  {
+    const Calibration& c = calibration->calibration;
+    scene.calibration = fmt::format("{}: heading {:+.3f}°, pitch {:+.3f}°, range x{:.5f}, RMS {:.2f} m",
+      calibration->method, c.heading_bias, c.pitch_bias, c.range_scale, calibration->residual_rms_m);
+  }
+  else
+  {
+    scene.calibration = "uncalibrated";
+  }
+  const bool corrected = calibration && !request.raw;
+
+  // Stations from every observation of the session (targets and references), where the observer
+  // stood after the calibration's position offset (unless raw).
+  std::vector<Sighting> sightings = project.observations(session.name);
+  std::vector<Observation> observers;
+  observers.reserve(sightings.size());
+  for (const Sighting& s : sightings)
+  {
+    observers.push_back(corrected ? apply(calibration->calibration, s.observation) : s.observation);
+  }
+  (void)add_stations(observers, scene);
+  const auto station_near = [&scene](const Geodetic& observer, std::size_t hint) {
+    // The station within 0.5 m of the observer (the one of the previous target first: most
+    // targets of a station are consecutive).
+    if (hint < scene.observers.size() && LocalFrame(scene.observers[hint].position).enu(observer).norm() <= 0.5)
+    {
+      return hint;
+    }
+    const LocalFrame here(observer);
+    for (std::size_t k = 0; k < scene.observers.size(); ++k)
+    {
+      if (here.enu(scene.observers[k].position).norm() <= 0.5)
+      {
+        return k;
+      }
+    }
+    return scene.observers.size(); // no line of sight
+  };
+
+  for (const storage::StoredReference& r : project.references(session.name))
+  {
+    scene.references.push_back({r.point.name, r.point.position});
+  }
+
+  // Targets by name, in order of first appearance; the last fix of a name is its target.
+  std::map<std::string, std::size_t> index;
+  std::size_t station = 0;
+  for (const storage::TargetRow& row : project.targets(session.name))
+  {
+    const auto [it, inserted] = index.emplace(row.name, scene.targets.size());
+    if (inserted)
+    {
+      scene.targets.push_back({});
+      out.target_observations.push_back({});
+    }
+    const Observation used = row.calibrated && calibration ? apply(calibration->calibration, row.observation)
+                                                           : row.observation;
+    viz::SceneTarget& t = scene.targets[it->second];
+    t.name = row.name;
+    t.position = row.position;
+    t.state = row.calibrated ? viz::TargetState::calibrated : viz::TargetState::raw;
+    t.raw_position.reset();
+    if (row.calibrated)
+    {
+      t.raw_position = locate(row.observation).geodetic;
+    }
+    station = station_near(used.observer, station);
+    t.station = station;
+    t.covariance_enu.reset();
+    if (request.model)
+    {
+      // The project keeps CE90, LE90 and SEP, not the covariance: it is recomputed the way the
+      // import computed those figures (tnav::target_covariance of the corrected observation).
+      t.covariance_enu = target_covariance(request.raw ? row.observation : used, *request.model);
+    }
+    out.target_observations[it->second] = request.raw ? row.observation : used;
+  }
+
+  for (const NamedTrack& t : session_tracks(project, session, request.raw))
+  {
+    scene.tracks.push_back(scene_track(t));
   }
   return out;
 }

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Where `snapshot` and `view` get their scene: today an observation CSV; a project file
-/// (FILE.gpkg) is the second source, added beside it once the storage library is on main.
+/// Where `snapshot` and `view` get their scene: an observation CSV (a quick look, no project
+/// needed) or a session of a project file (FILE.gpkg). The app reads the storage library's rows and
+/// hands the viz library core values (viz does not know SQLite).
 
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -17,10 +18,15 @@ namespace tnav::app
 /// What to load and how.
 struct SceneRequest
 {
-  std::string source;                 ///< OBS.csv (or FILE.gpkg, not yet supported)
-  std::string session;                ///< the session's name; default: the CSV's file stem
-  std::string references;             ///< optional reference point CSV: known positions to draw
+  std::string source;                 ///< OBS.csv or FILE.gpkg
+  /// The session's name. CSV: the name shown (default: the file's stem). Project: the session to
+  /// load (default: the only one; with several, a UsageError listing them).
+  std::string session;
+  std::string references;             ///< CSV only: a reference point CSV, known positions to draw
   std::optional<SensorModel> model;   ///< when set, each target gets its covariance under it
+  /// Project only: show the raw (uncalibrated) positions of calibrated targets, and track the raw
+  /// shots. The scene still carries both positions (the viewer's `r` key switches).
+  bool raw = false;
 };
 
 /// A scene and the observation behind each of its targets (same order), which the viewer's
@@ -37,8 +43,19 @@ struct LoadedScene
 
 /// The scene of an observation CSV: one station per distinct observer position (its heading that
 /// of its first shot); each target name becomes one target, and a name shot at
-/// several times also a track (the last row of a name is its target); reference sightings are drawn where the references file says they
-/// are, or where they were located when there is none.
+/// several times also a track (its shots through the Kalman filter and RTS smoother of
+/// tnav/core/track.hpp; the last row of a name is its target); reference sightings are drawn where
+/// the references file says they are, or where they were located when there is none.
 [[nodiscard]] LoadedScene scene_from_observations_csv(const SceneRequest& request);
+
+/// The scene of one session of a project file: its stations (from the raw observations, corrected
+/// by the active calibration unless `raw`), reference points (their known positions), targets
+/// (calibrated, with their raw position beside), each target's ENU covariance under
+/// `request.model` recomputed from its observation (the project stores only CE90, LE90 and SEP,
+/// computed the same way under the paper's model), its tracks, and the overlay's calibration
+/// line. Throws UsageError when no session is named and the project has several (the message lists
+/// them) or `references` is given; storage::StorageError for an unknown session (likewise listed) or
+/// a file that is not a tnav project; tnav::Error when the project has no session.
+[[nodiscard]] LoadedScene scene_from_project(const SceneRequest& request);
 
 } // namespace tnav::app

@@ -9,9 +9,9 @@ execute_process(COMMAND ${COMPARE} ${OUT}/cli_demo_iso.png demo_iso.png RESULT_V
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${err}")
 endif()
-# A project file is refused with a usage error until the storage library is part of the build.
+# A project file that is not there: exit 1, naming it (cli_snapshot_project.cmake has the rest).
 execute_process(COMMAND ${TNAV} snapshot survey.gpkg -o ${OUT}/x.png RESULT_VARIABLE rc ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "tnav: error: survey.gpkg: project files")
+if(NOT rc EQUAL 1 OR NOT err MATCHES "tnav: error: survey.gpkg: no such project file")
   message(FATAL_ERROR "snapshot survey.gpkg: exit ${rc}, '${err}'")
 endif()
 execute_process(COMMAND ${TNAV} snapshot ${DATA}/demo_session.csv -o ${OUT}/x.png --view front

@@ -6,6 +6,7 @@
 #include "scene_view.hpp"
 
 #include <tnav/core/error.hpp>
+#include <tnav/storage/project.hpp>
 #include <tnav/viz/render.hpp>
 
 #include <fmt/format.h>
@@ -237,11 +238,11 @@ TEST(Scene, CsvSourceMakesStationsTracksAndReferences)
   EXPECT_EQ(d.scene.targets.back().station, 1u);
 }
 
-TEST(Scene, ProjectFilesAreRefusedClearlyForNow)
+TEST(Scene, UnknownSourcesAreRefusedClearly)
 {
   app::SceneRequest request;
-  request.source = "survey.gpkg";
-  EXPECT_THROW((void)app::load_scene(request), UsageError);
+  request.source = "survey.gpkg"; // a project file that is not there: the storage library says so
+  EXPECT_THROW((void)app::load_scene(request), storage::StorageError);
   request.source = "survey.txt";
   EXPECT_THROW((void)app::load_scene(request), UsageError);
 }
