@@ -6,10 +6,13 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/csv.hpp>
 #include <tnav/core/simulation.hpp>
+#include <tnav/viz/plot.hpp>
 
 #include <fmt/format.h>
 #include <fmt/os.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +30,8 @@ struct SimulateOptions
   std::string out;
   std::uint64_t seed = 1;
   int trials = 2000;
+  std::string plot_size = "1000x650";
+  bool no_plots = false;
   double reference_bearing = 10;
   bool json = false;
 };
@@ -84,6 +89,97 @@ std::string fig4_csv(const std::vector<CalibrationResidualRow>& rows)
     s += '\n';
   }
   return s;
+}
+
+// The paper's conditions (NOTES.md section 6), as the plots' legends name them.
+constexpr std::array<const char*, 3> kFig3Conditions{"1: observer position 0.2 m N and E",
+  "2: + LDS 0.15 % of range", "3: + heading 0.2 deg, pitch 0.1 deg"};
+constexpr std::array<const char*, 6> kFig4Conditions{"1: attitude + reference error, d_oR 200 m",
+  "2: all errors, d_oR 200 m", "3: all errors, d_oR 400 m", "4: as 1, errors varying in time",
+  "5: as 2, varying", "6: as 3, varying"};
+constexpr std::array<const char*, 3> kFig5Conditions{"1: attitude + reference error, d_oR 400 m",
+  "2: all errors, d_oR 400 m", "3: all errors, d_oR 200 m"};
+
+viz::LinePlot range_plot(const std::vector<RangeErrorRow>& rows, const std::string& title,
+  const std::array<const char*, 3>& conditions)
+{
+  viz::LinePlot plot;
+  plot.title = title;
+  plot.x_title = "target range d (m)";
+  plot.y_title = "target position error (m)";
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    viz::PlotSeries s;
+    s.name = conditions[c];
+    for (const RangeErrorRow& r : rows)
+    {
+      s.x.push_back(r.range);
+      s.y.push_back(r.error[c]);
+    }
+    plot.series.push_back(std::move(s));
+  }
+  return plot;
+}
+
+viz::LinePlot residual_plot(const std::vector<CalibrationResidualRow>& rows, bool heading)
+{
+  viz::LinePlot plot;
+  plot.title = fmt::format("Fig. 4: {} calibration residual (estimated - true)", heading ? "heading" : "pitch");
+  plot.x_title = "time t (s)";
+  plot.y_title = fmt::format("{} residual (deg)", heading ? "heading" : "pitch");
+  for (std::size_t c = 0; c < 6; ++c)
+  {
+    viz::PlotSeries s;
+    s.name = kFig4Conditions[c];
+    for (const CalibrationResidualRow& r : rows)
+    {
+      s.x.push_back(r.time);
+      s.y.push_back(heading ? r.heading_residual[c] : r.pitch_residual[c]);
+    }
+    plot.series.push_back(std::move(s));
+  }
+  // Room above the curves for the legend of six conditions (top left).
+  double lo = 0;
+  double hi = 0;
+  for (const viz::PlotSeries& s : plot.series)
+  {
+    for (const double y : s.y)
+    {
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+  }
+  if (hi > lo)
+  {
+    plot.y_range = std::array<double, 2>{lo, hi + 0.8 * (hi - lo)};
+  }
+  return plot;
+}
+
+// One PNG per figure (fig4 as two: heading and pitch), each written beside and renamed.
+std::vector<std::filesystem::path> write_plots(const PaperSimulation& sim, const std::filesystem::path& dir,
+  viz::ImageSize size)
+{
+  const std::vector<std::pair<std::string, viz::LinePlot>> plots{
+    {"fig3.png", range_plot(sim.fig3, "Fig. 3: target position error against range", kFig3Conditions)},
+    {"fig4.png", residual_plot(sim.fig4, true)},
+    {"fig4_pitch.png", residual_plot(sim.fig4, false)},
+    {"fig5.png", range_plot(sim.fig5, "Fig. 5: target position error after calibration", kFig5Conditions)},
+  };
+  std::vector<std::filesystem::path> written;
+  for (const auto& [name, plot] : plots)
+  {
+    const std::filesystem::path tmp = dir / (name + ".tmp.png");
+    viz::write_line_plot(plot, tmp, size);
+    std::error_code ec;
+    std::filesystem::rename(tmp, dir / name, ec);
+    if (ec)
+    {
+      throw Error(fmt::format("{}: cannot write the file: {}", (dir / name).string(), ec.message()));
+    }
+    written.push_back(dir / name);
+  }
+  return written;
 }
 
 nlohmann::ordered_json summary_json(const PaperSimulation& sim, const SimulateOptions& o, double seconds)
@@ -204,6 +300,15 @@ void run_simulate(const SimulateOptions& o)
     run_survey(o);
     return;
   }
+  viz::ImageSize plot_size;
+  try
+  {
+    plot_size = viz::parse_image_size(o.plot_size, "--plot-size");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
   const std::filesystem::path dir = output_directory(o.out);
   const auto start = std::chrono::steady_clock::now();
   PaperSimulationOptions options;
@@ -217,14 +322,29 @@ void run_simulate(const SimulateOptions& o)
   write_file(dir, "fig4.csv", fig4_csv(sim.fig4));
   write_file(dir, "fig5.csv", fig3_csv(sim.fig5, "error_after_calibration"));
   write_file(dir, "summary.json", summary.dump(2) + "\n");
+  std::vector<std::filesystem::path> plots;
+  if (!o.no_plots)
+  {
+    plots = write_plots(sim, dir, plot_size);
+  }
   if (o.json)
   {
-    print_json(summary);
+    nlohmann::ordered_json printed = summary;
+    printed["plots"] = nlohmann::ordered_json::array();
+    for (const std::filesystem::path& p : plots)
+    {
+      printed["plots"].push_back(p.string());
+    }
+    print_json(printed);
     return;
   }
   print_table(sim);
   std::cout << fmt::format("\nwrote fig3.csv, fig4.csv, fig5.csv and summary.json to {} ({:.2f} s, seed {})\n",
     dir.string(), seconds, o.seed);
+  for (const std::filesystem::path& p : plots)
+  {
+    std::cout << fmt::format("plot: {}\n", p.string());
+  }
 }
 
 } // namespace
@@ -238,7 +358,7 @@ void add_simulate(CLI::App& app)
   cmd->add_option("scenario", opts->scenario, "The simulation to run: paper or survey")
     ->required()
     ->check(CLI::IsMember({"paper", "survey"}));
-  cmd->add_option("--out", opts->out, "Output directory (paper: a CSV per figure and summary.json)")
+  cmd->add_option("--out", opts->out, "Output directory (paper: a CSV and a PNG per figure, and summary.json)")
     ->type_name("DIR")
     ->required();
   cmd->add_option("--seed", opts->seed, "Seed of the random draws (the run is deterministic for a seed)")->type_name("N");
@@ -249,6 +369,9 @@ void add_simulate(CLI::App& app)
        "Bearing of the reference point in figures 4 and 5 (degrees from north; the paper does not give it)")
     ->type_name("DEG")
     ->check(CLI::Range(-360.0, 360.0));
+  cmd->add_option("--plot-size", opts->plot_size, "paper: size of the figures' PNGs (default 1000x650)")
+    ->type_name("WxH");
+  cmd->add_flag("--no-plots", opts->no_plots, "paper: leave out the PNGs (they need an off-screen OpenGL context)");
   cmd->add_flag("--json", opts->json, "Print summary.json instead of the table");
   cmd->callback([opts] { run_simulate(*opts); });
 }

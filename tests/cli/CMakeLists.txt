@@ -8,7 +8,8 @@ function(tnav_cli_test name script)
   add_test(NAME cli.${name} COMMAND ${TNAV_PYTHON3} -m unittest -v ${script})
   set_tests_properties(cli.${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-    ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1"
+    # LIBGL_ALWAYS_SOFTWARE: simulate paper renders its plots off-screen (EGL, Mesa's llvmpipe).
+    ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;LIBGL_ALWAYS_SOFTWARE=1"
     LABELS cli TIMEOUT 300)
 endfunction()
 
@@ -22,3 +23,4 @@ tnav_cli_test(project test_project.py)
 tnav_cli_test(project_errors test_project_errors.py)
 tnav_cli_test(crash test_crash.py)
 tnav_cli_test(nmea test_nmea.py)
+tnav_cli_test(tracks test_tracks.py)

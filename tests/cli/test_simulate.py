@@ -6,7 +6,10 @@ import os
 import tempfile
 import unittest
 
+from pngcheck import read_png
 from tnavcli import run
+
+PLOTS = ("fig3.png", "fig4.png", "fig4_pitch.png", "fig5.png")
 
 
 class SimulatePaper(unittest.TestCase):
@@ -61,6 +64,29 @@ class SimulatePaper(unittest.TestCase):
         out = run("simulate", "paper", "--out", self.out, "--trials", "100").stdout
         self.assertIn("paper", out)
         self.assertIn("fig 5 cond 3", out)
+        for name in PLOTS:
+            self.assertIn(f"plot: {os.path.join(self.out, name)}", out)
+
+    def test_plots(self):
+        # One PNG per figure (fig 4 as heading and pitch), at the default size, with curves drawn in
+        # the series colours on white: not blank.
+        self.assertEqual(self.summary["plots"], [os.path.join(self.out, name) for name in PLOTS])
+        for name in PLOTS:
+            width, height, pixels = read_png(os.path.join(self.out, name))
+            self.assertEqual((width, height), (1000, 650), name)
+            rgb = pixels[:, :, :3].astype(int)
+            white = (rgb >= 250).all(axis=2).mean()
+            self.assertGreater(white, 0.5, f"{name}: the background is not white")
+            self.assertLess(white, 0.995, f"{name}: blank")
+            # The first series' colour (Okabe-Ito blue, 0 114 178) is drawn.
+            blue = (abs(rgb - [0, 114, 178]).max(axis=2) < 30).sum()
+            self.assertGreater(blue, 500, name)
+        with tempfile.TemporaryDirectory() as d:
+            run("simulate", "paper", "--out", d, "--trials", "10", "--plot-size", "640x400")
+            self.assertEqual(read_png(os.path.join(d, "fig5.png"))[:2], (640, 400))
+            run("simulate", "paper", "--out", os.path.join(d, "b"), "--trials", "10", "--no-plots")
+            self.assertFalse(any(n.endswith(".png") for n in os.listdir(os.path.join(d, "b"))))
+        self.assertEqual(run("simulate", "paper", "--out", self.out, "--plot-size", "9x9", check=False).returncode, 2)
 
     def test_errors(self):
         with tempfile.NamedTemporaryFile() as f:

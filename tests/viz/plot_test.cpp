@@ -56,6 +56,9 @@ TEST(Plot, BadSeriesAreRefused)
   plot.log_y = true;
   plot.series[0].y[0] = 0;
   EXPECT_THROW(write_line_plot(plot, dir / "x.png"), Error);
+  plot = error_against_range();
+  plot.y_range = std::array<double, 2>{2, 1};
+  EXPECT_THROW(write_line_plot(plot, dir / "x.png"), Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
   std::filesystem::remove_all(dir);
 }

@@ -30,6 +30,13 @@ constexpr std::array<std::array<unsigned char, 3>, 7> kSeriesColours{{
 
 void check(const LinePlot& plot)
 {
+  if (plot.y_range
+    && (!std::isfinite((*plot.y_range)[0]) || !std::isfinite((*plot.y_range)[1])
+      || !((*plot.y_range)[0] < (*plot.y_range)[1]) || (plot.log_y && !((*plot.y_range)[0] > 0))))
+  {
+    throw Error(fmt::format("plot '{}': y range [{}, {}] is not a range (expected finite min < max{})", plot.title,
+      (*plot.y_range)[0], (*plot.y_range)[1], plot.log_y ? ", min > 0 on a logarithmic axis" : ""));
+  }
   for (const PlotSeries& s : plot.series)
   {
     if (s.x.size() != s.y.size())
@@ -83,6 +90,11 @@ void write_line_plot(const LinePlot& plot, const std::filesystem::path& png, Ima
   style_axis(chart->GetAxis(vtkAxis::BOTTOM), plot.x_title);
   style_axis(chart->GetAxis(vtkAxis::LEFT), plot.y_title);
   chart->GetAxis(vtkAxis::LEFT)->SetLogScale(plot.log_y);
+  if (plot.y_range)
+  {
+    chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+    chart->GetAxis(vtkAxis::LEFT)->SetRange((*plot.y_range)[0], (*plot.y_range)[1]);
+  }
 
   std::vector<vtkSmartPointer<vtkTable>> tables;
   for (std::size_t k = 0; k < plot.series.size(); ++k)

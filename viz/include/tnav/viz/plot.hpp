@@ -5,7 +5,9 @@
 
 #include <tnav/viz/render.hpp>
 
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ struct LinePlot
   std::string y_title;
   std::vector<PlotSeries> series;
   bool log_y = false; ///< logarithmic y axis (every y must then be > 0)
+  /// A fixed y axis range {min, max} (min < max, both finite), e.g. to leave room above the data
+  /// for the legend (top left); empty: fitted to the data.
+  std::optional<std::array<double, 2>> y_range;
 };
 
 /// Renders `plot` off-screen (the same EGL or X11 way as snapshots) and writes it to `png`.
