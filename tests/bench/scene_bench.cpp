@@ -4,7 +4,12 @@
 // Targets: uniform in a 2 km square, 0-100 m up, all shot from one station, with labels and lines
 // of sight on; at 1280x800. Up to 2000 targets are sphere glyphs, above that vertices.
 //
+// At the largest count the camera move runs twice: the full scene, and the targets alone.
+// "Time" is wall-clock, "CPU" the main thread's: llvmpipe rasterises on its own threads
+// (LP_NUM_THREADS, default one per core) unless LP_NUM_THREADS=0, when the CPU time is all of it.
+//
 //   build/release/tests/bench/tnav_bench_scene [--max=N] [Google Benchmark flags]
+//   LP_NUM_THREADS=0 build/release/tests/bench/tnav_bench_scene --benchmark_filter=camera_move
 
 #include "render_window.hpp"
 #include "scene_view.hpp"
@@ -69,11 +74,18 @@ void build_and_render(benchmark::State& state)
   state.SetLabel(renderer);
 }
 
+// range(1): 0 the full scene; 1 the targets alone (no grid, labels, lines of sight, legend or
+// info overlay), to show what of a frame is the targets' own.
 void camera_move(benchmark::State& state)
 {
   const SceneData& scene = scene_of(static_cast<std::size_t>(state.range(0)));
   auto window = tnav::viz::detail::make_offscreen_window(kSize);
-  tnav::viz::detail::SceneView view(scene, {}, kSize);
+  tnav::viz::SceneOptions options;
+  if (state.range(1) == 1)
+  {
+    options.grid = options.labels = options.lines_of_sight = options.legend = options.info = false;
+  }
+  tnav::viz::detail::SceneView view(scene, options, kSize);
   window->AddRenderer(view.renderer());
   window->Render();
   vtkCamera* camera = view.renderer()->GetActiveCamera();
@@ -84,6 +96,7 @@ void camera_move(benchmark::State& state)
     window->Render();
   }
   window->RemoveRenderer(view.renderer());
+  state.SetLabel(state.range(1) == 1 ? "targets alone" : "full scene");
 }
 
 } // namespace
@@ -118,9 +131,16 @@ int main(int argc, char** argv)
       ->Unit(benchmark::kMillisecond)
       ->Iterations(n >= 100000 ? 2 : 3);
     benchmark::RegisterBenchmark("scene/camera_move_frame", camera_move)
-      ->Arg(n)
+      ->Args({n, 0})
       ->Unit(benchmark::kMillisecond)
       ->Iterations(10);
+    if (n == max)
+    {
+      benchmark::RegisterBenchmark("scene/camera_move_frame", camera_move)
+        ->Args({n, 1})
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(10);
+    }
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
