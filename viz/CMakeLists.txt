@@ -18,6 +18,10 @@ target_link_libraries(tnav_viz
 # VTK's object factories (OpenGL2 render windows, FreeType text, context 2D) register themselves
 # from the translation units that include their module headers.
 vtk_module_autoinit(TARGETS tnav_viz MODULES ${VTK_LIBRARIES})
+# Where Mesa's DRI drivers are: under AddressSanitizer the EGL window keeps swrast_dri.so loaded
+# so that LeakSanitizer can name it (egl_render_window.cpp).
+target_compile_definitions(tnav_viz PRIVATE TNAV_MESA_DRI_DIR="/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/dri")
+target_link_libraries(tnav_viz PRIVATE ${CMAKE_DL_LIBS})
 
 # Internal headers and VTK for the viz tests, which drive the VTK side directly.
 add_library(tnav_viz_internal INTERFACE)

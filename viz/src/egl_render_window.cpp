@@ -8,8 +8,40 @@
 
 #include <fmt/format.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+
+#include <cstdlib>
+#include <string>
+#endif
+
 namespace tnav::viz::detail
 {
+namespace
+{
+
+#if defined(__SANITIZE_ADDRESS__)
+// AddressSanitizer builds only: keep Mesa's software driver loaded until the process ends. Mesa
+// dlcloses swrast_dri.so when the EGL display goes, and LeakSanitizer, which looks at exit, then
+// cannot name the library its process-lifetime allocations came from ("<unknown module>"), so
+// tests/viz/lsan.supp cannot suppress them and every rendering test failed with 112 bytes leaked.
+void keep_mesa_driver_loaded()
+{
+  static const bool done = [] {
+    const char* env = std::getenv("LIBGL_DRIVERS_PATH");
+    std::string dir = env != nullptr && *env != '\0' ? std::string(env) : std::string(TNAV_MESA_DRI_DIR);
+    dir = dir.substr(0, dir.find(':'));
+    // The handle is kept on purpose (RTLD_NODELETE: never unloaded).
+    (void)dlopen((dir + "/swrast_dri.so").c_str(), RTLD_NOW | RTLD_NODELETE);
+    return true;
+  }();
+  (void)done;
+}
+#else
+void keep_mesa_driver_loaded() {}
+#endif
+
+} // namespace
 
 vtkStandardNewMacro(EglRenderWindow);
 
@@ -49,6 +81,7 @@ void EglRenderWindow::release()
 
 bool EglRenderWindow::create_context()
 {
+  keep_mesa_driver_loaded();
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
     eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (get_platform_display == nullptr)
