@@ -195,14 +195,13 @@ void print_table(const DemoResult& r)
                "over its shots; CE90 after calibration, under the calibrated sensor model)\n";
 }
 
-void write_pictures(const DemoResult& r, const SensorModel& model, const fs::path& obs_csv, const fs::path& ref_csv,
-  const fs::path& dir, std::vector<fs::path>& written)
+void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& dir, std::vector<fs::path>& written)
 {
+  // The calibrated session as `tnav snapshot demo.gpkg --ellipsoids` draws it.
   SceneRequest request;
-  request.source = obs_csv.string();
-  request.references = ref_csv.string();
+  request.source = gpkg.string();
   request.session = kSession;
-  request.model = model;
+  request.model = SensorModel::paper(); // a project's covariances are under the session's own model
   const LoadedScene loaded = load_scene(request);
   viz::SnapshotOptions snapshot;
   snapshot.scene.view = viz::ViewPreset::iso;
@@ -326,7 +325,7 @@ void run_demo(const DemoOptions& o)
     Progress rendering("demo: rendering the snapshot and the plots");
     try
     {
-      write_pictures(result, survey.model, obs_csv, ref_csv, dir, written);
+      write_pictures(result, gpkg, dir, written);
     }
     catch (const viz::RenderError& e)
     {

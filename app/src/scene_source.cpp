@@ -230,7 +230,12 @@ LoadedScene scene_from_project(const SceneRequest& request)
     }
     session = sessions.front();
   }
+  return scene_of_session(project, session, request.raw, request.model.has_value());
+}
 
+LoadedScene scene_of_session(
+  const storage::Project& project, const storage::SessionInfo& session, bool raw, bool covariances)
+{
   LoadedScene out;
   viz::SceneData& scene = out.scene;
   scene.session = session.name;
@@ -246,7 +251,10 @@ LoadedScene scene_from_project(const SceneRequest& request)
   {
     scene.calibration = "uncalibrated";
   }
-  const bool corrected = calibration && !request.raw;
+  const bool corrected = calibration && !raw;
+  // The figures' models: the session's, and after the calibration its calibrated one.
+  const SensorModel raw_model = session.sensor_model;
+  const SensorModel calibrated_model = session.calibrated_model.value_or(session.sensor_model);
 
   // Stations from every observation of the session (targets and references), where the observer
   // stood after the calibration's position offset (unless raw).
@@ -306,16 +314,18 @@ LoadedScene scene_from_project(const SceneRequest& request)
     station = station_near(used.observer, station);
     t.station = station;
     t.covariance_enu.reset();
-    if (request.model)
+    if (covariances)
     {
       // The project keeps CE90, LE90 and SEP, not the covariance: it is recomputed the way the
-      // import computed those figures (tnav::target_covariance of the corrected observation).
-      t.covariance_enu = target_covariance(request.raw ? row.observation : used, *request.model);
+      // import computed those figures (tnav::target_covariance of the corrected observation under
+      // the session's model, calibrated for a calibrated target).
+      t.covariance_enu = raw || !row.calibrated ? target_covariance(row.observation, raw_model)
+                                                : target_covariance(used, calibrated_model);
     }
-    out.target_observations[it->second] = request.raw ? row.observation : used;
+    out.target_observations[it->second] = raw ? row.observation : used;
   }
 
-  for (const NamedTrack& t : session_tracks(project, session, request.raw))
+  for (const NamedTrack& t : session_tracks(project, session, raw))
   {
     scene.tracks.push_back(scene_track(t));
   }

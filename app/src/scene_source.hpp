@@ -6,6 +6,7 @@
 
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/project.hpp>
 #include <tnav/viz/scene.hpp>
 
 #include <optional>
@@ -23,7 +24,9 @@ struct SceneRequest
   /// load (default: the only one; with several, a UsageError listing them).
   std::string session;
   std::string references;             ///< CSV only: a reference point CSV, known positions to draw
-  std::optional<SensorModel> model;   ///< when set, each target gets its covariance under it
+  /// When set, each target gets its covariance: under this model for a CSV; for a project, under
+  /// the session's own model (calibrated for calibrated targets), the one its stored figures use.
+  std::optional<SensorModel> model;
   /// Project only: show the raw (uncalibrated) positions of calibrated targets, and track the raw
   /// shots. The scene still carries both positions (the viewer's `r` key switches).
   bool raw = false;
@@ -50,12 +53,17 @@ struct LoadedScene
 
 /// The scene of one session of a project file: its stations (from the raw observations, corrected
 /// by the active calibration unless `raw`), reference points (their known positions), targets
-/// (calibrated, with their raw position beside), each target's ENU covariance under
-/// `request.model` recomputed from its observation (the project stores only CE90, LE90 and SEP,
-/// computed the same way under the paper's model), its tracks, and the overlay's calibration
-/// line. Throws UsageError when no session is named and the project has several (the message lists
+/// (calibrated, with their raw position beside), each target's ENU covariance (when
+/// `request.model` is set) recomputed from its observation under the session's model (the
+/// project stores only CE90, LE90 and SEP, computed the same way), its tracks, and the overlay's
+/// calibration line. Throws UsageError when no session is named and the project has several (the message lists
 /// them) or `references` is given; storage::StorageError for an unknown session (likewise listed) or
 /// a file that is not a tnav project; tnav::Error when the project has no session.
 [[nodiscard]] LoadedScene scene_from_project(const SceneRequest& request);
+
+/// The scene of one session of an open project, as scene_from_project describes it; `raw` draws
+/// the uncalibrated positions, `covariances` adds each target's covariance.
+[[nodiscard]] LoadedScene scene_of_session(
+  const storage::Project& project, const storage::SessionInfo& session, bool raw, bool covariances);
 
 } // namespace tnav::app

@@ -782,7 +782,7 @@ void SurveyShell::cmd_uncalibrate()
 
 LoadedScene SurveyShell::scene() const
 {
-  return scene_from_project(project_, session_, model_);
+  return scene_from_project(project_, session_);
 }
 
 void SurveyShell::cmd_snapshot(const std::vector<std::string>& args)
