@@ -83,6 +83,7 @@ struct DemoRow
   double range = 0; ///< slant range (metres), mean over the shots
   double before = 0;
   double after = 0;
+  double after_horizontal = 0;
   double ce90 = 0;  ///< mean over the shots; NaN when not stored
 };
 
@@ -137,7 +138,7 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
   for (const std::string& name : order)
   {
     const std::vector<std::size_t>& ks = by_name[name];
-    std::vector<double> b, a;
+    std::vector<double> b, a, ah;
     DemoRow row;
     row.name = name;
     row.shots = ks.size();
@@ -148,7 +149,9 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
       const Sighting& s = survey.sightings[target_index[k]];
       const Geodetic& truth = survey.truth[target_index[k]];
       b.push_back(error_of(before[k].position, truth).total);
-      a.push_back(error_of(after[k].position, truth).total);
+      const TargetError e = error_of(after[k].position, truth);
+      a.push_back(e.total);
+      ah.push_back(e.horizontal);
       row.range += s.observation.range / static_cast<double>(ks.size());
       ce90_known = ce90_known && after[k].ce90.has_value();
       ce90_sum += after[k].ce90.value_or(0);
@@ -161,6 +164,7 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
     }
     row.before = rms(b);
     row.after = rms(a);
+    row.after_horizontal = rms(ah);
     row.ce90 = ce90_known ? ce90_sum / static_cast<double>(ks.size()) : std::nan("");
     if (ks.size() == 1)
     {
@@ -180,19 +184,23 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
 
 void print_table(const DemoResult& r)
 {
-  std::cout << fmt::format("{:<6} {:>5} {:>9} {:>12} {:>12} {:>9}\n", "target", "shots", "range m", "error before",
-    "error after", "CE90 m");
-  std::vector<double> all_before, all_after;
+  std::cout << fmt::format("{:<6} {:>5} {:>8}  {:>12} {:>12}  {:>14} {:>7}\n", "target", "shots", "range m",
+    "error before", "error after", "horizontal after", "CE90 m");
+  std::vector<double> all_before, all_after, all_horizontal;
   for (const DemoRow& row : r.rows)
   {
-    std::cout << fmt::format("{:<6} {:>5} {:>9.1f} {:>10.3f} m {:>10.3f} m {:>9}\n", row.name, row.shots, row.range,
-      row.before, row.after, std::isnan(row.ce90) ? std::string("-") : fmt::format("{:.3f}", row.ce90));
+    std::cout << fmt::format("{:<6} {:>5} {:>8.1f}  {:>10.3f} m {:>10.3f} m  {:>14.3f} m {:>7}\n", row.name, row.shots,
+      row.range, row.before, row.after, row.after_horizontal,
+      std::isnan(row.ce90) ? std::string("-") : fmt::format("{:.3f}", row.ce90));
     all_before.push_back(row.before);
     all_after.push_back(row.after);
+    all_horizontal.push_back(row.after_horizontal);
   }
-  std::cout << fmt::format("{:<6} {:>5} {:>9} {:>10.3f} m {:>10.3f} m\n", "RMS", "", "", rms(all_before), rms(all_after));
-  std::cout << "(error: distance from the simulated truth; a target shot several times is a track, its error the RMS "
-               "over its shots; CE90 after calibration, under the calibrated sensor model)\n";
+  std::cout << fmt::format("{:<6} {:>5} {:>8}  {:>10.3f} m {:>10.3f} m  {:>14.3f} m\n", "RMS", "", "", rms(all_before),
+    rms(all_after), rms(all_horizontal));
+  std::cout << "(error: 3D distance from the simulated truth; horizontal: its east-north part, which CE90, the "
+               "radius holding 90 % of the horizontal error under the calibrated sensor model, bounds; a target "
+               "shot several times is a track, its figures the RMS (CE90: the mean) over its shots)\n";
 }
 
 void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& dir, std::vector<fs::path>& written)

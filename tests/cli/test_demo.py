@@ -52,9 +52,11 @@ class Demo(ProjectCase):
     def table(self):
         rows = {}
         for line in self.proc.stdout.splitlines():
-            m = re.match(r"^(T\d\d|M1|RMS)\s+(?:(\d+)\s+([\d.]+)\s+)?([\d.]+) m\s+([\d.]+) m", line)
+            m = re.match(r"^(T\d\d|M1|RMS)\s+(?:(\d+)\s+([\d.]+)\s+)?([\d.]+) m\s+([\d.]+) m\s+([\d.]+) m"
+                         r"(?:\s+([\d.]+))?$", line)
             if m:
-                rows[m.group(1)] = (float(m.group(4)), float(m.group(5)))
+                rows[m.group(1)] = (float(m.group(4)), float(m.group(5)), float(m.group(6)),
+                                    float(m.group(7)) if m.group(7) else None)
         return rows
 
     def test_prints_the_before_after_table_and_the_report(self):
@@ -63,13 +65,19 @@ class Demo(ProjectCase):
         self.assertIn("verdict            ok", out)
         rows = self.table()
         self.assertEqual(sorted(rows), sorted([f"T{i:02}" for i in range(1, 13)] + ["M1", "RMS"]))
-        before, after = rows["RMS"]
+        before, after, _, _ = rows["RMS"]
         # The paper's unit errors put targets metres off at up to 1 km; the calibration takes most
         # of that away.
         self.assertGreater(before, 1.5)
         self.assertLess(after, before / 5)
-        for name, (b, a) in rows.items():
+        for name, (b, a, horizontal, _) in rows.items():
             self.assertLess(a, b, name)
+            self.assertLessEqual(horizontal, a + 1e-3, name)
+        # CE90 under the calibrated model holds about 90 % of the horizontal errors: of 13, at most
+        # a few may lie outside (a model far too optimistic or pessimistic would fail this).
+        inside = [h <= ce90 for name, (_, _, h, ce90) in rows.items() if name != "RMS"]
+        self.assertGreaterEqual(sum(inside), 10)
+        self.assertLess(max(ce90 for name, (_, _, _, ce90) in rows.items() if name != "RMS"), 1.0)
         for name in ("demo.gpkg", "demo.png", "demo-errors.png", "demo-track.png"):
             self.assertIn(self.file(name), out)
 
