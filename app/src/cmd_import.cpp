@@ -36,6 +36,7 @@ struct ImportCmdOptions
 struct Observations
 {
   std::vector<Sighting> sightings;
+  std::vector<ShotSigma> reported; ///< a device log's: the 1-sigma it reported for each shot
   ObservationFormat format = ObservationFormat::csv;
   std::size_t log_issues = 0; ///< bad lines and rejected shots of a device log
 };
@@ -66,6 +67,10 @@ Observations read_observations(const std::string& path, Progress& progress)
   });
   out.log_issues = log.issues.size();
   out.sightings = log.sightings();
+  for (const NmeaShot& shot : log.shots)
+  {
+    out.reported.push_back(shot.sigma);
+  }
   if (out.sightings.empty())
   {
     throw Error(fmt::format("{}: the device log has no accepted laser shot (expected PLTIT,HV sentences with a fix "
@@ -92,6 +97,7 @@ void run_import(const ImportCmdOptions& o)
   options.source = o.observations;
   options.references_source = o.references;
   options.sensor_model = model;
+  options.reported = observations.reported;
   progress.phase(fmt::format("import: storing {} observations", sightings.size()));
   const storage::ImportResult r = project.import(sightings, references, options);
   progress.done();

@@ -495,12 +495,13 @@ void SurveyShell::cmd_shoot(const std::vector<std::string>& args, SightingKind k
   store(std::move(s), "survey", "");
 }
 
-void SurveyShell::store(Sighting sighting, const std::string& source, const std::string& prefix)
+void SurveyShell::store(Sighting sighting, const std::string& source, const std::string& prefix, const ShotSigma& reported)
 {
   storage::ImportOptions o;
   o.session = session_;
   o.source = source;
   o.sensor_model = model_;
+  o.reported = std::span(&reported, 1);
   project_.import(std::span(&sighting, 1), {}, o);
   dirty_ = true;
   const std::optional<std::int64_t> id = project_.last_observation_id(session_);
@@ -552,7 +553,7 @@ void SurveyShell::stream_shot(const NmeaShot& shot)
     fmt::format("stream, shot at {}", format_time_iso8601(s.observation.time))};
   try
   {
-    store(std::move(s), stream_, "stream: ");
+    store(std::move(s), stream_, "stream: ", shot.sigma);
   }
   catch (const std::exception& e)
   {

@@ -91,8 +91,9 @@ private:
   void cmd_status();
   void cmd_stream(const std::vector<std::string>& args);
 
-  /// Stores one sighting as its own transaction, reports it, and remembers it for undo.
-  void store(Sighting sighting, const std::string& source, const std::string& prefix);
+  /// Stores one sighting as its own transaction (with the 1-sigmas its stream reported, if any),
+  /// reports it, and remembers it for undo.
+  void store(Sighting sighting, const std::string& source, const std::string& prefix, const ShotSigma& reported = {});
   [[nodiscard]] bool session_exists() const;
   [[nodiscard]] std::string next_target_name() const;
   [[nodiscard]] std::vector<storage::TargetRow> targets() const;

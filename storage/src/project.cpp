@@ -78,6 +78,23 @@ Observation read_observation(const Statement& s, int first)
 
 constexpr std::string_view kObservationColumns = "time, lat, lon, h, heading, pitch, roll, range";
 
+std::string reported_column_list()
+{
+  std::string out;
+  for (const std::string_view column : detail::kReportedSigmaColumns)
+  {
+    out += fmt::format("{}{}", out.empty() ? "" : ", ", column);
+  }
+  return out;
+}
+
+// The reported 1-sigmas in the columns from `first` on (NULL: NaN, nothing reported).
+ShotSigma read_reported(const Statement& s, int first)
+{
+  const auto value = [&](int k) { return s.column_optional_double(first + k).value_or(std::nan("")); };
+  return {value(0), value(1), value(2), value(3), value(4)};
+}
+
 Calibration read_calibration(const Statement& s, int first)
 {
   Calibration c;
@@ -128,6 +145,26 @@ void compute_figures(std::span<const Observation> corrected, std::vector<Figures
   for (std::size_t i = 0; i < n; ++i)
   {
     figures[i] = {out.ce90[i], out.le90[i], out.sep50[i]};
+  }
+}
+
+bool reported_anything(const ShotSigma& r)
+{
+  return std::isfinite(r.east) || std::isfinite(r.north) || std::isfinite(r.up) || std::isfinite(r.heading) ||
+         std::isfinite(r.pitch);
+}
+
+// The figures of the shots whose stream reported 1-sigmas, under `model` with those in place of its
+// random parts (one at a time: each shot has its own model).
+void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
+  const SensorModel& model, std::vector<Figures>& figures)
+{
+  for (std::size_t i = 0; i < reported.size() && i < corrected.size(); ++i)
+  {
+    if (reported_anything(reported[i]))
+    {
+      figures[i] = target_figures(target_covariance(corrected[i], sensor_model_for(reported[i], model)));
+    }
   }
 }
 
@@ -286,20 +323,29 @@ struct Project::Impl
   {
     const auto cal = active(session);
     const LocalFrame frame(session_origin(session));
+    const bool with_reported = schema >= 4;
     Statement read = db.prepare(fmt::format(
-      "SELECT id, {} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns));
+      "SELECT id, {}{} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns,
+      with_reported ? ", " + reported_column_list() : std::string()));
     read.bind(1, session);
     std::vector<std::int64_t> ids;
     std::vector<Observation> obs;
+    std::vector<ShotSigma> reported;
     while (read.step())
     {
       ids.push_back(read.column_int(0));
       const Observation raw = read_observation(read, 1);
       obs.push_back(cal ? apply(cal->second, raw) : raw);
+      if (with_reported)
+      {
+        reported.push_back(read_reported(read, 9));
+      }
     }
     std::vector<TargetFix> fixes;
     std::vector<Figures> figures;
-    position_all(obs, fixes, figures, figures_model(session, cal));
+    const SensorModel model = figures_model(session, cal);
+    position_all(obs, fixes, figures, model);
+    apply_reported(obs, reported, model, figures);
     // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
     const bool with_figures = schema >= 2;
     Statement update = db.prepare(with_figures
@@ -516,6 +562,24 @@ ImportResult Project::import(
   {
     throw ParseError(fmt::format("{}: no observations (expected at least one row after the header)", source));
   }
+  if (!options.reported.empty() && options.reported.size() != sightings.size())
+  {
+    throw std::invalid_argument(fmt::format("Project::import: {} reported sigmas for {} sightings (expected none or "
+                                            "one per sighting)",
+      options.reported.size(), sightings.size()));
+  }
+  for (std::size_t i = 0; i < options.reported.size(); ++i)
+  {
+    const ShotSigma& r = options.reported[i];
+    for (const double v : {r.east, r.north, r.up, r.heading, r.pitch})
+    {
+      if (v < 0 || std::isinf(v))
+      {
+        throw ParseError(fmt::format("{}:{}: a reported 1-sigma of {} (expected a finite value >= 0, or none)", source,
+          sightings[i].line, v));
+      }
+    }
+  }
   for (const Sighting& s : sightings)
   {
     try
@@ -712,10 +776,11 @@ ImportResult Project::import(
   std::jthread figure_worker;
   if (options.uncertainty)
   {
-    figure_worker = std::jthread([&corrected, &figures, &model, &figures_error] {
+    figure_worker = std::jthread([&corrected, &figures, &model, &figures_error, &options] {
       try
       {
         compute_figures(corrected, figures, model);
+        apply_reported(corrected, options.reported, model, figures);
       }
       catch (...)
       {
@@ -724,8 +789,13 @@ ImportResult Project::import(
     });
   }
 
-  Statement obs = db.prepare("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
-                             "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  const bool with_reported = p.schema >= 4;
+  Statement obs = db.prepare(with_reported
+      ? fmt::format("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, roll, range, "
+                    "source, line, {}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          reported_column_list())
+      : std::string("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
+                    "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
                                   "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   std::vector<std::int64_t> ids(sightings.size());
@@ -738,6 +808,25 @@ ImportResult Project::import(
     obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
     obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
     obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
+    if (with_reported)
+    {
+      const ShotSigma r = i < options.reported.size() ? options.reported[i] : ShotSigma{};
+      const auto bind_sigma = [&obs](int index, double v) {
+        if (std::isfinite(v))
+        {
+          obs.bind(index, v);
+        }
+        else
+        {
+          obs.bind_null(index);
+        }
+      };
+      bind_sigma(14, r.east);
+      bind_sigma(15, r.north);
+      bind_sigma(16, r.up);
+      bind_sigma(17, r.heading);
+      bind_sigma(18, r.pitch);
+    }
     obs.run();
     ids[i] = db.last_insert_rowid();
     times[i] = format_time_iso8601(o.time);

@@ -262,6 +262,17 @@ void migrate_to_3(Connection& db)
   touch_contents(db, "calibrations");
 }
 
+// Schema 4: the 1-sigma a device stream reported for each shot (GST, PASHR), NULL where it said
+// nothing; observations stored before it have none.
+void migrate_to_4(Connection& db)
+{
+  for (const std::string_view column : kReportedSigmaColumns)
+  {
+    db.exec(fmt::format("ALTER TABLE observations ADD COLUMN {} DOUBLE", column), "migrating to schema 4");
+  }
+  touch_contents(db, "observations");
+}
+
 } // namespace
 
 std::array<double, 14> sensor_values(const SensorModel& m)
@@ -310,6 +321,10 @@ void migrate(Connection& db, int from, int to)
   if (from < 3 && to >= 3)
   {
     migrate_to_3(db);
+  }
+  if (from < 4 && to >= 4)
+  {
+    migrate_to_4(db);
   }
   set_version(db, to);
 }

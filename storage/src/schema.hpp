@@ -25,6 +25,11 @@ inline constexpr std::array<std::string_view, 14> kSensorColumns{"sensor_east_bi
   "sensor_heading_sigma_deg", "sensor_pitch_bias_deg", "sensor_pitch_sigma_deg", "sensor_range_bias_m",
   "sensor_range_sigma_m", "sensor_range_bias_fraction", "sensor_range_sigma_fraction"};
 
+/// The 1-sigma a device stream reported for a shot (schema 4), on `observations`, in the order of
+/// ShotSigma's members; NULL where the stream said nothing.
+inline constexpr std::array<std::string_view, 5> kReportedSigmaColumns{"reported_sigma_east_m",
+  "reported_sigma_north_m", "reported_sigma_up_m", "reported_sigma_heading_deg", "reported_sigma_pitch_deg"};
+
 /// The model's 14 values in the order of kSensorColumns, and back.
 [[nodiscard]] std::array<double, 14> sensor_values(const SensorModel& model);
 [[nodiscard]] SensorModel sensor_model_of(const std::array<double, 14>& values);

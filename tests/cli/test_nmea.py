@@ -146,6 +146,36 @@ class Nmea2Csv(unittest.TestCase):
         result = json.loads(run("import", gpkg, obs, "--session", "csv", "--json").stdout)
         self.assertEqual(result["observations"], 49)
 
+    def test_import_keeps_the_sigmas_the_stream_reported(self):
+        import math
+        import sqlite3
+        gpkg = os.path.join(self.dir, "sigmas.gpkg")
+        run("new", gpkg)
+        # No error source but what the stream reports: the figures are the GST's and PASHR's alone.
+        run("import", gpkg, self.log, "--session", "s", "--sensor", "zero")
+        db = sqlite3.connect(gpkg)
+        rows = db.execute(
+            "SELECT t.name, t.ce90, t.le90, o.reported_sigma_east_m, o.reported_sigma_north_m, o.reported_sigma_up_m, "
+            "o.reported_sigma_heading_deg, o.reported_sigma_pitch_deg "
+            "FROM targets t JOIN observations o ON o.id = t.observation_id").fetchall()
+        db.close()
+        with_gst = [r for r in rows if r[3] is not None]
+        self.assertGreater(len(with_gst), len(rows) // 2)
+        checked = 0
+        for name, ce90, le90, east, north, up, heading, pitch in with_gst:
+            if heading is None and pitch is None and abs(east - north) < 1e-12:
+                # A circular horizontal error: CE90 = sigma sqrt(-2 ln 0.1) (Rayleigh); LE90 = 1.6449 sigma.
+                self.assertAlmostEqual(ce90, east * math.sqrt(-2 * math.log(0.1)), delta=1e-6, msg=name)
+                self.assertAlmostEqual(le90, up * 1.6448536269514722, delta=1e-6, msg=name)
+                checked += 1
+        self.assertGreater(checked, 0)
+        # The same shots through a CSV carry no sigma: under the zero model their figures are 0.
+        obs = os.path.join(self.dir, "obs.csv")
+        run("nmea2csv", self.log, "-o", obs, "--quiet")
+        run("import", gpkg, obs, "--session", "csv", "--sensor", "zero")
+        csv_targets = json.loads(run("targets", gpkg, "--session", "csv", "--json").stdout)
+        self.assertTrue(all(t["ce90"] == 0 for t in csv_targets))
+
     def test_refusals(self):
         proc = run("nmea2csv", os.path.join(self.dir, "missing.nmea"), "-o", "x.csv", check=False)
         self.assertEqual(proc.returncode, 1)

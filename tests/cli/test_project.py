@@ -14,6 +14,14 @@ from projectdata import (DEMO_OBS, HAVE_GDAL, OBS_HEADER, ProjectCase, gdal, obs
 from tnavcli import run, run_json
 
 
+def drop_reported_sigmas(db):
+    """Drops what schema 4 added (the 1-sigmas a device stream reported for each observation)."""
+    columns = db.execute("SELECT name FROM pragma_table_info('observations') WHERE name LIKE 'reported_sigma_%'").fetchall()
+    assert len(columns) == 5, columns
+    for (column,) in columns:
+        db.execute(f"ALTER TABLE observations DROP COLUMN {column}")
+
+
 class Commands(ProjectCase):
     def test_help_lists_the_project_commands(self):
         out = run("--help").stdout
@@ -138,9 +146,10 @@ class Gdal(ProjectCase):
 
     def test_a_first_schema_file_opens_and_migrates(self):
         gpkg = self.demo()
-        # Schema 1 is schema 3 without the sensor model and uncertainty columns: make one as the first
-        # tnav wrote it.
+        # Schema 1 is schema 4 without the reported sigmas, the sensor model and the uncertainty
+        # columns: make one as the first tnav wrote it.
         db = sqlite3.connect(gpkg)
+        drop_reported_sigmas(db)
         for table in ("sessions", "calibrations"):
             for (column,) in db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall():
                 db.execute(f"ALTER TABLE {table} DROP COLUMN {column}")
@@ -155,7 +164,7 @@ class Gdal(ProjectCase):
         write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
         run("import", gpkg, self.path("more.csv"), "--session", "demo")
         db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "3")
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
         db.close()
         targets = self.targets_json(gpkg)
         self.assertEqual(len(targets), 8)
@@ -163,9 +172,31 @@ class Gdal(ProjectCase):
         self.assertFalse(os.path.exists(gpkg + ".schema1.bak"))
         self.validate(gpkg)
 
+    def test_a_third_schema_file_opens_and_migrates(self):
+        gpkg = self.demo()
+        before = self.targets_json(gpkg)
+        db = sqlite3.connect(gpkg)
+        drop_reported_sigmas(db)
+        db.execute("UPDATE app_meta SET value = '3' WHERE key = 'schema_version'")
+        db.commit()
+        db.close()
+        self.validate(gpkg)
+        self.assertEqual(self.targets_json(gpkg), before)
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
+        run("import", gpkg, self.path("more.csv"), "--session", "demo")
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
+        # Observations from before schema 4 (and from CSVs) have no reported sigma.
+        self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_east_m IS NOT NULL")
+                         .fetchone()[0], 0)
+        db.close()
+        self.assertEqual(self.targets_json(gpkg)[:len(before)], before)
+        self.validate(gpkg)
+
     def make_schema2(self, gpkg):
         """Turns a file into one as tnav with schema 2 wrote it: no sensor model columns."""
         db = sqlite3.connect(gpkg)
+        drop_reported_sigmas(db)
         for table in ("sessions", "calibrations"):
             columns = db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall()
             self.assertEqual(len(columns), 14)
@@ -184,11 +215,11 @@ class Gdal(ProjectCase):
         self.assertEqual(self.targets_json(gpkg), before)
         session = run_json("sessions", gpkg)[0]
         self.assertEqual(session["sensor_model"]["heading_deg"]["bias"], 0.2)
-        # A write migrates it to schema 3, the sessions under the paper's model, and it stays valid.
+        # A write migrates it to schema 4, the sessions under the paper's model, and it stays valid.
         write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
         run("import", gpkg, self.path("more.csv"), "--session", "demo")
         db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "3")
+        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
         self.assertEqual(db.execute("SELECT sensor_heading_bias_deg, sensor_range_bias_fraction FROM sessions").fetchone(),
                          (0.2, 0.0015))
         db.close()

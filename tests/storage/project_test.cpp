@@ -429,7 +429,7 @@ TEST_F(ProjectTest, ASecondSchemaFileMigratesWithThePapersModel)
   }
   {
     Project p = Project::open(path("v2.gpkg"));
-    EXPECT_EQ(p.schema_version(), 3);
+    EXPECT_EQ(p.schema_version(), tnav::storage::kSchemaVersion);
     const auto s = p.session("s1");
     EXPECT_EQ(tnav::systematic_variances(s.sensor_model), tnav::systematic_variances(tnav::SensorModel::paper()));
     EXPECT_EQ(tnav::random_variances(s.sensor_model), tnav::random_variances(tnav::SensorModel::paper()));
@@ -443,7 +443,7 @@ TEST_F(ProjectTest, ASecondSchemaFileMigratesWithThePapersModel)
     EXPECT_TRUE(p.check_integrity().ok);
   }
   RawDb db(path("v2.gpkg"));
-  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "3");
+  EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), std::to_string(tnav::storage::kSchemaVersion));
   EXPECT_EQ(db.real("SELECT sensor_heading_bias_deg FROM sessions"), 0.2);
   EXPECT_EQ(db.real("SELECT sensor_range_bias_fraction FROM sessions"), 0.0015);
   EXPECT_EQ(db.text("SELECT sensor_heading_bias_deg IS NULL FROM calibrations"), "1");
@@ -505,6 +505,67 @@ TEST_F(ProjectTest, TheSessionsSensorModelGivesTheFiguresAndACalibrationsModelRe
   p.remove_calibration("s1");
   EXPECT_FALSE(p.session("s1").calibrated_model);
   EXPECT_NEAR(*p.targets(std::string("s1"))[0].ce90, figures(model, 0).ce90, 1e-9);
+}
+
+TEST_F(ProjectTest, ReportedSigmasGiveTheirShotsFiguresAtImportAndRecompute)
+{
+  tnav::SensorModel model = tnav::SensorModel::paper();
+  model.heading.sigma = 0.05;
+  const auto rows = survey();
+  std::vector<tnav::ShotSigma> reported(rows.size());
+  reported[0].east = 0.4;
+  reported[0].north = 0.3;
+  reported[0].up = 0.9;
+  reported[0].heading = 0.02;
+  // rows[1] reports nothing: the session's model alone.
+  {
+    Project p = Project::create(path("p.gpkg"), {.schema_version = 3, .name = {}});
+  }
+  Project p = Project::open(path("p.gpkg")); // a schema 3 file migrates to 4
+  EXPECT_EQ(p.schema_version(), 4);
+  auto o = options();
+  o.sensor_model = model;
+  o.reported = reported;
+  p.import(rows, references(), o);
+  const auto expect_figures = [&](const tnav::Calibration* cal, const tnav::SensorModel& base) {
+    const auto targets = p.targets(std::string("s1"));
+    for (std::size_t i = 0; i < 2; ++i)
+    {
+      const tnav::Observation obs = cal ? tnav::apply(*cal, rows[i].observation) : rows[i].observation;
+      const tnav::SensorModel m = tnav::sensor_model_for(reported[i], base);
+      const auto f = tnav::target_figures(tnav::target_covariance(obs, m));
+      EXPECT_NEAR(*targets[i].ce90, f.ce90, 1e-9) << i;
+      EXPECT_NEAR(*targets[i].le90, f.le90, 1e-9) << i;
+      EXPECT_NEAR(*targets[i].sep, f.sep50, 1e-9) << i;
+    }
+    // The first shot's own sigmas replaced the model's random parts: another figure than the
+    // model alone gives.
+    const auto plain = tnav::target_figures(
+      tnav::target_covariance(cal ? tnav::apply(*cal, rows[0].observation) : rows[0].observation, base));
+    EXPECT_GT(std::abs(*targets[0].le90 - plain.le90), 0.01);
+  };
+  expect_figures(nullptr, model);
+  tnav::Calibration cal;
+  cal.heading_bias = 0.1;
+  tnav::SensorModel after = model;
+  after.heading.bias = 0.01;
+  p.store_calibration("s1", "exact", cal, 0.01, "{}", after);
+  expect_figures(&cal, after);
+  {
+    RawDb db(path("p.gpkg"));
+    EXPECT_EQ(db.real("SELECT reported_sigma_up_m FROM observations WHERE name = 'T1'"), 0.9);
+    EXPECT_EQ(db.text("SELECT reported_sigma_east_m IS NULL FROM observations WHERE name = 'T2'"), "1");
+  }
+  // A negative sigma, or not one per sighting, is refused and nothing is written.
+  std::vector<tnav::ShotSigma> bad(1);
+  bad[0].up = -1;
+  auto ob = options();
+  ob.reported = bad;
+  const std::vector<tnav::Sighting> one{sighting("T9", 10, 500, 9)};
+  EXPECT_NE(error_of([&] { (void)p.import(one, {}, ob); }).find("reported 1-sigma"), std::string::npos);
+  ob.reported = reported;
+  EXPECT_THROW((void)p.import(one, {}, ob), std::invalid_argument);
+  EXPECT_EQ(p.targets(std::string("s1")).size(), 2u);
 }
 
 TEST_F(ProjectTest, RefusesNewerAndForeignFiles)

@@ -20,6 +20,7 @@
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/nmea.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 
@@ -37,8 +38,9 @@ namespace tnav::storage
 /// tnav's project schema version, kept in `app_meta` (the GeoPackage `user_version` is taken).
 /// 1: the first schema. 2: uncertainty columns on targets (ce90, le90, sep). 3: the sensor model
 /// of each session and of each calibration (`sensor_*` columns; sessions of older files get the
-/// paper's model, under which their figures were computed).
-inline constexpr int kSchemaVersion = 3;
+/// paper's model, under which their figures were computed). 4: the 1-sigma a device stream
+/// reported for each shot (`reported_sigma_*` columns on observations, NULL where none).
+inline constexpr int kSchemaVersion = 4;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
@@ -122,6 +124,11 @@ struct ImportOptions
   /// columns stay NULL until the session's targets are recomputed (store or remove a calibration,
   /// `recompute_targets`); the uncertainty is most of an import's time.
   bool uncertainty = true;
+  /// The 1-sigma the device stream reported for each sighting (GST position, PASHR attitude; NaN
+  /// where it said nothing), in the order of the sightings, or empty. Kept with each observation
+  /// (schema 4), they replace the random parts of the session's model for that shot's figures
+  /// (`sensor_model_for`), at import and at every recompute.
+  std::span<const ShotSigma> reported;
 };
 
 struct ImportResult
