@@ -23,8 +23,18 @@ class Version(unittest.TestCase):
 
     def test_top_level_help_lists_subcommands(self):
         out = run("--help").stdout
-        for sub in ("locate", "inverse"):
-            self.assertIn(sub, out)
+        # DESIGN.md's session commands: each must exist and answer --help.
+        for sub in ("locate", "inverse", "new", "import", "calibrate", "sessions", "targets", "measure", "export",
+                    "snapshot", "view", "survey", "simulate", "demo"):
+            self.assertRegex(out, rf"(?m)^\s+{sub}\b", f"tnav --help lists {sub}")
+            self.assertEqual(run(sub, "--help").returncode, 0, sub)
+        for sub, options in {"calibrate": ["--session", "--method", "--estimate", "--json"],
+                             "targets": ["--session", "--raw", "--json"], "measure": ["--session", "--json"],
+                             "import": ["--references", "--session"], "demo": ["--out"],
+                             "survey": ["--input", "--session"]}.items():
+            help_text = run(sub, "--help").stdout
+            for option in options:
+                self.assertIn(option, help_text, f"tnav {sub} --help")
 
 
 class Locate(unittest.TestCase):
