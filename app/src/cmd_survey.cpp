@@ -23,6 +23,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -126,10 +127,9 @@ class ViewerWindow final : public SurveyWindow
 {
 public:
   explicit ViewerWindow(viz::Viewer& viewer) : viewer_(viewer) {}
-  void show(const LoadedScene& loaded) override
+  void show(const LoadedScene& loaded, const SensorModel& model) override
   {
     auto observations = std::make_shared<std::vector<Observation>>(loaded.target_observations);
-    const SensorModel model = model_;
     viewer_.set_scene(loaded.scene, [observations, model](std::size_t a, std::size_t b) -> std::optional<Covariance3> {
       const Observation& oa = observations->at(a);
       const Observation& ob = observations->at(b);
@@ -139,7 +139,6 @@ public:
   }
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
   void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }
-  SensorModel model_ = SensorModel::paper();
 
 private:
   viz::Viewer& viewer_;
@@ -289,7 +288,6 @@ void run_survey(const SurveyOptions& o)
       empty.session = session;
       viewer = std::make_unique<viz::Viewer>(std::move(empty), std::move(options));
       window = std::make_unique<ViewerWindow>(*viewer);
-      window->model_ = model;
       shell.set_window(window.get());
       shell.refresh_window();
     }
@@ -299,6 +297,12 @@ void run_survey(const SurveyOptions& o)
       window.reset();
       viewer.reset();
     }
+  }
+  else if (!o.no_window && std::getenv("DISPLAY") != nullptr && *std::getenv("DISPLAY") != '\0')
+  {
+    std::cerr << fmt::format("tnav: warning: no window: the X display '{}' cannot be opened; the shell goes on "
+                             "without it\n",
+      std::getenv("DISPLAY"));
   }
   else if (!o.no_window && reader.interactive())
   {

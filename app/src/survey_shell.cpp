@@ -917,7 +917,11 @@ void SurveyShell::refresh_window()
   dirty_ = false;
   try
   {
-    window_->show(scene());
+    const std::optional<storage::StoredCalibration> cal = session_exists() ? project_.active_calibration(session_)
+                                                                          : std::nullopt;
+    const SensorModel model =
+      cal ? project_.session(session_).calibrated_model.value_or(model_) : model_;
+    window_->show(scene(), model);
   }
   catch (const std::exception& e)
   {

@@ -40,7 +40,12 @@ class SurveyWindow(unittest.TestCase):
                     return "".join(lines)
 
         try:
-            self.assertIn("window: 0 targets shown", ask("status", "window:"))
+            status = ask("status", "window:")
+            if "window: none" in status:
+                # No window: say why (tnav's warning on stderr names the display it could not open).
+                _, err = child.communicate("quit\n", timeout=60)
+                self.fail(f"tnav survey opened no window: {err.strip()}")
+            self.assertIn("window: 0 targets shown", status)
             ask("observer 45,126,200 30 2", "observer at")
             ask("shoot 1000 mast", "shot mast stored")
             self.assertIn("window: 1 targets shown", ask("status", "window:"))

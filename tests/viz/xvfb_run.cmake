@@ -1,6 +1,7 @@
 # Runs the window tests under xvfb-run. `xvfb-run -a` picks a free display number racily when other
 # Xvfb servers start at the same moment (other test runs on a shared machine): when, and only when,
-# Xvfb itself failed to start, try again (3 attempts); a failing test fails at once.
+# Xvfb itself failed to start or its display could not be opened, try again (3 attempts); a failing
+# test fails at once.
 foreach(attempt 1 2 3)
   execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" ${TESTS}
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -8,7 +9,7 @@ foreach(attempt 1 2 3)
   if(rc EQUAL 0)
     return()
   endif()
-  if(NOT "${out}${err}" MATCHES "Xvfb failed to start|already active|Cannot establish any listening sockets")
+  if(NOT "${out}${err}" MATCHES "Xvfb failed to start|already active|Cannot establish any listening sockets|the X display .* cannot be opened")
     message(FATAL_ERROR "the window tests failed (exit ${rc})")
   endif()
   message(STATUS "Xvfb did not start (attempt ${attempt}); trying again")
