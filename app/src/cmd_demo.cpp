@@ -279,6 +279,7 @@ void run_demo(const DemoOptions& o)
   fs::remove(fs::path(partial.string() + "-journal"), ec);
   DemoResult result;
   CalibrationResult calibration;
+  try
   {
     storage::Project project = storage::Project::create(partial, storage::CreateOptions{.name = "tnav demo"});
     storage::ImportOptions import;
@@ -313,6 +314,12 @@ void run_demo(const DemoOptions& o)
       calibration.residual_rms_m, report.dump(), after_model);
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
     result = compare(survey, before, after);
+  }
+  catch (...)
+  {
+    // The project is closed (it went out of scope): leave nothing half-made behind.
+    fs::remove(partial, ec);
+    throw;
   }
   fs::rename(partial, gpkg, ec);
   if (ec)
