@@ -3,7 +3,9 @@
 # Xvfb itself failed to start or its display could not be opened, try again (3 attempts); a failing
 # test fails at once.
 foreach(attempt 1 2 3)
-  execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" ${TESTS}
+  # -noreset: Xvfb otherwise resets when its last client disconnects, and a client connecting
+  # during the reset (tnav probes the display, closes it, then opens its window) is refused.
+  execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24 -noreset" ${TESTS}
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message("${out}${err}")
   if(rc EQUAL 0)
