@@ -14,7 +14,9 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 
 namespace tnav::viz
 {
@@ -26,13 +28,21 @@ bool x_display_available()
   {
     return false;
   }
-  Display* display = XOpenDisplay(name);
-  if (display == nullptr)
+  // A server that resets when its last client leaves (Xvfb without -noreset) refuses connections
+  // for a moment after one: try again briefly before calling the display unreachable.
+  for (int attempt = 0; attempt < 3; ++attempt)
   {
-    return false;
+    if (attempt > 0)
+    {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (Display* display = XOpenDisplay(name); display != nullptr)
+    {
+      XCloseDisplay(display);
+      return true;
+    }
   }
-  XCloseDisplay(display);
-  return true;
+  return false;
 }
 
 ImageSize parse_image_size(std::string_view text, std::string_view field)
