@@ -14,6 +14,8 @@
 #include <tnav/storage/geometry.hpp>
 #include <tnav/storage/project.hpp>
 
+#include "bench_support.hpp"
+
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 
@@ -336,47 +338,18 @@ BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeasureAll1000PairByPair)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_MeasureAll1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
-class RatioReporter : public benchmark::ConsoleReporter
-{
-public:
-  void ReportRuns(const std::vector<Run>& runs) override
-  {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs)
-    {
-      const auto it = run.counters.find("items_per_second");
-      if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
-      {
-        rate[run.benchmark_name()] = it->second.value;
-      }
-    }
-  }
-  std::map<std::string, double> rate;
-};
-
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i)
-  {
-    if (std::strncmp(argv[i], "--n=", 4) == 0)
-    {
-      g_n = std::stoul(argv[i] + 4);
-    }
-    else
-    {
-      args.push_back(argv[i]);
-    }
-  }
+  std::vector<char*> args = tnav::bench::take_n_option(argc, argv, g_n);
   int n_args = static_cast<int>(args.size());
   benchmark::Initialize(&n_args, args.data());
   std::printf("method: %zu target observations per iteration into a new file on %s (journal DELETE, synchronous "
               "FULL); wall-clock time; %u hardware threads\n",
     g_n, fs::temp_directory_path().c_str(), std::thread::hardware_concurrency());
   (void)sightings(g_n);
-  RatioReporter reporter;
+  tnav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double bare = reporter.rate["BM_BareSqliteInsert/real_time"];
   const double rows = reporter.rate["BM_BareSqliteInsertProjectRows/real_time"];

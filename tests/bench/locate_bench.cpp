@@ -12,6 +12,8 @@
 #include <GeographicLib/LocalCartesian.hpp>
 #include <GeographicLib/Math.hpp>
 
+#include "bench_support.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -169,48 +171,18 @@ BENCHMARK(BM_KernelCovariance1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Batch1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BatchAll)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Keeps each benchmark's items_per_second to print the ratios after the table.
-class RatioReporter : public benchmark::ConsoleReporter
-{
-public:
-  void ReportRuns(const std::vector<Run>& runs) override
-  {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs)
-    {
-      const auto it = run.counters.find("items_per_second");
-      if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
-      {
-        rate[run.benchmark_name()] = it->second.value;
-      }
-    }
-  }
-  std::map<std::string, double> rate;
-};
-
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i)
-  {
-    if (std::strncmp(argv[i], "--n=", 4) == 0)
-    {
-      g_n = std::stoul(argv[i] + 4);
-    }
-    else
-    {
-      args.push_back(argv[i]);
-    }
-  }
+  std::vector<char*> args = tnav::bench::take_n_option(argc, argv, g_n);
   int n_args = static_cast<int>(args.size());
   benchmark::Initialize(&n_args, args.data());
   std::printf("method: %zu random observations (lat, lon, h in -100..10000 m, heading, pitch +-90, range 1..5000 m), "
               "each benchmark computes all of them per iteration; wall-clock time; %u hardware threads\n",
     g_n, std::thread::hardware_concurrency());
   (void)observations();
-  RatioReporter reporter;
+  tnav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double glib = reporter.rate["BM_GeographicLibLocalCartesian/real_time"];
   if (glib > 0)
