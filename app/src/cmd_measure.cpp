@@ -107,30 +107,29 @@ void run_measure(const MeasureOptions& o)
         fmt::format_to(out, "null");
       }
     };
+    // The five keys of `inverse --json`, the same for a measure and for its sigmas.
+    const auto measures = [&](double slant, double horizontal, double dh, double azimuth, double elevation) {
+      fmt::format_to(out, "\"slant_range\":");
+      number(slant);
+      fmt::format_to(out, ",\"horizontal_range\":");
+      number(horizontal);
+      fmt::format_to(out, ",\"height_difference\":");
+      number(dh);
+      fmt::format_to(out, ",\"azimuth\":");
+      number(azimuth);
+      fmt::format_to(out, ",\"elevation\":");
+      number(elevation);
+    };
     fmt::format_to(out, "[");
     for (std::size_t k = 0; k < pairs.size(); ++k)
     {
       const PairMeasure& m = pairs[k];
-      fmt::format_to(out, "{}{{\"from\":{},\"to\":{},\"slant_range\":", k == 0 ? "" : ",", names[m.from], names[m.to]);
-      number(m.inverse.slant_range);
-      fmt::format_to(out, ",\"horizontal_range\":");
-      number(m.inverse.horizontal_range);
-      fmt::format_to(out, ",\"height_difference\":");
-      number(m.inverse.height_difference);
-      fmt::format_to(out, ",\"azimuth\":");
-      number(m.inverse.azimuth);
-      fmt::format_to(out, ",\"elevation\":");
-      number(m.inverse.elevation);
-      fmt::format_to(out, ",\"sigma\":{{\"slant_range\":");
-      number(m.sigma.slant_range);
-      fmt::format_to(out, ",\"horizontal_range\":");
-      number(m.sigma.horizontal_range);
-      fmt::format_to(out, ",\"height_difference\":");
-      number(m.sigma.height_difference);
-      fmt::format_to(out, ",\"azimuth\":");
-      number(m.sigma.azimuth);
-      fmt::format_to(out, ",\"elevation\":");
-      number(m.sigma.elevation);
+      fmt::format_to(out, "{}{{\"from\":{},\"to\":{},", k == 0 ? "" : ",", names[m.from], names[m.to]);
+      measures(m.inverse.slant_range, m.inverse.horizontal_range, m.inverse.height_difference, m.inverse.azimuth,
+        m.inverse.elevation);
+      fmt::format_to(out, ",\"sigma\":{{");
+      measures(m.sigma.slant_range, m.sigma.horizontal_range, m.sigma.height_difference, m.sigma.azimuth,
+        m.sigma.elevation);
       fmt::format_to(out, "}}}}");
       flush(false);
     }
