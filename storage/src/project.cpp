@@ -14,18 +14,21 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <map>
+#include <memory>
 #include <set>
 #include <thread>
-#include <unordered_map>
 
 namespace tnav::storage
 {
 
+using detail::BatchInsert;
 using detail::Connection;
 using detail::Statement;
 using detail::Transaction;
@@ -37,33 +40,38 @@ constexpr std::int64_t kGpkgApplicationId = 0x47504B47; // 'GPKG'
 constexpr int kBusyTimeoutMs = 30000;
 
 // A hashable copy of every measured value of an observation, to detect duplicates.
+// What makes two observations the same: kind, name and the eight measured values.
 struct ObservationKey
 {
-  std::string kind;
-  std::string name;
+  std::string_view kind;
+  std::string_view name;
   std::array<double, 8> values{};
 
   friend bool operator==(const ObservationKey&, const ObservationKey&) = default;
 };
 
-struct ObservationKeyHash
-{
-  std::size_t operator()(const ObservationKey& k) const noexcept
-  {
-    std::size_t h = std::hash<std::string>{}(k.name) ^ (std::hash<std::string>{}(k.kind) << 1);
-    for (const double v : k.values)
-    {
-      h = h * 1000003U ^ std::hash<double>{}(v);
-    }
-    return h;
-  }
-};
-
 ObservationKey key_of(std::string_view kind, std::string_view name, const Observation& o)
 {
-  return {std::string(kind), std::string(name),
+  return {kind, name,
     {o.time, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch, o.attitude.roll,
       o.range}};
+}
+
+// A 64-bit hash of a key; keys that are equal (0 and -0 included) hash alike.
+std::uint64_t fingerprint(const ObservationKey& k) noexcept
+{
+  // The splitmix64 finalizer: every input bit reaches every output bit.
+  const auto mix = [](std::uint64_t x) {
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  };
+  std::uint64_t h = mix(std::hash<std::string_view>{}(k.name) ^ (std::hash<std::string_view>{}(k.kind) << 1));
+  for (const double v : k.values)
+  {
+    h = mix(h ^ std::bit_cast<std::uint64_t>(v == 0 ? 0.0 : v));
+  }
+  return h;
 }
 
 Observation read_observation(const Statement& s, int first)
@@ -115,16 +123,16 @@ void bind_point(Statement& s, int index, const Geodetic& g)
 using Figures = TargetFigures;
 
 // The figures of each target under `model`: the covariance kernel, then the batch figures, on
-// every hardware thread.
-void compute_figures(std::span<const Observation> corrected, std::vector<Figures>& figures, const SensorModel& model)
+// `threads` threads (0: every hardware thread).
+void compute_figures(
+  std::span<const Observation> corrected, std::span<Figures> figures, const SensorModel& model, unsigned threads = 0)
 {
   const std::size_t n = corrected.size();
-  figures.assign(n, Figures{});
   if (n == 0)
   {
     return;
   }
-  const BatchOptions batch{.threads = 0};
+  const BatchOptions batch{.threads = threads};
   // Columns: heading, pitch, range in; the six covariance entries; the three figures.
   std::vector<double> col(12 * n);
   const auto column = [&](std::size_t k) { return std::span(col.data() + k * n, n); };
@@ -157,7 +165,7 @@ bool reported_anything(const ShotSigma& r)
 // The figures of the shots whose stream reported 1-sigmas, under `model` with those in place of its
 // random parts (one at a time: each shot has its own model).
 void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
-  const SensorModel& model, std::vector<Figures>& figures)
+  const SensorModel& model, std::span<Figures> figures)
 {
   for (std::size_t i = 0; i < reported.size() && i < corrected.size(); ++i)
   {
@@ -171,19 +179,117 @@ void apply_reported(std::span<const Observation> corrected, std::span<const Shot
 // Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
 // kernel, batch figures), on every hardware thread.
 void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
-  const SensorModel& model, bool with_uncertainty = true)
+  const SensorModel& model)
 {
   fixes.resize(corrected.size());
   locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
-  if (with_uncertainty)
-  {
-    compute_figures(corrected, figures, model);
-  }
-  else
-  {
-    figures.assign(corrected.size(), Figures{});
-  }
+  figures.assign(corrected.size(), Figures{});
+  compute_figures(corrected, figures, model);
 }
+
+// The targets of `corrected` (and their figures under `model`, with the reported sigmas in
+// place, when `uncertainty`) computed chunk by chunk on a worker thread while an import writes
+// the rows that do not need them. `await(i)` returns when target i is done, computing chunks
+// itself until then, so both threads work to the end. The destructor lets the worker finish its
+// chunk and take no other.
+class TargetChunks
+{
+public:
+  static constexpr std::size_t kChunk = 2048;
+
+  TargetChunks(
+    std::span<const Observation> corrected, std::span<const ShotSigma> reported, const SensorModel& model, bool uncertainty)
+    : corrected_(corrected)
+    , reported_(reported)
+    , model_(model)
+    , uncertainty_(uncertainty)
+    , fixes_(corrected.size())
+    , figures_(corrected.size())
+    , chunks_((corrected.size() + kChunk - 1) / kChunk)
+    , state_(std::make_unique<std::atomic<int>[]>(chunks_))
+    , errors_(chunks_)
+    , worker_([this] {
+      while (claim())
+      {
+      }
+    })
+  {
+  }
+  ~TargetChunks() { next_.store(chunks_); }
+  TargetChunks(const TargetChunks&) = delete;
+  TargetChunks& operator=(const TargetChunks&) = delete;
+
+  /// Waits for target i; rethrows what computing its chunk threw.
+  void await(std::size_t i)
+  {
+    std::atomic<int>& state = state_[i / kChunk];
+    while (state.load(std::memory_order_acquire) == kPending)
+    {
+      if (!claim())
+      {
+        state.wait(kPending, std::memory_order_acquire);
+      }
+    }
+    if (state.load(std::memory_order_acquire) == kFailed)
+    {
+      std::rethrow_exception(errors_[i / kChunk]);
+    }
+  }
+  [[nodiscard]] const TargetFix& fix(std::size_t i) const { return fixes_[i]; }
+  [[nodiscard]] const Figures& figures(std::size_t i) const { return figures_[i]; }
+
+private:
+  static constexpr int kPending = 0;
+  static constexpr int kDone = 1;
+  static constexpr int kFailed = 2;
+
+  // Computes the next chunk no thread has taken; false when none is left.
+  bool claim()
+  {
+    const std::size_t c = next_.fetch_add(1);
+    if (c >= chunks_)
+    {
+      return false;
+    }
+    const std::size_t begin = c * kChunk;
+    const std::size_t m = std::min(kChunk, corrected_.size() - begin);
+    int state = kDone;
+    try
+    {
+      const auto in = corrected_.subspan(begin, m);
+      locate(in, std::span(fixes_).subspan(begin, m), BatchOptions{.threads = 1});
+      if (uncertainty_)
+      {
+        const auto out = std::span(figures_).subspan(begin, m);
+        compute_figures(in, out, model_, 1);
+        if (begin < reported_.size())
+        {
+          apply_reported(in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), model_, out);
+        }
+      }
+    }
+    catch (...)
+    {
+      errors_[c] = std::current_exception();
+      state = kFailed;
+    }
+    state_[c].store(state, std::memory_order_release);
+    state_[c].notify_all();
+    return true;
+  }
+
+  std::span<const Observation> corrected_;
+  std::span<const ShotSigma> reported_;
+  SensorModel model_;
+  bool uncertainty_;
+  std::vector<TargetFix> fixes_;
+  std::vector<Figures> figures_;
+  std::size_t chunks_;
+  std::atomic<std::size_t> next_{0};
+  std::unique_ptr<std::atomic<int>[]> state_;
+  std::vector<std::exception_ptr> errors_;
+  std::jthread worker_; // last: it starts once the rest is built, and is joined first
+};
 
 std::array<double, 14> read_sensor_values(const Statement& s, int first)
 {
@@ -212,9 +318,10 @@ struct Project::Impl
     sqlite3_busy_timeout(db.handle(), kBusyTimeoutMs);
     detail::register_sql_functions(db);
     db.exec("PRAGMA foreign_keys = ON", "enabling foreign keys");
-    // 64 MiB of page cache keeps a large import from spilling (and taking the exclusive lock that
-    // blocks readers) before it commits.
-    db.exec("PRAGMA cache_size = -65536", "setting the cache size");
+    // SQLite's default page cache (2 MiB): a larger one kept an import from spilling to the file
+    // (and so from taking the exclusive lock) before its commit, but made it slower (the pages of
+    // a small cache stay in memory already touched: 1.2x for 2e5 observations, tnav_bench_import),
+    // and readers wait through the busy timeout either way.
   }
 
   void set_write_pragmas()
@@ -643,6 +750,19 @@ ImportResult Project::import(
   }
   const std::int64_t session = result.session_id;
 
+  // The targets, positioned with the session's active calibration, and their figures under its
+  // (calibrated) model, computed on a worker thread from here on while this one checks the input
+  // and writes the observations and observer positions (TargetChunks).
+  const auto cal = p.active(session);
+  const LocalFrame frame(p.session_origin(session));
+  std::vector<Observation> corrected;
+  corrected.reserve(sightings.size());
+  for (const Sighting& s : sightings)
+  {
+    corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
+  }
+  TargetChunks computed(corrected, options.reported, p.figures_model(session, cal), options.uncertainty);
+
   detail::Bounds target_bounds;
   detail::Bounds observer_bounds;
   detail::Bounds reference_bounds;
@@ -688,35 +808,40 @@ ImportResult Project::import(
   }
 
   // A name is a target's or a reference point's, never both.
-  std::set<std::string> target_names;
-  {
-    Statement s = db.prepare("SELECT DISTINCT name FROM observations WHERE session_id = ? AND kind = 'target'");
-    s.bind(1, session);
-    while (s.step())
-    {
-      target_names.insert(s.column_text(0));
-    }
-  }
   for (const Sighting& s : sightings)
   {
-    if (s.kind == SightingKind::target)
+    if (s.kind == SightingKind::target && reference_names.contains(s.name))
     {
-      if (reference_names.contains(s.name))
+      throw ParseError(fmt::format("{}:{}: column name: '{}' is the name of a reference point of session '{}' "
+                                   "(expected a target name that no reference point uses)",
+        source, s.line, s.name, options.session));
+    }
+  }
+  // The session's and this input's target names, read only when a reference is sighted.
+  if (std::ranges::any_of(sightings, [](const Sighting& s) { return s.kind == SightingKind::reference; }))
+  {
+    std::set<std::string, std::less<>> target_names;
+    Statement names = db.prepare("SELECT DISTINCT name FROM observations WHERE session_id = ? AND kind = 'target'");
+    names.bind(1, session);
+    while (names.step())
+    {
+      target_names.insert(names.column_text(0));
+    }
+    for (const Sighting& s : sightings)
+    {
+      if (s.kind == SightingKind::target)
       {
-        throw ParseError(fmt::format("{}:{}: column name: '{}' is the name of a reference point of session '{}' "
-                                     "(expected a target name that no reference point uses)",
+        target_names.insert(s.name);
+      }
+    }
+    for (const Sighting& s : sightings)
+    {
+      if (s.kind == SightingKind::reference && target_names.contains(s.name))
+      {
+        throw ParseError(fmt::format("{}:{}: column name: reference sighting '{}' uses the name of a target of "
+                                     "session '{}' (expected a reference point name that no target uses)",
           source, s.line, s.name, options.session));
       }
-      target_names.insert(s.name);
-    }
-  }
-  for (const Sighting& s : sightings)
-  {
-    if (s.kind == SightingKind::reference && target_names.contains(s.name))
-    {
-      throw ParseError(fmt::format("{}:{}: column name: reference sighting '{}' uses the name of a target of "
-                                   "session '{}' (expected a reference point name that no target uses)",
-        source, s.line, s.name, options.session));
     }
   }
 
@@ -724,150 +849,169 @@ ImportResult Project::import(
   // this input.
   if (!options.allow_duplicates)
   {
-    // Where each observation came from: an index into `sources` and a line.
+    // The session's observations, then this input's, in that order: an observation repeats the
+    // first one before it with the same key. Sorting the keys' hashes finds them without a hash
+    // table of every key.
+    struct Earlier
+    {
+      std::string kind;
+      std::string name;
+      Observation observation;
+      std::size_t source = 0; // an index into `sources`
+      std::int64_t line = 0;
+    };
     std::vector<std::string> sources{source};
-    std::map<std::string, int> source_index{{source, 0}};
-    std::unordered_map<ObservationKey, std::pair<int, std::int64_t>, ObservationKeyHash> seen;
+    std::map<std::string, std::size_t> source_index{{source, 0}};
+    std::vector<Earlier> earlier;
     Statement s = db.prepare(
       fmt::format("SELECT kind, name, {}, source, line FROM observations WHERE session_id = ?", kObservationColumns));
     s.bind(1, session);
     while (s.step())
     {
-      const auto [it, fresh] = source_index.emplace(s.column_text(10), static_cast<int>(sources.size()));
+      const auto [it, fresh] = source_index.emplace(s.column_text(10), sources.size());
       if (fresh)
       {
         sources.push_back(it->first);
       }
-      seen.emplace(key_of(s.column_text(0), s.column_text(1), read_observation(s, 2)),
-        std::pair{it->second, s.column_int(11)});
+      earlier.push_back({s.column_text(0), s.column_text(1), read_observation(s, 2), it->second, s.column_int(11)});
     }
-    seen.reserve(seen.size() + sightings.size());
-    for (const Sighting& sg : sightings)
+    const std::size_t m = earlier.size();
+    const auto key_at = [&](std::size_t i) {
+      if (i < m)
+      {
+        return key_of(earlier[i].kind, earlier[i].name, earlier[i].observation);
+      }
+      const Sighting& sg = sightings[i - m];
+      return key_of(to_string(sg.kind), sg.name, sg.observation);
+    };
+    std::vector<std::pair<std::uint64_t, std::size_t>> order(m + sightings.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
     {
-      const auto [it, fresh] = seen.emplace(key_of(to_string(sg.kind), sg.name, sg.observation),
-        std::pair{0, static_cast<std::int64_t>(sg.line)});
-      if (!fresh)
+      order[i] = {fingerprint(key_at(i)), i};
+    }
+    std::sort(order.begin(), order.end());
+    // The first sighting of this input that repeats an observation, and the first it repeats.
+    std::optional<std::pair<std::size_t, std::size_t>> repeat;
+    for (std::size_t a = 0; a < order.size();)
+    {
+      std::size_t b = a + 1;
+      while (b < order.size() && order[b].first == order[a].first)
       {
-        throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
-                                     "(expected each observation once; --allow-duplicates imports it anyway)",
-          source, sg.line, sg.name, format_time_iso8601(sg.observation.time),
-          sources[static_cast<std::size_t>(it->second.first)], it->second.second,
-          options.session));
+        ++b;
       }
+      for (std::size_t j = a + 1; j < b; ++j)
+      {
+        if (order[j].second < m)
+        {
+          continue; // the session's own repeats (imported with --allow-duplicates)
+        }
+        for (std::size_t k = a; k < j; ++k)
+        {
+          if (key_at(order[k].second) == key_at(order[j].second))
+          {
+            if (!repeat || order[j].second < repeat->first)
+            {
+              repeat = {order[j].second, order[k].second};
+            }
+            break;
+          }
+        }
+      }
+      a = b;
+    }
+    if (repeat)
+    {
+      const Sighting& sg = sightings[repeat->first - m];
+      const std::size_t first = repeat->second;
+      throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
+                                   "(expected each observation once; --allow-duplicates imports it anyway)",
+        source, sg.line, sg.name, format_time_iso8601(sg.observation.time),
+        first < m ? sources[earlier[first].source] : source,
+        first < m ? earlier[first].line : static_cast<std::int64_t>(sightings[first - m].line), options.session));
     }
   }
 
-  // Targets positioned with the session's active calibration.
-  const auto cal = p.active(session);
-  const LocalFrame frame(p.session_origin(session));
-  std::vector<Observation> corrected;
-  corrected.reserve(sightings.size());
-  for (const Sighting& s : sightings)
-  {
-    corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
-  }
-  std::vector<TargetFix> fixes;
-  std::vector<Figures> figures(sightings.size());
-  position_all(corrected, fixes, figures, SensorModel{}, false);
-  // The figures (most of the computing) on worker threads while this one writes the observations
-  // and the observer positions; the targets, which need them, are written after.
-  const SensorModel model = p.figures_model(session, cal);
-  std::exception_ptr figures_error;
-  std::jthread figure_worker;
-  if (options.uncertainty)
-  {
-    figure_worker = std::jthread([&corrected, &figures, &model, &figures_error, &options] {
-      try
-      {
-        compute_figures(corrected, figures, model);
-        apply_reported(corrected, options.reported, model, figures);
-      }
-      catch (...)
-      {
-        figures_error = std::current_exception();
-      }
-    });
-  }
-
+  // Observations take explicit ids (this transaction holds the write lock) so that the observer
+  // positions and targets can refer to them without reading each one back. Rows go in 32 to a
+  // statement (BatchInsert). Text outlives each batch: the sightings, `times` and `source`.
   const bool with_reported = p.schema >= 4;
-  Statement obs = db.prepare(with_reported
-      ? fmt::format("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, roll, range, "
-                    "source, line, {}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-          reported_column_list())
-      : std::string("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, "
-                    "roll, range, source, line) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-  Statement observer = db.prepare("INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, "
-                                  "time, lat, lon, h, heading, pitch) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  std::vector<std::int64_t> ids(sightings.size());
+  const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
+  BatchInsert obs(db,
+    with_reported ? fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, "
+                                "roll, range, source, line, {})",
+                      reported_column_list())
+                  : std::string("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
+                                "pitch, roll, range, source, line)"),
+    with_reported ? 19 : 14, sightings.size());
+  BatchInsert observer(db,
+    "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
+    "pitch)",
+    11, sightings.size());
   std::vector<std::string> times(sightings.size());
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
     const Observation& o = s.observation;
-    obs.bind(1, session).bind(2, to_string(s.kind)).bind(3, s.name).bind(4, o.time);
-    obs.bind(5, o.observer.lat).bind(6, o.observer.lon).bind(7, o.observer.h);
-    obs.bind(8, o.attitude.heading).bind(9, o.attitude.pitch).bind(10, o.attitude.roll).bind(11, o.range);
-    obs.bind(12, source).bind(13, static_cast<std::int64_t>(s.line));
+    const auto id = first_id + static_cast<std::int64_t>(i);
+    times[i] = format_time_iso8601(o.time);
+    obs.bind(1, id).bind(2, session).bind_static(3, to_string(s.kind)).bind_static(4, s.name).bind(5, o.time);
+    obs.bind(6, o.observer.lat).bind(7, o.observer.lon).bind(8, o.observer.h);
+    obs.bind(9, o.attitude.heading).bind(10, o.attitude.pitch).bind(11, o.attitude.roll).bind(12, o.range);
+    obs.bind_static(13, source).bind(14, static_cast<std::int64_t>(s.line));
     if (with_reported)
     {
       const ShotSigma r = i < options.reported.size() ? options.reported[i] : ShotSigma{};
-      const auto bind_sigma = [&obs](int index, double v) {
+      const auto bind_sigma = [&obs](int column, double v) {
         if (std::isfinite(v))
         {
-          obs.bind(index, v);
+          obs.bind(column, v);
         }
         else
         {
-          obs.bind_null(index);
+          obs.bind_null(column);
         }
       };
-      bind_sigma(14, r.east);
-      bind_sigma(15, r.north);
-      bind_sigma(16, r.up);
-      bind_sigma(17, r.heading);
-      bind_sigma(18, r.pitch);
+      bind_sigma(15, r.east);
+      bind_sigma(16, r.north);
+      bind_sigma(17, r.up);
+      bind_sigma(18, r.heading);
+      bind_sigma(19, r.pitch);
     }
-    obs.run();
-    ids[i] = db.last_insert_rowid();
-    times[i] = format_time_iso8601(o.time);
+    obs.next();
 
     observer_bounds.add(o.observer.lon, o.observer.lat);
-    bind_point(observer, 1, o.observer);
-    observer.bind(2, session).bind(3, ids[i]).bind(4, options.session).bind(5, s.name).bind(6, times[i]);
+    const auto blob = point_z_blob(o.observer);
+    observer.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+    observer.bind(2, session).bind(3, id).bind_static(4, options.session).bind_static(5, s.name);
+    observer.bind_static(6, times[i]);
     observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
     observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
-    observer.run();
+    observer.next();
     ++result.observations;
-  }
-  if (figure_worker.joinable())
-  {
-    figure_worker.join();
-  }
-  if (figures_error)
-  {
-    std::rethrow_exception(figures_error);
   }
 
   // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
-  Statement target = db.prepare(p.schema >= 2
-                                  ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
-                                    "lon, h, e, n, u, calibrated, calibration_id, ce90, le90, sep) "
-                                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
-                                  : "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, "
-                                    "lon, h, e, n, u, calibrated, calibration_id) "
-                                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  const auto target_count = static_cast<std::size_t>(std::count_if(
+    sightings.begin(), sightings.end(), [](const Sighting& s) { return s.kind == SightingKind::target; }));
+  BatchInsert target(db,
+    p.schema >= 2 ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                    "calibrated, calibration_id, ce90, le90, sep)"
+                  : "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                    "calibrated, calibration_id)",
+    p.schema >= 2 ? 17 : 14, target_count);
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
     if (s.kind == SightingKind::target)
     {
-      const std::int64_t id = ids[i];
-      const std::string& time = times[i];
-      const TargetFix& f = fixes[i];
+      computed.await(i);
+      const TargetFix& f = computed.fix(i);
       const Vector3 enu = frame.enu_from_ecef(f.ecef);
       target_bounds.add(f.geodetic.lon, f.geodetic.lat);
-      bind_point(target, 1, f.geodetic);
-      target.bind(2, session).bind(3, id).bind(4, s.name).bind(5, options.session).bind(6, time);
+      const auto blob = point_z_blob(f.geodetic);
+      target.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+      target.bind(2, session).bind(3, first_id + static_cast<std::int64_t>(i)).bind_static(4, s.name);
+      target.bind_static(5, options.session).bind_static(6, times[i]);
       target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
       target.bind(10, enu.x()).bind(11, enu.y()).bind(12, enu.z());
       target.bind(13, cal ? 1 : 0);
@@ -881,13 +1025,14 @@ ImportResult Project::import(
       }
       if (p.schema >= 2 && options.uncertainty)
       {
-        target.bind(15, figures[i].ce90).bind(16, figures[i].le90).bind(17, figures[i].sep50);
+        const Figures& figures = computed.figures(i);
+        target.bind(15, figures.ce90).bind(16, figures.le90).bind(17, figures.sep50);
       }
       else if (p.schema >= 2)
       {
         target.bind_null(15).bind_null(16).bind_null(17);
       }
-      target.run();
+      target.next();
       ++result.targets;
     }
   }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace tnav::storage::detail
@@ -196,6 +198,16 @@ Statement& Statement::bind(int index, std::string_view value)
   return *this;
 }
 
+Statement& Statement::bind_static(int index, std::string_view value)
+{
+  const int rc = sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_STATIC, SQLITE_UTF8);
+  if (rc != SQLITE_OK)
+  {
+    fail(db_, rc, file_, "binding a parameter");
+  }
+  return *this;
+}
+
 Statement& Statement::bind_blob(int index, const void* data, int size)
 {
   const int rc = sqlite3_bind_blob(stmt_, index, data, size, SQLITE_TRANSIENT);
@@ -278,6 +290,82 @@ std::optional<double> Statement::column_optional_double(int column) const
 std::optional<std::int64_t> Statement::column_optional_int(int column) const
 {
   return is_null(column) ? std::nullopt : std::optional<std::int64_t>(column_int(column));
+}
+
+namespace
+{
+
+// `head VALUES (?, ..., ?), ...`: `rows` rows of `columns` parameters.
+std::string multi_row_insert(std::string_view head, int columns, std::size_t rows)
+{
+  std::string row = "(?";
+  for (int c = 1; c < columns; ++c)
+  {
+    row += ", ?";
+  }
+  row += ')';
+  std::string sql(head);
+  sql += " VALUES ";
+  for (std::size_t r = 0; r < rows; ++r)
+  {
+    if (r > 0)
+    {
+      sql += ", ";
+    }
+    sql += row;
+  }
+  return sql;
+}
+
+} // namespace
+
+BatchInsert::BatchInsert(const Connection& db, std::string_view head, int columns, std::size_t total)
+  : columns_(columns)
+  , total_(total)
+  , full_rows_(total - total % kRows)
+{
+  if (full_rows_ > 0)
+  {
+    full_.emplace(db, multi_row_insert(head, columns, kRows));
+  }
+  if (total % kRows != 0)
+  {
+    tail_.emplace(db, multi_row_insert(head, columns, total % kRows));
+  }
+}
+
+BatchInsert& BatchInsert::bind_static(int column, std::string_view value)
+{
+  current().bind_static(offset_ + column, value);
+  return *this;
+}
+
+BatchInsert& BatchInsert::bind_blob(int column, const void* data, int size)
+{
+  current().bind_blob(offset_ + column, data, size);
+  return *this;
+}
+
+BatchInsert& BatchInsert::bind_null(int column)
+{
+  current().bind_null(offset_ + column);
+  return *this;
+}
+
+void BatchInsert::next()
+{
+  const std::size_t batch = done_ < full_rows_ ? kRows : total_ - full_rows_;
+  if (done_ + in_batch_ >= total_)
+  {
+    throw std::logic_error("BatchInsert::next: more rows than the batch was made for");
+  }
+  if (++in_batch_ == batch)
+  {
+    current().run();
+    done_ += batch;
+    in_batch_ = 0;
+  }
+  offset_ = static_cast<int>(in_batch_) * columns_;
 }
 
 Transaction::Transaction(Connection& db, Kind kind)

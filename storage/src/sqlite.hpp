@@ -8,6 +8,7 @@
 
 #include <sqlite3.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -65,6 +66,8 @@ public:
   Statement& bind(int index, std::string_view value);
   Statement& bind(int index, const char* value) { return bind(index, std::string_view(value)); }
   Statement& bind(int index, const std::string& value) { return bind(index, std::string_view(value)); }
+  /// Text bound without a copy: it must stay alive and unchanged until the statement is reset.
+  Statement& bind_static(int index, std::string_view value);
   Statement& bind_blob(int index, const void* data, int size);
   Statement& bind_null(int index);
   template <typename T>
@@ -91,6 +94,49 @@ private:
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
   std::string file_;
+};
+
+/// A multi-row INSERT of a known number of rows: `INSERT ... VALUES (?, ...), (?, ...), ...` with
+/// `kRows` rows a statement and one shorter statement for the last rows. SQLite's work per
+/// statement (opening the table's and indexes' cursors, the AUTOINCREMENT sequence, the foreign
+/// key counters) is then paid once per `kRows` rows instead of once a row.
+///
+/// Bind a row's columns (1-based, as in the column list of `head`), then `next()`; the statement
+/// is stepped when its last row is bound, so after `total` rows everything is written.
+class BatchInsert
+{
+public:
+  static constexpr std::size_t kRows = 32;
+
+  /// `head` is `INSERT INTO table (a, b, ...)`, with `columns` names.
+  BatchInsert(const Connection& db, std::string_view head, int columns, std::size_t total);
+
+  template <typename T>
+  BatchInsert& bind(int column, const T& value)
+  {
+    current().bind(offset_ + column, value);
+    return *this;
+  }
+  /// Text bound without a copy: it must outlive this object's next step (the end of the batch).
+  BatchInsert& bind_static(int column, std::string_view value);
+  BatchInsert& bind_blob(int column, const void* data, int size);
+  BatchInsert& bind_null(int column);
+  /// Ends the row; runs the statement when it is the last row of its batch.
+  void next();
+  /// Rows bound so far.
+  [[nodiscard]] std::size_t rows() const noexcept { return done_ + in_batch_; }
+
+private:
+  Statement& current() noexcept { return done_ < full_rows_ ? *full_ : *tail_; }
+
+  int columns_;
+  std::size_t total_;
+  std::size_t full_rows_;
+  std::optional<Statement> full_;
+  std::optional<Statement> tail_;
+  std::size_t done_ = 0;
+  std::size_t in_batch_ = 0;
+  int offset_ = 0;
 };
 
 /// `BEGIN IMMEDIATE` (or `BEGIN` for reads) in the constructor; `ROLLBACK` in the destructor unless

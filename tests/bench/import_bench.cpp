@@ -149,7 +149,7 @@ void BM_BareSqliteInsertProjectRows(benchmark::State& state)
     check(sqlite3_open(file.string().c_str(), &db), db);
     check(sqlite3_exec(db,
             "PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON; "
-            "PRAGMA cache_size = -65536; BEGIN IMMEDIATE; "
+            "BEGIN IMMEDIATE; "
             "INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES ('bench', 45, 126, 200)",
             nullptr, nullptr, nullptr),
       db);

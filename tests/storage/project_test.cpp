@@ -289,6 +289,51 @@ TEST_F(ProjectTest, DuplicatesAreRefusedUnlessAllowed)
   EXPECT_EQ(p.session("s3").observations, 3);
 }
 
+// Many sightings, some repeated: the error names the first line (in input order) that repeats an
+// earlier observation, and the first observation it repeats; a zero and a negative zero are the
+// same value; the session's own repeats (imported with --allow-duplicates) are not this input's.
+TEST_F(ProjectTest, ADuplicateNamesTheFirstRepeatAndTheFirstItRepeats)
+{
+  Project p = Project::create(path("p.gpkg"));
+  std::vector<tnav::Sighting> many;
+  for (std::size_t i = 0; i < 5000; ++i)
+  {
+    many.push_back(sighting("T" + std::to_string(i), static_cast<double>(i % 360), 100 + static_cast<double>(i), i + 2));
+  }
+  auto repeated = many;
+  repeated.push_back(many[4000]); // line 5002 repeats line 4002 ...
+  repeated.back().line = 5002;
+  repeated.push_back(many[10]); // ... and line 5003 repeats line 12: 5002 comes first
+  repeated.back().line = 5003;
+  repeated.push_back(many[10]);
+  repeated.back().line = 5004;
+  EXPECT_NE(error_of([&] { p.import(repeated, {}, options()); }).find("obs.csv:5002: the observation of 'T4000'"),
+    std::string::npos);
+  EXPECT_NE(error_of([&] { p.import(repeated, {}, options()); }).find("repeats obs.csv line 4002 "), std::string::npos);
+
+  auto zero = many;
+  zero[7].observation.attitude.roll = -0.0;
+  zero.push_back(many[7]); // roll +0
+  zero.back().line = 6000;
+  EXPECT_NE(error_of([&] { p.import(zero, {}, options()); }).find("obs.csv:6000: the observation of 'T7'"),
+    std::string::npos);
+
+  auto allow = options();
+  allow.allow_duplicates = true;
+  p.import(repeated, {}, allow);
+  EXPECT_EQ(p.session("s1").observations, 5003);
+  auto more = options();
+  more.source = "more.csv";
+  std::vector<tnav::Sighting> fresh{sighting("U1", 1, 7000, 7000)};
+  EXPECT_EQ(p.import(fresh, {}, more).observations, 1);
+  std::vector<tnav::Sighting> again{sighting("U2", 2, 7001, 7001), many[10]};
+  again.back().line = 3;
+  EXPECT_NE(error_of([&] { p.import(again, {}, more); }).find("more.csv:3: the observation of 'T10'"),
+    std::string::npos);
+  EXPECT_NE(error_of([&] { p.import(again, {}, more); }).find("repeats obs.csv line 12 "), std::string::npos);
+  EXPECT_EQ(p.session("s1").observations, 5004);
+}
+
 TEST_F(ProjectTest, NamesAreBoundNotSpliced)
 {
   Project p = Project::create(path("p.gpkg"));
@@ -505,6 +550,55 @@ TEST_F(ProjectTest, TheSessionsSensorModelGivesTheFiguresAndACalibrationsModelRe
   p.remove_calibration("s1");
   EXPECT_FALSE(p.session("s1").calibrated_model);
   EXPECT_NEAR(*p.targets(std::string("s1"))[0].ce90, figures(model, 0).ce90, 1e-9);
+}
+
+// An import of several thousand shots is computed in chunks on two threads: every target, across
+// the chunks' edges and in the last partial chunk, is what the one-shot functions give, under the
+// session's active calibration and with the sigmas some shots reported.
+TEST_F(ProjectTest, AnImportInChunksGivesWhatTheOneShotFunctionsGive)
+{
+  Project p = Project::create(path("p.gpkg"));
+  p.import(survey(), references(), options());
+  tnav::Calibration cal;
+  cal.heading_bias = 0.2;
+  cal.pitch_bias = 0.1;
+  cal.range_scale = 1.0015;
+  tnav::SensorModel model = tnav::SensorModel::paper();
+  model.heading.sigma = 0.01; // what a calibration estimated: another model than the session's
+  p.store_calibration("s1", "paper", cal, 0.02, "{}", model);
+
+  std::vector<tnav::Sighting> rows;
+  std::vector<tnav::ShotSigma> reported(5000);
+  for (std::size_t i = 0; i < reported.size(); ++i)
+  {
+    rows.push_back(sighting("C" + std::to_string(i), 0.07 * static_cast<double>(i), 50 + 0.4 * static_cast<double>(i), 10 + i));
+    rows.back().observation.attitude.pitch = -5 + 0.002 * static_cast<double>(i);
+    if (i % 997 == 0 || i == 2047 || i == 2048 || i == 4999)
+    {
+      reported[i].east = 0.3;
+      reported[i].up = 0.8;
+      reported[i].heading = 0.03;
+    }
+  }
+  auto o = options();
+  o.reported = reported;
+  EXPECT_EQ(p.import(rows, {}, o).targets, 5000);
+
+  const auto targets = p.targets(std::string("s1"));
+  ASSERT_EQ(targets.size(), 5002U);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+  {
+    const tnav::storage::TargetRow& t = targets[i + 2];
+    ASSERT_EQ(t.name, rows[i].name);
+    const tnav::Observation corrected = tnav::apply(cal, rows[i].observation);
+    expect_same_position(t.position, tnav::locate(corrected).geodetic);
+    const auto f = tnav::target_figures(tnav::target_covariance(corrected, tnav::sensor_model_for(reported[i], model)));
+    ASSERT_TRUE(t.ce90 && t.le90 && t.sep) << i;
+    EXPECT_NEAR(*t.ce90, f.ce90, 1e-9 * f.ce90) << i;
+    EXPECT_NEAR(*t.le90, f.le90, 1e-9 * f.le90) << i;
+    EXPECT_NEAR(*t.sep, f.sep50, 1e-9 * f.sep50) << i;
+    EXPECT_TRUE(t.calibrated);
+  }
 }
 
 TEST_F(ProjectTest, ReportedSigmasGiveTheirShotsFiguresAtImportAndRecompute)

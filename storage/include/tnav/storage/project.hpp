@@ -80,7 +80,7 @@ struct TargetRow
   Vector3 enu = Vector3::Zero();   ///< in the session frame (metres)
   std::optional<double> ce90;      ///< horizontal 90 % radius (metres), when the uncertainty is known
   std::optional<double> le90;      ///< vertical 90 % half-interval (metres)
-  std::optional<double> sep;       ///< spherical 90 % radius (metres)
+  std::optional<double> sep;       ///< spherical error probable: the 50 % radius (metres)
   bool calibrated = false;
   std::optional<std::int64_t> calibration_id;
   Observation observation;         ///< the raw observation the target comes from
