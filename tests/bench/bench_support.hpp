@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <map>
@@ -32,7 +33,10 @@ inline std::vector<char*> take_n_option(int argc, char** argv, std::size_t& n)
   return args;
 }
 
-/// The console table, and each benchmark's items_per_second by name.
+/// The console table, and each benchmark's items_per_second by name: the median of its
+/// repetitions when there are several (`--benchmark_repetitions=5
+/// --benchmark_enable_random_interleaving=true` interleaves them, so that a noisy spell of a shared
+/// machine falls on every benchmark alike).
 class RatioReporter : public benchmark::ConsoleReporter
 {
 public:
@@ -44,11 +48,25 @@ public:
       const auto it = run.counters.find("items_per_second");
       if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
       {
-        rate[run.benchmark_name()] = it->second.value;
+        std::vector<double>& all = runs_[run.benchmark_name()];
+        all.push_back(it->second.value);
+        std::vector<double> sorted = all;
+        std::sort(sorted.begin(), sorted.end());
+        const std::size_t m = sorted.size() / 2;
+        rate[run.benchmark_name()] = sorted.size() % 2 == 1 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
       }
     }
   }
+  /// Repetitions seen of each benchmark.
+  [[nodiscard]] std::size_t repetitions(const std::string& name) const
+  {
+    const auto it = runs_.find(name);
+    return it == runs_.end() ? 0 : it->second.size();
+  }
   std::map<std::string, double> rate;
+
+private:
+  std::map<std::string, std::vector<double>> runs_;
 };
 
 } // namespace tnav::bench

@@ -1,10 +1,13 @@
 // Import throughput: observations per second into a tnav project file (positioning and the
-// targets' uncertainty included, and without the uncertainty), beside a bare SQLite insert of the
-// same rows into an identical table in one transaction with one prepared statement, under the same
-// journal and sync settings (DELETE, FULL). Also `measure --all` (every pair's inverse and its
-// uncertainty) for 1e3 targets. Prints the ratios, from one run.
+// targets' uncertainty included, and without the uncertainty), beside bare SQLite inserts in one
+// transaction with one prepared statement a table, under the same journal and sync settings
+// (DELETE, FULL): of the same three rows an import writes (into the project's own tables and
+// indexes), and of the observation rows alone. Also `measure --all` (every pair's inverse and its
+// uncertainty) for 1e3 targets. Prints the ratios, from one run: on a shared machine, with
+// repetitions interleaved at random and their medians,
 //
-//   build/release/tests/bench/tnav_bench_import [--n=N] [Google Benchmark flags]
+//   build/release/tests/bench/tnav_bench_import --n=200000 --benchmark_filter='Import|Bare'
+//     --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true   (one line)
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
@@ -67,6 +70,9 @@ fs::path fresh_file(const char* name)
   const fs::path file = dir / name;
   fs::remove(file);
   fs::remove(file.string() + "-journal");
+  // The file system's work for the last run's file (its blocks' discard) done before the clock
+  // starts, not charged to the next run.
+  ::sync();
   return file;
 }
 
@@ -358,19 +364,16 @@ int main(int argc, char** argv)
   const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
   const double pairs_1 = reporter.rate["BM_MeasureAll1000/1/iterations:1/real_time"];
   const double pairs_2 = reporter.rate["BM_MeasureAll1000/2/iterations:1/real_time"];
-  if (bare > 0 && full > 0 && plain > 0)
+  if (bare > 0 && rows > 0 && full > 0 && plain > 0)
   {
-    std::printf("\nobservations per second: bare SQLite insert %.3g, tnav import without uncertainty %.3g, "
-                "tnav import with uncertainty %.3g\n",
-      bare, plain, full);
-    std::printf("ratio to the bare insert: without uncertainty %.2f, with uncertainty %.3f\n", plain / bare,
-      full / bare);
-    if (rows > 0)
-    {
-      std::printf("bare insert of the project's rows (observation, observer position, target; positions "
-                  "precomputed) %.3g per second; tnav without uncertainty reaches %.2f of it\n",
-        rows, plain / rows);
-    }
+    std::printf("\nobservations per second (the median of %zu runs each):\n"
+                "  bare SQLite insert of the observation rows alone     %9.3g\n"
+                "  bare SQLite insert of the rows an import writes      %9.3g  (observation, observer position, "
+                "target; positions precomputed; row by row)\n"
+                "  tnav import without uncertainty                      %9.3g  %.2f of the bare insert of its rows\n"
+                "  tnav import with uncertainty (what `tnav import` does) %7.3g  %.2f of the bare insert of its "
+                "rows, %.3f of the observation rows alone\n",
+      reporter.repetitions("BM_TnavImport/real_time"), bare, rows, plain, plain / rows, full, full / rows, full / bare);
   }
   if (pairs_1 > 0)
   {
