@@ -187,27 +187,26 @@ void position_all(std::span<const Observation> corrected, std::vector<TargetFix>
   compute_figures(corrected, figures, model);
 }
 
-// The targets of `corrected` (and their figures under `model`, with the reported sigmas in
-// place, when `uncertainty`) computed chunk by chunk on a worker thread while an import writes
-// the rows that do not need them. `await(i)` returns when target i is done, computing chunks
-// itself until then, so both threads work to the end. The destructor lets the worker finish its
+// The targets of `sightings` (under `calibration` when there is one) and their figures under
+// `model` (with the reported sigmas in place, when `uncertainty`), computed chunk by chunk on a
+// worker thread while an import writes the rows that do not need them. `await(i)` returns when
+// target i is done, computing chunks itself until then, so both threads work to the end. A chunk's
+// memory is allocated by the thread that computes it. The destructor lets the worker finish its
 // chunk and take no other.
 class TargetChunks
 {
 public:
   static constexpr std::size_t kChunk = 2048;
 
-  TargetChunks(
-    std::span<const Observation> corrected, std::span<const ShotSigma> reported, const SensorModel& model, bool uncertainty)
-    : corrected_(corrected)
+  TargetChunks(std::span<const Sighting> sightings, std::optional<Calibration> calibration,
+    std::span<const ShotSigma> reported, const SensorModel& model, bool uncertainty)
+    : sightings_(sightings)
+    , calibration_(calibration)
     , reported_(reported)
     , model_(model)
     , uncertainty_(uncertainty)
-    , fixes_(corrected.size())
-    , figures_(corrected.size())
-    , chunks_((corrected.size() + kChunk - 1) / kChunk)
-    , state_(std::make_unique<std::atomic<int>[]>(chunks_))
-    , errors_(chunks_)
+    , chunks_((sightings.size() + kChunk - 1) / kChunk)
+    , chunk_(std::make_unique<Chunk[]>(chunks_))
     , worker_([this] {
       while (claim())
       {
@@ -222,26 +221,35 @@ public:
   /// Waits for target i; rethrows what computing its chunk threw.
   void await(std::size_t i)
   {
-    std::atomic<int>& state = state_[i / kChunk];
-    while (state.load(std::memory_order_acquire) == kPending)
+    Chunk& chunk = chunk_[i / kChunk];
+    while (chunk.state.load(std::memory_order_acquire) == kPending)
     {
       if (!claim())
       {
-        state.wait(kPending, std::memory_order_acquire);
+        chunk.state.wait(kPending, std::memory_order_acquire);
       }
     }
-    if (state.load(std::memory_order_acquire) == kFailed)
+    if (chunk.state.load(std::memory_order_acquire) == kFailed)
     {
-      std::rethrow_exception(errors_[i / kChunk]);
+      std::rethrow_exception(chunk.error);
     }
   }
-  [[nodiscard]] const TargetFix& fix(std::size_t i) const { return fixes_[i]; }
-  [[nodiscard]] const Figures& figures(std::size_t i) const { return figures_[i]; }
+  /// Target i and its figures (zero without uncertainty), once `await(i)` returned.
+  [[nodiscard]] const TargetFix& fix(std::size_t i) const { return chunk_[i / kChunk].fixes[i % kChunk]; }
+  [[nodiscard]] const Figures& figures(std::size_t i) const { return chunk_[i / kChunk].figures[i % kChunk]; }
 
 private:
   static constexpr int kPending = 0;
   static constexpr int kDone = 1;
   static constexpr int kFailed = 2;
+
+  struct Chunk
+  {
+    std::vector<TargetFix> fixes;
+    std::vector<Figures> figures;
+    std::exception_ptr error;
+    std::atomic<int> state{kPending};
+  };
 
   // Computes the next chunk no thread has taken; false when none is left.
   bool claim()
@@ -252,42 +260,47 @@ private:
       return false;
     }
     const std::size_t begin = c * kChunk;
-    const std::size_t m = std::min(kChunk, corrected_.size() - begin);
+    const std::size_t m = std::min(kChunk, sightings_.size() - begin);
+    Chunk& chunk = chunk_[c];
     int state = kDone;
     try
     {
-      const auto in = corrected_.subspan(begin, m);
-      locate(in, std::span(fixes_).subspan(begin, m), BatchOptions{.threads = 1});
+      std::vector<Observation> in(m);
+      for (std::size_t k = 0; k < m; ++k)
+      {
+        const Observation& raw = sightings_[begin + k].observation;
+        in[k] = calibration_ ? apply(*calibration_, raw) : raw;
+      }
+      chunk.fixes.resize(m);
+      locate(in, std::span(chunk.fixes), BatchOptions{.threads = 1});
+      chunk.figures.resize(m);
       if (uncertainty_)
       {
-        const auto out = std::span(figures_).subspan(begin, m);
-        compute_figures(in, out, model_, 1);
+        compute_figures(in, chunk.figures, model_, 1);
         if (begin < reported_.size())
         {
-          apply_reported(in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), model_, out);
+          apply_reported(in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), model_, chunk.figures);
         }
       }
     }
     catch (...)
     {
-      errors_[c] = std::current_exception();
+      chunk.error = std::current_exception();
       state = kFailed;
     }
-    state_[c].store(state, std::memory_order_release);
-    state_[c].notify_all();
+    chunk.state.store(state, std::memory_order_release);
+    chunk.state.notify_all();
     return true;
   }
 
-  std::span<const Observation> corrected_;
+  std::span<const Sighting> sightings_;
+  std::optional<Calibration> calibration_;
   std::span<const ShotSigma> reported_;
   SensorModel model_;
   bool uncertainty_;
-  std::vector<TargetFix> fixes_;
-  std::vector<Figures> figures_;
   std::size_t chunks_;
+  std::unique_ptr<Chunk[]> chunk_;
   std::atomic<std::size_t> next_{0};
-  std::unique_ptr<std::atomic<int>[]> state_;
-  std::vector<std::exception_ptr> errors_;
   std::jthread worker_; // last: it starts once the rest is built, and is joined first
 };
 
@@ -752,16 +765,11 @@ ImportResult Project::import(
 
   // The targets, positioned with the session's active calibration, and their figures under its
   // (calibrated) model, computed on a worker thread from here on while this one checks the input
-  // and writes the observations and observer positions (TargetChunks).
+  // and writes the observations and observer positions.
   const auto cal = p.active(session);
   const LocalFrame frame(p.session_origin(session));
-  std::vector<Observation> corrected;
-  corrected.reserve(sightings.size());
-  for (const Sighting& s : sightings)
-  {
-    corrected.push_back(cal ? apply(cal->second, s.observation) : s.observation);
-  }
-  TargetChunks computed(corrected, options.reported, p.figures_model(session, cal), options.uncertainty);
+  TargetChunks computed(sightings, cal ? std::optional(cal->second) : std::nullopt, options.reported,
+    p.figures_model(session, cal), options.uncertainty);
 
   detail::Bounds target_bounds;
   detail::Bounds observer_bounds;
