@@ -21,152 +21,9 @@ namespace tnav
 namespace
 {
 
-// A CSV file read record by record, with the header mapped to column indices.
-class CsvReader
-{
-public:
-  CsvReader(std::istream& in, std::string_view source)
-    : in_(in)
-    , source_(source)
-  {
-  }
-
-  // Reads the header; `required` columns must be present, `optional` may be.
-  void read_header(std::span<const std::string_view> required, std::span<const std::string_view> optional)
-  {
-    std::vector<std::string> fields;
-    if (!next(fields))
-    {
-      throw ParseError(fmt::format("{}: the file is empty (expected a header row: {})", source_, list(required)));
-    }
-    for (std::size_t i = 0; i < fields.size(); ++i)
-    {
-      const std::string name = std::string(trim(fields[i]));
-      if (!columns_.emplace(name, i).second)
-      {
-        throw ParseError(fmt::format("{}:{}: column '{}' appears twice in the header", source_, line_, name));
-      }
-    }
-    for (const std::string_view name : required)
-    {
-      if (!columns_.contains(std::string(name)))
-      {
-        throw ParseError(fmt::format("{}:{}: missing column '{}' (expected a header row with {}{}{})", source_,
-          line_, name, list(required), optional.empty() ? "" : " and optionally ", list(optional)));
-      }
-    }
-  }
-
-  // The next non-blank, non-comment record; false at the end of the input.
-  bool next(std::vector<std::string>& fields)
-  {
-    std::string text;
-    while (std::getline(in_, text))
-    {
-      ++line_;
-      if (line_ == 1 && text.starts_with("\xEF\xBB\xBF"))
-      {
-        text.erase(0, 3); // UTF-8 byte order mark
-      }
-      const std::string_view t = trim(text);
-      if (t.empty() || t.front() == '#')
-      {
-        continue;
-      }
-      fields = split_csv_record(text, fmt::format("{}:{}", source_, line_));
-      if (!columns_.empty() && fields.size() != columns_.size())
-      {
-        throw ParseError(fmt::format("{}:{}: {} fields, but the header has {} columns", source_, line_,
-          fields.size(), columns_.size()));
-      }
-      return true;
-    }
-    return false;
-  }
-
-  [[nodiscard]] bool has(std::string_view column) const { return columns_.contains(std::string(column)); }
-
-  // The raw text of `column` in the current record.
-  [[nodiscard]] std::string_view text(const std::vector<std::string>& fields, std::string_view column) const
-  {
-    return trim(fields.at(columns_.at(std::string(column))));
-  }
-
-  // The field's number, or a ParseError naming file, line, column and value.
-  template <typename Check>
-  double number(const std::vector<std::string>& fields, std::string_view column, Check&& check) const
-  {
-    const std::string_view value = text(fields, column);
-    try
-    {
-      const double x = parse_number(value, column);
-      check(x);
-      return x;
-    }
-    catch (const ParseError& e)
-    {
-      throw ParseError(fmt::format("{}:{}: column {}", source_, line_, e.what()));
-    }
-  }
-
-  [[nodiscard]] std::string where(std::string_view column) const
-  {
-    return fmt::format("{}:{}: column {}", source_, line_, column);
-  }
-  [[nodiscard]] std::size_t line() const { return line_; }
-
-private:
-  static std::string list(std::span<const std::string_view> names)
-  {
-    std::string s;
-    for (const std::string_view n : names)
-    {
-      s += (s.empty() ? "" : ", ") + std::string(n);
-    }
-    return s;
-  }
-
-  std::istream& in_;
-  std::string source_;
-  std::size_t line_ = 0;
-  std::map<std::string, std::size_t> columns_;
-};
-
-std::ifstream open_file(const std::filesystem::path& file)
-{
-  std::ifstream in(file);
-  if (!in)
-  {
-    throw Error(fmt::format("{}: cannot open the file for reading", file.string()));
-  }
-  return in;
-}
-
-void any(double) {}
-
-int digits(std::string_view s, std::size_t pos, std::size_t count, bool& ok)
-{
-  int value = 0;
-  for (std::size_t i = pos; i < pos + count; ++i)
-  {
-    if (i >= s.size() || s[i] < '0' || s[i] > '9')
-    {
-      ok = false;
-      return 0;
-    }
-    value = value * 10 + (s[i] - '0');
-  }
-  return value;
-}
-
-} // namespace
-
-std::string_view to_string(SightingKind kind)
-{
-  return kind == SightingKind::target ? "target" : "reference";
-}
-
-std::vector<std::string> split_csv_record(std::string_view line, std::string_view where)
+// The fields of one record; `where()` gives the file and line for a message, only when one is needed.
+template <typename Where>
+std::vector<std::string> split_record(std::string_view line, const Where& where)
 {
   std::vector<std::string> fields;
   std::string field;
@@ -210,10 +67,165 @@ std::vector<std::string> split_csv_record(std::string_view line, std::string_vie
   }
   if (quoted)
   {
-    throw ParseError(fmt::format("{}: a quoted field is not closed (expected a closing '\"')", where));
+    throw ParseError(fmt::format("{}: a quoted field is not closed (expected a closing '\"')", where()));
   }
   fields.push_back(std::move(field));
   return fields;
+}
+
+// A CSV file read record by record, with the header mapped to column indices.
+class CsvReader
+{
+public:
+  CsvReader(std::istream& in, std::string_view source)
+    : in_(in)
+    , source_(source)
+  {
+  }
+
+  // Reads the header; `required` columns must be present, `optional` may be.
+  void read_header(std::span<const std::string_view> required, std::span<const std::string_view> optional)
+  {
+    std::vector<std::string> fields;
+    if (!next(fields))
+    {
+      throw ParseError(fmt::format("{}: the file is empty (expected a header row: {})", source_, list(required)));
+    }
+    for (std::size_t i = 0; i < fields.size(); ++i)
+    {
+      const std::string name = std::string(trim(fields[i]));
+      if (!columns_.emplace(name, i).second)
+      {
+        throw ParseError(fmt::format("{}:{}: column '{}' appears twice in the header", source_, line_, name));
+      }
+    }
+    for (const std::string_view name : required)
+    {
+      if (!columns_.contains(name))
+      {
+        throw ParseError(fmt::format("{}:{}: missing column '{}' (expected a header row with {}{}{})", source_,
+          line_, name, list(required), optional.empty() ? "" : " and optionally ", list(optional)));
+      }
+    }
+  }
+
+  // The next non-blank, non-comment record; false at the end of the input.
+  bool next(std::vector<std::string>& fields)
+  {
+    std::string text;
+    while (std::getline(in_, text))
+    {
+      ++line_;
+      if (line_ == 1 && text.starts_with("\xEF\xBB\xBF"))
+      {
+        text.erase(0, 3); // UTF-8 byte order mark
+      }
+      const std::string_view t = trim(text);
+      if (t.empty() || t.front() == '#')
+      {
+        continue;
+      }
+      fields = split_record(text, [this] { return fmt::format("{}:{}", source_, line_); });
+      if (!columns_.empty() && fields.size() != columns_.size())
+      {
+        throw ParseError(fmt::format("{}:{}: {} fields, but the header has {} columns", source_, line_,
+          fields.size(), columns_.size()));
+      }
+      return true;
+    }
+    return false;
+  }
+
+  [[nodiscard]] bool has(std::string_view column) const { return columns_.contains(column); }
+
+  // The raw text of `column` in the current record.
+  [[nodiscard]] std::string_view text(const std::vector<std::string>& fields, std::string_view column) const
+  {
+    const auto it = columns_.find(column);
+    if (it == columns_.end())
+    {
+      throw std::out_of_range(fmt::format("CsvReader::text: no column '{}'", column));
+    }
+    return trim(fields.at(it->second));
+  }
+
+  // The field's number, or a ParseError naming file, line, column and value.
+  template <typename Check>
+  double number(const std::vector<std::string>& fields, std::string_view column, Check&& check) const
+  {
+    const std::string_view value = text(fields, column);
+    try
+    {
+      const double x = parse_number(value, column);
+      check(x);
+      return x;
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", source_, line_, e.what()));
+    }
+  }
+
+  [[nodiscard]] std::string where(std::string_view column) const
+  {
+    return fmt::format("{}:{}: column {}", source_, line_, column);
+  }
+  [[nodiscard]] std::size_t line() const { return line_; }
+
+private:
+  static std::string list(std::span<const std::string_view> names)
+  {
+    std::string s;
+    for (const std::string_view n : names)
+    {
+      s += (s.empty() ? "" : ", ") + std::string(n);
+    }
+    return s;
+  }
+
+  std::istream& in_;
+  std::string source_;
+  std::size_t line_ = 0;
+  std::map<std::string, std::size_t, std::less<>> columns_;
+};
+
+std::ifstream open_file(const std::filesystem::path& file)
+{
+  std::ifstream in(file);
+  if (!in)
+  {
+    throw Error(fmt::format("{}: cannot open the file for reading", file.string()));
+  }
+  return in;
+}
+
+void any(double) {}
+
+int digits(std::string_view s, std::size_t pos, std::size_t count, bool& ok)
+{
+  int value = 0;
+  for (std::size_t i = pos; i < pos + count; ++i)
+  {
+    if (i >= s.size() || s[i] < '0' || s[i] > '9')
+    {
+      ok = false;
+      return 0;
+    }
+    value = value * 10 + (s[i] - '0');
+  }
+  return value;
+}
+
+} // namespace
+
+std::string_view to_string(SightingKind kind)
+{
+  return kind == SightingKind::target ? "target" : "reference";
+}
+
+std::vector<std::string> split_csv_record(std::string_view line, std::string_view where)
+{
+  return split_record(line, [where] { return where; });
 }
 
 double parse_time(std::string_view text, std::string_view field)
