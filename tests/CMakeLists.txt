@@ -27,8 +27,11 @@ find_package(SQLite3 REQUIRED)
 add_executable(tnav_storage_tests
   storage/geometry_test.cpp
   storage/project_test.cpp
+  storage/sqlite_test.cpp
 )
 target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQLite::SQLite3 GTest::gtest_main)
+# sqlite_test.cpp tests the storage library's private SQLite wrappers.
+target_include_directories(tnav_storage_tests PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)
 gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)

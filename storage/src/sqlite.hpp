@@ -123,8 +123,6 @@ public:
   BatchInsert& bind_null(int column);
   /// Ends the row; runs the statement when it is the last row of its batch.
   void next();
-  /// Rows bound so far.
-  [[nodiscard]] std::size_t rows() const noexcept { return done_ + in_batch_; }
 
 private:
   Statement& current() noexcept { return done_ < full_rows_ ? *full_ : *tail_; }
