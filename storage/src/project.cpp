@@ -945,8 +945,8 @@ ImportResult Project::import(
   const bool with_reported = p.schema >= 4;
   const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
   BatchInsert obs(db,
-    with_reported ? fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, "
-                                "roll, range, source, line, {})",
+    with_reported ? fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
+                                "pitch, roll, range, source, line, {})",
                       reported_column_list())
                   : std::string("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
                                 "pitch, roll, range, source, line)"),

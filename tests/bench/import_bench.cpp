@@ -135,9 +135,9 @@ void BM_BareSqliteInsert(benchmark::State& state)
 }
 
 // The rows a tnav import writes (an observation, its observer position and its target, with the
-// geometry blobs, into the project's own tables and indexes), written by hand with positions
-// computed before the clock starts: the floor for any import into this schema.
-void BM_BareSqliteInsertProjectRows(benchmark::State& state)
+// geometry blobs, into the project's own tables, indexes and foreign keys), written by hand row by
+// row with positions computed before the clock starts.
+void bare_project_rows(benchmark::State& state, bool foreign_keys)
 {
   const auto& rows = sightings(g_n);
   std::vector<tnav::TargetFix> fixes(rows.size());
@@ -153,12 +153,11 @@ void BM_BareSqliteInsertProjectRows(benchmark::State& state)
     state.ResumeTiming();
     sqlite3* db = nullptr;
     check(sqlite3_open(file.string().c_str(), &db), db);
-    check(sqlite3_exec(db,
-            "PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON; "
-            "BEGIN IMMEDIATE; "
-            "INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES ('bench', 45, 126, 200)",
-            nullptr, nullptr, nullptr),
-      db);
+    const std::string begin =
+      std::string("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ") +
+      (foreign_keys ? "ON" : "OFF") +
+      "; BEGIN IMMEDIATE; INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES ('bench', 45, 126, 200)";
+    check(sqlite3_exec(db, begin.c_str(), nullptr, nullptr, nullptr), db);
     sqlite3_stmt* obs = nullptr;
     sqlite3_stmt* pos = nullptr;
     sqlite3_stmt* tgt = nullptr;
@@ -240,6 +239,17 @@ void BM_BareSqliteInsertProjectRows(benchmark::State& state)
     sqlite3_close(db);
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
+}
+
+void BM_BareSqliteInsertProjectRows(benchmark::State& state)
+{
+  bare_project_rows(state, true);
+}
+
+// The same without the foreign keys' checks: what they cost.
+void BM_BareSqliteInsertProjectRowsWithoutForeignKeys(benchmark::State& state)
+{
+  bare_project_rows(state, false);
 }
 
 void tnav_import(benchmark::State& state, bool uncertainty)
@@ -339,6 +349,7 @@ void BM_MeasureAll1000PairByPair(benchmark::State& state)
 
 BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutForeignKeys)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeasureAll1000PairByPair)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
@@ -359,6 +370,7 @@ int main(int argc, char** argv)
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double bare = reporter.rate["BM_BareSqliteInsert/real_time"];
   const double rows = reporter.rate["BM_BareSqliteInsertProjectRows/real_time"];
+  const double rows_no_fk = reporter.rate["BM_BareSqliteInsertProjectRowsWithoutForeignKeys/real_time"];
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
   const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
@@ -370,10 +382,12 @@ int main(int argc, char** argv)
                 "  bare SQLite insert of the observation rows alone     %9.3g\n"
                 "  bare SQLite insert of the rows an import writes      %9.3g  (observation, observer position, "
                 "target; positions precomputed; row by row)\n"
+                "  the same without the foreign keys' checks            %9.3g\n"
                 "  tnav import without uncertainty                      %9.3g  %.2f of the bare insert of its rows\n"
                 "  tnav import with uncertainty (what `tnav import` does) %7.3g  %.2f of the bare insert of its "
                 "rows, %.3f of the observation rows alone\n",
-      reporter.repetitions("BM_TnavImport/real_time"), bare, rows, plain, plain / rows, full, full / rows, full / bare);
+      reporter.repetitions("BM_TnavImport/real_time"), bare, rows, rows_no_fk, plain, plain / rows, full, full / rows,
+      full / bare);
   }
   if (pairs_1 > 0)
   {

@@ -298,7 +298,8 @@ TEST_F(ProjectTest, ADuplicateNamesTheFirstRepeatAndTheFirstItRepeats)
   std::vector<tnav::Sighting> many;
   for (std::size_t i = 0; i < 5000; ++i)
   {
-    many.push_back(sighting("T" + std::to_string(i), static_cast<double>(i % 360), 100 + static_cast<double>(i), i + 2));
+    const auto x = static_cast<double>(i);
+    many.push_back(sighting("T" + std::to_string(i), static_cast<double>(i % 360), 100 + x, i + 2));
   }
   auto repeated = many;
   repeated.push_back(many[4000]); // line 5002 repeats line 4002 ...
@@ -571,8 +572,9 @@ TEST_F(ProjectTest, AnImportInChunksGivesWhatTheOneShotFunctionsGive)
   std::vector<tnav::ShotSigma> reported(5000);
   for (std::size_t i = 0; i < reported.size(); ++i)
   {
-    rows.push_back(sighting("C" + std::to_string(i), 0.07 * static_cast<double>(i), 50 + 0.4 * static_cast<double>(i), 10 + i));
-    rows.back().observation.attitude.pitch = -5 + 0.002 * static_cast<double>(i);
+    const auto x = static_cast<double>(i);
+    rows.push_back(sighting("C" + std::to_string(i), 0.07 * x, 50 + 0.4 * x, 10 + i));
+    rows.back().observation.attitude.pitch = -5 + 0.002 * x;
     if (i % 997 == 0 || i == 2047 || i == 2048 || i == 4999)
     {
       reported[i].east = 0.3;
