@@ -15,6 +15,7 @@
 #include <optional>
 #include <ostream>
 #include <set>
+#include <stdexcept>
 
 namespace tnav
 {

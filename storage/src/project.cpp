@@ -39,7 +39,6 @@ namespace
 constexpr std::int64_t kGpkgApplicationId = 0x47504B47; // 'GPKG'
 constexpr int kBusyTimeoutMs = 30000;
 
-// A hashable copy of every measured value of an observation, to detect duplicates.
 // What makes two observations the same: kind, name and the eight measured values.
 struct ObservationKey
 {
