@@ -21,7 +21,9 @@ add_executable(tnav_bench_import import_bench.cpp)
 target_link_libraries(tnav_bench_import PRIVATE tnav::options tnav::storage SQLite::SQLite3 benchmark::benchmark)
 add_test(NAME bench.import_smoke COMMAND tnav_bench_import --benchmark_min_time=0.01 --n=500
   --benchmark_filter=Import|Bare)
-set_tests_properties(bench.import_smoke PROPERTIES LABELS bench)
+# It must print its summary: the ratio of the import to the bare insert of the rows it writes.
+set_tests_properties(bench.import_smoke PROPERTIES LABELS bench
+  PASS_REGULAR_EXPRESSION "tnav import with uncertainty[^\n]*of the bare insert of its rows")
 
 # Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets (README).
 add_executable(tnav_bench_scene scene_bench.cpp)
