@@ -182,7 +182,8 @@ public:
   [[nodiscard]] int schema_version() const;
 
   /// Imports observations (and the session's reference points) in one transaction. Targets are
-  /// positioned (with the session's active calibration, if any) as they are stored. Throws
+  /// positioned (with the session's active calibration, if any) as they are stored, computed on a
+  /// worker thread of the call's own (joined before it returns) while it writes. Throws
   /// ParseError naming source, line, column and value for a bad row (a target named like a
   /// reference point, a duplicate) and StorageError for a file error; either way nothing is
   /// written.
