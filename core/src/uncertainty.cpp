@@ -271,7 +271,7 @@ private:
       for (int k = 1; k < n_; k += 2)
       {
         set_node(k);
-        (void)add_node(k, 1.0, r, r2, y, all);
+        add_node(k, 1.0, r, r2, y, all);
       }
     }
   }

@@ -112,7 +112,9 @@ Calibration read_calibration(const Statement& s, int first)
   return c;
 }
 
-void bind_point(Statement& s, int index, const Geodetic& g)
+// Binds the PointZ blob of `g` (copied) to a Statement parameter or a BatchInsert column.
+template <typename Target>
+void bind_point(Target& s, int index, const Geodetic& g)
 {
   const auto blob = point_z_blob(g);
   s.bind_blob(index, blob.data(), static_cast<int>(blob.size()));
@@ -987,8 +989,7 @@ ImportResult Project::import(
     obs.next();
 
     observer_bounds.add(o.observer.lon, o.observer.lat);
-    const auto blob = point_z_blob(o.observer);
-    observer.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+    bind_point(observer, 1, o.observer);
     observer.bind(2, session).bind(3, id).bind_static(4, options.session).bind_static(5, s.name);
     observer.bind_static(6, times[i]);
     observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
@@ -1015,8 +1016,7 @@ ImportResult Project::import(
       const TargetFix& f = computed.fix(i);
       const Vector3 enu = frame.enu_from_ecef(f.ecef);
       target_bounds.add(f.geodetic.lon, f.geodetic.lat);
-      const auto blob = point_z_blob(f.geodetic);
-      target.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+      bind_point(target, 1, f.geodetic);
       target.bind(2, session).bind(3, first_id + static_cast<std::int64_t>(i)).bind_static(4, s.name);
       target.bind_static(5, options.session).bind_static(6, times[i]);
       target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
