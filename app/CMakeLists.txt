@@ -23,6 +23,7 @@ add_executable(tnav
   src/device_input.cpp
   src/line_reader.cpp
   src/measure_report.cpp
+  src/operations.cpp
   src/output.cpp
   src/progress.cpp
   src/project_io.cpp

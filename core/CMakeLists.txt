@@ -14,6 +14,7 @@ add_library(tnav_core
   src/parse.cpp
   src/positioning.cpp
   src/random.cpp
+  src/shot.cpp
   src/simulation.cpp
   src/track.cpp
   src/uncertainty.cpp

@@ -2,6 +2,7 @@
 
 #include "calibration_report.hpp"
 #include "cli.hpp"
+#include "operations.hpp"
 #include "output.hpp"
 #include "project_io.hpp"
 #include "sensor_options.hpp"
@@ -74,54 +75,25 @@ void run_calibrate(const CalibrateOptions& o)
   const std::filesystem::path source(o.source);
   if (source.extension() == ".gpkg")
   {
-    if (o.session.empty())
-    {
-      throw UsageError(fmt::format("--session is required with a project file ({}): the session to calibrate", o.source));
-    }
     if (!o.references.empty())
     {
       throw UsageError("--references goes with an observation CSV; a project's reference points come with `tnav "
                        "import FILE.gpkg OBS.csv --references REF.csv`");
     }
     storage::Project project = open_project(o.source, true);
-    if (!given(o.sensor))
-    {
-      // The session's own model (imported with it), unless the options give another.
-      model = project.session(o.session).sensor_model;
-    }
-    const std::vector<Sighting> sightings = project.observations(o.session);
-    std::vector<ReferencePoint> references;
-    for (const storage::StoredReference& r : project.references(o.session))
-    {
-      references.push_back(r.point);
-    }
-    const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, o.source + ", session " + o.session);
-    if (pairs.empty())
-    {
-      throw Error(fmt::format("{}: session '{}' has no sightings of kind 'reference' (expected shots of its reference "
-                              "points to calibrate with)",
-        o.source, o.session));
-    }
-    const CalibrationResult result = calibrate(pairs, method, unknowns, model);
-    nlohmann::ordered_json report_json = to_json(result);
-    report_json["sensor_model"] = to_json(model);
-    // The targets' figures after it: the estimated systematic parts replaced by their uncertainty.
-    const SensorModel after = calibrated_model(model, result);
-    report_json["calibrated_sensor_model"] = to_json(after);
-    const std::int64_t id = project.store_calibration(o.session, std::string(to_string(result.method)),
-      result.calibration, result.residual_rms_m, report_json.dump(), after);
+    const std::string session = choose_session(project, o.session).name;
+    // The session's own model (imported with it), unless the options give another.
+    const SessionCalibration c = calibrate_session(
+      project, session, method, unknowns, given(o.sensor) ? std::optional(model) : std::nullopt);
     if (o.json)
     {
-      nlohmann::ordered_json j = to_json(result);
-      j["calibration_id"] = id;
-      j["session"] = o.session;
-      print_json(j);
+      print_json(calibration_json(c, session));
       return;
     }
-    print_report(result);
+    print_report(c.result);
     std::cout << fmt::format("\nstored as calibration {} of session '{}' in {}; its targets were recomputed from "
                              "the raw observations\n",
-      id, o.session, o.source);
+      c.id, session, o.source);
     return;
   }
   if (!o.session.empty())
@@ -158,7 +130,7 @@ void add_calibrate(CLI::App& app)
        "rows of kind 'reference' (prints the calibration only)")
     ->type_name("FILE.gpkg|OBS.csv")
     ->required();
-  cmd->add_option("--session", opts->session, "The session to calibrate (project file)")->type_name("S");
+  cmd->add_option("--session", opts->session, "The session to calibrate (project file; default: the only one)")->type_name("S");
   cmd->add_option("--references", opts->references, "Known reference points, with an observation CSV: name,lat,lon,h[,sigma]")
     ->type_name("REF.csv");
   cmd->add_option("--method", opts->method,

@@ -46,40 +46,36 @@ void run_measure(const MeasureOptions& o)
     throw UsageError(fmt::format("--all measures every pair: '{}' is not expected with it", o.a));
   }
   const storage::Project project = open_project(o.file, false);
-  const std::optional<std::string> session = o.session.empty() ? std::nullopt : std::optional(o.session);
-  const std::vector<storage::TargetRow> rows = project.targets(session);
+  const storage::SessionInfo session = choose_session(project, o.session);
+  const std::vector<storage::TargetRow> rows = project.targets(session.name);
   const LatestTargets targets(rows);
   const std::vector<const storage::TargetRow*>& order = targets.order;
-  const std::string where = session ? fmt::format("session '{}'", *session) : std::string("the project");
+  const std::string where = fmt::format("session '{}'", session.name);
   const auto find = [&](const std::string& name) -> const storage::TargetRow& { return targets.find(name, o.file, where); };
 
   if (!o.all)
   {
     const storage::TargetRow& a = find(o.a);
     const storage::TargetRow& b = find(o.b);
-    const Inverse inv = inverse(a.position, b.position);
     if (o.json)
     {
-      print_json(measure_json(a, b, inv, target_model(project, a)));
+      print_json(measure_json(a, b));
       return;
     }
-    print_measure(a, b, target_model(project, a));
+    print_measure(a, b);
     return;
   }
   // Every pair through the batch path (core pairs.hpp), on every hardware thread; the JSON is
   // written as text, one object a pair, with the keys and numbers measure_json gives (shortest
   // round-trip digits, NaN as null).
   std::vector<Geodetic> positions;
-  std::vector<Observation> observations;
+  std::vector<ShotTerms> shots;
   for (const storage::TargetRow* t : order)
   {
     positions.push_back(t->position);
-    observations.push_back(t->observation);
+    shots.push_back(shot_terms(t->shot, t->session_id));
   }
-  // The sigmas are under the first target's model (one session's; sessions imported with different
-  // models are best measured one at a time with --session).
-  const SensorModel model = order.empty() ? SensorModel::paper() : target_model(project, *order.front());
-  const std::vector<PairMeasure> pairs = measure_all_pairs(positions, observations, model, BatchOptions{.threads = 0});
+  const std::vector<PairMeasure> pairs = measure_all_pairs(positions, shots, BatchOptions{.threads = 0});
   fmt::memory_buffer buffer;
   const auto out = std::back_inserter(buffer);
   // Written out a megabyte at a time: the JSON of 1e3 targets is 1e8 bytes.
@@ -160,7 +156,7 @@ void add_measure(CLI::App& app)
   cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
   cmd->add_option("A", opts->a, "Name of the first target (its latest fix)");
   cmd->add_option("B", opts->b, "Name of the second target (its latest fix)");
-  cmd->add_option("--session", opts->session, "Only targets of this session")->type_name("S");
+  cmd->add_option("--session", opts->session, "The session (default: the only one)")->type_name("S");
   cmd->add_flag("--all", opts->all, "Every pair of targets, as a table (or a JSON array)");
   cmd->add_flag("--json", opts->json,
     "Print one JSON object (an array with --all): from, to, slant_range, horizontal_range, height_difference, "

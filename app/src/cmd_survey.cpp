@@ -127,15 +127,10 @@ class ViewerWindow final : public SurveyWindow
 {
 public:
   explicit ViewerWindow(viz::Viewer& viewer) : viewer_(viewer) {}
-  void show(const LoadedScene& loaded, const SensorModel& model) override
+  void show(const LoadedScene& loaded) override
   {
-    auto observations = std::make_shared<std::vector<Observation>>(loaded.target_observations);
-    viewer_.set_scene(loaded.scene, [observations, model](std::size_t a, std::size_t b) -> std::optional<Covariance3> {
-      const Observation& oa = observations->at(a);
-      const Observation& ob = observations->at(b);
-      const bool same_fix = LocalFrame(oa.observer).enu(ob.observer).norm() < 1e-3;
-      return difference_covariance(oa, ob, model, same_fix);
-    });
+    auto shared = std::make_shared<LoadedScene>(loaded);
+    viewer_.set_scene(shared->scene, [shared](std::size_t a, std::size_t b) { return shared->difference(a, b); });
   }
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
   void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }

@@ -48,57 +48,31 @@ nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
     {"restarted", e.restarted}};
 }
 
-/// The track of one target: its shots in the session (calibrated unless `raw`), filtered and
-/// smoothed in the session's ENU frame with the paper's sensor model taken as random.
+/// The track of one target: its shots in the session under their current name (calibrated unless
+/// `raw`), filtered and smoothed in the session's ENU frame, each shot under its own model (the
+/// rows' derived shots, core shot.hpp).
 void run_track(const storage::Project& project, const TargetsOptions& o)
 {
-  std::vector<storage::SessionInfo> sessions;
-  for (const storage::SessionInfo& s : project.sessions())
-  {
-    if (o.session.empty() || s.name == o.session)
-    {
-      sessions.push_back(s);
-    }
-  }
+  const storage::SessionInfo session = choose_session(project, o.session);
+  const storage::SessionInfo* found = &session;
   std::vector<Sighting> shots;
-  const storage::SessionInfo* found = nullptr;
-  for (const storage::SessionInfo& s : sessions)
+  std::vector<SensorModel> models;
+  bool calibrated = false;
+  for (const storage::TargetRow& r : project.targets(session.name, o.raw))
   {
-    std::vector<Sighting> mine;
-    for (const Sighting& x : project.observations(s.name))
+    if (r.name == o.track)
     {
-      if (x.kind == SightingKind::target && x.name == o.track)
-      {
-        mine.push_back(x);
-      }
+      shots.push_back({r.shot.corrected, SightingKind::target, r.name, 0});
+      models.push_back(r.shot.model);
+      calibrated = calibrated || r.calibrated;
     }
-    if (mine.empty())
-    {
-      continue;
-    }
-    if (found != nullptr)
-    {
-      throw UsageError(fmt::format("--track: target '{}' is in sessions '{}' and '{}' (expected --session S)", o.track,
-        found->name, s.name));
-    }
-    found = &s;
-    shots = std::move(mine);
   }
-  if (found == nullptr)
+  if (shots.empty())
   {
-    throw Error(fmt::format("{}: no target named '{}'{}", o.file, o.track,
-      o.session.empty() ? std::string() : fmt::format(" in session '{}'", o.session)));
-  }
-  const auto calibration = o.raw ? std::nullopt : project.active_calibration(found->name);
-  if (calibration)
-  {
-    for (Sighting& x : shots)
-    {
-      x.observation = apply(calibration->calibration, x.observation);
-    }
+    throw Error(fmt::format("{}: no target named '{}' in session '{}'", o.file, o.track, session.name));
   }
   const LocalFrame frame(found->origin);
-  const Track track = track_target(shots, frame);
+  const Track track = track_target(shots, models, frame);
   if (o.json)
   {
     auto filtered = nlohmann::ordered_json::array();
@@ -108,12 +82,12 @@ void run_track(const storage::Project& project, const TargetsOptions& o)
       filtered.push_back(epoch_json(track.filtered[i], frame));
       smoothed.push_back(epoch_json(track.smoothed[i], frame));
     }
-    print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibration.has_value()},
+    print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibrated},
       {"shots", track.filtered.size()}, {"gated", track.gated}, {"filtered", filtered}, {"smoothed", smoothed}});
     return;
   }
   std::string text = fmt::format("track of '{}' in session '{}' ({} shots, {} gated, {}; smoothed)\n", o.track,
-    found->name, track.filtered.size(), track.gated, calibration ? "calibrated" : "not calibrated");
+    found->name, track.filtered.size(), track.gated, calibrated ? "calibrated" : "not calibrated");
   text += fmt::format("{:<24} {:>15} {:>15} {:>9} {:>7} {:>12} {:>7} {:>14} {:>5}\n", "time", "lat (deg)", "lon (deg)",
     "h (m)", "sd (m)", "speed (m/s)", "+-", "course (deg)", "+-");
   for (std::size_t i = 0; i < track.smoothed.size(); ++i)
@@ -136,8 +110,7 @@ void run_targets(const TargetsOptions& o)
     run_track(project, o);
     return;
   }
-  const std::optional<std::string> session = o.session.empty() ? std::nullopt : std::optional(o.session);
-  const std::vector<storage::TargetRow> targets = project.targets(session, o.raw);
+  const std::vector<storage::TargetRow> targets = project.targets(choose_session(project, o.session).name, o.raw);
   if (o.json)
   {
     auto out = nlohmann::ordered_json::array();
@@ -165,8 +138,8 @@ void add_targets(CLI::App& app)
   auto opts = std::make_shared<TargetsOptions>();
   CLI::App* cmd = app.add_subcommand("targets", "List the targets of a project (positions, uncertainty, calibration)");
   cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
-  cmd->add_option("--session", opts->session, "Only this session")->type_name("S");
-  cmd->add_flag("--raw", opts->raw, "Positions from the raw observations, without calibration");
+  cmd->add_option("--session", opts->session, "The session (default: the only one)")->type_name("S");
+  cmd->add_flag("--raw", opts->raw, "Positions and figures from the raw observations, without calibration");
   cmd->add_flag("--json", opts->json,
     "Print a JSON array: name, session, time, lat, lon, h, enu, ce90, le90, sep, calibrated, calibration_id");
   cmd->add_option("--track", opts->track,

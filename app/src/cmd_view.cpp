@@ -48,14 +48,8 @@ void run_view(const ViewCommandOptions& o)
   const std::filesystem::path source(o.source);
   options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");
   options.screenshot_stem = source.stem().string();
-  // Two targets shot from one station share its position error and the set-up's biases.
-  const SensorModel model = *request.model;
-  options.difference_covariance = [loaded, model](std::size_t a, std::size_t b) -> std::optional<Covariance3> {
-    const Observation& oa = loaded->target_observations.at(a);
-    const Observation& ob = loaded->target_observations.at(b);
-    const bool same_fix = LocalFrame(oa.observer).enu(ob.observer).norm() < 1e-3;
-    return difference_covariance(oa, ob, model, same_fix);
-  };
+  // The difference of two targets' derived shots (core shot.hpp): what `tnav measure` gives.
+  options.difference_covariance = [loaded](std::size_t a, std::size_t b) { return loaded->difference(a, b); };
   viz::Viewer viewer(loaded->scene, std::move(options));
   viewer.run();
 }

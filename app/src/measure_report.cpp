@@ -58,24 +58,14 @@ const storage::TargetRow& LatestTargets::find(
   return *it->second;
 }
 
-SensorModel target_model(const storage::Project& project, const storage::TargetRow& t)
+InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
 {
-  const storage::SessionInfo s = project.session(t.session);
-  return t.calibrated ? s.calibrated_model.value_or(s.sensor_model) : s.sensor_model;
-}
-
-InverseUncertainty measure_uncertainty(
-  const storage::TargetRow& a, const storage::TargetRow& b, const SensorModel& model)
-{
-  const bool same_fix = a.observation.observer == b.observation.observer;
-  const Covariance3 cov = difference_covariance(a.observation, b.observation, model, same_fix);
-  return inverse_uncertainty(LocalFrame(a.position).enu(b.position), cov);
+  return tnav::measure_uncertainty(a.position, a.shot, a.session_id, b.position, b.shot, b.session_id);
 }
 
 nlohmann::ordered_json measure_json(
-  const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv, const SensorModel& model)
+  const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv, const InverseUncertainty& u)
 {
-  const InverseUncertainty u = measure_uncertainty(a, b, model);
   // NaN (an undefined angle) prints as null.
   const auto sigma = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
   return {{"from", a.name}, {"to", b.name}, {"slant_range", inv.slant_range},
@@ -86,12 +76,17 @@ nlohmann::ordered_json measure_json(
                 {"elevation", sigma(u.elevation)}}}};
 }
 
-void print_measure(const storage::TargetRow& a, const storage::TargetRow& b, const SensorModel& model)
+nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b)
+{
+  return measure_json(a, b, inverse(a.position, b.position), measure_uncertainty(a, b));
+}
+
+void print_measure(const storage::TargetRow& a, const storage::TargetRow& b)
 {
   const Inverse inv = inverse(a.position, b.position);
-  const InverseUncertainty u = measure_uncertainty(a, b, model);
-  Table(fmt::format("{} -> {} (uncertainty: the session's {}sensor model)", a.name, b.name,
-          a.calibrated ? "calibrated " : ""))
+  const InverseUncertainty u = measure_uncertainty(a, b);
+  Table(fmt::format("{} -> {} (uncertainty: the {}sensor model of the session{})", a.name, b.name,
+          a.calibrated ? "calibrated " : "", a.session_id == b.session_id ? "" : "s, which share no error"))
     .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
     .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
     .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")

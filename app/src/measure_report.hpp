@@ -30,22 +30,17 @@ struct LatestTargets
   std::vector<const storage::TargetRow*> order;
 };
 
-/// The sensor model a stored target's figures are computed under: its session's model after the
-/// active calibration when the target is calibrated, the session's model as imported otherwise.
-[[nodiscard]] SensorModel target_model(const storage::Project& project, const storage::TargetRow& t);
-
-/// 1-sigma of the measures under `model`: the systematic errors two shots of one set-up share
-/// cancel where the geometry allows, and the observer's position error entirely when both were
-/// shot from one fix.
-[[nodiscard]] InverseUncertainty measure_uncertainty(
-  const storage::TargetRow& a, const storage::TargetRow& b, const SensorModel& model);
+/// 1-sigma of the measures from `a` to `b`: core `measure_uncertainty` of their derived shots
+/// (each under its own model; shots of one session share its systematic errors).
+[[nodiscard]] InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b);
 
 /// `{"from", "to", "slant_range", "horizontal_range", "height_difference", "azimuth", "elevation",
 /// "sigma": {...}}`.
 [[nodiscard]] nlohmann::ordered_json measure_json(
-  const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv, const SensorModel& model);
+  const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv, const InverseUncertainty& sigma);
+[[nodiscard]] nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b);
 
 /// Prints the measure from `a` to `b` as a table on stdout.
-void print_measure(const storage::TargetRow& a, const storage::TargetRow& b, const SensorModel& model);
+void print_measure(const storage::TargetRow& a, const storage::TargetRow& b);
 
 } // namespace tnav::app

@@ -6,6 +6,8 @@
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 
+#include <fmt/format.h>
+
 #include <map>
 
 namespace tnav::app
@@ -35,13 +37,40 @@ nlohmann::ordered_json target_json(const storage::TargetRow& t)
   };
 }
 
-std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, const Geodetic& origin,
-  const std::string& session)
+storage::SessionInfo choose_session(const storage::Project& project, const std::string& requested)
+{
+  if (!requested.empty())
+  {
+    return project.session(requested); // throws, listing the sessions there are
+  }
+  std::vector<storage::SessionInfo> sessions = project.sessions();
+  const std::string file = project.file().string();
+  if (sessions.empty())
+  {
+    throw Error(fmt::format("{}: the project has no session yet (tnav import {} OBS.csv adds one)", file, file));
+  }
+  if (sessions.size() > 1)
+  {
+    std::string names;
+    for (const storage::SessionInfo& s : sessions)
+    {
+      names += (names.empty() ? "'" : ", '") + s.name + "'";
+    }
+    throw UsageError(
+      fmt::format("{}: the project has {} sessions ({}): choose one with --session S", file, sessions.size(), names));
+  }
+  return std::move(sessions.front());
+}
+
+std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, std::span<const SensorModel> models,
+  const Geodetic& origin, const std::string& session)
 {
   std::map<std::string, std::size_t> index;
   std::vector<std::vector<Sighting>> shots;
-  for (const Sighting& s : sightings)
+  std::vector<std::vector<SensorModel>> shot_models;
+  for (std::size_t i = 0; i < sightings.size(); ++i)
   {
+    const Sighting& s = sightings[i];
     if (s.kind != SightingKind::target)
     {
       continue;
@@ -50,20 +79,25 @@ std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, const Geo
     if (inserted)
     {
       shots.emplace_back();
+      shot_models.emplace_back();
     }
     shots[it->second].push_back(s);
+    if (!models.empty())
+    {
+      shot_models[it->second].push_back(models[i]);
+    }
   }
   std::vector<NamedTrack> out;
   const LocalFrame frame(origin);
-  for (const std::vector<Sighting>& mine : shots)
+  for (std::size_t k = 0; k < shots.size(); ++k)
   {
-    if (mine.size() < 2)
+    if (shots[k].size() < 2)
     {
       continue;
     }
     try
     {
-      out.push_back({session, mine.front().name, false, origin, track_target(mine, frame)});
+      out.push_back({session, shots[k].front().name, false, origin, track_target(shots[k], shot_models[k], frame)});
     }
     catch (const Error&)
     {
@@ -73,23 +107,32 @@ std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, const Geo
   return out;
 }
 
-std::vector<NamedTrack> session_tracks(const storage::Project& project, const storage::SessionInfo& session, bool raw)
+std::vector<NamedTrack> session_tracks(std::span<const storage::TargetRow> rows, const storage::SessionInfo& session)
 {
-  std::vector<Sighting> shots = project.observations(session.name);
-  const auto calibration = raw ? std::nullopt : project.active_calibration(session.name);
-  if (calibration)
+  std::vector<Sighting> shots;
+  std::vector<SensorModel> models;
+  bool calibrated = false;
+  for (const storage::TargetRow& r : rows)
   {
-    for (Sighting& s : shots)
+    if (r.session_id != session.id)
     {
-      s.observation = apply(calibration->calibration, s.observation);
+      continue;
     }
+    shots.push_back({r.shot.corrected, SightingKind::target, r.name, 0});
+    models.push_back(r.shot.model);
+    calibrated = calibrated || r.calibrated;
   }
-  std::vector<NamedTrack> tracks = tracks_of(shots, session.origin, session.name);
+  std::vector<NamedTrack> tracks = tracks_of(shots, models, session.origin, session.name);
   for (NamedTrack& t : tracks)
   {
-    t.calibrated = calibration.has_value();
+    t.calibrated = calibrated;
   }
   return tracks;
+}
+
+std::vector<NamedTrack> session_tracks(const storage::Project& project, const storage::SessionInfo& session, bool raw)
+{
+  return session_tracks(project.targets(session.name, raw), session);
 }
 
 } // namespace tnav::app

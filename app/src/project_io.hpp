@@ -35,14 +35,24 @@ struct NamedTrack
   Track track;
 };
 
-/// The tracks among `sightings`: every target name shot at two or more times (names in order of
-/// first appearance), each through `track_target` in the frame at `origin`. A name whose shots
-/// share a time cannot be filtered (track_target refuses it) and is left out.
-[[nodiscard]] std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, const Geodetic& origin,
-  const std::string& session);
+/// The session a command works on: `requested` when given (a StorageError listing the sessions
+/// when there is none by that name); else the only one; a UsageError listing them when there are
+/// several, a tnav::Error when there is none. One rule for every command.
+[[nodiscard]] storage::SessionInfo choose_session(const storage::Project& project, const std::string& requested);
 
-/// The tracks of a project's session (`tnav targets --track NAME` lists one): its target shots,
-/// corrected with the session's active calibration unless `raw`, in the session's frame.
+/// The tracks among `sightings`: every target name shot at two or more times (names in order of
+/// first appearance), each through `track_target` in the frame at `origin`, each shot under its
+/// model (`models`, one per sighting, or empty: the track filter's default). A name whose shots
+/// share a time cannot be filtered (track_target refuses it) and is left out.
+[[nodiscard]] std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings,
+  std::span<const SensorModel> models, const Geodetic& origin, const std::string& session);
+
+/// The tracks of a session's target rows (`Project::targets` of one session): each shot's
+/// corrected observation under its model (the rows' derived shots), under the targets' current
+/// names, in the session's frame.
+[[nodiscard]] std::vector<NamedTrack> session_tracks(
+  std::span<const storage::TargetRow> rows, const storage::SessionInfo& session);
+/// The same, reading the rows (`raw`: uncalibrated).
 [[nodiscard]] std::vector<NamedTrack> session_tracks(const storage::Project& project,
   const storage::SessionInfo& session, bool raw);
 

@@ -61,17 +61,17 @@ std::vector<std::size_t> add_stations(std::span<const Observation> observations,
   return station_of;
 }
 
-std::string session_list(const std::vector<storage::SessionInfo>& sessions)
-{
-  std::string out;
-  for (const storage::SessionInfo& s : sessions)
-  {
-    out += (out.empty() ? "'" : ", '") + s.name + "'";
-  }
-  return out;
-}
-
 } // namespace
+
+std::optional<Covariance3> LoadedScene::difference(std::size_t from, std::size_t to) const
+{
+  if (from >= target_shots.size() || to >= target_shots.size())
+  {
+    return std::nullopt;
+  }
+  return difference_covariance(
+    shot_terms(target_shots[from], target_setups[from]), shot_terms(target_shots[to], target_setups[to]));
+}
 
 LoadedScene load_scene(const SceneRequest& request)
 {
@@ -148,7 +148,8 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
     if (inserted)
     {
       scene.targets.push_back({});
-      out.target_observations.push_back({});
+      out.target_shots.push_back({});
+      out.target_setups.push_back(0);
       fixes.emplace_back();
     }
     viz::SceneTarget& t = scene.targets[it->second];
@@ -156,12 +157,14 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
     t.position = fix.geodetic;
     t.state = viz::TargetState::raw;
     t.station = station_of[i];
+    // A CSV is one set-up with nothing calibrated: every shot under the model asked for.
+    const DerivedShot shot{s.observation, request.model.value_or(SensorModel::paper())};
     t.covariance_enu.reset();
     if (request.model)
     {
-      t.covariance_enu = target_covariance(s.observation, *request.model);
+      t.covariance_enu = shot_covariance(shot);
     }
-    out.target_observations[it->second] = s.observation;
+    out.target_shots[it->second] = shot;
     fixes[it->second].emplace_back(s.observation.time, fix.geodetic);
   }
   for (const auto& [name, position] : known)
@@ -174,7 +177,8 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
   // Tracks: the smoothed track of each name shot at several times; the shots themselves when the
   // filter cannot follow them (two at one time).
   std::map<std::string, viz::SceneTrack> smoothed;
-  for (const NamedTrack& t : tracks_of(sightings, scene.frame_origin(), scene.session))
+  const std::vector<SensorModel> models(sightings.size(), request.model.value_or(SensorModel::paper()));
+  for (const NamedTrack& t : tracks_of(sightings, models, scene.frame_origin(), scene.session))
   {
     smoothed.emplace(t.name, scene_track(t));
   }
@@ -210,26 +214,7 @@ LoadedScene scene_from_project(const SceneRequest& request)
       request.source));
   }
   const storage::Project project = open_project(request.source, false);
-  storage::SessionInfo session;
-  if (!request.session.empty())
-  {
-    session = project.session(request.session); // throws, listing the sessions there are
-  }
-  else
-  {
-    const std::vector<storage::SessionInfo> sessions = project.sessions();
-    if (sessions.empty())
-    {
-      throw Error(fmt::format("{}: the project has no session yet (tnav import {} OBS.csv adds one)", request.source,
-        request.source));
-    }
-    if (sessions.size() > 1)
-    {
-      throw UsageError(fmt::format("{}: the project has {} sessions ({}): choose one with --session S",
-        request.source, sessions.size(), session_list(sessions)));
-    }
-    session = sessions.front();
-  }
+  const storage::SessionInfo session = choose_session(project, request.session);
   return scene_of_session(project, session, request.raw, request.model.has_value());
 }
 
@@ -252,9 +237,6 @@ LoadedScene scene_of_session(
     scene.calibration = "uncalibrated";
   }
   const bool corrected = calibration && !raw;
-  // The figures' models: the session's, and after the calibration its calibrated one.
-  const SensorModel raw_model = session.sensor_model;
-  const SensorModel calibrated_model = session.calibrated_model.value_or(session.sensor_model);
 
   // Stations from every observation of the session (targets and references), where the observer
   // stood after the calibration's position offset (unless raw).
@@ -289,19 +271,25 @@ LoadedScene scene_of_session(
     scene.references.push_back({r.point.name, r.point.position});
   }
 
-  // Targets by name, in order of first appearance; the last fix of a name is its target.
+  // Targets by name, in order of first appearance; the last fix of a name is its target, with its
+  // raw position beside. Their covariances, measurements and tracks are those of the rows' derived
+  // shots (of the raw rows, the same in the same order, when `raw`).
+  const std::vector<storage::TargetRow> rows = project.targets(session.name);
+  const std::vector<storage::TargetRow> raw_rows = raw ? project.targets(session.name, true) : std::vector<storage::TargetRow>{};
+  const std::vector<storage::TargetRow>& shown = raw ? raw_rows : rows;
   std::map<std::string, std::size_t> index;
   std::size_t station = 0;
-  for (const storage::TargetRow& row : project.targets(session.name))
+  for (std::size_t i = 0; i < rows.size(); ++i)
   {
+    const storage::TargetRow& row = rows[i];
+    const DerivedShot& shot = shown[i].shot;
     const auto [it, inserted] = index.emplace(row.name, scene.targets.size());
     if (inserted)
     {
       scene.targets.push_back({});
-      out.target_observations.push_back({});
+      out.target_shots.push_back({});
+      out.target_setups.push_back(row.session_id);
     }
-    const Observation used = row.calibrated && calibration ? apply(calibration->calibration, row.observation)
-                                                           : row.observation;
     viz::SceneTarget& t = scene.targets[it->second];
     t.name = row.name;
     t.position = row.position;
@@ -311,21 +299,17 @@ LoadedScene scene_of_session(
     {
       t.raw_position = locate(row.observation).geodetic;
     }
-    station = station_near(used.observer, station);
+    station = station_near(shot.corrected.observer, station);
     t.station = station;
     t.covariance_enu.reset();
     if (covariances)
     {
-      // The project keeps CE90, LE90 and SEP, not the covariance: it is recomputed the way the
-      // import computed those figures (tnav::target_covariance of the corrected observation under
-      // the session's model, calibrated for a calibrated target).
-      t.covariance_enu = raw || !row.calibrated ? target_covariance(row.observation, raw_model)
-                                                : target_covariance(used, calibrated_model);
+      t.covariance_enu = shot_covariance(shot);
     }
-    out.target_observations[it->second] = raw ? row.observation : used;
+    out.target_shots[it->second] = shot;
   }
 
-  for (const NamedTrack& t : session_tracks(project, session, raw))
+  for (const NamedTrack& t : session_tracks(shown, session))
   {
     scene.tracks.push_back(scene_track(t));
   }

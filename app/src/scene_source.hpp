@@ -4,6 +4,7 @@
 /// needed) or a session of a project file (FILE.gpkg). The app reads the storage library's rows and
 /// hands the viz library core values (viz does not know SQLite).
 
+#include <tnav/core/shot.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/project.hpp>
@@ -32,12 +33,18 @@ struct SceneRequest
   bool raw = false;
 };
 
-/// A scene and the observation behind each of its targets (same order), which the viewer's
-/// measurement uses for the covariance of a difference.
+/// A scene and the derived shot behind each of its targets (same order: core shot.hpp, the
+/// corrected observation and its model, with the shot's set-up), which the viewer's balloon and
+/// measurement use.
 struct LoadedScene
 {
   viz::SceneData scene;
-  std::vector<Observation> target_observations;
+  std::vector<DerivedShot> target_shots;
+  std::vector<std::int64_t> target_setups;
+
+  /// The covariance of (to - from) of two of its targets (core `difference_covariance`), as the
+  /// viewer's `difference_covariance` option takes it.
+  [[nodiscard]] std::optional<Covariance3> difference(std::size_t from, std::size_t to) const;
 };
 
 /// Loads the scene. Throws tnav::Error with a message naming the file, or UsageError when the kind
@@ -54,9 +61,8 @@ struct LoadedScene
 /// The scene of one session of a project file: its stations (from the raw observations, corrected
 /// by the active calibration unless `raw`), reference points (their known positions), targets
 /// (calibrated, with their raw position beside), each target's ENU covariance (when
-/// `request.model` is set) recomputed from its observation under the session's model (the
-/// project stores only CE90, LE90 and SEP, computed the same way), its tracks, and the overlay's
-/// calibration line. Throws UsageError when no session is named and the project has several (the message lists
+/// `request.model` is set) from its derived shot (core `shot_covariance`: the project stores
+/// CE90, LE90 and SEP of that same covariance), its tracks, and the overlay's calibration line. Throws UsageError when no session is named and the project has several (the message lists
 /// them) or `references` is given; storage::StorageError for an unknown session (likewise listed) or
 /// a file that is not a tnav project; tnav::Error when the project has no session.
 [[nodiscard]] LoadedScene scene_from_project(const SceneRequest& request);

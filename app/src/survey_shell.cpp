@@ -2,6 +2,7 @@
 
 #include "calibration_report.hpp"
 #include "measure_report.hpp"
+#include "operations.hpp"
 #include "output.hpp"
 #include "project_io.hpp"
 #include "project_scene.hpp"
@@ -628,10 +629,10 @@ void SurveyShell::cmd_measure(const std::vector<std::string>& in)
   const storage::TargetRow& b = latest.find(args[2], project_.file().string(), where);
   if (json)
   {
-    print_json(measure_json(a, b, inverse(a.position, b.position), target_model(project_, a)));
+    print_json(measure_json(a, b));
     return;
   }
-  print_measure(a, b, target_model(project_, a));
+  print_measure(a, b);
 }
 
 void SurveyShell::cmd_list(const std::vector<std::string>& in)
@@ -707,11 +708,8 @@ void SurveyShell::cmd_uncertainty(const std::vector<std::string>& args)
   const LatestTargets latest(rows);
   const storage::TargetRow& t =
     args.size() == 2 ? latest.find(args[1], project_.file().string(), fmt::format("session '{}'", session_)) : rows.back();
-  const std::optional<storage::StoredCalibration> cal = project_.active_calibration(session_);
-  const Observation corrected = cal && t.calibrated ? apply(cal->calibration, t.observation) : t.observation;
-  // A calibrated target's figures are under the calibrated model, as the stored ones are.
-  const SensorModel model = t.calibrated ? project_.session(session_).calibrated_model.value_or(model_) : model_;
-  const Covariance3 c = target_covariance(corrected, model);
+  // The row's derived shot: the figures `tnav targets` stores and every door prints.
+  const Covariance3 c = shot_covariance(t.shot);
   const Accuracy a = accuracy(c);
   const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
   Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
@@ -735,38 +733,15 @@ void SurveyShell::cmd_calibrate(const std::vector<std::string>& in)
   {
     throw UsageError(fmt::format("session '{}' has no sightings yet (expected 'reference' and 'sight' first)", session_));
   }
-  const std::vector<Sighting> sightings = project_.observations(session_);
-  std::vector<ReferencePoint> references;
-  for (const storage::StoredReference& r : project_.references(session_))
-  {
-    references.push_back(r.point);
-  }
-  const std::vector<ReferenceSighting> pairs =
-    pair_references(sightings, references, project_.file().string() + ", session " + session_);
-  if (pairs.empty())
-  {
-    throw UsageError(fmt::format("session '{}' has no sightings of a reference point (expected 'sight NAME ...' of a "
-                                 "point added with 'reference')",
-      session_));
-  }
-  const CalibrationResult result = calibrate(pairs, method, unknowns, model_);
-  nlohmann::ordered_json report = to_json(result);
-  report["sensor_model"] = to_json(model_);
-  const SensorModel after = calibrated_model(model_, result);
-  report["calibrated_sensor_model"] = to_json(after);
-  const std::int64_t id = project_.store_calibration(
-    session_, std::string(to_string(result.method)), result.calibration, result.residual_rms_m, report.dump(), after);
+  const SessionCalibration c = calibrate_session(project_, session_, method, unknowns, model_);
   dirty_ = true;
   if (json)
   {
-    nlohmann::ordered_json j = to_json(result);
-    j["calibration_id"] = id;
-    j["session"] = session_;
-    print_json(j);
+    print_json(calibration_json(c, session_));
     return;
   }
-  print_report(result);
-  std::cout << fmt::format("stored as calibration {} of session '{}'; its targets were recomputed\n", id, session_);
+  print_report(c.result);
+  std::cout << fmt::format("stored as calibration {} of session '{}'; its targets were recomputed\n", c.id, session_);
 }
 
 void SurveyShell::cmd_uncalibrate()
@@ -917,11 +892,7 @@ void SurveyShell::refresh_window()
   dirty_ = false;
   try
   {
-    const std::optional<storage::StoredCalibration> cal = session_exists() ? project_.active_calibration(session_)
-                                                                          : std::nullopt;
-    const SensorModel model =
-      cal ? project_.session(session_).calibrated_model.value_or(model_) : model_;
-    window_->show(scene(), model);
+    window_->show(scene());
   }
   catch (const std::exception& e)
   {

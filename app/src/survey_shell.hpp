@@ -25,8 +25,8 @@ class SurveyWindow
 public:
   virtual ~SurveyWindow() = default;
   /// Shows this scene instead of the last one; a measurement between two of its targets takes its
-  /// uncertainty under `model` (the session's, calibrated when its targets are).
-  virtual void show(const LoadedScene& scene, const SensorModel& model) = 0;
+  /// uncertainty from their derived shots (`LoadedScene::difference`).
+  virtual void show(const LoadedScene& scene) = 0;
   /// How many targets the window shows now.
   [[nodiscard]] virtual std::size_t shown_targets() const = 0;
   /// Writes the window's picture to `png`.

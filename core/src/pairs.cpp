@@ -27,37 +27,21 @@ std::pair<std::size_t, std::size_t> pair_at(std::size_t k, std::size_t n)
   return {i, i + 1 + k};
 }
 
-struct Target
-{
-  LocalFrame frame;
-  TargetJacobian jacobian;
-  Covariance3 own;          // J O J^T: its random errors
-  Covariance3 own_attitude; // the same without the observer position's part (for pairs from one fix)
-};
-
 } // namespace
 
-std::vector<PairMeasure> measure_all_pairs(std::span<const Geodetic> positions,
-  std::span<const Observation> observations, const SensorModel& model, BatchOptions options)
+std::vector<PairMeasure> measure_all_pairs(
+  std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options)
 {
-  if (positions.size() != observations.size())
+  if (positions.size() != shots.size())
   {
-    throw std::invalid_argument("tnav::measure_all_pairs: positions and observations differ in size");
+    throw std::invalid_argument("tnav::measure_all_pairs: positions and shots differ in size");
   }
   const std::size_t n = positions.size();
-  const ErrorVector systematic = systematic_variances(model);
-  const ErrorVector random = random_variances(model);
-  ErrorVector random_attitude = random;
-  random_attitude.head<3>().setZero();
-  ErrorVector shared_same_fix = systematic;
-  shared_same_fix.head<3>() += random.head<3>();
-  std::vector<Target> targets;
-  targets.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
+  std::vector<LocalFrame> frames;
+  frames.reserve(n);
+  for (const Geodetic& p : positions)
   {
-    const TargetJacobian j = target_jacobian(observations[i]);
-    targets.push_back({LocalFrame(positions[i]), j, j * random.asDiagonal() * j.transpose(),
-      j * random_attitude.asDiagonal() * j.transpose()});
+    frames.emplace_back(p);
   }
   const std::size_t pairs = n < 2 ? 0 : n * (n - 1) / 2;
   std::vector<PairMeasure> out(pairs);
@@ -70,29 +54,24 @@ std::vector<PairMeasure> measure_all_pairs(std::span<const Geodetic> positions,
     auto [i, j] = pair_at(begin, n);
     for (std::size_t k = begin; k < end; ++k)
     {
-      const Target& a = targets[i];
-      const Target& b = targets[j];
+      const LocalFrame& a = frames[i];
+      const LocalFrame& b = frames[j];
       PairMeasure& m = out[k];
       m.from = i;
       m.to = j;
       // inverse(): slant range and the angles from the ECEF difference in a's frame, the
       // horizontal range on the ellipsoid.
-      const Vector3 delta_ecef = b.frame.origin_ecef() - a.frame.origin_ecef();
+      const Vector3 delta_ecef = b.origin_ecef() - a.origin_ecef();
       m.inverse.slant_range = delta_ecef.norm();
       geodesic.Inverse(positions[i].lat, positions[i].lon, positions[j].lat, positions[j].lon,
         m.inverse.horizontal_range);
       m.inverse.height_difference = positions[j].h - positions[i].h;
-      const Vector3 enu = a.frame.rotate_to_enu(delta_ecef);
+      const Vector3 enu = a.rotate_to_enu(delta_ecef);
       const AzimuthElevation ae = azimuth_elevation(enu);
       m.inverse.azimuth = ae.azimuth;
       m.inverse.elevation = ae.elevation;
-      // difference_covariance(), with each target's own part computed once.
-      const bool same_fix = observations[i].observer == observations[j].observer;
-      const TargetJacobian dj = b.jacobian - a.jacobian;
-      const Covariance3 cov = same_fix
-                                ? Covariance3(dj * shared_same_fix.asDiagonal() * dj.transpose() + a.own_attitude +
-                                              b.own_attitude)
-                                : Covariance3(dj * systematic.asDiagonal() * dj.transpose() + a.own + b.own);
+      // shot.hpp measure_uncertainty(), with each shot's terms computed once.
+      const Covariance3 cov = difference_covariance(shots[i], shots[j]);
       m.sigma = inverse_uncertainty(enu, cov);
       if (++j == n)
       {

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 namespace tnav
 {
@@ -79,16 +80,21 @@ Matrix6 process_noise(double dt, double q)
   return out;
 }
 
-SensorModel random_part(SensorModel m)
+} // namespace
+
+SensorModel track_noise_model(const SensorModel& model)
 {
+  SensorModel m = model;
   for (ErrorSource* s : {&m.east, &m.north, &m.up, &m.heading, &m.pitch, &m.range.constant, &m.range.proportional})
   {
+    if (s->sigma == 0)
+    {
+      s->sigma = s->bias;
+    }
     s->bias = 0;
   }
   return m;
 }
-
-} // namespace
 
 SensorModel TrackOptions::paper_as_random()
 {
@@ -181,7 +187,7 @@ double chi_square_quantile(double probability, int dof)
 EnuMeasurement measure_in_frame(const Observation& observation, const LocalFrame& frame, const SensorModel& model)
 {
   const TargetFix fix = locate(observation);
-  const Covariance3 local = target_covariance(observation, random_part(model));
+  const Covariance3 local = target_covariance(observation, track_noise_model(model));
   // ENU at the observer -> ECEF -> ENU of the session frame.
   const Matrix3 r = frame.rotation().transpose() * enu_to_ecef_rotation(observation.observer);
   return {frame.enu_from_ecef(fix.ecef), r * local * r.transpose()};
@@ -189,6 +195,16 @@ EnuMeasurement measure_in_frame(const Observation& observation, const LocalFrame
 
 Track track_target(std::span<const Sighting> sightings, const LocalFrame& frame, const TrackOptions& options)
 {
+  return track_target(sightings, {}, frame, options);
+}
+
+Track track_target(std::span<const Sighting> sightings, std::span<const SensorModel> models, const LocalFrame& frame,
+  const TrackOptions& options)
+{
+  if (!models.empty() && models.size() != sightings.size())
+  {
+    throw std::invalid_argument("tnav::track_target: one model per sighting expected");
+  }
   if (sightings.empty())
   {
     throw Error("track: no shots of the target");
@@ -221,7 +237,8 @@ Track track_target(std::span<const Sighting> sightings, const LocalFrame& frame,
   for (std::size_t i = 0; i < order.size(); ++i)
   {
     const Sighting& s = sightings[order[i]];
-    const EnuMeasurement z = measure_in_frame(s.observation, frame, options.model);
+    const EnuMeasurement z =
+      measure_in_frame(s.observation, frame, models.empty() ? options.model : models[order[i]]);
     TrackEpoch e;
     e.time = s.observation.time;
     e.line = s.line;

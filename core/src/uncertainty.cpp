@@ -368,23 +368,6 @@ Covariance3 target_covariance(const Observation& observation, const SensorModel&
   return j * v.asDiagonal() * j.transpose();
 }
 
-Covariance3 difference_covariance(const Observation& a, const Observation& b, const SensorModel& model, bool same_fix)
-{
-  const TargetJacobian ja = target_jacobian(a);
-  const TargetJacobian jb = target_jacobian(b);
-  ErrorVector shared = systematic_variances(model);
-  ErrorVector own = random_variances(model);
-  if (same_fix)
-  {
-    // One observer position for both shots: its random error is common to the two as well.
-    shared.head<3>() += own.head<3>();
-    own.head<3>().setZero();
-  }
-  const TargetJacobian dj = jb - ja;
-  return dj * shared.asDiagonal() * dj.transpose() + ja * own.asDiagonal() * ja.transpose() +
-         jb * own.asDiagonal() * jb.transpose();
-}
-
 double radius_holding(std::span<const double> variances, double probability)
 {
   check_radius_arguments(variances, probability);

@@ -1,11 +1,14 @@
 #include <tnav/storage/project.hpp>
 
+#include <tnav/core/shot.hpp>
+
 #include "schema.hpp"
 #include "sqlite.hpp"
 
 #include <tnav/core/batch.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/shot.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/geometry.hpp>
 
@@ -163,29 +166,31 @@ bool reported_anything(const ShotSigma& r)
          std::isfinite(r.pitch);
 }
 
-// The figures of the shots whose stream reported 1-sigmas, under `model` with those in place of its
-// random parts (one at a time: each shot has its own model).
+// The figures of the shots whose stream reported 1-sigmas, each under its own model (core
+// `shot_model`: the session's, with those in place of its random parts), one at a time.
 void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
-  const SensorModel& model, std::span<Figures> figures)
+  const SessionModels& models, bool calibrated, std::span<Figures> figures)
 {
   for (std::size_t i = 0; i < reported.size() && i < corrected.size(); ++i)
   {
     if (reported_anything(reported[i]))
     {
-      figures[i] = target_figures(target_covariance(corrected[i], sensor_model_for(reported[i], model)));
+      figures[i] = shot_figures({corrected[i], shot_model(models, reported[i], calibrated)});
     }
   }
 }
 
-// Targets and their figures under `model`, through core's batch path (SIMD kernel, covariance
-// kernel, batch figures), on every hardware thread.
-void position_all(std::span<const Observation> corrected, std::vector<TargetFix>& fixes, std::vector<Figures>& figures,
-  const SensorModel& model)
+// Targets and their figures, each under its model (core `shot_model`), through core's batch path
+// (SIMD kernel, covariance kernel, batch figures) on every hardware thread; the shots that reported
+// sigmas one at a time. What import, recompute and a raw listing give a shot.
+void position_all(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
+  const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes, std::vector<Figures>& figures)
 {
   fixes.resize(corrected.size());
   locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
   figures.assign(corrected.size(), Figures{});
-  compute_figures(corrected, figures, model);
+  compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated));
+  apply_reported(corrected, reported, models, calibrated, figures);
 }
 
 // The targets of `sightings` (under `calibration` when there is one) and their figures under
@@ -199,12 +204,13 @@ class TargetChunks
 public:
   static constexpr std::size_t kChunk = 2048;
 
-  TargetChunks(std::span<const Sighting> sightings, std::optional<Calibration> calibration,
-    std::span<const ShotSigma> reported, const SensorModel& model, bool uncertainty)
+  TargetChunks(std::span<const Sighting> sightings, const SessionModels& models, std::span<const ShotSigma> reported,
+    bool uncertainty)
     : sightings_(sightings)
-    , calibration_(calibration)
+    , models_(models)
+    , calibrated_(shot_is_calibrated(models, false))
+    , model_(shot_model(models, ShotSigma{}, calibrated_))
     , reported_(reported)
-    , model_(model)
     , uncertainty_(uncertainty)
     , chunks_((sightings.size() + kChunk - 1) / kChunk)
     , chunk_(std::make_unique<Chunk[]>(chunks_))
@@ -270,7 +276,7 @@ private:
       for (std::size_t k = 0; k < m; ++k)
       {
         const Observation& raw = sightings_[begin + k].observation;
-        in[k] = calibration_ ? apply(*calibration_, raw) : raw;
+        in[k] = corrected_observation(models_, raw, calibrated_);
       }
       chunk.fixes.resize(m);
       locate(in, std::span(chunk.fixes), BatchOptions{.threads = 1});
@@ -280,7 +286,8 @@ private:
         compute_figures(in, chunk.figures, model_, 1);
         if (begin < reported_.size())
         {
-          apply_reported(in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), model_, chunk.figures);
+          apply_reported(
+            in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), models_, calibrated_, chunk.figures);
         }
       }
     }
@@ -295,9 +302,10 @@ private:
   }
 
   std::span<const Sighting> sightings_;
-  std::optional<Calibration> calibration_;
+  SessionModels models_;
+  bool calibrated_;
+  SensorModel model_; // of a shot that reported nothing
   std::span<const ShotSigma> reported_;
-  SensorModel model_;
   bool uncertainty_;
   std::size_t chunks_;
   std::unique_ptr<Chunk[]> chunk_;
@@ -419,17 +427,17 @@ struct Project::Impl
     return detail::sensor_model_of(read_sensor_values(s, 0));
   }
 
-  // The model a session's targets' figures are computed under: its active calibration's, else its own.
-  [[nodiscard]] SensorModel figures_model(std::int64_t session, const std::optional<std::pair<std::int64_t, Calibration>>& cal) const
+  // What holds for the shots of a session: its model, its active calibration and the model after it.
+  [[nodiscard]] SessionModels session_models(std::int64_t session, const std::optional<std::pair<std::int64_t, Calibration>>& cal) const
   {
+    SessionModels m;
+    m.imported = session_model(session);
     if (cal)
     {
-      if (auto m = calibration_model(cal->first))
-      {
-        return *m;
-      }
+      m.calibration = cal->second;
+      m.calibrated = calibration_model(cal->first);
     }
-    return session_model(session);
+    return m;
   }
 
   void check_writable() const
@@ -443,6 +451,8 @@ struct Project::Impl
   std::int64_t recompute(std::int64_t session)
   {
     const auto cal = active(session);
+    const SessionModels models = session_models(session, cal);
+    const bool calibrated = shot_is_calibrated(models, false);
     const LocalFrame frame(session_origin(session));
     const bool with_reported = schema >= 4;
     Statement read = db.prepare(fmt::format(
@@ -455,8 +465,7 @@ struct Project::Impl
     while (read.step())
     {
       ids.push_back(read.column_int(0));
-      const Observation raw = read_observation(read, 1);
-      obs.push_back(cal ? apply(cal->second, raw) : raw);
+      obs.push_back(corrected_observation(models, read_observation(read, 1), calibrated));
       if (with_reported)
       {
         reported.push_back(read_reported(read, 9));
@@ -464,9 +473,7 @@ struct Project::Impl
     }
     std::vector<TargetFix> fixes;
     std::vector<Figures> figures;
-    const SensorModel model = figures_model(session, cal);
-    position_all(obs, fixes, figures, model);
-    apply_reported(obs, reported, model, figures);
+    position_all(obs, reported, models, calibrated, fixes, figures);
     // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
     const bool with_figures = schema >= 2;
     Statement update = db.prepare(with_figures
@@ -732,6 +739,23 @@ ImportResult Project::import(
                                      "shows it)",
           p.where(), options.session));
       }
+      // A session made by reference points alone has its frame at the first of them until it
+      // has an observation: the frame is at the first observer position.
+      if (!sightings.empty())
+      {
+        Statement any = db.prepare("SELECT 1 FROM observations WHERE session_id = ? LIMIT 1");
+        any.bind(1, result.session_id);
+        if (!any.step())
+        {
+          const Geodetic& origin = sightings.front().observation.observer;
+          db.prepare("UPDATE sessions SET origin_lat = ?, origin_lon = ?, origin_h = ? WHERE id = ?")
+            .bind(1, origin.lat)
+            .bind(2, origin.lon)
+            .bind(3, origin.h)
+            .bind(4, result.session_id)
+            .run();
+        }
+      }
     }
     else
     {
@@ -769,8 +793,7 @@ ImportResult Project::import(
   // and writes the observations and observer positions.
   const auto cal = p.active(session);
   const LocalFrame frame(p.session_origin(session));
-  TargetChunks computed(sightings, cal ? std::optional(cal->second) : std::nullopt, options.reported,
-    p.figures_model(session, cal), options.uncertainty);
+  TargetChunks computed(sightings, p.session_models(session, cal), options.reported, options.uncertainty);
 
   detail::Bounds target_bounds;
   detail::Bounds observer_bounds;
@@ -1111,17 +1134,31 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
   Transaction tx(db, Transaction::Kind::deferred);
   const std::optional<std::int64_t> id = session ? std::optional(p.session_id(*session)) : std::nullopt;
   const std::string uncertainty = p.schema >= 2 ? "t.ce90, t.le90, t.sep" : "NULL, NULL, NULL";
+  const bool with_reported = p.schema >= 4;
+  std::string reported_columns;
+  if (with_reported)
+  {
+    for (const std::string_view column : detail::kReportedSigmaColumns)
+    {
+      reported_columns += fmt::format(", o.{}", column);
+    }
+  }
   Statement s = db.prepare(fmt::format(
     "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
-    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range "
+    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{} "
     "FROM targets t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
-    uncertainty, id ? "WHERE t.session_id = ?" : ""));
+    uncertainty, reported_columns, id ? "WHERE t.session_id = ?" : ""));
   if (id)
   {
     s.bind(1, *id);
   }
-  std::map<std::int64_t, LocalFrame> frames;
-  std::vector<std::int64_t> sessions; // of each row, with `raw`
+  // What holds for each session's shots (core shot.hpp), read once a session.
+  struct SessionState
+  {
+    SessionModels models;
+    LocalFrame frame;
+  };
+  std::map<std::int64_t, SessionState> states;
   std::vector<TargetRow> out;
   while (s.step())
   {
@@ -1137,37 +1174,63 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     t.sep = s.column_optional_double(12);
     t.calibrated = s.column_int(13) != 0;
     t.calibration_id = s.column_optional_int(14);
+    t.session_id = s.column_int(15);
     t.observation = read_observation(s, 16);
     t.time = t.observation.time;
+    if (with_reported)
+    {
+      t.reported = read_reported(s, 24);
+    }
+    auto state = states.find(t.session_id);
+    if (state == states.end())
+    {
+      state = states
+                .emplace(t.session_id,
+                  SessionState{p.session_models(t.session_id, p.active(t.session_id)),
+                    LocalFrame(p.session_origin(t.session_id))})
+                .first;
+    }
     if (raw)
     {
-      const std::int64_t sid = s.column_int(15);
-      if (!frames.contains(sid))
-      {
-        frames.emplace(sid, LocalFrame(p.session_origin(sid)));
-      }
-      sessions.push_back(sid);
+      t.calibrated = false;
+      t.calibration_id.reset();
     }
+    t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated);
     out.push_back(std::move(t));
   }
   tx.commit();
   if (raw)
   {
-    // Through the batch path, as import and recompute position them.
-    std::vector<Observation> obs;
-    obs.reserve(out.size());
-    for (const TargetRow& t : out)
+    // Through the batch path, as import and recompute position them, a session at a time.
+    for (const auto& [sid, state] : states)
     {
-      obs.push_back(t.observation);
-    }
-    std::vector<TargetFix> fixes(out.size());
-    locate(obs, std::span(fixes), BatchOptions{.threads = 0});
-    for (std::size_t i = 0; i < out.size(); ++i)
-    {
-      out[i].position = fixes[i].geodetic;
-      out[i].enu = frames.at(sessions[i]).enu_from_ecef(fixes[i].ecef);
-      out[i].calibrated = false;
-      out[i].calibration_id.reset();
+      std::vector<std::size_t> rows;
+      std::vector<Observation> obs;
+      std::vector<ShotSigma> reported;
+      for (std::size_t i = 0; i < out.size(); ++i)
+      {
+        if (out[i].session_id == sid)
+        {
+          rows.push_back(i);
+          obs.push_back(out[i].shot.corrected);
+          reported.push_back(out[i].reported);
+        }
+      }
+      std::vector<TargetFix> fixes;
+      std::vector<Figures> figures;
+      position_all(obs, reported, state.models, false, fixes, figures);
+      for (std::size_t k = 0; k < rows.size(); ++k)
+      {
+        TargetRow& t = out[rows[k]];
+        t.position = fixes[k].geodetic;
+        t.enu = state.frame.enu_from_ecef(fixes[k].ecef);
+        if (t.ce90)
+        {
+          t.ce90 = figures[k].ce90;
+          t.le90 = figures[k].le90;
+          t.sep = figures[k].sep50;
+        }
+      }
     }
   }
   return out;

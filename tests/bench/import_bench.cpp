@@ -292,21 +292,19 @@ void BM_MeasureAll1000(benchmark::State& state)
     options.session = "bench";
     project.import(sightings(1000), {}, options);
   }
-  const tnav::SensorModel model = tnav::SensorModel::paper();
   std::size_t pairs = 0;
   for (auto _ : state)
   {
     const tnav::storage::Project project = tnav::storage::Project::open(file, tnav::storage::OpenMode::read_only);
     const auto targets = project.targets(std::nullopt);
     std::vector<tnav::Geodetic> positions;
-    std::vector<tnav::Observation> observations;
+    std::vector<tnav::ShotTerms> shots;
     for (const auto& t : targets)
     {
       positions.push_back(t.position);
-      observations.push_back(t.observation);
+      shots.push_back(tnav::shot_terms(t.shot, t.session_id));
     }
-    const auto table =
-      tnav::measure_all_pairs(positions, observations, model, {.threads = static_cast<unsigned>(state.range(0))});
+    const auto table = tnav::measure_all_pairs(positions, shots, {.threads = static_cast<unsigned>(state.range(0))});
     benchmark::DoNotOptimize(table.data());
     pairs = table.size();
   }
@@ -323,7 +321,6 @@ void BM_MeasureAll1000PairByPair(benchmark::State& state)
     options.session = "bench";
     project.import(sightings(1000), {}, options);
   }
-  const tnav::SensorModel model = tnav::SensorModel::paper();
   std::size_t pairs = 0;
   for (auto _ : state)
   {
@@ -335,11 +332,9 @@ void BM_MeasureAll1000PairByPair(benchmark::State& state)
       for (std::size_t j = i + 1; j < targets.size(); ++j)
       {
         const tnav::Inverse inv = tnav::inverse(targets[i].position, targets[j].position);
-        const tnav::Covariance3 cov = tnav::difference_covariance(targets[i].observation, targets[j].observation,
-          model, targets[i].observation.observer == targets[j].observation.observer);
         benchmark::DoNotOptimize(inv);
-        benchmark::DoNotOptimize(
-          tnav::inverse_uncertainty(tnav::LocalFrame(targets[i].position).enu(targets[j].position), cov));
+        benchmark::DoNotOptimize(tnav::measure_uncertainty(targets[i].position, targets[i].shot,
+          targets[i].session_id, targets[j].position, targets[j].shot, targets[j].session_id));
         ++pairs;
       }
     }

@@ -153,5 +153,5 @@ class CalibrateProject(unittest.TestCase):
             gpkg = os.path.join(tmp, "p.gpkg")
             run("new", gpkg)
             proc = run("calibrate", gpkg, check=False)
-            self.assertEqual(proc.returncode, 2)
-            self.assertIn("--session is required", proc.stderr)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("the project has no session yet", proc.stderr)

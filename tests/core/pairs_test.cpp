@@ -1,4 +1,5 @@
-// The all-pairs batch (pairs.hpp) against the pair-by-pair computation `tnav measure A B` does.
+// The all-pairs batch (pairs.hpp) against the pair-by-pair computation `tnav measure A B` does
+// (shot.hpp measure_uncertainty), with shots under their own models and of two set-ups.
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/pairs.hpp>
@@ -30,9 +31,24 @@ TEST(MeasureAllPairs, AgreesWithThePairByPairComputation)
   model.up.sigma = 0.1;
   model.heading.sigma = 0.02;
   model.range.constant.sigma = 0.01;
+  // Every fifth shot reported its own attitude sigma; the last 20 shots are another set-up.
+  std::vector<tnav::DerivedShot> shots;
+  std::vector<std::int64_t> setups;
+  std::vector<tnav::ShotTerms> terms;
+  for (std::size_t i = 0; i < obs.size(); ++i)
+  {
+    tnav::ShotSigma reported;
+    if (i % 5 == 0)
+    {
+      reported.heading = 0.01 * static_cast<double>(i % 7 + 1);
+    }
+    shots.push_back({obs[i], tnav::sensor_model_for(reported, model)});
+    setups.push_back(i < 40 ? 1 : 2);
+    terms.push_back(tnav::shot_terms(shots.back(), setups.back()));
+  }
   for (const unsigned threads : {1U, 2U, 3U})
   {
-    const auto pairs = tnav::measure_all_pairs(positions, obs, model, {.threads = threads, .min_chunk = 1});
+    const auto pairs = tnav::measure_all_pairs(positions, terms, {.threads = threads, .min_chunk = 1});
     ASSERT_EQ(pairs.size(), 60U * 59U / 2U);
     std::size_t k = 0;
     for (std::size_t i = 0; i < 60; ++i)
@@ -48,10 +64,8 @@ TEST(MeasureAllPairs, AgreesWithThePairByPairComputation)
         EXPECT_EQ(m.inverse.height_difference, inv.height_difference);
         EXPECT_NEAR(m.inverse.azimuth, inv.azimuth, 1e-9);
         EXPECT_NEAR(m.inverse.elevation, inv.elevation, 1e-9);
-        const bool same_fix = obs[i].observer == obs[j].observer;
-        const tnav::Covariance3 cov = tnav::difference_covariance(obs[i], obs[j], model, same_fix);
         const tnav::InverseUncertainty s =
-          tnav::inverse_uncertainty(tnav::LocalFrame(positions[i]).enu(positions[j]), cov);
+          tnav::measure_uncertainty(positions[i], shots[i], setups[i], positions[j], shots[j], setups[j]);
         EXPECT_NEAR(m.sigma.slant_range, s.slant_range, 1e-9 * (1 + s.slant_range));
         EXPECT_NEAR(m.sigma.horizontal_range, s.horizontal_range, 1e-9 * (1 + s.horizontal_range));
         EXPECT_NEAR(m.sigma.height_difference, s.height_difference, 1e-9 * (1 + s.height_difference));
@@ -60,9 +74,9 @@ TEST(MeasureAllPairs, AgreesWithThePairByPairComputation)
       }
     }
   }
-  EXPECT_TRUE(tnav::measure_all_pairs({}, {}, model).empty());
-  EXPECT_TRUE(tnav::measure_all_pairs(std::span(positions).first(1), std::span(obs).first(1), model).empty());
-  EXPECT_THROW((void)tnav::measure_all_pairs(std::span(positions).first(2), std::span(obs).first(1), model),
+  EXPECT_TRUE(tnav::measure_all_pairs({}, {}).empty());
+  EXPECT_TRUE(tnav::measure_all_pairs(std::span(positions).first(1), std::span(terms).first(1)).empty());
+  EXPECT_THROW((void)tnav::measure_all_pairs(std::span(positions).first(2), std::span(terms).first(1)),
     std::invalid_argument);
 }
 

@@ -3,6 +3,7 @@
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/shot.hpp>
 #include <tnav/core/uncertainty.hpp>
 
 #include <Eigen/Cholesky>
@@ -519,6 +520,12 @@ TEST(Propagation, AgreesWithMonteCarlo)
   }
 }
 
+// The covariance of a difference of two shots of one set-up (shot.hpp).
+tnav::Covariance3 difference(const Observation& a, const Observation& b, const tnav::SensorModel& model)
+{
+  return tnav::difference_covariance(tnav::shot_terms({a, model}, 1), tnav::shot_terms({b, model}, 1));
+}
+
 TEST(Propagation, DifferenceFromOneSpotDoesNotCarryThePositionTwice)
 {
   const Observation a{0, {45, 126, 200}, {30, 2, 0}, 800};
@@ -527,9 +534,11 @@ TEST(Propagation, DifferenceFromOneSpotDoesNotCarryThePositionTwice)
   position.east.sigma = 0.3;
   position.north.sigma = 0.3;
   position.up.sigma = 0.6;
-  EXPECT_NEAR(tnav::difference_covariance(a, b, position, true).norm(), 0, 1e-15);
-  // From two independent fixes the random position errors add.
-  const tnav::Covariance3 two_fixes = tnav::difference_covariance(a, b, position, false);
+  EXPECT_NEAR(difference(a, b, position).norm(), 0, 1e-15);
+  // From two independent fixes (1 m apart) the random position errors add.
+  Observation b_elsewhere = b;
+  b_elsewhere.observer = tnav::LocalFrame(b.observer).geodetic(Vector3(1, 0, 0));
+  const tnav::Covariance3 two_fixes = difference(a, b_elsewhere, position);
   EXPECT_NEAR(two_fixes(0, 0), 2 * 0.09, 1e-12);
   EXPECT_NEAR(two_fixes(2, 2), 2 * 0.36, 1e-12);
   // A shared attitude bias cancels for two targets in the same direction at the same range.
@@ -538,7 +547,7 @@ TEST(Propagation, DifferenceFromOneSpotDoesNotCarryThePositionTwice)
   bias.pitch.bias = 0.2;
   Observation c = a;
   c.time = 2;
-  EXPECT_NEAR(tnav::difference_covariance(a, c, bias, true).norm(), 0, 1e-12);
+  EXPECT_NEAR(difference(a, c, bias).norm(), 0, 1e-12);
 }
 
 TEST(Propagation, DifferenceAgreesWithMonteCarlo)
@@ -574,7 +583,7 @@ TEST(Propagation, DifferenceAgreesWithMonteCarlo)
     empirical += d * d.transpose();
   }
   empirical /= kDraws;
-  const tnav::Covariance3 analytic = tnav::difference_covariance(a, b, model, true);
+  const tnav::Covariance3 analytic = difference(a, b, model);
   for (int k = 0; k < 3; ++k)
   {
     EXPECT_NEAR(empirical(k, k) / analytic(k, k), 1.0, 0.03) << "axis " << k;

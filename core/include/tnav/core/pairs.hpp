@@ -2,9 +2,9 @@
 /// @file
 /// The all-pairs measure table (`tnav measure --all`) as one batch: for every pair i < j of a set
 /// of targets, the inverse of inverse.hpp from i to j and its 1-sigma uncertainty from the
-/// covariance of the difference (uncertainty.hpp `difference_covariance`, `inverse_uncertainty`),
+/// covariance of the difference (shot.hpp `difference_covariance`, uncertainty.hpp `inverse_uncertainty`),
 /// split across threads. Per target, its ECEF position, its ENU frame, its Jacobian and its own
-/// random covariance are computed once instead of once per pair; the geodesic (GeographicLib
+/// covariances (`ShotTerms`) are computed once instead of once per pair; the geodesic (GeographicLib
 /// `Geodesic::Inverse`) is the per-pair cost that remains. Agrees with the pair-by-pair
 /// computation to rounding (tests/core/pairs_test.cpp).
 ///
@@ -12,6 +12,7 @@
 
 #include <tnav/core/inverse.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/shot.hpp>
 #include <tnav/core/uncertainty.hpp>
 
 #include <cstddef>
@@ -30,11 +31,10 @@ struct PairMeasure
   InverseUncertainty sigma;
 };
 
-/// Every pair (i, j), i < j, in the order i then j, of the targets at `positions` (WGS84) that were
-/// shot by `observations` (the same size; a pair shot from one observer position shares its
-/// error, as `difference_covariance`'s `same_fix`). Throws std::invalid_argument when the sizes
-/// differ.
-[[nodiscard]] std::vector<PairMeasure> measure_all_pairs(std::span<const Geodetic> positions,
-  std::span<const Observation> observations, const SensorModel& model, BatchOptions options = {});
+/// Every pair (i, j), i < j, in the order i then j, of the targets at `positions` (WGS84), each
+/// with the terms of its shot (shot.hpp `shot_terms`: its model and set-up), the sigmas those of
+/// shot.hpp's `measure_uncertainty`. Throws std::invalid_argument when the sizes differ.
+[[nodiscard]] std::vector<PairMeasure> measure_all_pairs(
+  std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options = {});
 
 } // namespace tnav

@@ -85,9 +85,21 @@ struct Track
 /// Throws tnav::Error when there are none or two share a time.
 [[nodiscard]] Track track_target(std::span<const Sighting> sightings, const LocalFrame& frame,
   const TrackOptions& options = {});
+/// The same with each sighting's own model (shot.hpp `shot_model`: the session's, calibrated,
+/// with the reported sigmas), one per sighting, in place of `options.model`. Throws
+/// std::invalid_argument when the sizes differ.
+[[nodiscard]] Track track_target(std::span<const Sighting> sightings, std::span<const SensorModel> models,
+  const LocalFrame& frame, const TrackOptions& options = {});
 
-/// The ENU position (in `frame`) of a sighting's target and its covariance, the random part of
-/// `model` propagated by target_covariance and rotated from the observer's ENU frame to `frame`.
+/// What of a shot's model is noise between the epochs of a track: the random part of each error
+/// source; a source the model gives no random part (a bias of the set-up alone, as all of the
+/// paper's are) counts its bias as noise, since the model says nothing of how it varies from shot
+/// to shot and a filter that took it as exact would chase its errors. The paper's model gives
+/// `TrackOptions::paper_as_random()`.
+[[nodiscard]] SensorModel track_noise_model(const SensorModel& model);
+
+/// The ENU position (in `frame`) of a sighting's target and its covariance, `track_noise_model`
+/// of `model` propagated by target_covariance and rotated from the observer's ENU frame to `frame`.
 struct EnuMeasurement
 {
   Vector3 enu = Vector3::Zero();

@@ -80,13 +80,8 @@ using TargetJacobian = Eigen::Matrix<double, 3, kErrorParameters>;
 /// frame. Both parts of every source count.
 [[nodiscard]] Covariance3 target_covariance(const Observation& observation, const SensorModel& model);
 
-/// Covariance of the difference (b - a) between the targets of two observations of the same
-/// set-up: systematic parts are shared, so they cancel where the geometry allows, and when
-/// `same_fix` (both shot from one observer position) the observer's position error cancels
-/// entirely instead of counting twice. Both in the ENU frame at `a`'s observer (the two frames
-/// differ by less than a microradian per 6 m of separation).
-[[nodiscard]] Covariance3 difference_covariance(
-  const Observation& a, const Observation& b, const SensorModel& model, bool same_fix);
+/// The covariance of the difference between two shots' targets is in shot.hpp
+/// (`difference_covariance` of two `ShotTerms`), with the rules of which errors two shots share.
 
 /// The 1-sigma error ellipsoid: semi-axes (metres, largest first) and their unit directions in ENU
 /// (columns, same order).

@@ -21,6 +21,7 @@
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/nmea.hpp>
+#include <tnav/core/shot.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 
@@ -83,7 +84,12 @@ struct TargetRow
   std::optional<double> sep;       ///< spherical error probable: the 50 % radius (metres)
   bool calibrated = false;
   std::optional<std::int64_t> calibration_id;
+  std::int64_t session_id = 0;     ///< the session (observer set-up) the target was shot in
   Observation observation;         ///< the raw observation the target comes from
+  ShotSigma reported;              ///< the 1-sigmas the device stream reported for the shot (NaN: none)
+  /// The corrected observation and the model the target's figures are under (core shot.hpp
+  /// `derive_shot`): what every front-end measures, draws and exports it with.
+  DerivedShot shot;
 };
 
 /// A reference point of a session.
@@ -194,8 +200,9 @@ public:
   /// Throws StorageError naming the session and the ones that exist when there is none by that name.
   [[nodiscard]] SessionInfo session(const std::string& name) const;
 
-  /// The target features, in observation order, of one session or all. With `raw`, the positions
-  /// are recomputed from the raw observations without calibration (and `calibrated` is false).
+  /// The target features, in observation order, of one session or all, each with its derived shot
+  /// (core `derive_shot`). With `raw`, the positions and figures are recomputed from the raw
+  /// observations under the session's model as imported (and `calibrated` is false).
   [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
   /// The raw observations of a session, as imported (for calibration).
   [[nodiscard]] std::vector<Sighting> observations(const std::string& session) const;

@@ -1,0 +1,109 @@
+#pragma once
+/// @file
+/// The one derivation of a stored shot: which observation and which sensor model hold for it,
+/// and from those its position, covariance and figures, alone or against another shot. Every
+/// figure tnav prints or writes for a target (the import and recompute of the project file,
+/// `targets`, `measure` and `measure --all`, the survey shell, the viewer, the snapshot's
+/// ellipsoids, the tracks and every export) comes from these functions, or from rows storage
+/// wrote with them (docs/developer-guide.md, "Where a target's figures come from").
+///
+/// The rules, in one place:
+/// - A shot of a calibrated session is corrected with the session's active calibration
+///   (`tnav::apply`) and its figures are under the calibration's calibrated model (the model
+///   after the calibration removed the biases it estimated); a shot of an uncalibrated session, or
+///   a raw view of a calibrated one, keeps its raw observation and the session's model as
+///   imported.
+/// - The 1-sigmas a device stream reported for the shot (GST position, PASHR attitude) replace
+///   the random parts of that model for that shot (`sensor_model_for`).
+/// - Two shots of one session (one observer set-up) share the systematic parts of the model; two
+///   shots from one observer fix (within 1 mm) share the observer position's random error too;
+///   shots of two sessions share nothing.
+
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/inverse.hpp>
+#include <tnav/core/nmea.hpp>
+#include <tnav/core/positioning.hpp>
+#include <tnav/core/types.hpp>
+#include <tnav/core/uncertainty.hpp>
+
+#include <optional>
+
+namespace tnav
+{
+
+/// What holds for every shot of one session: the model it was imported with and, when it has an
+/// active calibration, that calibration and the model after it.
+struct SessionModels
+{
+  SensorModel imported = SensorModel::paper();
+  std::optional<Calibration> calibration;
+  /// The model after `calibration` (`calibrated_model` of calibrate.hpp); none: `imported` holds
+  /// after the calibration as well (a calibration stored without one).
+  std::optional<SensorModel> calibrated;
+};
+
+/// A shot as every front-end uses it: the observation its target is positioned from and the model
+/// its figures are under.
+struct DerivedShot
+{
+  Observation corrected; ///< the raw observation, with the active calibration applied when calibrated
+  SensorModel model;     ///< the model that holds for this shot
+};
+
+/// True when a shot of this session is corrected: it has an active calibration and `raw` is not
+/// asked for.
+[[nodiscard]] bool shot_is_calibrated(const SessionModels& session, bool raw);
+
+/// The observation a shot is positioned from: `raw` corrected by the active calibration when
+/// `calibrated`, the raw one otherwise.
+[[nodiscard]] Observation corrected_observation(const SessionModels& session, const Observation& raw, bool calibrated);
+
+/// The model a shot's figures are under: the calibrated model when `calibrated` (the imported one
+/// without), with the reported 1-sigmas in place of its random parts.
+[[nodiscard]] SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, bool calibrated);
+
+/// Both of the above.
+[[nodiscard]] DerivedShot derive_shot(
+  const Observation& raw, const ShotSigma& reported, const SessionModels& session, bool calibrated);
+
+/// The shot's target (WGS84, ECEF, ENU at the observer).
+[[nodiscard]] TargetFix shot_fix(const DerivedShot& shot);
+/// The covariance of the shot's target in the observer's ENU frame (square metres).
+[[nodiscard]] Covariance3 shot_covariance(const DerivedShot& shot);
+/// CE90, LE90 and SEP50 of the shot's target.
+[[nodiscard]] TargetFigures shot_figures(const DerivedShot& shot);
+
+/// What a pair's covariance needs of one shot, computed once per shot (the all-pairs table uses
+/// it for every pair a shot is in).
+struct ShotTerms
+{
+  TargetJacobian jacobian;
+  ErrorVector systematic;   ///< variances of the systematic parts
+  ErrorVector random;       ///< variances of the random parts
+  Covariance3 own;          ///< J R J^T: the random errors
+  Covariance3 own_attitude; ///< the same without the observer position's part
+  Covariance3 total;        ///< J (S + R) J^T: the shot alone
+  Vector3 observer_ecef;
+  std::int64_t setup = 0;   ///< the session (observer set-up) the shot belongs to
+};
+
+[[nodiscard]] ShotTerms shot_terms(const DerivedShot& shot, std::int64_t setup);
+
+/// Both shot from one observer fix: their corrected observers within 1 mm.
+[[nodiscard]] bool same_fix(const ShotTerms& a, const ShotTerms& b);
+
+/// Covariance of the difference (b - a) of two shots' targets, in the ENU frame at a's observer
+/// (the two frames differ by less than a microradian per 6 m of separation): shots of one set-up
+/// share the systematic parts of a's model, and from one fix the observer's random position error;
+/// shots of two set-ups are independent.
+[[nodiscard]] Covariance3 difference_covariance(const ShotTerms& a, const ShotTerms& b);
+
+/// 1-sigma of the measures from the target at `from` (shot `a`) to the one at `to` (shot `b`).
+[[nodiscard]] InverseUncertainty measure_uncertainty(
+  const Geodetic& from, const ShotTerms& a, const Geodetic& to, const ShotTerms& b);
+
+/// The same, from the two shots (their terms computed here).
+[[nodiscard]] InverseUncertainty measure_uncertainty(const Geodetic& from, const DerivedShot& a, std::int64_t setup_a,
+  const Geodetic& to, const DerivedShot& b, std::int64_t setup_b);
+
+} // namespace tnav
