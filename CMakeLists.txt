@@ -30,7 +30,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 # Highway (libhwy-dev): SIMD with run-time dispatch, and its contrib/math for the batch kernel.
 find_package(hwy 1.0 REQUIRED)
-# viz: the scene, charts, picking and the rendering tests (../shared/RENDERING.md has the list),
+# viz: the VTK components the scene, charts, picking and the rendering tests use,
 # EGL for off-screen rendering without an X server, X11 to probe for a display before VTK would.
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel FiltersSources RenderingCore RenderingUI RenderingOpenGL2

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   # build
   build-essential cmake ninja-build pkg-config ccache
-  # libraries (DESIGN.md: Debian packages only)
+  # libraries (Debian packages only: docs/developer-guide.md, "Conventions of the code")
   libvtk9-dev libeigen3-dev libgeographiclib-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history

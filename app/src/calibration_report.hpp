@@ -21,7 +21,7 @@ namespace tnav::app
 [[nodiscard]] std::vector<ReferenceSighting> pair_references(
   std::span<const Sighting> sightings, std::span<const ReferencePoint> references, std::string_view source);
 
-/// The report as JSON: DESIGN.md's keys (method, heading_bias_deg, pitch_bias_deg, range_scale,
+/// The report as JSON: the contract's keys (method, heading_bias_deg, pitch_bias_deg, range_scale,
 /// observer_offset_enu_m, residual_rms_m) and the covariance, sigmas, test and residuals.
 [[nodiscard]] nlohmann::ordered_json to_json(const CalibrationResult& result);
 

@@ -92,7 +92,7 @@ std::string fig4_csv(const std::vector<CalibrationResidualRow>& rows)
   return s;
 }
 
-// The paper's conditions (NOTES.md section 6), as the plots' legends name them.
+// The paper's conditions (docs/method.md section 8), as the plots' legends name them.
 constexpr std::array<const char*, 3> kFig3Conditions{"1: observer position 0.2 m N and E",
   "2: + LDS 0.15 % of range", "3: + heading 0.2 deg, pitch 0.1 deg"};
 constexpr std::array<const char*, 6> kFig4Conditions{"1: attitude + reference error, d_oR 200 m",

@@ -341,7 +341,7 @@ struct Project::Impl
   void set_write_pragmas()
   {
     // Rollback journal, fully synced: a crash at any moment leaves the old or the new state, and a
-    // closed project is one self-contained file (no -wal/-shm beside it). See storage/README.md.
+    // closed project is one self-contained file (no -wal/-shm beside it). See docs/user-guide.md.
     db.exec("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL", "setting the journal mode");
   }
 

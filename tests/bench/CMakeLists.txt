@@ -3,14 +3,15 @@ find_package(benchmark REQUIRED)
 add_executable(tnav_bench_locate locate_bench.cpp)
 target_link_libraries(tnav_bench_locate PRIVATE tnav::options tnav::core GeographicLib::GeographicLib benchmark::benchmark)
 
-# A short run keeps the benchmark building and running; the figures come from a full run (README).
+# A short run keeps the benchmark building and running; the figures come from a full run
+# (docs/developer-guide.md, "Performance").
 add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=0.01 --n=20000)
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
 
 add_executable(tnav_bench_montecarlo montecarlo_bench.cpp)
 target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::core benchmark::benchmark)
 
-# The uncertainty figures of one covariance (tnav::accuracy), README "Performance".
+# The uncertainty figures of one covariance (tnav::accuracy), docs/developer-guide.md "Performance".
 add_executable(tnav_bench_accuracy accuracy_bench.cpp)
 target_link_libraries(tnav_bench_accuracy PRIVATE tnav::options tnav::core benchmark::benchmark)
 add_test(NAME bench.accuracy_smoke COMMAND tnav_bench_accuracy --benchmark_min_time=0.01)
@@ -25,7 +26,8 @@ add_test(NAME bench.import_smoke COMMAND tnav_bench_import --benchmark_min_time=
 set_tests_properties(bench.import_smoke PROPERTIES LABELS bench
   PASS_REGULAR_EXPRESSION "tnav import with uncertainty[^\n]*of the bare insert of its rows")
 
-# Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets (README).
+# Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets
+# (docs/developer-guide.md).
 add_executable(tnav_bench_scene scene_bench.cpp)
 target_link_libraries(tnav_bench_scene PRIVATE tnav::options tnav::viz_internal benchmark::benchmark fmt::fmt)
 vtk_module_autoinit(TARGETS tnav_bench_scene MODULES ${VTK_LIBRARIES})

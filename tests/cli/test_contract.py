@@ -1,4 +1,4 @@
-"""The command-line contract of DESIGN.md: forms, JSON keys, values, negative numbers."""
+"""The command-line contract (docs/developer-guide.md): forms, JSON keys, values, negative numbers."""
 
 import math
 import re
@@ -23,7 +23,7 @@ class Version(unittest.TestCase):
 
     def test_top_level_help_lists_subcommands(self):
         out = run("--help").stdout
-        # DESIGN.md's session commands: each must exist and answer --help.
+        # The contract's session commands: each must exist and answer --help.
         for sub in ("locate", "inverse", "new", "import", "calibrate", "sessions", "targets", "measure", "export",
                     "snapshot", "view", "survey", "simulate", "demo"):
             self.assertRegex(out, rf"(?m)^\s+{sub}\b", f"tnav --help lists {sub}")

@@ -413,7 +413,7 @@ TEST(BatchKernel, SimdAndScalarAgree)
 
 TEST(BatchKernel, HandWorkedCases)
 {
-  // Straight up from the north pole; due east on the equator (NOTES.md section 2): ECEF (a, 1000, 0).
+  // Straight up from the north pole; due east on the equator (docs/method.md section 2): ECEF (a, 1000, 0).
   constexpr double a = 6378137.0;
   const std::vector<Observation> obs{{0, {90, 0, 12}, {123, 90, 0}, 100}, {0, {0, 0, 0}, {90, 0, 0}, 1000},
     {0, {-90, 45, 0}, {0, -90, 0}, 50}};

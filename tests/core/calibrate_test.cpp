@@ -232,7 +232,7 @@ TEST(Calibrate, WeightsAndCovarianceMatchTheScatterOfEstimates)
 
 TEST(TrackBias, FollowsThePapersSinusoid)
 {
-  // NOTES.md section 6, conditions 4-6: dH = 0.2 sin(2 pi t / 50), dp = 0.1 sin(2 pi t / 50),
+  // docs/method.md section 8, fig 4 conditions 4-6: dH = 0.2 sin(2 pi t / 50), dp = 0.1 sin(2 pi t / 50),
   // one reference sighting a second at 400 m with a 0.05 m reference error.
   std::mt19937_64 rng(8);
   std::vector<ReferenceSighting> s;

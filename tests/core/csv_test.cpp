@@ -1,4 +1,4 @@
-// The CSV readers: formats of DESIGN.md, and messages that name file, line, column, value.
+// The CSV readers: formats of docs/user-guide.md, and messages that name file, line, column, value.
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>

@@ -57,7 +57,7 @@ TEST(Inverse, CoincidentPoints)
 
 TEST(Inverse, HeightDifferenceIsSignedAndExact)
 {
-  // NOTES.md section 2, eq. 16 erratum: the paper's sqrt(x^2 + y^2) / cos(lat) is N + h, and N
+  // docs/method.md section 9, eq. 16 erratum: the paper's sqrt(x^2 + y^2) / cos(lat) is N + h, and N
   // changes by about 3.4 m per km of north-south separation at 45 deg. tnav gives h2 - h1.
   const Geodetic p1{45, 126, 100};
   const Geodetic p2{45.009, 126, 100}; // about 1 km north, same height
@@ -104,7 +104,7 @@ TEST(Inverse, InvertsLocate)
 
 TEST(Inverse, HorizontalRangeOfLevelShots)
 {
-  // NOTES.md section 3: for survey distances between points at similar heights the geodesic
+  // docs/method.md section 3: for survey distances between points at similar heights the geodesic
   // agrees with the distance in the local ENU plane to well under a millimetre per kilometre.
   // Only on the ellipsoid: the geodesic runs between footprints at h = 0, so from an observer at
   // height h the plane distance is longer by the factor (R + h) / R (0.3 m in 4 km at h = 500 m),

@@ -62,7 +62,7 @@ TEST(LineOfSight, RollDoesNotMoveTheBoresight)
 
 TEST(Erratum, PaperEq9IsNotTheBoresight)
 {
-  // NOTES.md section 2: eq. 9 as printed gives [d sin H, d cos p cos H, -d sin p cos H], which is
+  // docs/method.md section 9: eq. 9 as printed gives [d sin H, d cos p cos H, -d sin p cos H], which is
   // a vector of length d but not the boresight. At H = 30, p = 2, d = 1 km its up component is
   // -30.2 m instead of +34.9 m. This test keeps anyone from "fixing" tnav back to eq. 9.
   const double h = rad(30);
@@ -115,7 +115,7 @@ TEST(Locate, AgreesWithLocalCartesian)
     const Observation obs{0, {lat(rng), lon(rng), h(rng)}, {heading(rng), pitch(rng), 0}, range(rng)};
     const tnav::TargetFix fix = tnav::locate(obs);
     const GeographicLib::LocalCartesian lc(obs.observer.lat, obs.observer.lon, obs.observer.h);
-    // Independent line of sight, straight from NOTES.md section 2 in radians.
+    // Independent line of sight, straight from docs/method.md section 2 in radians.
     const double hh = rad(obs.attitude.heading);
     const double pp = rad(obs.attitude.pitch);
     const Vector3 los = obs.range * Vector3(std::cos(pp) * std::sin(hh), std::cos(pp) * std::cos(hh), std::sin(pp));

@@ -1,4 +1,4 @@
-// The paper's figures, reproduced by tnav's own code (NOTES.md section 6; issue's expectations).
+// The paper's figures, reproduced by tnav's own code (docs/method.md section 8; issue's expectations).
 
 #include <tnav/core/simulation.hpp>
 #include <tnav/core/uncertainty.hpp>

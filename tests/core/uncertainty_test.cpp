@@ -448,7 +448,7 @@ TEST(SensorModel, PaperFigures)
 
 TEST(Propagation, SingleSourcesMatchTheErrorFormulas)
 {
-  // NOTES.md section 4: position |(dE, dN, dU)|, range |dd|, attitude d sqrt((dH cos p)^2 + dp^2).
+  // docs/method.md section 4: position |(dE, dN, dU)|, range |dd|, attitude d sqrt((dH cos p)^2 + dp^2).
   const Observation obs{0, {45, 126, 200}, {30, 2, 0}, 1000};
   tnav::SensorModel position;
   position.east.bias = 0.2;

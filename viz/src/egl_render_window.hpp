@@ -2,7 +2,7 @@
 /// @file
 /// An off-screen VTK render window on an EGL surfaceless context (Mesa), for machines with no X
 /// server. Debian's VTK 9.1 is built for X only; this small vtkGenericOpenGLRenderWindow subclass
-/// brings its own context, as verified in the project's RENDERING.md. It touches protected VTK 9.1
+/// brings its own context (docs/developer-guide.md, "Off-screen rendering"). It touches protected VTK 9.1
 /// internals (`Initialized`, `GlewInitValid`, `MaximumHardwareLineWidth`): keep it in this one
 /// file pair, covered by tests/viz/egl_window_test.cpp.
 

@@ -7,7 +7,7 @@
 /// Method (the same in the SIMD kernel and in the scalar fallback):
 /// - degree-exact sines and cosines: the angle is reduced exactly to [-45, 45] degrees about a
 ///   multiple of 90, so multiples of 90 give exact 0 and 1, as GeographicLib's `Math::sincosd`;
-/// - the observer's ECEF position and ENU rotation in closed form (NOTES.md section 2), the line of
+/// - the observer's ECEF position and ENU rotation in closed form (docs/method.md section 2), the line of
 ///   sight `d [cos p sin H, cos p cos H, sin p]`, target ECEF = observer ECEF + R * los;
 /// - ECEF -> geodetic by Bowring's iteration on the parametric latitude, started from the
 ///   geocentric guess `tan beta = z / ((1 - f) p)` and run exactly twice: over heights from

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Estimating the observer's systematic errors from sightings of reference points whose positions
-/// are known (paper section 4, NOTES.md section 5). Three estimators share one result type:
+/// are known (paper section 4, docs/method.md section 6). Three estimators share one result type:
 /// - `paper`: the linearised least squares of the paper's eq. 38, as published (heading, pitch);
 /// - `exact`: the closed form of one sighting (true heading and pitch from the vector to the
 ///   reference, range scale from its length), averaged over the sightings given;
@@ -50,7 +50,7 @@ struct Unknowns
   bool offset = false;    ///< horizontal (east, north) observer offset
   bool offset_up = false; ///< vertical observer offset
 
-  /// Parses DESIGN.md's `--estimate` list: comma-separated `scale`, `offset`, `offset-up`.
+  /// Parses the `--estimate` list (docs/user-guide.md): comma-separated `scale`, `offset`, `offset-up`.
   [[nodiscard]] static Unknowns parse(std::string_view text, std::string_view field);
 };
 

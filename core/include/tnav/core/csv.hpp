@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Readers of tnav's CSV input formats (DESIGN.md): observation files and reference point files.
+/// Readers of tnav's CSV input formats (docs/user-guide.md): observation files and reference point files.
 /// A header row is required and columns may come in any order; columns tnav does not know are
 /// ignored. Every error is a ParseError naming the source, line, column, value and what was
 /// expected; a file with any bad row yields nothing (the caller imports all or nothing).

@@ -177,7 +177,7 @@ struct NmeaLog
 /// The format of an observation input, from its content.
 enum class ObservationFormat
 {
-  csv,  ///< tnav's observation CSV (DESIGN.md)
+  csv,  ///< tnav's observation CSV (docs/user-guide.md, "File formats")
   nmea, ///< an NMEA 0183 stream as above
 };
 

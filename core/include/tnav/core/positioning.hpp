@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Observation -> target: the paper's eq. 12-14 with the correct line of sight (its eq. 9 is
-/// wrong; see README "Errata").
+/// wrong; see docs/method.md section 9).
 
 #include <tnav/core/types.hpp>
 

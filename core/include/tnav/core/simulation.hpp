@@ -1,9 +1,9 @@
 #pragma once
 /// @file
-/// The paper's simulations (NOTES.md section 6) run on tnav's own positioning and calibration,
+/// The paper's simulations (docs/method.md section 8) run on tnav's own positioning and calibration,
 /// and the Monte Carlo machinery behind them.
 ///
-/// Choices the paper leaves open, made here (and stated in the README):
+/// Choices the paper leaves open, made here (and stated in docs/method.md section 8):
 /// - observer at 45 N, 126 E, 200 m above the ellipsoid; one epoch per second;
 /// - signs: the observer position error is +0.2 m north and +0.2 m east, the laser reads 0.15 %
 ///   long, the attitude errors are +0.2 deg heading and +0.1 deg pitch (measured - true);
@@ -11,7 +11,7 @@
 ///   condition's range; its known position carries a fresh N(0, 0.05 m) error per axis at every
 ///   epoch (the reference's coordinates do not share the observer's GNSS error). The bearing
 ///   matters: the observer's position error across the line of sight to the reference, divided by
-///   the reference's range, is the heading residual (README, "The paper's figures");
+///   the reference's range, is the heading residual (docs/method.md section 8);
 /// - figures 3 and 5 step the target's range by 10 m per epoch, 0 to 1 km, while the boresight
 ///   sways as the paper says; calibration in figures 4 and 5 is the paper's eq. 38 from that
 ///   epoch's one reference sighting.
@@ -81,7 +81,7 @@ struct PaperSimulation
   /// RMS over Monte Carlo trials of the reference errors of the target error at 1 km.
   std::array<double, 3> fig5_at_1km_rms{};
   std::vector<BeyondFigure> beyond;
-  double analytic_fig3_cond3_at_1km = 0; ///< NOTES.md section 4's formula, errors added linearly per source
+  double analytic_fig3_cond3_at_1km = 0; ///< docs/method.md section 4's formula, added linearly per source
 };
 
 /// Runs figures 3, 4 and 5 and the "beyond" comparisons. Deterministic for a seed.
@@ -125,12 +125,12 @@ struct SimulatedSurvey
 /// heights; one target moving at about 6 m/s along a curve, shot every second for a minute.
 [[nodiscard]] SimulatedSurvey simulate_survey(const SurveySimulationOptions& options);
 
-/// Writes a survey's observations as DESIGN.md's observation CSV (ISO 8601 times).
+/// Writes a survey's observations as tnav's observation CSV (docs/user-guide.md; ISO 8601 times).
 [[nodiscard]] std::string observations_csv(std::span<const Sighting> sightings);
 /// The truth of a survey, one row per sighting in the order of observations_csv():
 /// `time,kind,name,lat,lon,h` (what was really shot).
 [[nodiscard]] std::string truth_csv(const SimulatedSurvey& survey);
-/// Writes reference points as DESIGN.md's reference CSV (with sigma).
+/// Writes reference points as tnav's reference CSV (docs/user-guide.md; with sigma).
 [[nodiscard]] std::string references_csv(std::span<const ReferencePoint> references);
 
 } // namespace tnav

@@ -51,7 +51,7 @@ struct SensorModel
   ErrorSource pitch;   ///< degrees
   RangeError range;
 
-  /// The paper's figures (NOTES.md section 6): observer position 0.2 m east and north, heading
+  /// The paper's figures (docs/method.md section 5): observer position 0.2 m east and north, heading
   /// 0.2 deg, pitch 0.1 deg, laser linearity 0.15 % of range, all systematic (the paper treats them
   /// as fixed errors of one set-up); no vertical position error and no random part are stated.
   [[nodiscard]] static SensorModel paper();
@@ -72,7 +72,7 @@ using TargetJacobian = Eigen::Matrix<double, 3, kErrorParameters>;
 [[nodiscard]] ErrorVector random_variances(const SensorModel& model);
 
 /// The Jacobian of the target's ENU position with respect to the error parameters of an
-/// observation: identity for the position, NOTES.md section 4 for heading, pitch and range (the
+/// observation: identity for the position, docs/method.md section 4 for heading, pitch and range (the
 /// proportional column is the range column times the range).
 [[nodiscard]] TargetJacobian target_jacobian(const Observation& observation);
 
