@@ -440,6 +440,11 @@ struct Project::Impl
     return m;
   }
 
+  // The target rows `where` selects (a WHERE clause on `targets t` with at most one parameter,
+  // `key`), in observation order, each with its derived shot; `raw` as Project::targets.
+  [[nodiscard]] std::vector<TargetRow> target_rows(
+    std::string_view where, std::optional<std::int64_t> key, bool raw) const;
+
   void check_writable() const
   {
     if (read_only)
@@ -1129,10 +1134,25 @@ SessionInfo Project::session(const std::string& name) const
 
 std::vector<TargetRow> Project::targets(const std::optional<std::string>& session, bool raw) const
 {
-  Impl& p = *impl_;
-  Connection& db = p.db;
-  Transaction tx(db, Transaction::Kind::deferred);
-  const std::optional<std::int64_t> id = session ? std::optional(p.session_id(*session)) : std::nullopt;
+  Transaction tx(impl_->db, Transaction::Kind::deferred);
+  const std::optional<std::int64_t> id = session ? std::optional(impl_->session_id(*session)) : std::nullopt;
+  std::vector<TargetRow> out = impl_->target_rows(id ? "WHERE t.session_id = ?" : "", id, raw);
+  tx.commit();
+  return out;
+}
+
+std::optional<TargetRow> Project::target(std::int64_t observation_id) const
+{
+  Transaction tx(impl_->db, Transaction::Kind::deferred);
+  std::vector<TargetRow> out = impl_->target_rows("WHERE t.observation_id = ?", observation_id, false);
+  tx.commit();
+  return out.empty() ? std::nullopt : std::optional(std::move(out.front()));
+}
+
+std::vector<TargetRow> Project::Impl::target_rows(
+  std::string_view where, std::optional<std::int64_t> key, bool raw) const
+{
+  const Impl& p = *this;
   const std::string uncertainty = p.schema >= 2 ? "t.ce90, t.le90, t.sep" : "NULL, NULL, NULL";
   const bool with_reported = p.schema >= 4;
   std::string reported_columns;
@@ -1147,10 +1167,10 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
     "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{} "
     "FROM targets t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
-    uncertainty, reported_columns, id ? "WHERE t.session_id = ?" : ""));
-  if (id)
+    uncertainty, reported_columns, where));
+  if (key)
   {
-    s.bind(1, *id);
+    s.bind(1, *key);
   }
   // What holds for each session's shots (core shot.hpp), read once a session.
   struct SessionState
@@ -1198,7 +1218,6 @@ std::vector<TargetRow> Project::targets(const std::optional<std::string>& sessio
     t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated);
     out.push_back(std::move(t));
   }
-  tx.commit();
   if (raw)
   {
     // Through the batch path, as import and recompute position them, a session at a time.

@@ -204,6 +204,9 @@ public:
   /// (core `derive_shot`). With `raw`, the positions and figures are recomputed from the raw
   /// observations under the session's model as imported (and `calibrated` is false).
   [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
+  /// The target feature of one observation, as `targets` gives it, or nothing when that observation
+  /// has none (a reference sighting, or no such observation). Costs the same in a session of any size.
+  [[nodiscard]] std::optional<TargetRow> target(std::int64_t observation_id) const;
   /// The raw observations of a session, as imported (for calibration).
   [[nodiscard]] std::vector<Sighting> observations(const std::string& session) const;
   [[nodiscard]] std::vector<StoredReference> references(const std::optional<std::string>& session) const;
