@@ -12,14 +12,15 @@ set(_viz_env "LIBGL_ALWAYS_SOFTWARE=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_
 # The app's scene loading (CSV and project file) is tested here too: it links the storage library
 # beside viz, as the tnav executable does (viz itself does not know SQLite).
 add_library(tnav_viz_testing STATIC image_compare.cpp ${PROJECT_SOURCE_DIR}/app/src/scene_source.cpp
-  ${PROJECT_SOURCE_DIR}/app/src/project_io.cpp ${PROJECT_SOURCE_DIR}/app/src/output.cpp)
+  ${PROJECT_SOURCE_DIR}/app/src/project_io.cpp ${PROJECT_SOURCE_DIR}/app/src/output.cpp
+  ${PROJECT_SOURCE_DIR}/app/src/measure_report.cpp)
 target_include_directories(tnav_viz_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/app/src)
 target_compile_definitions(tnav_viz_testing PUBLIC ${_viz_dirs})
 target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::viz_internal tnav::storage fmt::fmt
   nlohmann_json::nlohmann_json GTest::gtest)
 vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
 
-add_executable(tnav_viz_tests egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp)
+add_executable(tnav_viz_tests consistency_test.cpp egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp)
 target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing GTest::gtest_main)
 vtk_module_autoinit(TARGETS tnav_viz_tests MODULES ${VTK_LIBRARIES})
 gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60
