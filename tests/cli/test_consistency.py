@@ -253,8 +253,15 @@ class OneTruth(unittest.TestCase):
             t = stored[(e["name"], e["time"])]
             for k in ("ce90", "le90", "sep"):
                 self.assertEqual(float(e[k]), t[k], f"csv {e['name']} {k}")
+        # The rename is seen by the export's tracks: every lorry row is a shot of the lorry's track.
+        lorry = [e for e in exported if e["name"] == "lorry"]
+        self.assertGreater(len(lorry), 10)
+        self.assertEqual({e["track"] for e in lorry}, {"lorry"})
         with open(f"{out}.geojson") as f:
-            features = [x["properties"] for x in json.load(f)["features"] if x["geometry"]["type"] == "Point"]
+            collection = json.load(f)
+        tracks = [x["properties"]["name"] for x in collection["features"] if x["geometry"]["type"] == "LineString"]
+        self.assertEqual(tracks, ["lorry"])
+        features = [x["properties"] for x in collection["features"] if x["geometry"]["type"] == "Point"]
         self.assertEqual(len(features), len(rows))
         for p in features:
             t = stored[(p["name"], p["time"])]
