@@ -7,6 +7,7 @@
 
 #include "calibration_report.hpp"
 #include "cli.hpp"
+#include "operations.hpp"
 #include "output.hpp"
 #include "progress.hpp"
 #include "scene_source.hpp"
@@ -294,24 +295,13 @@ void run_demo(const DemoOptions& o)
     progress.phase("demo: calibrating");
     const std::vector<storage::TargetRow> before = project.targets(std::string(kSession));
 
-    // 3. Calibrate against the reference points.
-    const std::vector<Sighting> sightings = project.observations(kSession);
-    std::vector<ReferencePoint> references;
-    for (const storage::StoredReference& r : project.references(std::string(kSession)))
-    {
-      references.push_back(r.point);
-    }
+    // 3. Calibrate against the reference points, as `tnav calibrate --method full --estimate
+    // scale,offset` does, under the simulated unit's model.
     Unknowns unknowns;
     unknowns.scale = true;
     unknowns.offset = true;
-    calibration = calibrate(pair_references(sightings, references, obs_csv.string()), CalibrationMethod::full,
-      unknowns, survey.model);
-    nlohmann::ordered_json report = to_json(calibration);
-    const SensorModel after_model = calibrated_model(survey.model, calibration);
-    report["sensor_model"] = to_json(survey.model);
-    report["calibrated_sensor_model"] = to_json(after_model);
-    project.store_calibration(kSession, std::string(to_string(calibration.method)), calibration.calibration,
-      calibration.residual_rms_m, report.dump(), after_model);
+    calibration =
+      calibrate_session(project, std::string(kSession), CalibrationMethod::full, unknowns, survey.model).result;
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
     result = compare(survey, before, after);
   }
