@@ -14,7 +14,10 @@ add_library(tnav_core
   src/parse.cpp
   src/positioning.cpp
   src/random.cpp
+  src/shot_sigma.cpp
+  src/sighting.cpp
   src/simulation.cpp
+  src/time.cpp
   src/track.cpp
   src/uncertainty.cpp
 )

@@ -397,22 +397,6 @@ std::string nmea_sentence(std::string_view body)
   return fmt::format("${}*{:02X}", body, nmea_checksum(body));
 }
 
-SensorModel sensor_model_for(const ShotSigma& sigma, SensorModel model)
-{
-  const auto set = [](ErrorSource& source, double value) {
-    if (std::isfinite(value))
-    {
-      source.sigma = value;
-    }
-  };
-  set(model.east, sigma.east);
-  set(model.north, sigma.north);
-  set(model.up, sigma.up);
-  set(model.heading, sigma.heading);
-  set(model.pitch, sigma.pitch);
-  return model;
-}
-
 struct NmeaReader::Impl
 {
   std::string source;

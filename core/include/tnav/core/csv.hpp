@@ -5,6 +5,8 @@
 /// ignored. Every error is a ParseError naming the source, line, column, value and what was
 /// expected; a file with any bad row yields nothing (the caller imports all or nothing).
 
+#include <tnav/core/sighting.hpp>
+#include <tnav/core/time.hpp>
 #include <tnav/core/types.hpp>
 
 #include <filesystem>
@@ -17,35 +19,6 @@
 namespace tnav
 {
 
-/// What a laser shot was aimed at.
-enum class SightingKind
-{
-  target,    ///< a point to position
-  reference, ///< a point whose position is known, used for calibration
-};
-
-/// `"target"` or `"reference"`.
-[[nodiscard]] std::string_view to_string(SightingKind kind);
-
-/// One row of an observation file: the shot, what it was aimed at, and where it came from.
-struct Sighting
-{
-  Observation observation; ///< time in seconds since 1970-01-01T00:00:00Z (or the file's own epoch)
-  SightingKind kind = SightingKind::target;
-  std::string name;        ///< the target's or reference point's label
-  std::size_t line = 0;    ///< 1-based line in the source file
-};
-
-/// A point whose WGS84 position is known in advance (surveyed).
-struct ReferencePoint
-{
-  std::string name;
-  Geodetic position;
-  /// 1-sigma error of the known position (metres); the paper's 0.05 m when the file has no
-  /// `sigma` column.
-  double sigma = 0.05;
-};
-
 /// Parses an observation CSV: columns `time, kind, name, lat, lon, h, heading, pitch, range` and
 /// optionally `roll`. `time` is ISO 8601 UTC (`2026-12-14T10:00:00.250Z`, an offset such as
 /// `+02:00` is honoured) or seconds since an epoch. `source` names the input in messages.
@@ -57,14 +30,6 @@ struct ReferencePoint
 /// Names must be unique.
 [[nodiscard]] std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source);
 [[nodiscard]] std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& file);
-
-/// Seconds since 1970-01-01T00:00:00Z of an ISO 8601 date-time (`YYYY-MM-DDTHH:MM:SS[.f...]`
-/// followed by `Z`, `+HH:MM`, `-HH:MM` or nothing for UTC), or the value of a plain number of
-/// seconds. Throws ParseError naming `field`.
-[[nodiscard]] double parse_time(std::string_view text, std::string_view field);
-
-/// `2026-12-14T10:00:00.250Z` (milliseconds) of seconds since 1970-01-01T00:00:00Z.
-[[nodiscard]] std::string format_time_iso8601(double seconds);
 
 /// Writes an observation CSV that read_observations_csv reads back: a header row
 /// `time,kind,name,lat,lon,h,heading,pitch,roll,range`, ISO 8601 times (milliseconds), positions

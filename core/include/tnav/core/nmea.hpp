@@ -39,13 +39,12 @@
 /// `T1`, `T2`, ... (the prefix is settable), kind target.
 
 #include <tnav/core/csv.hpp>
+#include <tnav/core/shot_sigma.hpp>
 #include <tnav/core/types.hpp>
-#include <tnav/core/uncertainty.hpp>
 
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -90,28 +89,12 @@ struct NmeaIssue
   std::string message;  ///< `source:line: what, the value, what was expected`
 };
 
-/// The 1-sigma errors the stream reported for one shot, NaN where it said nothing: from the GST
-/// nearest the shot (position) and the PASHR nearest the shot (attitude, used when the attitude
-/// came from the INS).
-struct ShotSigma
-{
-  double east = std::numeric_limits<double>::quiet_NaN();    ///< metres (GST longitude error)
-  double north = std::numeric_limits<double>::quiet_NaN();   ///< metres (GST latitude error)
-  double up = std::numeric_limits<double>::quiet_NaN();      ///< metres (GST altitude error)
-  double heading = std::numeric_limits<double>::quiet_NaN(); ///< degrees
-  double pitch = std::numeric_limits<double>::quiet_NaN();   ///< degrees
-};
-
 /// One accepted shot.
 struct NmeaShot
 {
   Sighting sighting; ///< time in seconds since 1970-01-01T00:00:00Z; line of the PLTIT sentence
   ShotSigma sigma;
 };
-
-/// `model` with the random parts of the position and attitude replaced by what the stream reported
-/// for the shot (where it reported something).
-[[nodiscard]] SensorModel sensor_model_for(const ShotSigma& sigma, SensorModel model);
 
 /// Counts of one stream.
 struct NmeaCounts
