@@ -4,7 +4,7 @@
 /// project-file forms of `tnav calibrate`.
 
 #include <tnav/core/calibrate.hpp>
-#include <tnav/core/csv.hpp>
+#include <tnav/core/sighting.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -7,6 +7,7 @@
 #include "sensor_options.hpp"
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/csv.hpp>
 
 #include <fmt/format.h>
 

@@ -6,9 +6,9 @@
 #include "project_io.hpp"
 #include "sensor_options.hpp"
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/csv.hpp>
+#include <tnav/core/io/nmea.hpp>
 
 #include <fmt/format.h>
 

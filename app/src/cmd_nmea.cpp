@@ -5,10 +5,11 @@
 #include "device_input.hpp"
 #include "output.hpp"
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/csv.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/nmea_simulation.hpp>
+#include <tnav/core/time.hpp>
 
 #include <fmt/format.h>
 

@@ -5,7 +5,6 @@
 #include "progress.hpp"
 
 #include <tnav/core/error.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/simulation.hpp>
 #include <tnav/viz/plot.hpp>
 

@@ -16,7 +16,7 @@
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/viz/render.hpp>
 #include <tnav/viz/viewer.hpp>
 

@@ -5,9 +5,10 @@
 #include "project_io.hpp"
 
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/sighting.hpp>
+#include <tnav/core/time.hpp>
 #include <tnav/core/track.hpp>
 
 #include <fmt/format.h>

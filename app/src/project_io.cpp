@@ -3,8 +3,9 @@
 #include "output.hpp"
 
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/sighting.hpp>
+#include <tnav/core/time.hpp>
 
 #include <map>
 

@@ -3,9 +3,9 @@
 #include "project_io.hpp"
 
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/io/csv.hpp>
 #include <tnav/core/positioning.hpp>
 
 #include <fmt/format.h>

@@ -6,7 +6,7 @@
 
 #include "scene_source.hpp"
 
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/project.hpp>
 

@@ -1,5 +1,5 @@
 #include <tnav/core/geodesy.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/nmea_simulation.hpp>
 #include <tnav/core/positioning.hpp>
 

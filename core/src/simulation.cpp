@@ -6,6 +6,7 @@
 #include <tnav/core/batch.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/random.hpp>
+#include <tnav/core/time.hpp>
 
 #include <GeographicLib/Math.hpp>
 

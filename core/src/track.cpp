@@ -1,5 +1,6 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/time.hpp>
 #include <tnav/core/track.hpp>
 
 #include <GeographicLib/Math.hpp>

@@ -1,6 +1,7 @@
 #include <tnav/storage/export.hpp>
 
-#include <tnav/core/csv.hpp>
+#include <tnav/core/sighting.hpp>
+#include <tnav/core/time.hpp>
 
 #include <fmt/format.h>
 

@@ -1,7 +1,8 @@
 // The CSV readers: formats of DESIGN.md, and messages that name file, line, column, value.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/csv.hpp>
+#include <tnav/core/time.hpp>
 
 #include <gtest/gtest.h>
 

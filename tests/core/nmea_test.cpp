@@ -1,9 +1,9 @@
 // The device-stream reader: sentences, checksums, units, interpolation, naming, issues, and the
 // simulated survey read back against its truth.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/geodesy.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/csv.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/nmea_simulation.hpp>
 #include <tnav/core/positioning.hpp>
 

@@ -1,7 +1,7 @@
 // libFuzzer target: the device-stream reader (nmea.hpp) on arbitrary bytes, in one piece and
 // line by line through the incremental reader with a tight settling window.
 
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 
 #include <cstddef>
 #include <cstdint>

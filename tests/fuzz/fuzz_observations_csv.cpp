@@ -1,8 +1,8 @@
 // libFuzzer target: the observation CSV reader. A ParseError is the expected answer to bad input;
 // anything else (a crash, a sanitizer report, another exception) is a bug.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/csv.hpp>
 
 #include <cstddef>
 #include <cstdint>

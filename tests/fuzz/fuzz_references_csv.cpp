@@ -1,8 +1,8 @@
 // libFuzzer target: the reference point CSV reader. A tnav::Error is the expected answer to bad
 // input; anything else is a bug.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/csv.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -20,7 +20,7 @@
 /// - Corrupt lines: a GGA with a bad checksum, a PASHR cut short by the line, a GSV (not read),
 ///   line noise.
 
-#include <tnav/core/csv.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 
 #include <cstdint>

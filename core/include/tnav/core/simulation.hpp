@@ -17,7 +17,7 @@
 ///   epoch's one reference sighting.
 
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 

@@ -13,8 +13,8 @@
 /// `Q = q [[dt^3/3 I, dt^2/2 I], [dt^2/2 I, dt I]]`. The first shot starts the track at its
 /// measured position with a velocity of 1-sigma `initial_speed_sigma` per axis.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/uncertainty.hpp>
 
 #include <span>

@@ -18,9 +18,11 @@
 /// SQLite's locks serialise writers and readers wait (busy timeout) instead of failing.
 
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/shot_sigma.hpp>
+#include <tnav/core/sighting.hpp>
+// format_time_iso8601, which project.cpp takes from here.
+#include <tnav/core/time.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 

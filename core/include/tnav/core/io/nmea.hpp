@@ -38,8 +38,8 @@
 /// of that name. `$PTNAV,TGT,,*HH` goes back to numbered names: shots with no current name are
 /// `T1`, `T2`, ... (the prefix is settable), kind target.
 
-#include <tnav/core/csv.hpp>
 #include <tnav/core/shot_sigma.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 
 #include <cstddef>

@@ -1,8 +1,9 @@
-#include <tnav/core/csv.hpp>
+#include <tnav/core/io/csv.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/parse.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/time.hpp>
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #include <tnav/core/error.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/positioning.hpp>
 
 #include <GeographicLib/Math.hpp>

@@ -6,7 +6,6 @@
 /// expected; a file with any bad row yields nothing (the caller imports all or nothing).
 
 #include <tnav/core/sighting.hpp>
-#include <tnav/core/time.hpp>
 #include <tnav/core/types.hpp>
 
 #include <filesystem>
