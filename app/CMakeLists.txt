@@ -1,3 +1,5 @@
+add_subdirectory(simulation)
+
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app/version.hpp @ONLY)
 
 add_executable(tnav
@@ -37,5 +39,5 @@ pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GeographicLib: tnav bench times GeographicLib beside the batch kernel.
-target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
+target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::simulation tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json GeographicLib::GeographicLib PkgConfig::LIBEDIT Threads::Threads)

@@ -9,14 +9,12 @@ add_library(tnav_core
   src/inverse.cpp
   src/io/csv.cpp
   src/io/nmea.cpp
-  src/nmea_simulation.cpp
   src/pairs.cpp
   src/parse.cpp
   src/positioning.cpp
   src/random.cpp
   src/shot_sigma.cpp
   src/sighting.cpp
-  src/simulation.cpp
   src/time.cpp
   src/track.cpp
   src/uncertainty.cpp

@@ -20,7 +20,7 @@ add_executable(tnav_core_tests
   core/uncertainty_test.cpp
 )
 # hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.
-target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core GeographicLib::GeographicLib hwy::hwy GTest::gtest_main)
+target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core tnav::simulation GeographicLib::GeographicLib hwy::hwy GTest::gtest_main)
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 find_package(SQLite3 REQUIRED)

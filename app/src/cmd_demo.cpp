@@ -16,7 +16,7 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 #include <tnav/storage/project.hpp>
 #include <tnav/viz/plot.hpp>
 #include <tnav/viz/render.hpp>

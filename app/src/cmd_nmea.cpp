@@ -8,8 +8,8 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/io/csv.hpp>
 #include <tnav/core/io/nmea.hpp>
-#include <tnav/core/nmea_simulation.hpp>
 #include <tnav/core/time.hpp>
+#include <tnav/simulation/nmea_simulation.hpp>
 
 #include <fmt/format.h>
 

@@ -5,7 +5,7 @@
 #include "progress.hpp"
 
 #include <tnav/core/error.hpp>
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 #include <tnav/viz/plot.hpp>
 
 #include <fmt/format.h>

@@ -8,7 +8,7 @@ add_test(NAME bench.locate_smoke COMMAND tnav_bench_locate --benchmark_min_time=
 set_tests_properties(bench.locate_smoke PROPERTIES LABELS bench)
 
 add_executable(tnav_bench_montecarlo montecarlo_bench.cpp)
-target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::core benchmark::benchmark)
+target_link_libraries(tnav_bench_montecarlo PRIVATE tnav::options tnav::simulation benchmark::benchmark)
 
 # The uncertainty figures of one covariance (tnav::accuracy), README "Performance".
 add_executable(tnav_bench_accuracy accuracy_bench.cpp)

@@ -4,8 +4,8 @@
 //
 //   build/release/tests/bench/tnav_bench_montecarlo
 
-#include <tnav/core/simulation.hpp>
 #include <tnav/core/uncertainty.hpp>
+#include <tnav/simulation/simulation.hpp>
 
 #include <benchmark/benchmark.h>
 

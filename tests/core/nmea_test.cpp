@@ -4,8 +4,8 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/csv.hpp>
 #include <tnav/core/io/nmea.hpp>
-#include <tnav/core/nmea_simulation.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/simulation/nmea_simulation.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The paper's figures, reproduced by tnav's own code (NOTES.md section 6; issue's expectations).
 
-#include <tnav/core/simulation.hpp>
 #include <tnav/core/uncertainty.hpp>
+#include <tnav/simulation/simulation.hpp>
 
 #include <gtest/gtest.h>
 

@@ -20,7 +20,7 @@ target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::viz_internal t
 vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
 
 add_executable(tnav_viz_tests egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp)
-target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing GTest::gtest_main)
+target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing tnav::simulation GTest::gtest_main)
 vtk_module_autoinit(TARGETS tnav_viz_tests MODULES ${VTK_LIBRARIES})
 gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;render" TIMEOUT 300)

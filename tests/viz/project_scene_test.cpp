@@ -8,7 +8,7 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 #include <tnav/storage/project.hpp>
 
 #include <Eigen/Eigenvalues>

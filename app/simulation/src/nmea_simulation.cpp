@@ -1,7 +1,7 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/nmea.hpp>
-#include <tnav/core/nmea_simulation.hpp>
 #include <tnav/core/positioning.hpp>
+#include <tnav/simulation/nmea_simulation.hpp>
 
 #include <GeographicLib/Math.hpp>
 #include <fmt/format.h>

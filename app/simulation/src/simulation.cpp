@@ -1,4 +1,4 @@
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/geodesy.hpp>
