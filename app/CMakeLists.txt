@@ -38,6 +38,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# GeographicLib: tnav bench times GeographicLib beside the batch kernel.
 target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::simulation tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
-  nlohmann_json::nlohmann_json GeographicLib::GeographicLib PkgConfig::LIBEDIT Threads::Threads)
+  nlohmann_json::nlohmann_json PkgConfig::LIBEDIT Threads::Threads)

@@ -1,8 +1,10 @@
 # tnav_simulation: the paper's simulations (figures 3 to 5, the Monte Carlo behind them, the
-# simulated survey of `tnav demo` and `tnav simulate`) and the simulated device stream of
-# `tnav simulate-log`. It serves the front-ends, the tests and the benchmarks; the product's
-# libraries (core, storage, viz) do not link it.
+# simulated survey of `tnav demo` and `tnav simulate`), the simulated device stream of
+# `tnav simulate-log`, and the reference implementations `tnav bench` compares the batch kernel
+# against (GeographicLib, pymap3d). It serves the front-ends, the tests and the benchmarks; the
+# product's libraries (core, storage, viz) do not link it.
 add_library(tnav_simulation
+  src/kernel_bench.cpp
   src/nmea_simulation.cpp
   src/simulation.cpp
 )
