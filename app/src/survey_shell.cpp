@@ -10,7 +10,7 @@
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
+#include <tnav/core/io/csv.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/parse.hpp>
 #include <tnav/core/positioning.hpp>

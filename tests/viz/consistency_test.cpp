@@ -13,7 +13,7 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
 #include <tnav/core/positioning.hpp>
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 #include <tnav/storage/project.hpp>
 #include <tnav/viz/viewer.hpp>
 

@@ -1,7 +1,7 @@
 #include "render_window.hpp"
 #include "scene_view.hpp"
 
-#include <tnav/core/csv.hpp>
+#include <tnav/core/time.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/grid.hpp>
 #include <tnav/viz/viewer.hpp>

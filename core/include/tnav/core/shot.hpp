@@ -21,7 +21,7 @@
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/inverse.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/shot_sigma.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>

@@ -1,5 +1,5 @@
 #include <tnav/core/error.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 #include <tnav/core/positioning.hpp>
 
 #include <GeographicLib/Math.hpp>
@@ -395,22 +395,6 @@ unsigned nmea_checksum(std::string_view body)
 std::string nmea_sentence(std::string_view body)
 {
   return fmt::format("${}*{:02X}", body, nmea_checksum(body));
-}
-
-SensorModel sensor_model_for(const ShotSigma& sigma, SensorModel model)
-{
-  const auto set = [](ErrorSource& source, double value) {
-    if (std::isfinite(value))
-    {
-      source.sigma = value;
-    }
-  };
-  set(model.east, sigma.east);
-  set(model.north, sigma.north);
-  set(model.up, sigma.up);
-  set(model.heading, sigma.heading);
-  set(model.pitch, sigma.pitch);
-  return model;
 }
 
 struct NmeaReader::Impl

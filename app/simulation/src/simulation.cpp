@@ -1,4 +1,4 @@
-#include <tnav/core/simulation.hpp>
+#include <tnav/simulation/simulation.hpp>
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -6,6 +6,7 @@
 #include <tnav/core/batch.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/random.hpp>
+#include <tnav/core/time.hpp>
 
 #include <GeographicLib/Math.hpp>
 
