@@ -6,6 +6,10 @@ add_library(tnav_viz
   src/egl_render_window.cpp
   src/plot.cpp
   src/render_window.cpp
+  src/scene_actors.cpp
+  src/scene_camera.cpp
+  src/scene_overlays.cpp
+  src/scene_tracks.cpp
   src/scene_view.cpp
   src/snapshot.cpp
   src/viewer.cpp

@@ -2,6 +2,7 @@
 /// @file
 /// The VTK side of a scene (internal): one renderer holding everything tnav/viz/scene.hpp
 /// describes, and what the snapshot and the viewer need to change it afterwards.
+/// Defined in scene_view.cpp and the scene_*.cpp files that scene_view_parts.hpp lists.
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/viz/render.hpp>

@@ -1,0 +1,478 @@
+// SceneView's actors of the scene (scene_view_parts.hpp): observers, reference points, targets,
+// the selection halo, lines of sight, error ellipsoids, labels and the measurement line.
+#include "scene_view_parts.hpp"
+
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkCellArray.h>
+#include <vtkConeSource.h>
+#include <vtkCubeSource.h>
+#include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkIntArray.h>
+#include <vtkLabelPlacementMapper.h>
+#include <vtkPointData.h>
+#include <vtkPointSetToLabelHierarchy.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSphereSource.h>
+#include <vtkStringArray.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace tnav::viz::detail
+{
+namespace
+{
+
+// sqrt of the 90 % quantile of chi-square with 3 degrees of freedom (6.25139).
+constexpr double kP90Scale3d = 2.50028;
+
+std::array<unsigned char, 3> bytes(Colour c)
+{
+  auto b = [](double v) { return static_cast<unsigned char>(std::lround(std::clamp(v, 0.0, 1.0) * 255)); };
+  return {b(c.r), b(c.g), b(c.b)};
+}
+
+} // namespace
+
+void SceneView::build_observers()
+{
+  if (station_enu_.empty())
+  {
+    return;
+  }
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkDoubleArray> direction;
+  direction->SetName("direction");
+  direction->SetNumberOfComponents(3);
+  for (std::size_t i = 0; i < station_enu_.size(); ++i)
+  {
+    const Vector3& p = station_enu_[i];
+    points->InsertNextPoint(p.x(), p.y(), p.z());
+    const double h = data_.observers[i].heading * std::numbers::pi / 180;
+    direction->InsertNextTuple3(std::sin(h), std::cos(h), 0);
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  poly->GetPointData()->AddArray(direction);
+  vtkNew<vtkConeSource> cone;
+  cone->SetHeight(marker_ * 6);
+  cone->SetRadius(marker_ * 2.2);
+  cone->SetResolution(24);
+  cone->SetCenter(marker_ * 1.5, 0, 0); // the apex ahead of the station, the base around it
+  vtkNew<vtkGlyph3DMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->SetSourceConnection(cone->GetOutputPort());
+  mapper->SetOrientationArray("direction");
+  mapper->SetOrientationModeToDirection();
+  mapper->ScalingOff();
+  mapper->ScalarVisibilityOff();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  set_colour(actor->GetProperty(), palette::observer);
+  actor->PickableOff();
+  renderer_->AddActor(actor);
+
+  if (station_enu_.size() > 1)
+  {
+    vtkNew<vtkPolyData> path;
+    path->SetPoints(points);
+    vtkNew<vtkCellArray> line;
+    line->InsertNextCell(static_cast<int>(station_enu_.size()));
+    for (std::size_t i = 0; i < station_enu_.size(); ++i)
+    {
+      line->InsertCellPoint(static_cast<vtkIdType>(i));
+    }
+    path->SetLines(line);
+    auto path_actor = make_actor(path);
+    set_colour(path_actor->GetProperty(), palette::observer);
+    path_actor->GetProperty()->SetLineWidth(2);
+    path_actor->GetProperty()->SetOpacity(0.6);
+    path_actor->PickableOff();
+    renderer_->AddActor(path_actor);
+  }
+}
+
+void SceneView::build_references()
+{
+  if (reference_enu_.empty())
+  {
+    return;
+  }
+  vtkNew<vtkPoints> points;
+  for (const Vector3& p : reference_enu_)
+  {
+    points->InsertNextPoint(p.x(), p.y(), p.z());
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  vtkNew<vtkCubeSource> cube;
+  cube->SetXLength(marker_ * 2.6);
+  cube->SetYLength(marker_ * 2.6);
+  cube->SetZLength(marker_ * 2.6);
+  vtkNew<vtkGlyph3DMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->SetSourceConnection(cube->GetOutputPort());
+  mapper->ScalingOff();
+  mapper->ScalarVisibilityOff();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  set_colour(actor->GetProperty(), palette::reference);
+  actor->PickableOff();
+  renderer_->AddActor(actor);
+}
+
+void SceneView::build_targets()
+{
+  glyphs_ = data_.targets.size() <= kGlyphTargetLimit;
+
+  targets_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  targets_poly_->SetPoints(vtkNew<vtkPoints>());
+  vtkNew<vtkUnsignedCharArray> colours;
+  colours->SetName("colour");
+  colours->SetNumberOfComponents(3);
+  targets_poly_->GetPointData()->SetScalars(colours);
+  targets_actor_ = vtkSmartPointer<vtkActor>::New();
+  if (glyphs_)
+  {
+    vtkNew<vtkSphereSource> sphere;
+    sphere->SetRadius(marker_);
+    sphere->SetThetaResolution(20);
+    sphere->SetPhiResolution(14);
+    vtkNew<vtkGlyph3DMapper> mapper;
+    mapper->SetInputData(targets_poly_);
+    mapper->SetSourceConnection(sphere->GetOutputPort());
+    mapper->ScalingOff();
+    mapper->SetColorModeToDirectScalars();
+    mapper->SetScalarModeToUsePointData();
+    targets_actor_->SetMapper(mapper);
+  }
+  else
+  {
+    targets_poly_->SetVerts(vtkNew<vtkCellArray>());
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(targets_poly_);
+    mapper->SetColorModeToDirectScalars();
+    mapper->SetScalarModeToUsePointData();
+    targets_actor_->SetMapper(mapper);
+    targets_actor_->GetProperty()->SetPointSize(3);
+    targets_actor_->GetProperty()->LightingOff();
+  }
+  renderer_->AddActor(targets_actor_);
+
+  // The selection halo: larger translucent spheres around the selected targets.
+  halo_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  halo_poly_->SetPoints(vtkNew<vtkPoints>());
+  {
+    vtkNew<vtkSphereSource> sphere;
+    sphere->SetRadius(marker_ * 3.2);
+    sphere->SetThetaResolution(24);
+    sphere->SetPhiResolution(16);
+    vtkNew<vtkGlyph3DMapper> mapper;
+    mapper->SetInputData(halo_poly_);
+    mapper->SetSourceConnection(sphere->GetOutputPort());
+    mapper->ScalingOff();
+    mapper->ScalarVisibilityOff();
+    halo_actor_ = vtkSmartPointer<vtkActor>::New();
+    halo_actor_->SetMapper(mapper);
+    set_colour(halo_actor_->GetProperty(), palette::selected);
+    halo_actor_->GetProperty()->SetOpacity(0.35);
+    halo_actor_->PickableOff();
+    renderer_->AddActor(halo_actor_);
+  }
+
+  sight_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  sight_actor_ = make_actor(sight_poly_);
+  set_colour(sight_actor_->GetProperty(), palette::sight);
+  sight_actor_->GetProperty()->SetOpacity(0.45);
+  sight_actor_->GetProperty()->LightingOff();
+  sight_actor_->PickableOff();
+  renderer_->AddActor(sight_actor_);
+
+  ellipsoid_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  ellipsoid_actor_ = make_actor(ellipsoid_poly_);
+  auto* emapper = vtkPolyDataMapper::SafeDownCast(ellipsoid_actor_->GetMapper());
+  emapper->SetColorModeToDirectScalars();
+  emapper->SetScalarModeToUsePointData();
+  ellipsoid_actor_->GetProperty()->SetOpacity(0.35);
+  ellipsoid_actor_->GetProperty()->BackfaceCullingOn();
+  ellipsoid_actor_->PickableOff();
+  renderer_->AddActor(ellipsoid_actor_);
+
+  measure_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  measure_actor_ = make_actor(measure_poly_);
+  measure_actor_->GetProperty()->SetColor(1, 1, 1);
+  measure_actor_->GetProperty()->SetLineWidth(3);
+  measure_actor_->GetProperty()->LightingOff();
+  measure_actor_->PickableOff();
+  measure_actor_->VisibilityOff();
+  renderer_->AddActor(measure_actor_);
+
+  // Labels of targets and reference points, decluttered: a label that would overlap one of higher
+  // priority is not drawn (selected > reference > target).
+  label_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPointSetToLabelHierarchy> hierarchy;
+  hierarchy->SetInputData(label_poly_);
+  hierarchy->SetLabelArrayName("label");
+  hierarchy->SetPriorityArrayName("priority");
+  vtkNew<vtkTextProperty> text;
+  text->SetFontSize(14);
+  set_colour(text, palette::text);
+  text->SetBold(0);
+  text->SetShadow(0);
+  text->SetJustificationToLeft();
+  text->SetVerticalJustificationToBottom();
+  hierarchy->SetTextProperty(text);
+  vtkNew<vtkLabelPlacementMapper> placer;
+  placer->SetInputConnection(hierarchy->GetOutputPort());
+  placer->SetShapeToRoundedRect();
+  placer->SetStyleToFilled();
+  placer->SetBackgroundColor(0.03, 0.04, 0.06);
+  placer->SetBackgroundOpacity(0.6);
+  placer->SetMargin(3);
+  placer->PlaceAllLabelsOff(); // declutter: a label overlapping one of higher priority is left out
+  label_actor_ = vtkSmartPointer<vtkActor2D>::New();
+  label_actor_->SetMapper(placer);
+  label_actor_->PickableOff();
+  renderer_->AddActor2D(label_actor_);
+}
+
+Colour SceneView::target_colour(std::size_t i) const
+{
+  if (selected_[i] || data_.targets[i].state == TargetState::selected)
+  {
+    return palette::selected;
+  }
+  if (data_.targets[i].state == TargetState::calibrated && !target_raw_[i])
+  {
+    return palette::calibrated;
+  }
+  return palette::raw;
+}
+
+bool SceneView::shown_raw(std::size_t i) const
+{
+  return target_raw_.at(i);
+}
+
+Geodetic SceneView::shown_geodetic(std::size_t i) const
+{
+  const SceneTarget& t = data_.targets.at(i);
+  return target_raw_[i] && t.raw_position ? *t.raw_position : t.position;
+}
+
+void SceneView::set_selection(const std::vector<std::size_t>& targets)
+{
+  selected_.assign(data_.targets.size(), false);
+  selection_.clear();
+  for (const std::size_t i : targets)
+  {
+    if (i < data_.targets.size())
+    {
+      selected_[i] = true;
+      selection_.push_back(i);
+    }
+  }
+  refresh_targets();
+}
+
+void SceneView::set_measurement_line(std::optional<std::array<std::size_t, 2>> targets)
+{
+  if (!targets || (*targets)[0] >= data_.targets.size() || (*targets)[1] >= data_.targets.size())
+  {
+    measure_actor_->VisibilityOff();
+    return;
+  }
+  vtkNew<vtkPoints> points;
+  for (const std::size_t i : *targets)
+  {
+    const Vector3& p = target_enu_[i];
+    points->InsertNextPoint(p.x(), p.y(), p.z());
+  }
+  vtkNew<vtkCellArray> line;
+  const vtkIdType ids[2] = {0, 1};
+  line->InsertNextCell(2, ids);
+  measure_poly_->SetPoints(points);
+  measure_poly_->SetLines(line);
+  measure_poly_->Modified();
+  measure_actor_->VisibilityOn();
+}
+
+void SceneView::refresh_targets()
+{
+  const std::size_t n = data_.targets.size();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const SceneTarget& t = data_.targets[i];
+    target_raw_[i] = options_.raw && t.raw_position.has_value();
+    target_enu_[i] = frame_.enu(target_raw_[i] ? *t.raw_position : t.position);
+  }
+
+  // Points and colours.
+  vtkNew<vtkPoints> points;
+  points->SetNumberOfPoints(static_cast<vtkIdType>(n));
+  vtkNew<vtkUnsignedCharArray> colours;
+  colours->SetName("colour");
+  colours->SetNumberOfComponents(3);
+  colours->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const Vector3& p = target_enu_[i];
+    points->SetPoint(static_cast<vtkIdType>(i), p.x(), p.y(), p.z());
+    const auto c = bytes(target_colour(i));
+    colours->SetTypedTuple(static_cast<vtkIdType>(i), c.data());
+  }
+  targets_poly_->SetPoints(points);
+  targets_poly_->GetPointData()->SetScalars(colours);
+  if (!glyphs_)
+  {
+    vtkNew<vtkCellArray> verts;
+    verts->AllocateExact(static_cast<vtkIdType>(n), static_cast<vtkIdType>(n));
+    for (vtkIdType i = 0; i < static_cast<vtkIdType>(n); ++i)
+    {
+      verts->InsertNextCell(1, &i);
+    }
+    targets_poly_->SetVerts(verts);
+  }
+  targets_poly_->Modified();
+
+  vtkNew<vtkPoints> halo;
+  for (const std::size_t i : selection_)
+  {
+    halo->InsertNextPoint(target_enu_[i].x(), target_enu_[i].y(), target_enu_[i].z());
+  }
+  halo_poly_->SetPoints(halo);
+  halo_poly_->Modified();
+
+  // Lines of sight from each target's station.
+  {
+    vtkNew<vtkPoints> lp;
+    vtkNew<vtkCellArray> lines;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const std::size_t s = data_.targets[i].station;
+      if (s >= station_enu_.size() || (!glyphs_ && !selected_[i]))
+      {
+        continue; // above the glyph limit only the selected targets' lines: 1e5 long translucent
+                  // lines cost seconds a frame in software rendering
+      }
+      const vtkIdType a = lp->InsertNextPoint(station_enu_[s].x(), station_enu_[s].y(), station_enu_[s].z());
+      const vtkIdType b = lp->InsertNextPoint(target_enu_[i].x(), target_enu_[i].y(), target_enu_[i].z());
+      const vtkIdType ids[2] = {a, b};
+      lines->InsertNextCell(2, ids);
+    }
+    sight_poly_->SetPoints(lp);
+    sight_poly_->SetLines(lines);
+    sight_poly_->Modified();
+  }
+
+  // Ellipsoids: a unit sphere mapped through V diag(k sqrt(lambda)) for every target with a
+  // covariance (only the selected ones above the glyph limit), all in one polydata.
+  {
+    vtkNew<vtkSphereSource> unit;
+    unit->SetRadius(1);
+    unit->SetThetaResolution(24);
+    unit->SetPhiResolution(16);
+    unit->Update();
+    vtkPolyData* sphere = unit->GetOutput();
+    const vtkIdType np = sphere->GetNumberOfPoints();
+    const double k = options_.ellipsoid_scale == EllipsoidScale::p90 ? kP90Scale3d : 1.0;
+    vtkNew<vtkPoints> ep;
+    vtkNew<vtkFloatArray> normals;
+    normals->SetNumberOfComponents(3);
+    vtkNew<vtkUnsignedCharArray> ecol;
+    ecol->SetNumberOfComponents(3);
+    vtkNew<vtkCellArray> polys;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const auto& cov = data_.targets[i].covariance_enu;
+      if (!cov || !cov->allFinite() || (!glyphs_ && !selected_[i]))
+      {
+        continue;
+      }
+      const Eigen::SelfAdjointEigenSolver<Matrix3> eig(*cov);
+      const Vector3 axes = (eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() * k).cwiseMax(1e-4);
+      // A proper rotation: with a reflection the sphere's triangles turn inside out (black, culled).
+      Matrix3 rotation = eig.eigenvectors();
+      if (rotation.determinant() < 0)
+      {
+        rotation.col(0) *= -1;
+      }
+      const Matrix3 to_world = rotation * axes.asDiagonal();
+      const Matrix3 normal_map = rotation * axes.cwiseInverse().asDiagonal();
+      const vtkIdType base = ep->GetNumberOfPoints();
+      const auto c = bytes(target_colour(i));
+      for (vtkIdType j = 0; j < np; ++j)
+      {
+        double u[3];
+        sphere->GetPoint(j, u);
+        const Vector3 uv(u[0], u[1], u[2]);
+        const Vector3 p = target_enu_[i] + to_world * uv;
+        ep->InsertNextPoint(p.x(), p.y(), p.z());
+        const Vector3 nrm = (normal_map * uv).normalized();
+        normals->InsertNextTuple3(nrm.x(), nrm.y(), nrm.z());
+        ecol->InsertNextTypedTuple(c.data());
+      }
+      vtkCellArray* cells = sphere->GetPolys();
+      const vtkIdType* ids = nullptr;
+      vtkIdType count = 0;
+      for (cells->InitTraversal(); cells->GetNextCell(count, ids) != 0;)
+      {
+        polys->InsertNextCell(count);
+        for (vtkIdType m = 0; m < count; ++m)
+        {
+          polys->InsertCellPoint(base + ids[m]);
+        }
+      }
+    }
+    ellipsoid_poly_->SetPoints(ep);
+    ellipsoid_poly_->SetPolys(polys);
+    ellipsoid_poly_->GetPointData()->SetNormals(normals);
+    ellipsoid_poly_->GetPointData()->SetScalars(ecol);
+    ellipsoid_poly_->Modified();
+  }
+
+  // Labels: every target up to the label limit, the selected ones above it, the reference points.
+  {
+    vtkNew<vtkPoints> lp;
+    vtkNew<vtkStringArray> label;
+    label->SetName("label");
+    vtkNew<vtkIntArray> priority;
+    priority->SetName("priority");
+    const double offset = marker_ * 1.3;
+    auto add = [&](const Vector3& p, const std::string& text, int rank) {
+      lp->InsertNextPoint(p.x() + offset, p.y(), p.z() + offset);
+      label->InsertNextValue(text);
+      priority->InsertNextValue(rank);
+    };
+    for (std::size_t i = 0; i < reference_enu_.size(); ++i)
+    {
+      add(reference_enu_[i], data_.references[i].name, 5);
+    }
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (n <= kLabelTargetLimit || selected_[i])
+      {
+        add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1);
+      }
+    }
+    label_poly_->SetPoints(lp);
+    label_poly_->GetPointData()->AddArray(label);
+    label_poly_->GetPointData()->AddArray(priority);
+    label_poly_->Modified();
+  }
+  refresh_info();
+}
+
+} // namespace tnav::viz::detail

@@ -1,0 +1,134 @@
+// SceneView's camera (scene_view_parts.hpp): the view presets, display coordinates and picking.
+#include "scene_view_parts.hpp"
+
+#include <vtkAxesActor.h>
+#include <vtkCamera.h>
+#include <vtkMatrix4x4.h>
+#include <vtkRenderer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace tnav::viz::detail
+{
+
+void SceneView::apply_view(ViewPreset view)
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  camera->SetViewAngle(30);
+  const Vector3 centre(
+    0.5 * (bounds_[0] + bounds_[1]), 0.5 * (bounds_[2] + bounds_[3]), 0.5 * (bounds_[4] + bounds_[5]));
+  double b[6] = {bounds_[0], bounds_[1], bounds_[2], bounds_[3], std::min(bounds_[4], ground_), bounds_[5]};
+  if (view == ViewPreset::observer && station_enu_.empty())
+  {
+    view = ViewPreset::iso; // no observer to look from
+  }
+  options_.view = view;
+  axes_->SetVisibility(view != ViewPreset::observer); // they would stand in the observer's face
+  switch (view)
+  {
+  case ViewPreset::top:
+    camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+    camera->SetPosition(centre.x(), centre.y(), centre.z() + 1);
+    camera->SetViewUp(0, 1, 0);
+    break;
+  case ViewPreset::iso:
+    camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+    camera->SetPosition(centre.x() - 0.5, centre.y() - 0.75, centre.z() + 0.6);
+    camera->SetViewUp(0, 0, 1);
+    break;
+  case ViewPreset::side:
+    camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+    camera->SetPosition(centre.x(), centre.y() - 1, centre.z() + 0.12);
+    camera->SetViewUp(0, 0, 1);
+    break;
+  case ViewPreset::observer:
+  {
+    // Over the observer's shoulder: a little behind and above the first station, looking along
+    // its heading and slightly down, so the ground, the lines of sight and the targets show.
+    const double h = data_.observers.front().heading * std::numbers::pi / 180;
+    const double across = std::max(bounds_[1] - bounds_[0], bounds_[3] - bounds_[2]);
+    const Vector3 ahead(std::sin(h), std::cos(h), 0);
+    const Vector3 eye = station_enu_.front() - ahead * (across * 0.08) + Vector3(0, 0, across * 0.06);
+    const Vector3 look = station_enu_.front() + ahead * (across * 0.5);
+    camera->SetPosition(eye.x(), eye.y(), eye.z());
+    camera->SetFocalPoint(look.x(), look.y(), look.z());
+    camera->SetViewUp(0, 0, 1);
+    camera->SetViewAngle(55);
+    renderer_->ResetCameraClippingRange();
+    refresh_info();
+    return;
+  }
+  }
+  if (view == ViewPreset::top)
+  {
+    // Fit the horizontal extent exactly: the bounding sphere VTK fits would waste the corners.
+    const double aspect = static_cast<double>(size_.width) / std::max(1, size_.height);
+    const double half = 1.12 * std::max(0.5 * (b[3] - b[2]), 0.5 * (b[1] - b[0]) / aspect);
+    const double distance = half / std::tan(0.5 * camera->GetViewAngle() * std::numbers::pi / 180);
+    camera->SetPosition(centre.x(), centre.y(), b[5] + distance);
+    camera->SetFocalPoint(centre.x(), centre.y(), b[5]);
+  }
+  else
+  {
+    renderer_->ResetCamera(b);
+    camera->Zoom(1.15);
+  }
+  renderer_->ResetCameraClippingRange();
+  refresh_info();
+}
+
+std::optional<std::array<double, 2>> SceneView::display_of(const Vector3& enu) const
+{
+  const int* size = renderer_->GetSize();
+  const double aspect = size[1] > 0 ? static_cast<double>(size[0]) / size[1] : 1.0;
+  vtkMatrix4x4* m = renderer_->GetActiveCamera()->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  const double in[4] = {enu.x(), enu.y(), enu.z(), 1};
+  double out[4];
+  m->MultiplyPoint(in, out);
+  if (out[3] <= 0)
+  {
+    return std::nullopt;
+  }
+  const double* vp = renderer_->GetViewport();
+  const int* origin = renderer_->GetOrigin();
+  (void)vp;
+  return std::array<double, 2>{
+    origin[0] + (out[0] / out[3] + 1) * 0.5 * size[0], origin[1] + (out[1] / out[3] + 1) * 0.5 * size[1]};
+}
+
+std::optional<std::size_t> SceneView::pick_target(double x, double y, double radius) const
+{
+  const int* size = renderer_->GetSize();
+  const double aspect = size[1] > 0 ? static_cast<double>(size[0]) / size[1] : 1.0;
+  vtkMatrix4x4* m = renderer_->GetActiveCamera()->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  const int* origin = renderer_->GetOrigin();
+  std::optional<std::size_t> best;
+  double best_d2 = radius * radius;
+  double best_depth = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < target_enu_.size(); ++i)
+  {
+    const double in[4] = {target_enu_[i].x(), target_enu_[i].y(), target_enu_[i].z(), 1};
+    double out[4];
+    m->MultiplyPoint(in, out);
+    if (out[3] <= 0)
+    {
+      continue;
+    }
+    const double dx = origin[0] + (out[0] / out[3] + 1) * 0.5 * size[0] - x;
+    const double dy = origin[1] + (out[1] / out[3] + 1) * 0.5 * size[1] - y;
+    const double d2 = dx * dx + dy * dy;
+    const double depth = out[2] / out[3];
+    if (d2 < best_d2 - 1e-9 || (d2 <= best_d2 + 1e-9 && best && depth < best_depth))
+    {
+      best = i;
+      best_d2 = d2;
+      best_depth = depth;
+    }
+  }
+  return best;
+}
+
+} // namespace tnav::viz::detail

@@ -1,0 +1,443 @@
+// SceneView's overlays (scene_view_parts.hpp): the grid and its labels, the axes, the north arrow,
+// the scale bar, the info panel, the legend and the balloon.
+#include "scene_view_parts.hpp"
+
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkAxesActor.h>
+#include <vtkCamera.h>
+#include <vtkCaptionActor2D.h>
+#include <vtkCellArray.h>
+#include <vtkCoordinate.h>
+#include <vtkLabeledDataMapper.h>
+#include <vtkLegendBoxActor.h>
+#include <vtkMatrix4x4.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper2D.h>
+#include <vtkProperty.h>
+#include <vtkProperty2D.h>
+#include <vtkRegularPolygonSource.h>
+#include <vtkRenderer.h>
+#include <vtkStringArray.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace tnav::viz::detail
+{
+namespace
+{
+
+vtkSmartPointer<vtkTextActor> make_text(int font_size)
+{
+  auto t = vtkSmartPointer<vtkTextActor>::New();
+  vtkTextProperty* p = t->GetTextProperty();
+  p->SetFontSize(font_size);
+  set_colour(p, palette::text);
+  p->SetFontFamilyToArial();
+  return t;
+}
+
+void style_panel(vtkTextProperty* p)
+{
+  p->SetBackgroundColor(0.03, 0.04, 0.06);
+  p->SetBackgroundOpacity(0.72);
+  p->SetFrame(1);
+  p->SetFrameColor(0.35, 0.38, 0.44);
+  p->SetFrameWidth(1);
+}
+
+// A filled regular polygon (legend symbols).
+vtkSmartPointer<vtkPolyData> polygon_symbol(int sides, bool filled)
+{
+  vtkNew<vtkRegularPolygonSource> source;
+  source->SetNumberOfSides(sides);
+  source->SetRadius(0.5);
+  source->SetGeneratePolygon(filled);
+  source->SetGeneratePolyline(!filled);
+  source->Update();
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->DeepCopy(source->GetOutput());
+  return poly;
+}
+
+vtkSmartPointer<vtkPolyData> line_symbol()
+{
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->InsertNextPoint(-0.5, 0, 0);
+  points->InsertNextPoint(0.5, 0, 0);
+  vtkNew<vtkCellArray> lines;
+  const vtkIdType ids[2] = {0, 1};
+  lines->InsertNextCell(2, ids);
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  return poly;
+}
+
+} // namespace
+
+void SceneView::build_grid()
+{
+  const double s = grid_spacing_;
+  const double x0 = (std::floor(bounds_[0] / s) - 1) * s;
+  const double x1 = (std::ceil(bounds_[1] / s) + 1) * s;
+  const double y0 = (std::floor(bounds_[2] / s) - 1) * s;
+  const double y1 = (std::ceil(bounds_[3] / s) + 1) * s;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> lines;
+  auto line = [&](double ax, double ay, double bx, double by) {
+    const vtkIdType a = points->InsertNextPoint(ax, ay, ground_);
+    const vtkIdType c = points->InsertNextPoint(bx, by, ground_);
+    const vtkIdType ids[2] = {a, c};
+    lines->InsertNextCell(2, ids);
+  };
+  const int nx = static_cast<int>(std::lround((x1 - x0) / s));
+  const int ny = static_cast<int>(std::lround((y1 - y0) / s));
+  for (int i = 0; i <= nx; ++i)
+  {
+    line(x0 + i * s, y0, x0 + i * s, y1);
+  }
+  for (int j = 0; j <= ny; ++j)
+  {
+    line(x0, y0 + j * s, x1, y0 + j * s);
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  grid_actor_ = make_actor(poly);
+  set_colour(grid_actor_->GetProperty(), palette::grid);
+  grid_actor_->GetProperty()->SetOpacity(0.55);
+  grid_actor_->GetProperty()->LightingOff();
+  grid_actor_->PickableOff();
+  renderer_->AddActor(grid_actor_);
+
+  // Coordinate labels along the south and west edges, every line or every other one.
+  const int step_x = nx > 10 ? 2 : 1;
+  const int step_y = ny > 10 ? 2 : 1;
+  vtkNew<vtkPoints> label_points;
+  vtkNew<vtkStringArray> text;
+  text->SetName("text");
+  for (int i = 1; i < nx; i += step_x)
+  {
+    const double e = x0 + i * s;
+    label_points->InsertNextPoint(e, y0, ground_);
+    text->InsertNextValue(fmt::format("E {}{}", e < 0 ? "-" : "", format_distance(std::abs(e))));
+  }
+  for (int j = 1; j < ny; j += step_y)
+  {
+    const double n = y0 + j * s;
+    label_points->InsertNextPoint(x0, n, ground_);
+    text->InsertNextValue(fmt::format("N {}{}", n < 0 ? "-" : "", format_distance(std::abs(n))));
+  }
+  vtkNew<vtkPolyData> label_poly;
+  label_poly->SetPoints(label_points);
+  label_poly->GetPointData()->AddArray(text);
+  vtkNew<vtkLabeledDataMapper> mapper;
+  mapper->SetInputData(label_poly);
+  mapper->SetLabelModeToLabelFieldData();
+  mapper->SetFieldDataName("text");
+  vtkTextProperty* p = mapper->GetLabelTextProperty();
+  p->SetFontSize(12);
+  p->SetColor(0.62, 0.66, 0.72);
+  p->SetBold(0);
+  p->SetItalic(0);
+  p->SetShadow(0);
+  p->SetJustificationToCentered();
+  p->SetVerticalJustificationToTop();
+  grid_labels_ = vtkSmartPointer<vtkActor2D>::New();
+  grid_labels_->SetMapper(mapper);
+  grid_labels_->PickableOff();
+  renderer_->AddActor2D(grid_labels_);
+}
+
+void SceneView::build_axes()
+{
+  axes_ = vtkSmartPointer<vtkAxesActor>::New();
+  axes_->SetTotalLength(grid_spacing_, grid_spacing_, grid_spacing_);
+  axes_->SetXAxisLabelText("E");
+  axes_->SetYAxisLabelText("N");
+  axes_->SetZAxisLabelText("U");
+  axes_->SetShaftTypeToLine();
+  axes_->SetNormalizedTipLength(0.12, 0.12, 0.12);
+  axes_->SetNormalizedShaftLength(0.88, 0.88, 0.88);
+  axes_->SetConeRadius(0.25);
+  for (vtkCaptionActor2D* caption :
+    {axes_->GetXAxisCaptionActor2D(), axes_->GetYAxisCaptionActor2D(), axes_->GetZAxisCaptionActor2D()})
+  {
+    vtkTextProperty* p = caption->GetCaptionTextProperty();
+    p->SetFontSize(16);
+    p->SetBold(1);
+    p->SetItalic(0);
+    p->SetShadow(0);
+    set_colour(p, palette::text);
+    caption->GetTextActor()->SetTextScaleModeToNone();
+  }
+  vtkNew<vtkMatrix4x4> at_ground;
+  at_ground->SetElement(2, 3, ground_);
+  axes_->SetUserMatrix(at_ground);
+  axes_->PickableOff();
+  renderer_->AddActor(axes_);
+}
+
+void SceneView::build_overlays()
+{
+  // North arrow: a 2D arrow turned with the projection of the north axis (top right).
+  north_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPolyDataMapper2D> north_mapper;
+  north_mapper->SetInputData(north_poly_);
+  north_actor_ = vtkSmartPointer<vtkActor2D>::New();
+  north_actor_->SetMapper(north_mapper);
+  north_actor_->GetProperty()->SetColor(palette::text.r, palette::text.g, palette::text.b);
+  renderer_->AddActor2D(north_actor_);
+  north_text_ = make_text(18);
+  north_text_->GetTextProperty()->SetBold(1);
+  north_text_->GetTextProperty()->SetJustificationToCentered();
+  north_text_->GetTextProperty()->SetVerticalJustificationToCentered();
+  north_text_->SetInput("N");
+  renderer_->AddActor2D(north_text_);
+
+  // Scale bar (bottom left), its length a round number of metres at the view's centre.
+  scale_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPolyDataMapper2D> scale_mapper;
+  scale_mapper->SetInputData(scale_poly_);
+  scale_actor_ = vtkSmartPointer<vtkActor2D>::New();
+  scale_actor_->SetMapper(scale_mapper);
+  scale_actor_->GetProperty()->SetColor(palette::text.r, palette::text.g, palette::text.b);
+  scale_actor_->GetProperty()->SetLineWidth(2);
+  renderer_->AddActor2D(scale_actor_);
+  scale_text_ = make_text(14);
+  scale_text_->GetTextProperty()->SetJustificationToCentered();
+  renderer_->AddActor2D(scale_text_);
+
+  info_ = make_text(16);
+  info_->GetTextProperty()->SetVerticalJustificationToTop();
+  info_->GetTextProperty()->SetLineSpacing(1.15);
+  style_panel(info_->GetTextProperty());
+  info_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  info_->GetPositionCoordinate()->SetValue(0.012, 0.982);
+  renderer_->AddActor2D(info_);
+
+  balloon_ = make_text(14);
+  style_panel(balloon_->GetTextProperty());
+  balloon_->GetTextProperty()->SetFrameColor(palette::selected.r, palette::selected.g, palette::selected.b);
+  balloon_->GetTextProperty()->SetVerticalJustificationToBottom();
+  balloon_->VisibilityOff();
+  renderer_->AddActor2D(balloon_);
+}
+
+void SceneView::build_legend()
+{
+  struct Entry
+  {
+    vtkSmartPointer<vtkPolyData> symbol;
+    std::string text;
+    Colour colour;
+  };
+  std::vector<Entry> entries;
+  const bool any_calibrated = std::any_of(data_.targets.begin(), data_.targets.end(),
+    [](const SceneTarget& t) { return t.state == TargetState::calibrated; });
+  const bool any_covariance = std::any_of(
+    data_.targets.begin(), data_.targets.end(), [](const SceneTarget& t) { return t.covariance_enu.has_value(); });
+  if (!data_.observers.empty())
+  {
+    entries.push_back({polygon_symbol(3, true), "observer (heading)", palette::observer});
+  }
+  if (!data_.references.empty())
+  {
+    entries.push_back({polygon_symbol(4, true), "reference point", palette::reference});
+  }
+  entries.push_back({polygon_symbol(24, true), "target, raw", palette::raw});
+  if (any_calibrated)
+  {
+    entries.push_back({polygon_symbol(24, true), "target, calibrated", palette::calibrated});
+  }
+  entries.push_back({polygon_symbol(24, true), "target, selected", palette::selected});
+  if (!data_.targets.empty() && !data_.observers.empty())
+  {
+    entries.push_back({line_symbol(), "line of sight", palette::sight});
+  }
+  if (any_covariance)
+  {
+    entries.push_back({polygon_symbol(24, false),
+      options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma",
+      palette::raw});
+  }
+  if (!data_.tracks.empty())
+  {
+    entries.push_back({line_symbol(), "track (violet early, yellow late)", Colour{0.129, 0.569, 0.549}});
+  }
+  legend_ = vtkSmartPointer<vtkLegendBoxActor>::New();
+  legend_->SetNumberOfEntries(static_cast<int>(entries.size()));
+  for (std::size_t i = 0; i < entries.size(); ++i)
+  {
+    double c[3] = {entries[i].colour.r, entries[i].colour.g, entries[i].colour.b};
+    legend_->SetEntry(static_cast<int>(i), entries[i].symbol, entries[i].text.c_str(), c);
+  }
+  legend_->UseBackgroundOn();
+  legend_->SetBackgroundColor(0.03, 0.04, 0.06);
+  legend_->SetBackgroundOpacity(0.72);
+  legend_->BorderOn();
+  legend_->GetProperty()->SetColor(0.35, 0.38, 0.44);
+  legend_->ScalarVisibilityOff();
+  legend_->GetEntryTextProperty()->SetFontSize(14);
+  legend_->GetEntryTextProperty()->SetBold(0);
+  legend_->GetEntryTextProperty()->SetItalic(0);
+  legend_->GetEntryTextProperty()->SetShadow(0);
+  set_colour(legend_->GetEntryTextProperty(), palette::text);
+  // Fixed pixel size: about 21 px per entry and 260 px wide, at the lower right.
+  const double w = std::min(0.4, 260.0 / size_.width);
+  const double h = std::min(0.6, 21.0 * static_cast<double>(entries.size()) / size_.height);
+  legend_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  legend_->GetPositionCoordinate()->SetValue(0.99 - w, 0.015);
+  legend_->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
+  legend_->GetPosition2Coordinate()->SetValue(w, h);
+  legend_->PickableOff();
+  renderer_->AddActor2D(legend_);
+}
+
+void SceneView::set_balloon(std::optional<std::size_t> target, const std::string& text)
+{
+  balloon_target_ = target;
+  balloon_->SetInput(text.c_str());
+  balloon_->SetVisibility(target.has_value() && target < data_.targets.size());
+}
+
+std::string SceneView::info_text() const
+{
+  std::size_t calibrated = 0;
+  for (std::size_t i = 0; i < data_.targets.size(); ++i)
+  {
+    calibrated += data_.targets[i].state == TargetState::calibrated && !target_raw_[i] ? 1 : 0;
+  }
+  const Geodetic o = frame_.origin();
+  std::string counts = fmt::format("{} target{} ({} calibrated, {} raw)", data_.targets.size(),
+    data_.targets.size() == 1 ? "" : "s", calibrated, data_.targets.size() - calibrated);
+  counts += fmt::format(", {} reference point{}, {} station{}", data_.references.size(),
+    data_.references.size() == 1 ? "" : "s", data_.observers.size(), data_.observers.size() == 1 ? "" : "s");
+  if (!data_.tracks.empty())
+  {
+    counts += fmt::format(", {} track{}", data_.tracks.size(), data_.tracks.size() == 1 ? "" : "s");
+  }
+  return fmt::format("session  {}\n{}\ncalibration  {}{}\nENU origin  {:.7f}°{} {:.7f}°{} h {:.2f} m\ngrid {}   "
+                     "view {}{}",
+    data_.session.empty() ? "(unnamed)" : data_.session, counts, data_.calibration,
+    options_.raw ? " (showing raw positions)" : "", std::abs(o.lat), o.lat < 0 ? "S" : "N", std::abs(o.lon),
+    o.lon < 0 ? "W" : "E", o.h, format_distance(grid_spacing_), to_string(options_.view),
+    data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)"
+    : data_.targets.size() > kLabelTargetLimit ? "   (labels: selected targets)"
+                                               : "");
+}
+
+void SceneView::refresh_info()
+{
+  info_->SetInput(info_text().c_str());
+}
+
+void SceneView::update_screen_overlays()
+{
+  const int* size = renderer_->GetSize();
+  const double w = size[0];
+  const double h = size[1];
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  double fp[3];
+  camera->GetFocalPoint(fp);
+  const Vector3 focal(fp[0], fp[1], fp[2]);
+
+  // North arrow.
+  {
+    const double cx = w - 60;
+    const double cy = h - 70;
+    double angle = std::numbers::pi / 2;
+    const auto a = display_of(focal);
+    const auto b = display_of(focal + Vector3(0, grid_spacing_, 0));
+    if (a && b && std::hypot((*b)[0] - (*a)[0], (*b)[1] - (*a)[1]) > 1e-3)
+    {
+      angle = std::atan2((*b)[1] - (*a)[1], (*b)[0] - (*a)[0]);
+    }
+    const double ux = std::cos(angle);
+    const double uy = std::sin(angle);
+    const double vx = -uy;
+    const double vy = ux;
+    const double len = 30;
+    vtkNew<vtkPoints> p;
+    p->InsertNextPoint(cx + ux * len, cy + uy * len, 0);                            // tip
+    p->InsertNextPoint(cx - ux * len * 0.6 + vx * 12, cy - uy * len * 0.6 + vy * 12, 0); // left
+    p->InsertNextPoint(cx - ux * len * 0.25, cy - uy * len * 0.25, 0);                  // notch
+    p->InsertNextPoint(cx - ux * len * 0.6 - vx * 12, cy - uy * len * 0.6 - vy * 12, 0); // right
+    vtkNew<vtkCellArray> poly;
+    const vtkIdType left[3] = {0, 1, 2};
+    const vtkIdType right[3] = {0, 2, 3};
+    poly->InsertNextCell(3, left);
+    poly->InsertNextCell(3, right);
+    north_poly_->SetPoints(p);
+    north_poly_->SetPolys(poly);
+    north_poly_->Modified();
+    north_text_->SetDisplayPosition(
+      static_cast<int>(std::lround(cx + ux * (len + 14))), static_cast<int>(std::lround(cy + uy * (len + 14))));
+  }
+
+  // Scale bar: pixels per metre along the screen's horizontal at the focal point.
+  {
+    double dop[3];
+    double up[3];
+    camera->GetDirectionOfProjection(dop);
+    camera->GetViewUp(up);
+    const Vector3 right = Vector3(dop[0], dop[1], dop[2]).cross(Vector3(up[0], up[1], up[2])).normalized();
+    const auto a = display_of(focal);
+    const auto b = display_of(focal + right * grid_spacing_);
+    scale_bar_metres_ = 0;
+    vtkNew<vtkPoints> p;
+    vtkNew<vtkCellArray> lines;
+    if (a && b)
+    {
+      const double px_per_m = std::hypot((*b)[0] - (*a)[0], (*b)[1] - (*a)[1]) / grid_spacing_;
+      if (px_per_m > 0 && std::isfinite(px_per_m))
+      {
+        scale_bar_metres_ = nice_floor(200 / px_per_m);
+        const double len = scale_bar_metres_ * px_per_m;
+        const double x0 = 24;
+        const double y0 = 30;
+        auto seg = [&](double ax, double ay, double bx, double by) {
+          const vtkIdType i0 = p->InsertNextPoint(ax, ay, 0);
+          const vtkIdType i1 = p->InsertNextPoint(bx, by, 0);
+          const vtkIdType ids[2] = {i0, i1};
+          lines->InsertNextCell(2, ids);
+        };
+        seg(x0, y0, x0 + len, y0);
+        seg(x0, y0 - 6, x0, y0 + 6);
+        seg(x0 + len, y0 - 6, x0 + len, y0 + 6);
+        seg(x0 + len / 2, y0 - 3, x0 + len / 2, y0 + 3);
+        scale_text_->SetInput(format_distance(scale_bar_metres_).c_str());
+        scale_text_->SetDisplayPosition(static_cast<int>(std::lround(x0 + len / 2)), static_cast<int>(y0 + 8));
+      }
+    }
+    scale_poly_->SetPoints(p);
+    scale_poly_->SetLines(lines);
+    scale_poly_->Modified();
+    scale_text_->SetVisibility(scale_bar_metres_ > 0);
+  }
+
+  // Balloon next to its target.
+  if (balloon_target_ && *balloon_target_ < target_enu_.size())
+  {
+    const auto d = display_of(target_enu_[*balloon_target_]);
+    balloon_->SetVisibility(d.has_value());
+    if (d)
+    {
+      const int x = static_cast<int>(std::lround(std::clamp((*d)[0] + 18, 4.0, std::max(4.0, w - 380))));
+      const int y = static_cast<int>(std::lround(std::clamp((*d)[1] + 18, 4.0, std::max(4.0, h - 190))));
+      balloon_->SetDisplayPosition(x, y);
+    }
+  }
+}
+
+} // namespace tnav::viz::detail
