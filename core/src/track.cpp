@@ -1,4 +1,5 @@
 #include <tnav/core/error.hpp>
+#include <tnav/core/paper.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/time.hpp>
 #include <tnav/core/track.hpp>
@@ -94,11 +95,11 @@ SensorModel random_part(SensorModel m)
 SensorModel TrackOptions::paper_as_random()
 {
   SensorModel m;
-  m.east.sigma = 0.2;
-  m.north.sigma = 0.2;
-  m.heading.sigma = 0.2;
-  m.pitch.sigma = 0.1;
-  m.range.proportional.sigma = 0.0015;
+  m.east.sigma = paper::position_error_m;
+  m.north.sigma = paper::position_error_m;
+  m.heading.sigma = paper::heading_error_deg;
+  m.pitch.sigma = paper::pitch_error_deg;
+  m.range.proportional.sigma = paper::range_scale_error;
   return m;
 }
 

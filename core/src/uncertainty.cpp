@@ -1,5 +1,7 @@
 #include <tnav/core/uncertainty.hpp>
 
+#include <tnav/core/paper.hpp>
+
 #include <GeographicLib/Math.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -324,11 +326,11 @@ void check_radius_arguments(std::span<const double> variances, double probabilit
 SensorModel SensorModel::paper()
 {
   SensorModel m;
-  m.east.bias = 0.2;
-  m.north.bias = 0.2;
-  m.heading.bias = 0.2;
-  m.pitch.bias = 0.1;
-  m.range.proportional.bias = 0.0015;
+  m.east.bias = paper::position_error_m;
+  m.north.bias = paper::position_error_m;
+  m.heading.bias = paper::heading_error_deg;
+  m.pitch.bias = paper::pitch_error_deg;
+  m.range.proportional.bias = paper::range_scale_error;
   return m;
 }
 

@@ -1,5 +1,6 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/nmea.hpp>
+#include <tnav/core/paper.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/simulation/nmea_simulation.hpp>
 
@@ -149,7 +150,7 @@ NmeaSimulation simulate_nmea_log(const NmeaSimulationOptions& options)
   };
 
   NmeaSimulation sim;
-  sim.reference = ReferencePoint{"REF1", frame.geodetic(scene.at("REF1")), 0.05};
+  sim.reference = ReferencePoint{"REF1", frame.geodetic(scene.at("REF1")), paper::reference_sigma_m};
   std::string& out = sim.log;
   const auto emit = [&](const std::string& body) { out += nmea_sentence(body) + "\r\n"; };
   out += "# tnav simulated survey: GNSS/INS near 45 N 126 E and a TruPulse laser (tnav simulate-log)\r\n";
@@ -162,7 +163,8 @@ NmeaSimulation simulate_nmea_log(const NmeaSimulationOptions& options)
     const std::string time = hms(abs_time);
     if (k % 10 == 0)
     {
-      const Vector3 gnss_enu = Vector3(0.2, 0.2, 0) + 0.02 * Vector3(z(rng), z(rng), z(rng));
+      const Vector3 gnss_enu =
+        Vector3(paper::position_error_m, paper::position_error_m, 0) + 0.02 * Vector3(z(rng), z(rng), z(rng));
       const Geodetic fix = frame.geodetic(gnss_enu);
       const std::string gga = fmt::format("GPGGA,{},{},{},4,14,0.8,{:.3f},M,{:.3f},M,1.0,0001", time,
         dm(fix.lat, true), dm(fix.lon, false), fix.h - kGeoid, kGeoid);
@@ -191,9 +193,9 @@ NmeaSimulation simulate_nmea_log(const NmeaSimulationOptions& options)
     const double true_pitch = Math::atan2d(look.z(), std::hypot(look.x(), look.y()));
     if (!outage(k))
     {
-      double heading = true_heading + 0.2 + 0.05 * z(rng);
+      double heading = true_heading + paper::heading_error_deg + 0.05 * z(rng);
       heading = std::fmod(heading + 360, 360);
-      const double pitch = true_pitch + 0.1 + 0.05 * z(rng);
+      const double pitch = true_pitch + paper::pitch_error_deg + 0.05 * z(rng);
       const double roll = 0.3 + 0.05 * z(rng);
       const std::string pashr =
         fmt::format("PASHR,{},{:06.2f},T,{:+.2f},{:+.2f},+0.00,0.100,0.100,0.200,2,1", time, heading, roll, pitch);
@@ -233,9 +235,11 @@ NmeaSimulation simulate_nmea_log(const NmeaSimulationOptions& options)
     }
     const Vector3 target = target_at(shot.name, t);
     const double range = target.norm();
-    const double azimuth = std::fmod(Math::atan2d(target.x(), target.y()) + 0.2 + 0.3 * z(rng) + 360, 360);
-    const double inclination = Math::atan2d(target.z(), std::hypot(target.x(), target.y())) + 0.1 + 0.1 * z(rng);
-    const double slope = range * (1 + 0.0015 * z(rng));
+    const double azimuth =
+      std::fmod(Math::atan2d(target.x(), target.y()) + paper::heading_error_deg + 0.3 * z(rng) + 360, 360);
+    const double inclination =
+      Math::atan2d(target.z(), std::hypot(target.x(), target.y())) + paper::pitch_error_deg + 0.1 * z(rng);
+    const double slope = range * (1 + paper::range_scale_error * z(rng));
     const double horizontal = slope * Math::cosd(inclination);
     const double unit = shot.feet ? 0.3048 : 1.0;
     const char* u = shot.feet ? "F" : "M";

@@ -3,6 +3,7 @@
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/paper.hpp>
 #include <tnav/core/batch.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/random.hpp>
@@ -25,13 +26,14 @@ namespace
 {
 
 constexpr double kPi = std::numbers::pi;
-const Geodetic kObserver{45, 126, 200};
-constexpr double kReferenceElevation = 1;  // deg
-constexpr double kReferenceSigma = 0.05;   // m per axis
-constexpr double kPositionError = 0.2;     // m north and east
-constexpr double kRangeScaleError = 0.0015;
-constexpr double kHeadingError = 0.2; // deg
-constexpr double kPitchError = 0.1;   // deg
+const Geodetic kObserver = paper::observer;
+constexpr double kReferenceElevation = 1;                     // deg
+constexpr double kReferenceSigma = paper::reference_sigma_m;  // m per axis
+constexpr double kPositionError = paper::position_error_m;    // m north and east
+constexpr double kRangeScaleError = paper::range_scale_error;
+constexpr double kHeadingError = paper::heading_error_deg;    // deg
+constexpr double kPitchError = paper::pitch_error_deg;        // deg
+constexpr double kAttitudePeriod = paper::attitude_error_period_s; // s, of the varying errors
 
 // Which errors a condition switches on.
 struct Errors
@@ -51,12 +53,12 @@ Attitude sway(double t)
 
 double heading_error(const Errors& e, double t)
 {
-  return !e.attitude ? 0.0 : e.varying ? kHeadingError * std::sin(2 * kPi * t / 50) : kHeadingError;
+  return !e.attitude ? 0.0 : e.varying ? kHeadingError * std::sin(2 * kPi * t / kAttitudePeriod) : kHeadingError;
 }
 
 double pitch_error(const Errors& e, double t)
 {
-  return !e.attitude ? 0.0 : e.varying ? kPitchError * std::sin(2 * kPi * t / 50) : kPitchError;
+  return !e.attitude ? 0.0 : e.varying ? kPitchError * std::sin(2 * kPi * t / kAttitudePeriod) : kPitchError;
 }
 
 // What the unit reports for a shot whose true geometry from the true observer is `truth`.
@@ -178,8 +180,8 @@ PaperSimulation simulate_paper(const PaperSimulationOptions& options)
     row.time = t;
     row.true_heading_static = kHeadingError;
     row.true_pitch_static = kPitchError;
-    row.true_heading_varying = kHeadingError * std::sin(2 * kPi * t / 50);
-    row.true_pitch_varying = kPitchError * std::sin(2 * kPi * t / 50);
+    row.true_heading_varying = kHeadingError * std::sin(2 * kPi * t / kAttitudePeriod);
+    row.true_pitch_varying = kPitchError * std::sin(2 * kPi * t / kAttitudePeriod);
     for (std::size_t c = 0; c < 6; ++c)
     {
       const double dh = heading_error(fig4[c], t);

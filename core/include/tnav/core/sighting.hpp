@@ -3,6 +3,7 @@
 /// What a laser shot was aimed at and the points whose positions are known: the domain types that
 /// the CSV and NMEA readers produce and every library passes around.
 
+#include <tnav/core/paper.hpp>
 #include <tnav/core/types.hpp>
 
 #include <cstddef>
@@ -38,7 +39,7 @@ struct ReferencePoint
   Geodetic position;
   /// 1-sigma error of the known position (metres); the paper's 0.05 m when the file has no
   /// `sigma` column.
-  double sigma = 0.05;
+  double sigma = paper::reference_sigma_m;
 };
 
 } // namespace tnav

@@ -20,6 +20,7 @@
 /// - Corrupt lines: a GGA with a bad checksum, a PASHR cut short by the line, a GSV (not read),
 ///   line noise.
 
+#include <tnav/core/paper.hpp>
 #include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 
@@ -33,8 +34,8 @@ namespace tnav
 struct NmeaSimulationOptions
 {
   std::uint64_t seed = 1;
-  Geodetic observer{45.0, 126.0, 200.0}; ///< the true observer position
-  double start = 1797242400.0;           ///< 2026-12-14T10:00:00Z, seconds since 1970
+  Geodetic observer = paper::observer; ///< the true observer position
+  double start = 1797242400.0;         ///< 2026-12-14T10:00:00Z, seconds since 1970
 };
 
 /// The truth of one simulated shot, in the order the shots appear in the log.
