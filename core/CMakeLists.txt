@@ -9,6 +9,7 @@ add_library(tnav_core
   src/inverse.cpp
   src/io/csv.cpp
   src/io/nmea.cpp
+  src/io/nmea_fields.cpp
   src/pairs.cpp
   src/parse.cpp
   src/positioning.cpp
