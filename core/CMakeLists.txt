@@ -2,7 +2,9 @@ add_library(tnav_core
   src/batch.cpp
   src/batch_scalar.cpp
   src/batch_simd.cpp
+  src/bias_track.cpp
   src/calibrate.cpp
+  src/calibrate_geometry.cpp
   src/calibration.cpp
   src/geodesy.cpp
   src/grid.cpp

@@ -4,6 +4,8 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
 
+#include "calibrate_geometry.hpp"
+
 #include <GeographicLib/Math.hpp>
 
 #include <Eigen/Dense>
@@ -16,13 +18,12 @@
 
 namespace tnav
 {
+
+using namespace calibrate_detail;
+
 namespace
 {
 
-constexpr double kDeg = std::numbers::pi / 180;
-// The resolution floor of the observations (see build_system).
-constexpr double kResolutionDeg = 0.001;
-constexpr double kResolutionM = 0.001;
 // Baarda's critical value for alpha = 0.001, two-sided.
 constexpr double kWCritical = 3.29;
 
@@ -39,55 +40,6 @@ enum Param : int
 };
 constexpr const char* kParamNames[kParams] = {
   "heading_bias_deg", "pitch_bias_deg", "range_scale", "offset_east_m", "offset_north_m", "offset_up_m"};
-
-// One sighting in its own observer's ENU frame.
-struct Geometry
-{
-  Vector3 reference_enu; // known reference from the measured observer
-  const ReferenceSighting* sighting = nullptr;
-};
-
-std::vector<Geometry> geometry_of(std::span<const ReferenceSighting> sightings)
-{
-  std::vector<Geometry> g;
-  g.reserve(sightings.size());
-  for (const ReferenceSighting& s : sightings)
-  {
-    validate(s.observation);
-    const Vector3 v = LocalFrame(s.observation.observer).enu(s.reference);
-    if (v.norm() < 1e-3)
-    {
-      throw ParseError(fmt::format("sighting of '{}'{}: the reference point is where the observer is (expected a "
-                                   "reference at a distance)",
-        s.name, s.line ? fmt::format(" (line {})", s.line) : ""));
-    }
-    g.push_back({v, &s});
-  }
-  return g;
-}
-
-// 1-sigma of the heading, pitch (radians) and range (metres) observations of one sighting: the
-// random sensor errors, the reference point's error and the observer position errors that are not
-// estimated, seen from the reference's distance.
-Eigen::Vector3d observation_sigmas(const Geometry& g, const SensorModel& m, const Unknowns& u)
-{
-  const Vector3& v = g.reference_enu;
-  const double h = std::hypot(v.x(), v.y());
-  const double s = v.norm();
-  const double ref2 = g.sighting->reference_sigma * g.sighting->reference_sigma;
-  const double pos_h2 = 0.5 * ((u.offset ? m.east.sigma * m.east.sigma : m.east.variance()) +
-                               (u.offset ? m.north.sigma * m.north.sigma : m.north.variance()));
-  const double pos_u2 = u.offset_up ? m.up.sigma * m.up.sigma : m.up.variance();
-  const double range_sys2 = u.scale ? 0.0 : m.range.constant.bias * m.range.constant.bias +
-                                              std::pow(m.range.proportional.bias * s, 2);
-  const double range_rand2 = m.range.constant.sigma * m.range.constant.sigma + std::pow(m.range.proportional.sigma * s, 2);
-  // The same resolution floor as the full model's (see build_system).
-  const double floor_rad2 = std::pow(kResolutionDeg * kDeg, 2);
-  const double sigma_h = std::sqrt(std::pow(m.heading.sigma * kDeg, 2) + (ref2 + pos_h2) / std::max(h * h, 1e-12) + floor_rad2);
-  const double sigma_p = std::sqrt(std::pow(m.pitch.sigma * kDeg, 2) + (ref2 + pos_u2 + pos_h2 * std::pow(v.z() / s, 2)) / (s * s) + floor_rad2);
-  const double sigma_d = std::sqrt(range_rand2 + range_sys2 + ref2 + pos_h2 + kResolutionM * kResolutionM);
-  return {sigma_h, sigma_p, sigma_d};
-}
 
 // Residuals (measured - predicted) and the Jacobian of the predicted heading, pitch, range with
 // respect to all parameters, at parameters `x`.
@@ -150,11 +102,6 @@ double chi_square_99(int k)
   const double z = 2.3263478740408408; // standard normal 99 % quantile
   const double a = 2.0 / (9.0 * k);
   return k * std::pow(1 - a + z * std::sqrt(a), 3);
-}
-
-std::string sighting_label(const ReferenceSighting& s)
-{
-  return s.line ? fmt::format("{} (line {})", s.name, s.line) : s.name;
 }
 
 // Checks what the geometry can determine before any estimation, with messages a surveyor can act
@@ -729,97 +676,6 @@ SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& 
   replace(m.north, "offset_north_m", 1);
   replace(m.up, "offset_up_m", 1);
   return m;
-}
-
-std::vector<BiasEstimate> track_bias(
-  std::span<const ReferenceSighting> sightings, const SensorModel& model, const BiasTrackOptions& options)
-{
-  const std::vector<Geometry> g = geometry_of(sightings);
-  const Unknowns none;
-  // Two independent scalar random walks (heading, pitch), so each is its own 1-state filter.
-  struct Step
-  {
-    double time, x_pred[2], p_pred[2], x[2], p[2];
-  };
-  std::vector<Step> steps(g.size());
-  double x[2] = {0, 0};
-  double p[2] = {options.initial_sigma_deg * options.initial_sigma_deg, options.initial_sigma_deg * options.initial_sigma_deg};
-  double last_time = g.empty() ? 0 : g.front().sighting->observation.time;
-  for (std::size_t i = 0; i < g.size(); ++i)
-  {
-    const Observation& o = g[i].sighting->observation;
-    if (o.time < last_time)
-    {
-      throw ParseError(fmt::format("sighting {}: reference sightings must be in time order for tracking",
-        sighting_label(*g[i].sighting)));
-    }
-    const double dt = o.time - last_time;
-    last_time = o.time;
-    const Vector3& v = g[i].reference_enu;
-    const double z[2] = {GeographicLib::Math::AngDiff(GeographicLib::Math::atan2d(v.x(), v.y()), o.attitude.heading),
-      o.attitude.pitch - GeographicLib::Math::atan2d(v.z(), std::hypot(v.x(), v.y()))};
-    // Each sighting measures the bias with the errors of the closed form: random attitude noise,
-    // the reference point's error and the observer position error seen from the reference.
-    const Eigen::Vector3d sig = observation_sigmas(g[i], model, none);
-    const double r[2] = {std::pow(sig[0] / kDeg, 2), std::pow(sig[1] / kDeg, 2)};
-    Step& s = steps[i];
-    s.time = o.time;
-    for (int k = 0; k < 2; ++k)
-    {
-      s.x_pred[k] = x[k];
-      s.p_pred[k] = p[k] + options.process_noise_deg2_per_s * dt;
-      const double gain = s.p_pred[k] / (s.p_pred[k] + r[k]);
-      x[k] = s.x_pred[k] + gain * (z[k] - s.x_pred[k]);
-      p[k] = (1 - gain) * s.p_pred[k];
-      s.x[k] = x[k];
-      s.p[k] = p[k];
-    }
-  }
-  if (options.smooth)
-  {
-    for (std::size_t i = steps.size(); i-- > 1;)
-    {
-      for (int k = 0; k < 2; ++k)
-      {
-        Step& s = steps[i - 1];
-        const Step& next = steps[i];
-        const double c = s.p[k] / next.p_pred[k];
-        s.x[k] += c * (next.x[k] - next.x_pred[k]);
-        s.p[k] += c * c * (next.p[k] - next.p_pred[k]);
-      }
-    }
-  }
-  std::vector<BiasEstimate> out;
-  out.reserve(steps.size());
-  for (const Step& s : steps)
-  {
-    out.push_back({s.time, s.x[0], s.x[1], std::sqrt(s.p[0]), std::sqrt(s.p[1])});
-  }
-  return out;
-}
-
-Calibration bias_at(std::span<const BiasEstimate> track, double time)
-{
-  Calibration c;
-  if (track.empty())
-  {
-    return c;
-  }
-  const auto after = std::lower_bound(
-    track.begin(), track.end(), time, [](const BiasEstimate& e, double t) { return e.time < t; });
-  if (after == track.begin() || after == track.end())
-  {
-    const BiasEstimate& e = after == track.begin() ? track.front() : track.back();
-    c.heading_bias = e.heading_bias_deg;
-    c.pitch_bias = e.pitch_bias_deg;
-    return c;
-  }
-  const BiasEstimate& b = *after;
-  const BiasEstimate& a = *(after - 1);
-  const double f = b.time > a.time ? (time - a.time) / (b.time - a.time) : 1.0;
-  c.heading_bias = a.heading_bias_deg + f * (b.heading_bias_deg - a.heading_bias_deg);
-  c.pitch_bias = a.pitch_bias_deg + f * (b.pitch_bias_deg - a.pitch_bias_deg);
-  return c;
 }
 
 } // namespace tnav
