@@ -2,13 +2,16 @@ add_library(tnav_core
   src/batch.cpp
   src/batch_scalar.cpp
   src/batch_simd.cpp
+  src/bias_track.cpp
   src/calibrate.cpp
+  src/calibrate_geometry.cpp
   src/calibration.cpp
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp
   src/io/csv.cpp
   src/io/nmea.cpp
+  src/io/nmea_fields.cpp
   src/pairs.cpp
   src/parse.cpp
   src/positioning.cpp
