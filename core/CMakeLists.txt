@@ -25,9 +25,6 @@ add_library(tnav_core
 )
 add_library(tnav::core ALIAS tnav_core)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Transitional forwarding headers at the readers' old paths (tnav/core/csv.hpp, nmea.hpp), for
-# branches being merged; see the headers. Remove with core/compat/ once nothing includes them.
-target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compat)
 # foreach_target.h re-includes HWY_TARGET_INCLUDE ("batch_simd.cpp") from the include path.
 target_include_directories(tnav_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tnav_core
