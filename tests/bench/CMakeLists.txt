@@ -33,3 +33,11 @@ target_link_libraries(tnav_bench_scene PRIVATE tnav::options tnav::viz_internal 
 vtk_module_autoinit(TARGETS tnav_bench_scene MODULES ${VTK_LIBRARIES})
 add_test(NAME bench.scene_smoke COMMAND tnav_bench_scene --max=1000)
 set_tests_properties(bench.scene_smoke PROPERTIES LABELS "bench;viz" ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;TNAV_OFFSCREEN=egl")
+
+# One shot stored as the survey shell stores it, in a session of 1e2 and of N observations
+# (docs/developer-guide.md, "Performance"). The smoke run uses a small N and must print the ratio.
+add_executable(tnav_bench_survey survey_bench.cpp)
+target_link_libraries(tnav_bench_survey PRIVATE tnav::options tnav::storage benchmark::benchmark)
+add_test(NAME bench.survey_smoke COMMAND tnav_bench_survey --benchmark_min_time=0.01 --n=2000)
+set_tests_properties(bench.survey_smoke PROPERTIES LABELS bench
+  PASS_REGULAR_EXPRESSION "BM_SurveyShot +[0-9.]+ +[0-9.]+ +ratio [0-9.]+")
