@@ -1,8 +1,10 @@
 find_package(SQLite3 3.35 REQUIRED)
 
 add_library(tnav_storage
+  src/derive.cpp
   src/export.cpp
   src/geometry.cpp
+  src/import.cpp
   src/project.cpp
   src/schema.cpp
   src/sqlite.cpp

@@ -1,0 +1,345 @@
+#include "derive.hpp"
+
+#include "project_impl.hpp"
+
+#include <tnav/core/batch.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/positioning.hpp>
+#include <tnav/core/shot.hpp>
+#include <tnav/core/uncertainty.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace tnav::storage
+{
+
+using detail::bind_point;
+using detail::Figures;
+using detail::kObservationColumns;
+using detail::position_all;
+using detail::read_observation;
+using detail::read_reported;
+using detail::reported_column_list;
+using detail::Statement;
+
+namespace detail
+{
+namespace
+{
+
+// The figures of each target under `model`: the covariance kernel, then the batch figures, on
+// `threads` threads (0: every hardware thread).
+void compute_figures(
+  std::span<const Observation> corrected, std::span<Figures> figures, const SensorModel& model, unsigned threads = 0)
+{
+  const std::size_t n = corrected.size();
+  if (n == 0)
+  {
+    return;
+  }
+  const BatchOptions batch{.threads = threads};
+  // Columns: heading, pitch, range in; the six covariance entries; the three figures.
+  std::vector<double> col(12 * n);
+  const auto column = [&](std::size_t k) { return std::span(col.data() + k * n, n); };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    col[i] = corrected[i].attitude.heading;
+    col[n + i] = corrected[i].attitude.pitch;
+    col[2 * n + i] = corrected[i].range;
+  }
+  ObservationColumns in;
+  in.heading = column(0);
+  in.pitch = column(1);
+  in.range = column(2);
+  const CovarianceColumns cov{column(3), column(4), column(5), column(6), column(7), column(8)};
+  target_covariance(in, model, cov, batch);
+  const FigureColumns out{column(9), column(10), column(11)};
+  accuracy_figures(cov, out, batch);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    figures[i] = {out.ce90[i], out.le90[i], out.sep50[i]};
+  }
+}
+
+bool reported_anything(const ShotSigma& r)
+{
+  return std::isfinite(r.east) || std::isfinite(r.north) || std::isfinite(r.up) || std::isfinite(r.heading) ||
+         std::isfinite(r.pitch);
+}
+
+// The figures of the shots whose stream reported 1-sigmas, each under its own model (core
+// `shot_model`: the session's, with those in place of its random parts), one at a time.
+void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
+  const SessionModels& models, bool calibrated, std::span<Figures> figures)
+{
+  for (std::size_t i = 0; i < reported.size() && i < corrected.size(); ++i)
+  {
+    if (reported_anything(reported[i]))
+    {
+      figures[i] = shot_figures({corrected[i], shot_model(models, reported[i], calibrated)});
+    }
+  }
+}
+
+} // namespace
+
+void position_all(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
+  const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes, std::vector<Figures>& figures)
+{
+  fixes.resize(corrected.size());
+  locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
+  figures.assign(corrected.size(), Figures{});
+  compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated));
+  apply_reported(corrected, reported, models, calibrated, figures);
+}
+
+TargetChunks::TargetChunks(std::span<const Sighting> sightings, const SessionModels& models,
+  std::span<const ShotSigma> reported, bool uncertainty)
+  : sightings_(sightings)
+  , models_(models)
+  , calibrated_(shot_is_calibrated(models, false))
+  , model_(shot_model(models, ShotSigma{}, calibrated_))
+  , reported_(reported)
+  , uncertainty_(uncertainty)
+  , chunks_((sightings.size() + kChunk - 1) / kChunk)
+  , chunk_(std::make_unique<Chunk[]>(chunks_))
+  , worker_([this] {
+    while (claim())
+    {
+    }
+  })
+{
+}
+
+void TargetChunks::await(std::size_t i)
+{
+  Chunk& chunk = chunk_[i / kChunk];
+  while (chunk.state.load(std::memory_order_acquire) == kPending)
+  {
+    if (!claim())
+    {
+      chunk.state.wait(kPending, std::memory_order_acquire);
+    }
+  }
+  if (chunk.state.load(std::memory_order_acquire) == kFailed)
+  {
+    std::rethrow_exception(chunk.error);
+  }
+}
+
+bool TargetChunks::claim()
+{
+  const std::size_t c = next_.fetch_add(1);
+  if (c >= chunks_)
+  {
+    return false;
+  }
+  const std::size_t begin = c * kChunk;
+  const std::size_t m = std::min(kChunk, sightings_.size() - begin);
+  Chunk& chunk = chunk_[c];
+  int state = kDone;
+  try
+  {
+    std::vector<Observation> in(m);
+    for (std::size_t k = 0; k < m; ++k)
+    {
+      const Observation& raw = sightings_[begin + k].observation;
+      in[k] = corrected_observation(models_, raw, calibrated_);
+    }
+    chunk.fixes.resize(m);
+    locate(in, std::span(chunk.fixes), BatchOptions{.threads = 1});
+    chunk.figures.resize(m);
+    if (uncertainty_)
+    {
+      compute_figures(in, chunk.figures, model_, 1);
+      if (begin < reported_.size())
+      {
+        apply_reported(
+          in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), models_, calibrated_, chunk.figures);
+      }
+    }
+  }
+  catch (...)
+  {
+    chunk.error = std::current_exception();
+    state = kFailed;
+  }
+  chunk.state.store(state, std::memory_order_release);
+  chunk.state.notify_all();
+  return true;
+}
+
+} // namespace detail
+
+std::int64_t Project::Impl::recompute(std::int64_t session)
+{
+  const auto cal = active(session);
+  const SessionModels models = session_models(session, cal);
+  const bool calibrated = shot_is_calibrated(models, false);
+  const LocalFrame frame(session_origin(session));
+  const bool with_reported = schema >= 4;
+  Statement read = db.prepare(fmt::format(
+    "SELECT id, {}{} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns,
+    with_reported ? ", " + reported_column_list() : std::string()));
+  read.bind(1, session);
+  std::vector<std::int64_t> ids;
+  std::vector<Observation> obs;
+  std::vector<ShotSigma> reported;
+  while (read.step())
+  {
+    ids.push_back(read.column_int(0));
+    obs.push_back(corrected_observation(models, read_observation(read, 1), calibrated));
+    if (with_reported)
+    {
+      reported.push_back(read_reported(read, 9));
+    }
+  }
+  std::vector<TargetFix> fixes;
+  std::vector<Figures> figures;
+  position_all(obs, reported, models, calibrated, fixes, figures);
+  // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
+  const bool with_figures = schema >= 2;
+  Statement update = db.prepare(with_figures
+                                  ? "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                    "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
+                                    "WHERE observation_id = ?"
+                                  : "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                    "calibrated = ?, calibration_id = ? WHERE observation_id = ?");
+  for (std::size_t i = 0; i < ids.size(); ++i)
+  {
+    const TargetFix& f = fixes[i];
+    const Vector3 enu = frame.enu_from_ecef(f.ecef);
+    bind_point(update, 1, f.geodetic);
+    update.bind(2, f.geodetic.lat).bind(3, f.geodetic.lon).bind(4, f.geodetic.h);
+    update.bind(5, enu.x()).bind(6, enu.y()).bind(7, enu.z());
+    update.bind(8, cal ? 1 : 0);
+    if (cal)
+    {
+      update.bind(9, cal->first);
+    }
+    else
+    {
+      update.bind_null(9);
+    }
+    if (with_figures)
+    {
+      update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep50);
+    }
+    update.bind(with_figures ? 13 : 10, ids[i]);
+    update.run();
+  }
+  detail::touch_contents(db, "targets");
+  return static_cast<std::int64_t>(ids.size());
+}
+
+std::vector<TargetRow> Project::Impl::target_rows(
+  std::string_view where, std::optional<std::int64_t> key, bool raw) const
+{
+  const Impl& p = *this;
+  const std::string uncertainty = p.schema >= 2 ? "t.ce90, t.le90, t.sep" : "NULL, NULL, NULL";
+  const bool with_reported = p.schema >= 4;
+  std::string reported_columns;
+  if (with_reported)
+  {
+    for (const std::string_view column : detail::kReportedSigmaColumns)
+    {
+      reported_columns += fmt::format(", o.{}", column);
+    }
+  }
+  Statement s = db.prepare(fmt::format(
+    "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
+    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{} "
+    "FROM targets t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
+    uncertainty, reported_columns, where));
+  if (key)
+  {
+    s.bind(1, *key);
+  }
+  // What holds for each session's shots (core shot.hpp), read once a session.
+  struct SessionState
+  {
+    SessionModels models;
+    LocalFrame frame;
+  };
+  std::map<std::int64_t, SessionState> states;
+  std::vector<TargetRow> out;
+  while (s.step())
+  {
+    TargetRow t;
+    t.fid = s.column_int(0);
+    t.observation_id = s.column_int(1);
+    t.name = s.column_text(2);
+    t.session = s.column_text(3);
+    t.position = {s.column_double(4), s.column_double(5), s.column_double(6)};
+    t.enu = Vector3(s.column_double(7), s.column_double(8), s.column_double(9));
+    t.ce90 = s.column_optional_double(10);
+    t.le90 = s.column_optional_double(11);
+    t.sep = s.column_optional_double(12);
+    t.calibrated = s.column_int(13) != 0;
+    t.calibration_id = s.column_optional_int(14);
+    t.session_id = s.column_int(15);
+    t.observation = read_observation(s, 16);
+    t.time = t.observation.time;
+    if (with_reported)
+    {
+      t.reported = read_reported(s, 24);
+    }
+    auto state = states.find(t.session_id);
+    if (state == states.end())
+    {
+      state = states
+                .emplace(t.session_id,
+                  SessionState{p.session_models(t.session_id, p.active(t.session_id)),
+                    LocalFrame(p.session_origin(t.session_id))})
+                .first;
+    }
+    if (raw)
+    {
+      t.calibrated = false;
+      t.calibration_id.reset();
+    }
+    t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated);
+    out.push_back(std::move(t));
+  }
+  if (raw)
+  {
+    // Through the batch path, as import and recompute position them, a session at a time.
+    for (const auto& [sid, state] : states)
+    {
+      std::vector<std::size_t> rows;
+      std::vector<Observation> obs;
+      std::vector<ShotSigma> reported;
+      for (std::size_t i = 0; i < out.size(); ++i)
+      {
+        if (out[i].session_id == sid)
+        {
+          rows.push_back(i);
+          obs.push_back(out[i].shot.corrected);
+          reported.push_back(out[i].reported);
+        }
+      }
+      std::vector<TargetFix> fixes;
+      std::vector<Figures> figures;
+      position_all(obs, reported, state.models, false, fixes, figures);
+      for (std::size_t k = 0; k < rows.size(); ++k)
+      {
+        TargetRow& t = out[rows[k]];
+        t.position = fixes[k].geodetic;
+        t.enu = state.frame.enu_from_ecef(fixes[k].ecef);
+        if (t.ce90)
+        {
+          t.ce90 = figures[k].ce90;
+          t.le90 = figures[k].le90;
+          t.sep = figures[k].sep50;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+} // namespace tnav::storage

@@ -1,0 +1,573 @@
+// Project::import and its stages, in the order it runs them:
+//
+//   validate_import      the input alone: session name, sigmas, finite values (no file access)
+//   import_session       the session, found or created (its frame at the first observer position)
+//   TargetChunks         derive: the targets and figures (core shot.hpp), on a worker thread from here on
+//   check_names          reference points against the session's; names of targets and references
+//   find_duplicates      observations already in the session or earlier in the input
+//   write_import         the reference points, observations, observer positions and targets
+//
+// all in one transaction: on any error nothing is written.
+
+#include "derive.hpp"
+#include "project_impl.hpp"
+
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/nmea.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace tnav::storage
+{
+
+using detail::BatchInsert;
+using detail::bind_point;
+using detail::Connection;
+using detail::Figures;
+using detail::kObservationColumns;
+using detail::read_observation;
+using detail::reported_column_list;
+using detail::Statement;
+using detail::TargetChunks;
+using detail::Transaction;
+
+namespace detail
+{
+
+/// What validate_import accepted: the input and the names its messages use.
+struct ImportInput
+{
+  std::span<const Sighting> sightings;
+  std::span<const ReferencePoint> references;
+  const ImportOptions& options;
+  std::string source;     ///< the observations' source, or "(observations)"
+  std::string ref_source; ///< the reference points' source, or "(references)"
+};
+
+/// The session an import writes to, and what holds for its shots.
+struct ImportSession
+{
+  std::int64_t id = 0;
+  bool created = false;
+  std::optional<ActiveCalibration> calibration;
+  SessionModels models;
+  Geodetic origin;
+  int schema = 0;
+};
+
+} // namespace detail
+
+using detail::ImportInput;
+using detail::ImportSession;
+
+namespace
+{
+
+// What makes two observations the same: kind, name and the eight measured values.
+struct ObservationKey
+{
+  std::string_view kind;
+  std::string_view name;
+  std::array<double, 8> values{};
+
+  friend bool operator==(const ObservationKey&, const ObservationKey&) = default;
+};
+
+ObservationKey key_of(std::string_view kind, std::string_view name, const Observation& o)
+{
+  return {kind, name,
+    {o.time, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch, o.attitude.roll,
+      o.range}};
+}
+
+// A 64-bit hash of a key; keys that are equal (0 and -0 included) hash alike.
+std::uint64_t fingerprint(const ObservationKey& k) noexcept
+{
+  // The splitmix64 finalizer: every input bit reaches every output bit.
+  const auto mix = [](std::uint64_t x) {
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  };
+  std::uint64_t h = mix(std::hash<std::string_view>{}(k.name) ^ (std::hash<std::string_view>{}(k.kind) << 1));
+  for (const double v : k.values)
+  {
+    h = mix(h ^ std::bit_cast<std::uint64_t>(v == 0 ? 0.0 : v));
+  }
+  return h;
+}
+
+// Stage 1, validate: what can be checked without the file.
+ImportInput validate_import(
+  std::span<const Sighting> sightings, std::span<const ReferencePoint> references, const ImportOptions& options)
+{
+  ImportInput in{sightings, references, options,
+    options.source.empty() ? std::string("(observations)") : options.source,
+    options.references_source.empty() ? std::string("(references)") : options.references_source};
+  if (options.session.empty())
+  {
+    throw UsageError("the session name is empty (expected a name for the session)");
+  }
+  if (sightings.empty() && references.empty())
+  {
+    throw ParseError(fmt::format("{}: no observations (expected at least one row after the header)", in.source));
+  }
+  if (!options.reported.empty() && options.reported.size() != sightings.size())
+  {
+    throw std::invalid_argument(fmt::format("Project::import: {} reported sigmas for {} sightings (expected none or "
+                                            "one per sighting)",
+      options.reported.size(), sightings.size()));
+  }
+  for (std::size_t i = 0; i < options.reported.size(); ++i)
+  {
+    const ShotSigma& r = options.reported[i];
+    for (const double v : {r.east, r.north, r.up, r.heading, r.pitch})
+    {
+      if (v < 0 || std::isinf(v))
+      {
+        throw ParseError(fmt::format("{}:{}: a reported 1-sigma of {} (expected a finite value >= 0, or none)",
+          in.source, sightings[i].line, v));
+      }
+    }
+  }
+  for (const Sighting& s : sightings)
+  {
+    try
+    {
+      validate(s.observation);
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", in.source, s.line, e.what()));
+    }
+  }
+  return in;
+}
+
+// Stage 4, names: reference points already in the session must be identical; a name is a
+// target's or a reference point's, never both; a reference sighting does not use a target's name.
+// Returns the reference points to add.
+std::vector<const ReferencePoint*> check_names(const Connection& db, const ImportSession& session, const ImportInput& in)
+{
+  const std::string& session_name = in.options.session;
+  std::set<std::string> reference_names;
+  {
+    Statement s = db.prepare("SELECT name FROM reference_points WHERE session_id = ?");
+    s.bind(1, session.id);
+    while (s.step())
+    {
+      reference_names.insert(s.column_text(0));
+    }
+  }
+  std::vector<const ReferencePoint*> added;
+  {
+    Statement existing = db.prepare("SELECT lat, lon, h, sigma_m FROM reference_points WHERE session_id = ? AND name = ?");
+    std::map<std::string_view, const ReferencePoint*> earlier; // this input's, by name
+    for (const ReferencePoint& r : in.references)
+    {
+      std::optional<std::array<double, 4>> known;
+      if (const auto it = earlier.find(r.name); it != earlier.end())
+      {
+        const ReferencePoint& e = *it->second;
+        known = std::array{e.position.lat, e.position.lon, e.position.h, e.sigma};
+      }
+      else
+      {
+        existing.bind(1, session.id).bind(2, r.name);
+        if (existing.step())
+        {
+          known = std::array{existing.column_double(0), existing.column_double(1), existing.column_double(2),
+            existing.column_double(3)};
+        }
+        existing.reset();
+      }
+      if (known)
+      {
+        if (*known != std::array{r.position.lat, r.position.lon, r.position.h, r.sigma})
+        {
+          throw ParseError(fmt::format("{}: reference point '{}' is already in session '{}' at another position "
+                                       "(expected the same lat, lon, h and sigma, or a new name)",
+            in.ref_source, r.name, session_name));
+        }
+        continue;
+      }
+      earlier.emplace(r.name, &r);
+      reference_names.insert(r.name);
+      added.push_back(&r);
+    }
+  }
+
+  for (const Sighting& s : in.sightings)
+  {
+    if (s.kind == SightingKind::target && reference_names.contains(s.name))
+    {
+      throw ParseError(fmt::format("{}:{}: column name: '{}' is the name of a reference point of session '{}' "
+                                   "(expected a target name that no reference point uses)",
+        in.source, s.line, s.name, session_name));
+    }
+  }
+  // The session's and this input's target names, read only when a reference is sighted.
+  if (std::ranges::any_of(in.sightings, [](const Sighting& s) { return s.kind == SightingKind::reference; }))
+  {
+    std::set<std::string, std::less<>> target_names;
+    Statement names = db.prepare("SELECT DISTINCT name FROM observations WHERE session_id = ? AND kind = 'target'");
+    names.bind(1, session.id);
+    while (names.step())
+    {
+      target_names.insert(names.column_text(0));
+    }
+    for (const Sighting& s : in.sightings)
+    {
+      if (s.kind == SightingKind::target)
+      {
+        target_names.insert(s.name);
+      }
+    }
+    for (const Sighting& s : in.sightings)
+    {
+      if (s.kind == SightingKind::reference && target_names.contains(s.name))
+      {
+        throw ParseError(fmt::format("{}:{}: column name: reference sighting '{}' uses the name of a target of "
+                                     "session '{}' (expected a reference point name that no target uses)",
+          in.source, s.line, s.name, session_name));
+      }
+    }
+  }
+  return added;
+}
+
+// Stage 5, duplicates: the same kind, name and measured values as an observation already in the
+// session or earlier in this input. The error names the first sighting (in input order) that
+// repeats one, and the first observation it repeats (the session's before the input's).
+void find_duplicates(const Connection& db, const ImportSession& session, const ImportInput& in)
+{
+  // The session's observations, then this input's, in that order: an observation repeats the
+  // first one before it with the same key. Sorting the keys' hashes finds them without a hash
+  // table of every key.
+  struct Earlier
+  {
+    std::string kind;
+    std::string name;
+    Observation observation;
+    std::size_t source = 0; // an index into `sources`
+    std::int64_t line = 0;
+  };
+  const std::span<const Sighting> sightings = in.sightings;
+  std::vector<std::string> sources{in.source};
+  std::map<std::string, std::size_t> source_index{{in.source, 0}};
+  std::vector<Earlier> earlier;
+  Statement s = db.prepare(
+    fmt::format("SELECT kind, name, {}, source, line FROM observations WHERE session_id = ?", kObservationColumns));
+  s.bind(1, session.id);
+  while (s.step())
+  {
+    const auto [it, fresh] = source_index.emplace(s.column_text(10), sources.size());
+    if (fresh)
+    {
+      sources.push_back(it->first);
+    }
+    earlier.push_back({s.column_text(0), s.column_text(1), read_observation(s, 2), it->second, s.column_int(11)});
+  }
+  const std::size_t m = earlier.size();
+  const auto key_at = [&](std::size_t i) {
+    if (i < m)
+    {
+      return key_of(earlier[i].kind, earlier[i].name, earlier[i].observation);
+    }
+    const Sighting& sg = sightings[i - m];
+    return key_of(to_string(sg.kind), sg.name, sg.observation);
+  };
+  std::vector<std::pair<std::uint64_t, std::size_t>> order(m + sightings.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+  {
+    order[i] = {fingerprint(key_at(i)), i};
+  }
+  std::sort(order.begin(), order.end());
+  // The first sighting of this input that repeats an observation, and the first it repeats.
+  std::optional<std::pair<std::size_t, std::size_t>> repeat;
+  for (std::size_t a = 0; a < order.size();)
+  {
+    std::size_t b = a + 1;
+    while (b < order.size() && order[b].first == order[a].first)
+    {
+      ++b;
+    }
+    for (std::size_t j = a + 1; j < b; ++j)
+    {
+      if (order[j].second < m)
+      {
+        continue; // the session's own repeats (imported with --allow-duplicates)
+      }
+      for (std::size_t k = a; k < j; ++k)
+      {
+        if (key_at(order[k].second) == key_at(order[j].second))
+        {
+          if (!repeat || order[j].second < repeat->first)
+          {
+            repeat = {order[j].second, order[k].second};
+          }
+          break;
+        }
+      }
+    }
+    a = b;
+  }
+  if (repeat)
+  {
+    const Sighting& sg = sightings[repeat->first - m];
+    const std::size_t first = repeat->second;
+    throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
+                                 "(expected each observation once; --allow-duplicates imports it anyway)",
+      in.source, sg.line, sg.name, format_time_iso8601(sg.observation.time),
+      first < m ? sources[earlier[first].source] : in.source,
+      first < m ? earlier[first].line : static_cast<std::int64_t>(sightings[first - m].line), in.options.session));
+  }
+}
+
+// Stage 6, write: the new reference points, the observations and their observer positions, then
+// the targets as the worker finishes them, and the layers' extents grown by the rows added.
+ImportResult write_import(Connection& db, const ImportSession& session, const ImportInput& in,
+  std::span<const ReferencePoint* const> new_references, TargetChunks& derived)
+{
+  const std::span<const Sighting> sightings = in.sightings;
+  const ImportOptions& options = in.options;
+  ImportResult result;
+  result.session_id = session.id;
+  result.created_session = session.created;
+  detail::Bounds target_bounds;
+  detail::Bounds observer_bounds;
+  detail::Bounds reference_bounds;
+  {
+    Statement insert = db.prepare("INSERT INTO reference_points (geom, session_id, name, session, lat, lon, h, sigma_m) "
+                                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+    for (const ReferencePoint* r : new_references)
+    {
+      reference_bounds.add(r->position.lon, r->position.lat);
+      bind_point(insert, 1, r->position);
+      insert.bind(2, session.id).bind(3, r->name).bind(4, options.session);
+      insert.bind(5, r->position.lat).bind(6, r->position.lon).bind(7, r->position.h).bind(8, r->sigma);
+      insert.run();
+      ++result.references;
+    }
+  }
+
+  // Observations take explicit ids (this transaction holds the write lock) so that the observer
+  // positions and targets can refer to them without reading each one back. Rows go in 32 to a
+  // statement (BatchInsert). Text outlives each batch: the sightings, `times` and `source`.
+  const bool with_reported = session.schema >= 4;
+  const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
+  BatchInsert obs(db,
+    with_reported ? fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
+                                "pitch, roll, range, source, line, {})",
+                      reported_column_list())
+                  : std::string("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
+                                "pitch, roll, range, source, line)"),
+    with_reported ? 19 : 14, sightings.size());
+  BatchInsert observer(db,
+    "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
+    "pitch)",
+    11, sightings.size());
+  std::vector<std::string> times(sightings.size());
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Sighting& s = sightings[i];
+    const Observation& o = s.observation;
+    const auto id = first_id + static_cast<std::int64_t>(i);
+    times[i] = format_time_iso8601(o.time);
+    obs.bind(1, id).bind(2, session.id).bind_static(3, to_string(s.kind)).bind_static(4, s.name).bind(5, o.time);
+    obs.bind(6, o.observer.lat).bind(7, o.observer.lon).bind(8, o.observer.h);
+    obs.bind(9, o.attitude.heading).bind(10, o.attitude.pitch).bind(11, o.attitude.roll).bind(12, o.range);
+    obs.bind_static(13, in.source).bind(14, static_cast<std::int64_t>(s.line));
+    if (with_reported)
+    {
+      const ShotSigma r = i < options.reported.size() ? options.reported[i] : ShotSigma{};
+      const auto bind_sigma = [&obs](int column, double v) {
+        if (std::isfinite(v))
+        {
+          obs.bind(column, v);
+        }
+        else
+        {
+          obs.bind_null(column);
+        }
+      };
+      bind_sigma(15, r.east);
+      bind_sigma(16, r.north);
+      bind_sigma(17, r.up);
+      bind_sigma(18, r.heading);
+      bind_sigma(19, r.pitch);
+    }
+    obs.next();
+
+    observer_bounds.add(o.observer.lon, o.observer.lat);
+    bind_point(observer, 1, o.observer);
+    observer.bind(2, session.id).bind(3, id).bind_static(4, options.session).bind_static(5, s.name);
+    observer.bind_static(6, times[i]);
+    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
+    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
+    observer.next();
+    ++result.observations;
+  }
+
+  // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
+  const bool with_figures = session.schema >= 2;
+  const LocalFrame frame(session.origin);
+  const auto& cal = session.calibration;
+  const auto target_count = static_cast<std::size_t>(std::count_if(
+    sightings.begin(), sightings.end(), [](const Sighting& s) { return s.kind == SightingKind::target; }));
+  BatchInsert target(db,
+    with_figures ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                   "calibrated, calibration_id, ce90, le90, sep)"
+                 : "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                   "calibrated, calibration_id)",
+    with_figures ? 17 : 14, target_count);
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Sighting& s = sightings[i];
+    if (s.kind == SightingKind::target)
+    {
+      derived.await(i);
+      const TargetFix& f = derived.fix(i);
+      const Vector3 enu = frame.enu_from_ecef(f.ecef);
+      target_bounds.add(f.geodetic.lon, f.geodetic.lat);
+      bind_point(target, 1, f.geodetic);
+      target.bind(2, session.id).bind(3, first_id + static_cast<std::int64_t>(i)).bind_static(4, s.name);
+      target.bind_static(5, options.session).bind_static(6, times[i]);
+      target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
+      target.bind(10, enu.x()).bind(11, enu.y()).bind(12, enu.z());
+      target.bind(13, cal ? 1 : 0);
+      if (cal)
+      {
+        target.bind(14, cal->first);
+      }
+      else
+      {
+        target.bind_null(14);
+      }
+      if (with_figures && options.uncertainty)
+      {
+        const Figures& figures = derived.figures(i);
+        target.bind(15, figures.ce90).bind(16, figures.le90).bind(17, figures.sep50);
+      }
+      else if (with_figures)
+      {
+        target.bind_null(15).bind_null(16).bind_null(17);
+      }
+      target.next();
+      ++result.targets;
+    }
+  }
+  // The layers' extents grow by the rows added (no scan of the tables).
+  detail::touch_contents_added(db, "targets", target_bounds);
+  detail::touch_contents_added(db, "observer_positions", observer_bounds);
+  detail::touch_contents_added(db, "reference_points", reference_bounds);
+  detail::touch_contents(db, "observations");
+  detail::touch_contents(db, "sessions");
+  return result;
+}
+
+} // namespace
+
+// Stage 2, session: found by name (its stored model must be the one given, if any), or created with
+// its frame at the first observer position (the first reference point's when there is none). A
+// session made by reference points alone moves its frame to the first observer position it gets.
+ImportSession Project::Impl::import_session(const ImportInput& in)
+{
+  const std::span<const Sighting> sightings = in.sightings;
+  const ImportOptions& options = in.options;
+  ImportSession session;
+  session.schema = schema;
+  Statement find = db.prepare("SELECT id FROM sessions WHERE name = ?");
+  find.bind(1, options.session);
+  if (find.step())
+  {
+    session.id = find.column_int(0);
+    if (options.sensor_model &&
+        detail::sensor_values(*options.sensor_model) != detail::sensor_values(session_model(session.id)))
+    {
+      throw UsageError(fmt::format("{}: session '{}' was imported with another sensor model (expected the same "
+                                   "sensor options as before, or none to use the session's; `tnav sessions --json` "
+                                   "shows it)",
+        where(), options.session));
+    }
+    if (!sightings.empty())
+    {
+      Statement any = db.prepare("SELECT 1 FROM observations WHERE session_id = ? LIMIT 1");
+      any.bind(1, session.id);
+      if (!any.step())
+      {
+        const Geodetic& origin = sightings.front().observation.observer;
+        db.prepare("UPDATE sessions SET origin_lat = ?, origin_lon = ?, origin_h = ? WHERE id = ?")
+          .bind(1, origin.lat)
+          .bind(2, origin.lon)
+          .bind(3, origin.h)
+          .bind(4, session.id)
+          .run();
+      }
+    }
+  }
+  else
+  {
+    const Geodetic origin = !sightings.empty() ? sightings.front().observation.observer : in.references.front().position;
+    if (schema >= 3)
+    {
+      Statement insert = db.prepare(fmt::format("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h, {}) "
+                                                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        detail::sensor_column_list()));
+      insert.bind(1, options.session).bind(2, origin.lat).bind(3, origin.lon).bind(4, origin.h);
+      const auto values = detail::sensor_values(options.sensor_model.value_or(SensorModel::paper()));
+      for (std::size_t i = 0; i < values.size(); ++i)
+      {
+        insert.bind(5 + static_cast<int>(i), values[i]);
+      }
+      insert.run();
+    }
+    else
+    {
+      db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
+        .bind(1, options.session)
+        .bind(2, origin.lat)
+        .bind(3, origin.lon)
+        .bind(4, origin.h)
+        .run();
+    }
+    session.id = db.last_insert_rowid();
+    session.created = true;
+  }
+  session.calibration = active(session.id);
+  session.models = session_models(session.id, session.calibration);
+  session.origin = session_origin(session.id);
+  return session;
+}
+
+ImportResult Project::import(
+  std::span<const Sighting> sightings, std::span<const ReferencePoint> references, const ImportOptions& options)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  const ImportInput in = validate_import(sightings, references, options);
+  Transaction tx(p.db);
+  const ImportSession session = p.import_session(in);
+  // Derive: the targets, positioned with the session's active calibration, and their figures under
+  // the model of each shot, computed on a worker thread from here on while this one checks the
+  // input and writes the observations and observer positions.
+  TargetChunks derived(sightings, session.models, options.reported, options.uncertainty);
+  const std::vector<const ReferencePoint*> new_references = check_names(p.db, session, in);
+  if (!options.allow_duplicates)
+  {
+    find_duplicates(p.db, session, in);
+  }
+  const ImportResult result = write_import(p.db, session, in, new_references, derived);
+  tx.commit();
+  return result;
+}
+
+} // namespace tnav::storage

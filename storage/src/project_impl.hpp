@@ -1,0 +1,111 @@
+#pragma once
+/// @file
+/// Private to tnav_storage: `Project::Impl` (the connection and what is known of the open file)
+/// and the row readers the Project's files share. Where the Project's members live:
+///
+/// - project.cpp: create, open (checks, migrations), the queries, calibrations, undo and rename;
+/// - import.cpp: `Project::import` and its stages (validate, session, names, duplicates, write);
+/// - derive.cpp: the targets and their figures (core shot.hpp through the batch path, the
+///   `TargetChunks` worker of an import), the recompute, and the target rows handed out.
+
+#include "schema.hpp"
+#include "sqlite.hpp"
+
+#include <tnav/core/calibration.hpp>
+#include <tnav/core/shot.hpp>
+#include <tnav/core/types.hpp>
+#include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/geometry.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace tnav::storage
+{
+
+namespace detail
+{
+
+/// The measured columns of `observations`, in the order `read_observation` reads them.
+inline constexpr std::string_view kObservationColumns = "time, lat, lon, h, heading, pitch, roll, range";
+
+/// The observation in the eight columns from `first` on (kObservationColumns).
+[[nodiscard]] Observation read_observation(const Statement& s, int first);
+/// The reported 1-sigmas in the five columns from `first` on (NULL: NaN, nothing reported).
+[[nodiscard]] ShotSigma read_reported(const Statement& s, int first);
+/// The calibration in the six columns from `first` on (heading, pitch, scale, offset e, n, u).
+[[nodiscard]] Calibration read_calibration(const Statement& s, int first);
+/// The 14 sensor model columns from `first` on (kSensorColumns).
+[[nodiscard]] std::array<double, 14> read_sensor_values(const Statement& s, int first);
+/// The reported sigma columns, comma-separated (kReportedSigmaColumns).
+[[nodiscard]] std::string reported_column_list();
+
+/// Binds the PointZ blob of `g` (copied) to a Statement parameter or a BatchInsert column.
+template <typename Target>
+void bind_point(Target& s, int index, const Geodetic& g)
+{
+  const auto blob = point_z_blob(g);
+  s.bind_blob(index, blob.data(), static_cast<int>(blob.size()));
+}
+
+struct ImportInput;
+struct ImportSession;
+
+} // namespace detail
+
+/// An active calibration: its id and values.
+using ActiveCalibration = std::pair<std::int64_t, Calibration>;
+
+struct Project::Impl
+{
+  detail::Connection db;
+  std::filesystem::path file;
+  /// The schema of the open file: kSchemaVersion once open read-write (opening migrates), maybe
+  /// older read-only. Only reads meet an older schema.
+  int schema = 0;
+  bool read_only = false;
+
+  Impl(const std::filesystem::path& path, int flags, bool ro);
+
+  /// Rollback journal, fully synced (docs/user-guide.md, the project file).
+  void set_write_pragmas();
+  [[nodiscard]] std::string where() const { return file.string(); }
+  /// Throws StorageError when the open is read-only.
+  void check_writable() const;
+
+  /// The id of the session `name`; throws StorageError naming the sessions there are.
+  [[nodiscard]] std::int64_t session_id(const std::string& name) const;
+  [[nodiscard]] Geodetic session_origin(std::int64_t id) const;
+  /// The session's active calibration, if any.
+  [[nodiscard]] std::optional<ActiveCalibration> active(std::int64_t session) const;
+  /// The sensor model of a session (the paper's before schema 3 or when a column is NULL).
+  [[nodiscard]] SensorModel session_model(std::int64_t id) const;
+  /// The model after the calibration `id`, if it was stored with one.
+  [[nodiscard]] std::optional<SensorModel> calibration_model(std::int64_t id) const;
+  /// What holds for the shots of a session: its model, its active calibration and the model after it.
+  [[nodiscard]] SessionModels session_models(std::int64_t session, const std::optional<ActiveCalibration>& cal) const;
+
+  // import.cpp
+
+  /// Project::import's session stage: the session found or created, and what holds for its shots.
+  [[nodiscard]] detail::ImportSession import_session(const detail::ImportInput& in);
+
+  // derive.cpp
+
+  /// The target rows `where` selects (a WHERE clause on `targets t` with at most one parameter,
+  /// `key`), in observation order, each with its derived shot; `raw` as Project::targets.
+  [[nodiscard]] std::vector<TargetRow> target_rows(std::string_view where, std::optional<std::int64_t> key, bool raw) const;
+  /// Recomputes the targets of a session from its raw observations under its active calibration,
+  /// inside the caller's transaction. Returns their count.
+  std::int64_t recompute(std::int64_t session);
+};
+
+} // namespace tnav::storage
