@@ -33,6 +33,8 @@ add_executable(tnav_storage_tests
 target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQLite::SQLite3 GTest::gtest_main)
 # sqlite_test.cpp tests the storage library's private SQLite wrappers.
 target_include_directories(tnav_storage_tests PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)
+# Project files of the older schemas, as SQL (the migration tests load them).
+target_compile_definitions(tnav_storage_tests PRIVATE TNAV_STORAGE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/storage/fixtures")
 gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)

@@ -181,10 +181,9 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
   const SessionModels models = session_models(session, cal);
   const bool calibrated = shot_is_calibrated(models, false);
   const LocalFrame frame(session_origin(session));
-  const bool with_reported = schema >= 4;
   Statement read = db.prepare(fmt::format(
-    "SELECT id, {}{} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns,
-    with_reported ? ", " + reported_column_list() : std::string()));
+    "SELECT id, {}, {} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns,
+    reported_column_list()));
   read.bind(1, session);
   std::vector<std::int64_t> ids;
   std::vector<Observation> obs;
@@ -193,22 +192,14 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
   {
     ids.push_back(read.column_int(0));
     obs.push_back(corrected_observation(models, read_observation(read, 1), calibrated));
-    if (with_reported)
-    {
-      reported.push_back(read_reported(read, 9));
-    }
+    reported.push_back(read_reported(read, 9));
   }
   std::vector<TargetFix> fixes;
   std::vector<Figures> figures;
   position_all(obs, reported, models, calibrated, fixes, figures);
-  // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
-  const bool with_figures = schema >= 2;
-  Statement update = db.prepare(with_figures
-                                  ? "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
-                                    "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
-                                    "WHERE observation_id = ?"
-                                  : "UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
-                                    "calibrated = ?, calibration_id = ? WHERE observation_id = ?");
+  Statement update = db.prepare("UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+                                "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
+                                "WHERE observation_id = ?");
   for (std::size_t i = 0; i < ids.size(); ++i)
   {
     const TargetFix& f = fixes[i];
@@ -225,11 +216,8 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
     {
       update.bind_null(9);
     }
-    if (with_figures)
-    {
-      update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep50);
-    }
-    update.bind(with_figures ? 13 : 10, ids[i]);
+    update.bind(10, figures[i].ce90).bind(11, figures[i].le90).bind(12, figures[i].sep50);
+    update.bind(13, ids[i]);
     update.run();
   }
   detail::touch_contents(db, "targets");

@@ -60,7 +60,6 @@ struct ImportSession
   std::optional<ActiveCalibration> calibration;
   SessionModels models;
   Geodetic origin;
-  int schema = 0;
 };
 
 } // namespace detail
@@ -362,15 +361,12 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   // Observations take explicit ids (this transaction holds the write lock) so that the observer
   // positions and targets can refer to them without reading each one back. Rows go in 32 to a
   // statement (BatchInsert). Text outlives each batch: the sightings, `times` and `source`.
-  const bool with_reported = session.schema >= 4;
   const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
   BatchInsert obs(db,
-    with_reported ? fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
-                                "pitch, roll, range, source, line, {})",
-                      reported_column_list())
-                  : std::string("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
-                                "pitch, roll, range, source, line)"),
-    with_reported ? 19 : 14, sightings.size());
+    fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, roll, "
+                "range, source, line, {})",
+      reported_column_list()),
+    19, sightings.size());
   BatchInsert observer(db,
     "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
     "pitch)",
@@ -386,25 +382,22 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     obs.bind(6, o.observer.lat).bind(7, o.observer.lon).bind(8, o.observer.h);
     obs.bind(9, o.attitude.heading).bind(10, o.attitude.pitch).bind(11, o.attitude.roll).bind(12, o.range);
     obs.bind_static(13, in.source).bind(14, static_cast<std::int64_t>(s.line));
-    if (with_reported)
-    {
-      const ShotSigma r = i < options.reported.size() ? options.reported[i] : ShotSigma{};
-      const auto bind_sigma = [&obs](int column, double v) {
-        if (std::isfinite(v))
-        {
-          obs.bind(column, v);
-        }
-        else
-        {
-          obs.bind_null(column);
-        }
-      };
-      bind_sigma(15, r.east);
-      bind_sigma(16, r.north);
-      bind_sigma(17, r.up);
-      bind_sigma(18, r.heading);
-      bind_sigma(19, r.pitch);
-    }
+    const ShotSigma r = i < options.reported.size() ? options.reported[i] : ShotSigma{};
+    const auto bind_sigma = [&obs](int column, double v) {
+      if (std::isfinite(v))
+      {
+        obs.bind(column, v);
+      }
+      else
+      {
+        obs.bind_null(column);
+      }
+    };
+    bind_sigma(15, r.east);
+    bind_sigma(16, r.north);
+    bind_sigma(17, r.up);
+    bind_sigma(18, r.heading);
+    bind_sigma(19, r.pitch);
     obs.next();
 
     observer_bounds.add(o.observer.lon, o.observer.lat);
@@ -417,18 +410,14 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     ++result.observations;
   }
 
-  // Schema 1 (only tests write to it: a read-write open migrates) has no uncertainty columns.
-  const bool with_figures = session.schema >= 2;
   const LocalFrame frame(session.origin);
   const auto& cal = session.calibration;
   const auto target_count = static_cast<std::size_t>(std::count_if(
     sightings.begin(), sightings.end(), [](const Sighting& s) { return s.kind == SightingKind::target; }));
   BatchInsert target(db,
-    with_figures ? "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
-                   "calibrated, calibration_id, ce90, le90, sep)"
-                 : "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
-                   "calibrated, calibration_id)",
-    with_figures ? 17 : 14, target_count);
+    "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, calibrated, "
+    "calibration_id, ce90, le90, sep)",
+    17, target_count);
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
@@ -452,12 +441,12 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
       {
         target.bind_null(14);
       }
-      if (with_figures && options.uncertainty)
+      if (options.uncertainty)
       {
         const Figures& figures = derived.figures(i);
         target.bind(15, figures.ce90).bind(16, figures.le90).bind(17, figures.sep50);
       }
-      else if (with_figures)
+      else
       {
         target.bind_null(15).bind_null(16).bind_null(17);
       }
@@ -484,7 +473,6 @@ ImportSession Project::Impl::import_session(const ImportInput& in)
   const std::span<const Sighting> sightings = in.sightings;
   const ImportOptions& options = in.options;
   ImportSession session;
-  session.schema = schema;
   Statement find = db.prepare("SELECT id FROM sessions WHERE name = ?");
   find.bind(1, options.session);
   if (find.step())
@@ -517,28 +505,16 @@ ImportSession Project::Impl::import_session(const ImportInput& in)
   else
   {
     const Geodetic origin = !sightings.empty() ? sightings.front().observation.observer : in.references.front().position;
-    if (schema >= 3)
+    Statement insert = db.prepare(fmt::format("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h, {}) "
+                                              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+      detail::sensor_column_list()));
+    insert.bind(1, options.session).bind(2, origin.lat).bind(3, origin.lon).bind(4, origin.h);
+    const auto values = detail::sensor_values(options.sensor_model.value_or(SensorModel::paper()));
+    for (std::size_t i = 0; i < values.size(); ++i)
     {
-      Statement insert = db.prepare(fmt::format("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h, {}) "
-                                                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        detail::sensor_column_list()));
-      insert.bind(1, options.session).bind(2, origin.lat).bind(3, origin.lon).bind(4, origin.h);
-      const auto values = detail::sensor_values(options.sensor_model.value_or(SensorModel::paper()));
-      for (std::size_t i = 0; i < values.size(); ++i)
-      {
-        insert.bind(5 + static_cast<int>(i), values[i]);
-      }
-      insert.run();
+      insert.bind(5 + static_cast<int>(i), values[i]);
     }
-    else
-    {
-      db.prepare("INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES (?, ?, ?, ?)")
-        .bind(1, options.session)
-        .bind(2, origin.lat)
-        .bind(3, origin.lon)
-        .bind(4, origin.h)
-        .run();
-    }
+    insert.run();
     session.id = db.last_insert_rowid();
     session.created = true;
   }

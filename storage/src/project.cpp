@@ -214,11 +214,6 @@ int Project::schema_version() const
 
 Project Project::create(const std::filesystem::path& file, const CreateOptions& options)
 {
-  if (options.schema_version < 1 || options.schema_version > kSchemaVersion)
-  {
-    throw StorageError(fmt::format("{}: cannot create schema version {} (expected 1 to {})", file.string(),
-      options.schema_version, kSchemaVersion));
-  }
   std::error_code ec;
   if (std::filesystem::exists(file, ec))
   {
@@ -232,10 +227,10 @@ Project Project::create(const std::filesystem::path& file, const CreateOptions& 
       "writing the GeoPackage header");
     impl->set_write_pragmas();
     Transaction tx(db);
-    detail::migrate(db, 0, options.schema_version);
+    detail::migrate(db, 0);
     db.prepare("INSERT INTO app_meta (key, value) VALUES ('name', ?)").bind(1, options.name).run();
     tx.commit();
-    impl->schema = options.schema_version;
+    impl->schema = kSchemaVersion;
   }
   catch (...)
   {
@@ -339,7 +334,7 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       const int now = std::stoi(db.query_text("SELECT value FROM app_meta WHERE key = 'schema_version'").value_or("0"));
       if (now < kSchemaVersion)
       {
-        detail::migrate(db, now, kSchemaVersion);
+        detail::migrate(db, now);
         // Derived data is recomputed, so the columns a migration adds are filled.
         impl->schema = kSchemaVersion;
         Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
@@ -504,7 +499,7 @@ std::int64_t Project::store_calibration(const std::string& session, const std::s
     .bind(10, report_json)
     .run();
   const std::int64_t cal_id = db.last_insert_rowid();
-  if (calibrated_model && p.schema >= 3)
+  if (calibrated_model)
   {
     std::string set;
     for (const std::string_view column : detail::kSensorColumns)

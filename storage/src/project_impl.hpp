@@ -104,7 +104,7 @@ struct Project::Impl
   /// `key`), in observation order, each with its derived shot; `raw` as Project::targets.
   [[nodiscard]] std::vector<TargetRow> target_rows(std::string_view where, std::optional<std::int64_t> key, bool raw) const;
   /// Recomputes the targets of a session from its raw observations under its active calibration,
-  /// inside the caller's transaction. Returns their count.
+  /// inside the caller's transaction (a write: the file is at kSchemaVersion). Returns their count.
   std::int64_t recompute(std::int64_t session);
 };
 

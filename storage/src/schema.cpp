@@ -305,28 +305,29 @@ std::string sensor_column_list(std::string_view prefix)
   return out;
 }
 
-void migrate(Connection& db, int from, int to)
+void migrate(Connection& db, int from)
 {
-  if (from < 1 && to >= 1)
+  static_assert(kSchemaVersion == 4, "a new schema version needs its step here");
+  if (from < 1)
   {
     db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
     insert_srs_rows(db);
     db.exec(std::string(kSchema1Rows), "registering the layers (schema 1)");
   }
-  if (from < 2 && to >= 2)
+  if (from < 2)
   {
     db.exec(std::string(kSchema2), "migrating to schema 2");
     touch_contents(db, "targets");
   }
-  if (from < 3 && to >= 3)
+  if (from < 3)
   {
     migrate_to_3(db);
   }
-  if (from < 4 && to >= 4)
+  if (from < 4)
   {
     migrate_to_4(db);
   }
-  set_version(db, to);
+  set_version(db, kSchemaVersion);
 }
 
 void register_sql_functions(Connection& db)

@@ -37,9 +37,10 @@ inline constexpr std::array<std::string_view, 5> kReportedSigmaColumns{"reported
 /// `prefix` + each sensor column, comma-separated (for SELECT and INSERT lists).
 [[nodiscard]] std::string sensor_column_list(std::string_view prefix = {});
 
-/// Applies the migrations that take a file at schema `from` to `to` (0 is an empty file) inside
-/// the caller's transaction, and records `to` in app_meta.
-void migrate(Connection& db, int from, int to);
+/// Applies the migrations that take a file at schema `from` (0: an empty file) to kSchemaVersion
+/// inside the caller's transaction, and records it in app_meta. Older schemas are only read
+/// (a read-only open); nothing writes them.
+void migrate(Connection& db, int from);
 
 /// Registers ST_IsEmpty, ST_MinX, ST_MaxX, ST_MinY, ST_MaxY, ST_MinZ, ST_MaxZ, ST_SRID and
 /// ST_GeometryType on the connection (GDAL's R-tree triggers call the first five).

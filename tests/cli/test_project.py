@@ -14,12 +14,15 @@ from projectdata import (DEMO_OBS, HAVE_GDAL, OBS_HEADER, ProjectCase, gdal, obs
 from tnavcli import run, run_json
 
 
-def drop_reported_sigmas(db):
-    """Drops what schema 4 added (the 1-sigmas a device stream reported for each observation)."""
-    columns = db.execute("SELECT name FROM pragma_table_info('observations') WHERE name LIKE 'reported_sigma_%'").fetchall()
-    assert len(columns) == 5, columns
-    for (column,) in columns:
-        db.execute(f"ALTER TABLE observations DROP COLUMN {column}")
+FIXTURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "storage", "fixtures")
+
+
+def schema_version(gpkg):
+    db = sqlite3.connect(gpkg)
+    try:
+        return db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0]
+    finally:
+        db.close()
 
 
 class Commands(ProjectCase):
@@ -144,91 +147,68 @@ class Gdal(ProjectCase):
             self.assertAlmostEqual(float(row["Y"]), t["lat"], delta=1e-9)
             self.assertAlmostEqual(float(row["Z"]), t["h"], delta=1e-3)
 
-    def test_a_first_schema_file_opens_and_migrates(self):
-        gpkg = self.demo()
-        # Schema 1 is schema 4 without the reported sigmas, the sensor model and the uncertainty
-        # columns: make one as the first tnav wrote it.
+    def schema_file(self, version, name="old.gpkg"):
+        """A project file of an older schema, loaded from its SQL (tests/storage/fixtures/schema-N.sql:
+        session 's1' with targets T1 and T2, reference point R1 and an active calibration)."""
+        gpkg = self.path(name)
+        with open(os.path.join(FIXTURES, f"schema-{version}.sql"), encoding="utf-8") as f:
+            sql = f.read()
         db = sqlite3.connect(gpkg)
-        drop_reported_sigmas(db)
-        for table in ("sessions", "calibrations"):
-            for (column,) in db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall():
-                db.execute(f"ALTER TABLE {table} DROP COLUMN {column}")
-        for column in ("ce90", "le90", "sep"):
-            db.execute(f"ALTER TABLE targets DROP COLUMN {column}")
-        db.execute("UPDATE app_meta SET value = '1' WHERE key = 'schema_version'")
-        db.commit()
+        db.executescript(sql)
         db.close()
+        return gpkg
+
+    def import_more_and_check_migrated(self, gpkg):
+        """A write migrates the file: it then holds the schema `tnav new` writes, every target has
+        figures, and it stays valid."""
+        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
+        run("import", gpkg, self.path("more.csv"), "--session", "s1")
+        run("new", self.path("new.gpkg"))
+        self.assertEqual(schema_version(gpkg), schema_version(self.path("new.gpkg")))
+        targets = self.targets_json(gpkg)
+        self.assertEqual(len(targets), 7)
+        self.assertTrue(all(t["ce90"] > 0 for t in targets))
+        self.assertFalse([f for f in os.listdir(self.dir) if f.endswith(".bak")])
+        self.validate(gpkg)
+        gdal("ogrinfo", "-ro", "-al", "-so", gpkg)
+        return targets
+
+    def test_a_first_schema_file_opens_and_migrates(self):
+        gpkg = self.schema_file(1)
+        self.assertEqual(schema_version(gpkg), "1")
         self.validate(gpkg)
         # Read-only commands read it as it is; a write migrates it first.
         self.assertIsNone(self.targets_json(gpkg)[0]["ce90"])
-        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
-        run("import", gpkg, self.path("more.csv"), "--session", "demo")
-        db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
-        db.close()
-        targets = self.targets_json(gpkg)
-        self.assertEqual(len(targets), 8)
-        self.assertTrue(all(t["ce90"] > 0 for t in targets))
-        self.assertFalse(os.path.exists(gpkg + ".schema1.bak"))
-        self.validate(gpkg)
-
-    def test_a_third_schema_file_opens_and_migrates(self):
-        gpkg = self.demo()
-        before = self.targets_json(gpkg)
-        db = sqlite3.connect(gpkg)
-        drop_reported_sigmas(db)
-        db.execute("UPDATE app_meta SET value = '3' WHERE key = 'schema_version'")
-        db.commit()
-        db.close()
-        self.validate(gpkg)
-        self.assertEqual(self.targets_json(gpkg), before)
-        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
-        run("import", gpkg, self.path("more.csv"), "--session", "demo")
-        db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
-        # Observations from before schema 4 (and from CSVs) have no reported sigma.
-        self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_east_m IS NOT NULL")
-                         .fetchone()[0], 0)
-        db.close()
-        self.assertEqual(self.targets_json(gpkg)[:len(before)], before)
-        self.validate(gpkg)
-
-    def make_schema2(self, gpkg):
-        """Turns a file into one as tnav with schema 2 wrote it: no sensor model columns."""
-        db = sqlite3.connect(gpkg)
-        drop_reported_sigmas(db)
-        for table in ("sessions", "calibrations"):
-            columns = db.execute(f"SELECT name FROM pragma_table_info('{table}') WHERE name LIKE 'sensor%'").fetchall()
-            self.assertEqual(len(columns), 14)
-            for (column,) in columns:
-                db.execute(f"ALTER TABLE {table} DROP COLUMN {column}")
-        db.execute("UPDATE app_meta SET value = '2' WHERE key = 'schema_version'")
-        db.commit()
-        db.close()
+        self.import_more_and_check_migrated(gpkg)
 
     def test_a_second_schema_file_opens_and_migrates(self):
-        gpkg = self.demo()
-        before = self.targets_json(gpkg)
-        self.make_schema2(gpkg)
+        gpkg = self.schema_file(2)
         self.validate(gpkg)
         # Read-only: as it is, the paper's model.
-        self.assertEqual(self.targets_json(gpkg), before)
+        before = self.targets_json(gpkg)
+        self.assertTrue(all(t["ce90"] > 0 for t in before))
         session = run_json("sessions", gpkg)[0]
         self.assertEqual(session["sensor_model"]["heading_deg"]["bias"], 0.2)
-        # A write migrates it to schema 4, the sessions under the paper's model, and it stays valid.
-        write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(5))
-        run("import", gpkg, self.path("more.csv"), "--session", "demo")
+        # A write migrates it, the sessions under the paper's model.
+        after = self.import_more_and_check_migrated(gpkg)
         db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT value FROM app_meta WHERE key = 'schema_version'").fetchone()[0], "4")
         self.assertEqual(db.execute("SELECT sensor_heading_bias_deg, sensor_range_bias_fraction FROM sessions").fetchone(),
                          (0.2, 0.0015))
         db.close()
-        after = self.targets_json(gpkg)
-        self.assertEqual(len(after), 8)
         for a, b in zip(before, after):
             self.assertAlmostEqual(a["ce90"], b["ce90"], delta=1e-9)
-        self.assertFalse(os.path.exists(gpkg + ".schema2.bak"))
+
+    def test_a_third_schema_file_opens_and_migrates(self):
+        gpkg = self.schema_file(3)
         self.validate(gpkg)
+        before = self.targets_json(gpkg)
+        after = self.import_more_and_check_migrated(gpkg)
+        self.assertEqual(after[:len(before)], before)
+        # Observations from before schema 4 (and from CSVs) have no reported sigma.
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_east_m IS NOT NULL")
+                         .fetchone()[0], 0)
+        db.close()
 
     def test_stays_valid_after_gdal_edits_it(self):
         gpkg = self.demo()

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -110,6 +111,25 @@ tnav::storage::ImportOptions options(const std::string& session = "s1")
   o.source = "obs.csv";
   o.references_source = "ref.csv";
   return o;
+}
+
+// A project file of an older schema, made from its SQL (tests/storage/fixtures/schema-N.sql: the
+// DDL of that version and a session 's1' with targets T1 and T2, reference point R1 and an active
+// calibration, as tnav wrote them) with SQLite, as `sqlite3 FILE < schema-N.sql` does.
+void load_fixture(int version, const fs::path& file)
+{
+  const fs::path sql = fs::path(TNAV_STORAGE_FIXTURES) / ("schema-" + std::to_string(version) + ".sql");
+  std::ifstream in(sql);
+  ASSERT_TRUE(in) << sql;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(file.string().c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr), SQLITE_OK);
+  char* error = nullptr;
+  const int rc = sqlite3_exec(db, text.c_str(), nullptr, nullptr, &error);
+  const std::string message = error != nullptr ? error : "";
+  sqlite3_free(error);
+  sqlite3_close(db);
+  ASSERT_EQ(rc, SQLITE_OK) << sql << ": " << message;
 }
 
 std::string error_of(const auto& f)
@@ -421,16 +441,15 @@ TEST_F(ProjectTest, RawObservationsAreImmutable)
 
 TEST_F(ProjectTest, AFirstSchemaFileMigrates)
 {
-  {
-    Project p = Project::create(path("old.gpkg"), {.schema_version = 1, .name = {}});
-    p.import(survey(), references(), options());
-  }
+  load_fixture(1, path("old.gpkg"));
   {
     // Read-only: readable as it is, not migrated.
     const Project ro = Project::open(path("old.gpkg"), tnav::storage::OpenMode::read_only);
     EXPECT_EQ(ro.schema_version(), 1);
     EXPECT_EQ(ro.targets(std::nullopt).size(), 2U);
     EXPECT_FALSE(ro.targets(std::nullopt)[0].ce90);
+    EXPECT_TRUE(ro.targets(std::nullopt)[0].calibrated);
+    EXPECT_FALSE(ro.session("s1").calibrated_model);
   }
   {
     Project p = Project::open(path("old.gpkg"));
@@ -451,27 +470,32 @@ TEST_F(ProjectTest, ASecondSchemaFileMigratesWithThePapersModel)
 {
   // A file made by schema 2 (the DDL tnav wrote before the sensor model was kept), with a
   // calibration, as tnav 2 left it: figures under the paper's model.
-  std::vector<double> ce90_before;
-  {
-    Project p = Project::create(path("v2.gpkg"), {.schema_version = 2, .name = {}});
-    p.import(survey(), references(), options());
-    tnav::Calibration cal;
-    cal.heading_bias = 0.1;
-    p.store_calibration("s1", "exact", cal, 0.01, "{}");
-    for (const auto& t : p.targets(std::nullopt))
-    {
-      ce90_before.push_back(t.ce90.value_or(-1));
-    }
-  }
+  load_fixture(2, path("v2.gpkg"));
   {
     RawDb db(path("v2.gpkg"));
     EXPECT_EQ(db.text("SELECT value FROM app_meta WHERE key = 'schema_version'"), "2");
     EXPECT_EQ(db.integer("SELECT count(*) FROM pragma_table_info('sessions') WHERE name LIKE 'sensor_%'"), 0);
   }
+  std::vector<double> ce90_before;
   {
     const Project ro = Project::open(path("v2.gpkg"), tnav::storage::OpenMode::read_only);
     EXPECT_EQ(ro.schema_version(), 2);
     EXPECT_EQ(ro.sessions().at(0).sensor_model.heading.bias, 0.2) << "schema 2 reads as the paper's model";
+    for (const auto& t : ro.targets(std::nullopt))
+    {
+      ce90_before.push_back(t.ce90.value_or(-1));
+    }
+    ASSERT_EQ(ce90_before.size(), 2U);
+    // As stored: the calibrated targets' figures under the paper's model.
+    const auto rows = survey();
+    const tnav::Calibration cal = ro.active_calibration("s1")->calibration;
+    EXPECT_EQ(cal.heading_bias, 0.1);
+    for (std::size_t i = 0; i < 2; ++i)
+    {
+      const auto f = tnav::target_figures(
+        tnav::target_covariance(tnav::apply(cal, rows[i].observation), tnav::SensorModel::paper()));
+      EXPECT_NEAR(ce90_before[i], f.ce90, 1e-9) << i;
+    }
   }
   {
     Project p = Project::open(path("v2.gpkg"));
@@ -603,6 +627,105 @@ TEST_F(ProjectTest, AnImportInChunksGivesWhatTheOneShotFunctionsGive)
   }
 }
 
+// A schema 3 file (the sensor model kept, no reported sigmas) reads as it is, and migrates with its
+// figures unchanged and no reported sigma for its observations.
+TEST_F(ProjectTest, AThirdSchemaFileMigratesWithItsModels)
+{
+  load_fixture(3, path("v3.gpkg"));
+  std::vector<tnav::storage::TargetRow> before;
+  {
+    const Project ro = Project::open(path("v3.gpkg"), tnav::storage::OpenMode::read_only);
+    EXPECT_EQ(ro.schema_version(), 3);
+    const auto s = ro.session("s1");
+    ASSERT_TRUE(s.calibrated_model);
+    EXPECT_EQ(s.calibrated_model->heading.bias, 0.01);
+    before = ro.targets(std::nullopt);
+    ASSERT_EQ(before.size(), 2U);
+    EXPECT_TRUE(std::isnan(before[0].reported.east));
+  }
+  Project p = Project::open(path("v3.gpkg"));
+  EXPECT_EQ(p.schema_version(), tnav::storage::kSchemaVersion);
+  const auto after = p.targets(std::nullopt);
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t i = 0; i < after.size(); ++i)
+  {
+    EXPECT_EQ(after[i].name, before[i].name);
+    expect_same_position(after[i].position, before[i].position);
+    EXPECT_NEAR(*after[i].ce90, *before[i].ce90, 1e-12);
+    EXPECT_NEAR(*after[i].sep, *before[i].sep, 1e-12);
+  }
+  EXPECT_TRUE(p.check_integrity().ok);
+  RawDb db(path("v3.gpkg"));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM observations WHERE reported_sigma_east_m IS NOT NULL"), 0);
+  EXPECT_FALSE(fs::exists(path("v3.gpkg.schema3.bak")));
+}
+
+// Every older schema's file, migrated by a read-write open, is a GeoPackage GDAL's validator and
+// ogrinfo accept, and tnav can write to it.
+TEST_F(ProjectTest, MigratedFilesAreValidGeoPackages)
+{
+  if (std::system("command -v ogrinfo > /dev/null 2>&1") != 0 || !fs::exists("/usr/bin/python3"))
+  {
+    GTEST_SKIP() << "GDAL is not installed (scripts/install-deps.sh installs gdal-bin and python3-gdal)";
+  }
+  for (int version = 1; version < tnav::storage::kSchemaVersion; ++version)
+  {
+    const std::string file = path("v" + std::to_string(version) + ".gpkg").string();
+    load_fixture(version, file);
+    {
+      Project p = Project::open(file);
+      EXPECT_EQ(p.schema_version(), tnav::storage::kSchemaVersion);
+      const std::vector<tnav::Sighting> more{sighting("T7", 77, 700, 7)};
+      EXPECT_EQ(p.import(more, {}, options()).targets, 1);
+      EXPECT_TRUE(p.check_integrity().ok);
+    }
+    EXPECT_EQ(std::system(("/usr/bin/python3 -m osgeo_utils.samples.validate_gpkg '" + file + "'").c_str()), 0)
+      << "schema " << version;
+    EXPECT_EQ(std::system(("ogrinfo -ro -q -al -so '" + file + "' > /dev/null").c_str()), 0) << "schema " << version;
+  }
+}
+
+// Not run by the suite: writes tests/storage/fixtures/schema-<kSchemaVersion>.sql, the fixture of
+// the current schema, with the rows the other fixtures hold; run it before adding a version
+// (docs/developer-guide.md, "Add a schema version"), then say in its first line what the version has:
+//   build/release/tests/tnav_storage_tests --gtest_also_run_disabled_tests --gtest_filter='*DumpsTheFixture*'
+TEST_F(ProjectTest, DISABLED_DumpsTheFixtureOfTheCurrentSchema)
+{
+  const int version = tnav::storage::kSchemaVersion;
+  const fs::path file = path("current.gpkg");
+  {
+    Project p = Project::create(file, {.name = "schema " + std::to_string(version)});
+    const auto rows = survey();
+    std::vector<tnav::ShotSigma> reported(rows.size());
+    reported[0].east = 0.4;
+    reported[0].north = 0.3;
+    reported[0].up = 0.9;
+    reported[0].heading = 0.02;
+    auto o = options();
+    o.reported = reported;
+    p.import(rows, references(), o);
+    tnav::Calibration cal;
+    cal.heading_bias = 0.1;
+    tnav::SensorModel after = tnav::SensorModel::paper();
+    after.heading.bias = 0.01;
+    after.pitch.bias = 0.01;
+    p.store_calibration("s1", "exact", cal, 0.01, R"({"method":"exact","residual_rms_m":0.01})", after);
+  }
+  const fs::path out = fs::path(TNAV_STORAGE_FIXTURES) / ("schema-" + std::to_string(version) + ".sql");
+  std::ofstream sql(out);
+  sql << "-- A tnav project file of schema " << version << ": (say what this version adds).\n"
+      << "-- The DDL is what storage/src/schema.cpp wrote for this version (git log -p storage/src/schema.cpp);\n"
+      << "-- the rows are one session 's1' (targets T1 and T2, a reference sighting and reference point R1,\n"
+      << "-- an active 'exact' calibration with its model, sigmas reported for T1), written by tnav at that\n"
+      << "-- schema and dumped with sqlite3's .dump, which leaves out the GeoPackage header: it is set first.\n"
+      << "-- Load it with\n"
+      << "--   sqlite3 FILE.gpkg < schema-" << version << ".sql\n"
+      << "-- (the migration tests in tests/storage/project_test.cpp and tests/cli/test_project.py do).\n"
+      << "PRAGMA application_id = 1196444487;\nPRAGMA user_version = 10300;\n";
+  sql.close();
+  ASSERT_EQ(std::system(("sqlite3 '" + file.string() + "' .dump >> '" + out.string() + "'").c_str()), 0);
+}
+
 TEST_F(ProjectTest, ReportedSigmasGiveTheirShotsFiguresAtImportAndRecompute)
 {
   tnav::SensorModel model = tnav::SensorModel::paper();
@@ -614,11 +737,7 @@ TEST_F(ProjectTest, ReportedSigmasGiveTheirShotsFiguresAtImportAndRecompute)
   reported[0].up = 0.9;
   reported[0].heading = 0.02;
   // rows[1] reports nothing: the session's model alone.
-  {
-    Project p = Project::create(path("p.gpkg"), {.schema_version = 3, .name = {}});
-  }
-  Project p = Project::open(path("p.gpkg")); // a schema 3 file migrates to 4
-  EXPECT_EQ(p.schema_version(), 4);
+  Project p = Project::create(path("p.gpkg"));
   auto o = options();
   o.sensor_model = model;
   o.reported = reported;

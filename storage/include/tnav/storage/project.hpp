@@ -148,8 +148,6 @@ struct ImportResult
 
 struct CreateOptions
 {
-  /// Schema version to create (tests create old files with it); kSchemaVersion by default.
-  int schema_version = kSchemaVersion;
   /// Project title, kept in `app_meta` and as the GeoPackage description.
   std::string name;
 };
@@ -170,7 +168,9 @@ struct IntegrityReport
 class Project
 {
 public:
-  /// Creates a new project file. Throws StorageError if `file` exists or cannot be written.
+  /// Creates a new project file, of schema kSchemaVersion (the only one tnav writes: opening an
+  /// older file read-write migrates it first). Throws StorageError if `file` exists or cannot be
+  /// written.
   static Project create(const std::filesystem::path& file, const CreateOptions& options = {});
   /// Opens a project. Checks the GeoPackage header, tnav's schema version (refusing a newer one
   /// and a file that is not a tnav project) and `PRAGMA quick_check`; in read-write mode, migrates
