@@ -1,8 +1,9 @@
+add_subdirectory(ops)
+
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app/version.hpp @ONLY)
 
 add_executable(tnav
   src/main.cpp
-  src/calibration_report.cpp
   src/cli.cpp
   src/cmd_bench.cpp
   src/cmd_calibrate.cpp
@@ -22,14 +23,7 @@ add_executable(tnav
   src/cmd_view.cpp
   src/device_input.cpp
   src/line_reader.cpp
-  src/measure_report.cpp
-  src/operations.cpp
-  src/output.cpp
   src/progress.cpp
-  src/project_io.cpp
-  src/project_scene.cpp
-  src/scene_source.cpp
-  src/sensor_options.cpp
   src/survey_shell.cpp
 )
 # libedit (Debian's BSD line editor, readline-compatible API): the survey shell's line editing.
@@ -38,5 +32,5 @@ pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GeographicLib: tnav bench times GeographicLib beside the batch kernel.
-target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
+target_link_libraries(tnav PRIVATE tnav::options tnav::ops tnav::core tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
   nlohmann_json::nlohmann_json GeographicLib::GeographicLib PkgConfig::LIBEDIT Threads::Threads)

@@ -2,7 +2,8 @@
 // Debian's python3-pymap3d is installed) pymap3d, on the same random observations in one run.
 
 #include "cli.hpp"
-#include "output.hpp"
+
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/batch.hpp>
 #include <tnav/core/error.hpp>
@@ -282,7 +283,7 @@ void run_bench(const BenchOptions& o)
 
   if (o.json)
   {
-    print_json({
+    ops::print_json({
       {"n", n},
       {"kernel_obs_per_s", {{"1", one}, {"2", two}}},
       {"scalar_obs_per_s", scalar},

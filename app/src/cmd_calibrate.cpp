@@ -1,11 +1,12 @@
 // tnav calibrate: the observer's attitude (and range, position) errors from reference sightings.
 
-#include "calibration_report.hpp"
 #include "cli.hpp"
-#include "operations.hpp"
-#include "output.hpp"
-#include "project_io.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/operations.hpp>
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 
@@ -28,7 +29,7 @@ struct CalibrateOptions
   std::string method = "full";
   std::string estimate;
   bool json = false;
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 CalibrationMethod method_option(const std::string& value)
@@ -59,11 +60,11 @@ void report(const CalibrationResult& result, bool json)
 {
   if (json)
   {
-    print_json(to_json(result));
+    ops::print_json(ops::to_json(result));
   }
   else
   {
-    print_report(result);
+    ops::print_report(result);
   }
 }
 
@@ -71,7 +72,7 @@ void run_calibrate(const CalibrateOptions& o)
 {
   const CalibrationMethod method = method_option(o.method);
   const Unknowns unknowns = estimate_option(o.estimate);
-  SensorModel model = sensor_model_from(o.sensor);
+  SensorModel model = ops::sensor_model_from(o.sensor);
   const std::filesystem::path source(o.source);
   if (source.extension() == ".gpkg")
   {
@@ -80,17 +81,17 @@ void run_calibrate(const CalibrateOptions& o)
       throw UsageError("--references goes with an observation CSV; a project's reference points come with `tnav "
                        "import FILE.gpkg OBS.csv --references REF.csv`");
     }
-    storage::Project project = open_project(o.source, true);
-    const std::string session = choose_session(project, o.session).name;
+    storage::Project project = ops::open_project(o.source, true);
+    const std::string session = ops::choose_session(project, o.session).name;
     // The session's own model (imported with it), unless the options give another.
-    const SessionCalibration c = calibrate_session(
-      project, session, method, unknowns, given(o.sensor) ? std::optional(model) : std::nullopt);
+    const ops::SessionCalibration c = ops::calibrate_session(
+      project, session, method, unknowns, ops::given(o.sensor) ? std::optional(model) : std::nullopt);
     if (o.json)
     {
-      print_json(calibration_json(c, session));
+      ops::print_json(ops::calibration_json(c, session));
       return;
     }
-    print_report(c.result);
+    ops::print_report(c.result);
     std::cout << fmt::format("\nstored as calibration {} of session '{}' in {}; its targets were recomputed from "
                              "the raw observations\n",
       c.id, session, o.source);
@@ -108,7 +109,7 @@ void run_calibrate(const CalibrateOptions& o)
   }
   const std::vector<Sighting> sightings = read_observations_csv(source);
   const std::vector<ReferencePoint> references = read_references_csv(std::filesystem::path(o.references));
-  const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, o.source);
+  const std::vector<ReferenceSighting> pairs = ops::pair_references(sightings, references, o.source);
   if (pairs.empty())
   {
     throw Error(fmt::format("{}: no rows of kind 'reference' (expected sightings of the points in {})", o.source,
@@ -143,7 +144,7 @@ void add_calibrate(CLI::App& app)
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: method, heading_bias_deg, pitch_bias_deg, range_scale, observer_offset_enu_m, "
     "residual_rms_m, and the covariance, test and residuals");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->callback([opts] { run_calibrate(*opts); });
 }
 

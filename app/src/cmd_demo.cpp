@@ -5,12 +5,13 @@
 // against the reference points, and show what the calibration bought: each target's error against
 // the simulated truth before and after, the calibration report, a snapshot and two plots.
 
-#include "calibration_report.hpp"
 #include "cli.hpp"
-#include "output.hpp"
 #include "progress.hpp"
-#include "scene_source.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/scene_source.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/error.hpp>
@@ -206,11 +207,11 @@ void print_table(const DemoResult& r)
 void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& dir, std::vector<fs::path>& written)
 {
   // The calibrated session as `tnav snapshot demo.gpkg --ellipsoids` draws it.
-  SceneRequest request;
+  ops::SceneRequest request;
   request.source = gpkg.string();
   request.session = kSession;
   request.model = SensorModel::paper(); // a project's covariances are under the session's own model
-  const LoadedScene loaded = load_scene(request);
+  const ops::LoadedScene loaded = ops::load_scene(request);
   viz::SnapshotOptions snapshot;
   snapshot.scene.view = viz::ViewPreset::iso;
   snapshot.scene.ellipsoids = true;
@@ -304,12 +305,12 @@ void run_demo(const DemoOptions& o)
     Unknowns unknowns;
     unknowns.scale = true;
     unknowns.offset = true;
-    calibration = calibrate(pair_references(sightings, references, obs_csv.string()), CalibrationMethod::full,
+    calibration = calibrate(ops::pair_references(sightings, references, obs_csv.string()), CalibrationMethod::full,
       unknowns, survey.model);
-    nlohmann::ordered_json report = to_json(calibration);
+    nlohmann::ordered_json report = ops::to_json(calibration);
     const SensorModel after_model = calibrated_model(survey.model, calibration);
-    report["sensor_model"] = to_json(survey.model);
-    report["calibrated_sensor_model"] = to_json(after_model);
+    report["sensor_model"] = ops::to_json(survey.model);
+    report["calibrated_sensor_model"] = ops::to_json(after_model);
     project.store_calibration(kSession, std::string(to_string(calibration.method)), calibration.calibration,
       calibration.residual_rms_m, report.dump(), after_model);
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
@@ -330,7 +331,7 @@ void run_demo(const DemoOptions& o)
   std::cout << fmt::format("3. calibrated session '{}' against its reference points (method full, estimating "
                            "heading, pitch, range scale and GNSS offset):\n\n",
     kSession);
-  print_report(calibration);
+  ops::print_report(calibration);
   std::cout << "\n";
   print_table(result);
 

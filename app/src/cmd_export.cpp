@@ -1,7 +1,8 @@
 // tnav export: the targets (and the tracks of moving targets) as CSV, GeoJSON, KML or Cursor-on-Target.
 
 #include "cli.hpp"
-#include "project_io.hpp"
+
+#include <tnav/ops/project_io.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -31,7 +32,7 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project, co
     {
       continue;
     }
-    for (const NamedTrack& t : session_tracks(project, s, false))
+    for (const ops::NamedTrack& t : ops::session_tracks(project, s, false))
     {
       const LocalFrame frame(t.origin);
       storage::TrackRow row{t.name, t.session, t.calibrated, {}};
@@ -62,7 +63,7 @@ void run_export(const ExportOptions& o)
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", o.format));
   }
-  const storage::Project project = open_project(o.file, false);
+  const storage::Project project = ops::open_project(o.file, false);
   const std::optional<std::string> session = o.session.empty() ? std::nullopt : std::optional(o.session);
   if (session)
   {

@@ -1,10 +1,11 @@
 // tnav import: observations (and reference points) into a session, atomically.
 
 #include "cli.hpp"
-#include "output.hpp"
 #include "progress.hpp"
-#include "project_io.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
@@ -30,7 +31,7 @@ struct ImportCmdOptions
   std::string session;
   bool allow_duplicates = false;
   bool json = false;
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 struct Observations
@@ -84,13 +85,13 @@ void run_import(const ImportCmdOptions& o)
 {
   // Parse everything before touching the project: a bad row anywhere imports nothing.
   const std::optional<SensorModel> model =
-    given(o.sensor) ? std::optional<SensorModel>(sensor_model_from(o.sensor)) : std::nullopt;
+    ops::given(o.sensor) ? std::optional<SensorModel>(ops::sensor_model_from(o.sensor)) : std::nullopt;
   Progress progress(fmt::format("import: reading {}", o.observations));
   const Observations observations = read_observations(o.observations, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
     o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
-  storage::Project project = open_project(o.file, true);
+  storage::Project project = ops::open_project(o.file, true);
   storage::ImportOptions options;
   options.session = o.session.empty() ? std::filesystem::path(o.observations).stem().string() : o.session;
   options.allow_duplicates = o.allow_duplicates;
@@ -103,11 +104,11 @@ void run_import(const ImportCmdOptions& o)
   progress.done();
   if (o.json)
   {
-    print_json({{"session", options.session}, {"created_session", r.created_session},
+    ops::print_json({{"session", options.session}, {"created_session", r.created_session},
       {"observations", r.observations}, {"targets", r.targets}, {"references", r.references}});
     return;
   }
-  Table(fmt::format("imported into session '{}'{}", options.session, r.created_session ? " (new)" : ""))
+  ops::Table(fmt::format("imported into session '{}'{}", options.session, r.created_session ? " (new)" : ""))
     .row("observations", std::to_string(r.observations))
     .row("targets", std::to_string(r.targets))
     .row("reference points", std::to_string(r.references))
@@ -137,7 +138,7 @@ void add_import(CLI::App& app)
     "Import observations identical to ones already in the session");
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: session, created_session, observations, targets, references");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->footer("The sensor options give a new session's model (kept with it; default: the paper's), under which "
               "the targets' CE90, LE90 and SEP are computed; for an existing session they must repeat its model.");
   cmd->callback([opts] { run_import(*opts); });

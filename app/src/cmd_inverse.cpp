@@ -1,7 +1,8 @@
 // tnav inverse: what separates two points.
 
 #include "cli.hpp"
-#include "output.hpp"
+
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/inverse.hpp>
 
@@ -28,7 +29,7 @@ void run_inverse(const InverseOptions& o)
   const Inverse inv = inverse(from, to);
   if (o.json)
   {
-    print_json({
+    ops::print_json({
       {"slant_range", inv.slant_range},
       {"horizontal_range", inv.horizontal_range},
       {"height_difference", inv.height_difference},
@@ -37,12 +38,12 @@ void run_inverse(const InverseOptions& o)
     });
     return;
   }
-  Table("from -> to")
-    .row("slant range", metres(inv.slant_range))
-    .row("horizontal range", metres(inv.horizontal_range) + " (geodesic on WGS84)")
-    .row("height difference", metres(inv.height_difference) + " (h_to - h_from)")
-    .row("azimuth", degrees(inv.azimuth))
-    .row("elevation", degrees(inv.elevation))
+  ops::Table("from -> to")
+    .row("slant range", ops::metres(inv.slant_range))
+    .row("horizontal range", ops::metres(inv.horizontal_range) + " (geodesic on WGS84)")
+    .row("height difference", ops::metres(inv.height_difference) + " (h_to - h_from)")
+    .row("azimuth", ops::degrees(inv.azimuth))
+    .row("elevation", ops::degrees(inv.elevation))
     .print();
 }
 

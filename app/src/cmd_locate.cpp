@@ -1,8 +1,9 @@
 // tnav locate: the target of one observation.
 
 #include "cli.hpp"
-#include "output.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/grid.hpp>
@@ -25,7 +26,7 @@ struct LocateOptions
   std::string pitch;
   std::string range;
   bool json = false;
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 Observation observation_from(const LocateOptions& o)
@@ -53,39 +54,39 @@ void run_locate(const LocateOptions& o)
   const Observation obs = observation_from(o);
   const TargetFix fix = locate(obs);
   const GridReference grid = grid_reference(fix.geodetic);
-  const SensorModel model = sensor_model_from(o.sensor);
+  const SensorModel model = ops::sensor_model_from(o.sensor);
   const Covariance3 covariance = target_covariance(obs, model);
   const Accuracy acc = accuracy(covariance);
 
   if (o.json)
   {
-    print_json({
+    ops::print_json({
       {"lat", fix.geodetic.lat},
       {"lon", fix.geodetic.lon},
       {"h", fix.geodetic.h},
-      {"ecef", json_array(fix.ecef)},
-      {"enu", json_array(fix.enu)},
+      {"ecef", ops::json_array(fix.ecef)},
+      {"enu", ops::json_array(fix.enu)},
       {"utm",
         {{"zone", grid.zone_name()}, {"easting", grid.easting}, {"northing", grid.northing},
           {"convergence_deg", grid.convergence}, {"scale", grid.scale}}},
       {"mgrs", grid.mgrs},
       {"uncertainty", [&] {
-         auto u = to_json(covariance, acc);
-         u["sensor_model"] = to_json(model);
+         auto u = ops::to_json(covariance, acc);
+         u["sensor_model"] = ops::to_json(model);
          return u;
        }()},
     });
     return;
   }
-  Table("target (WGS84, ellipsoidal height)")
-    .row("lat", degrees(fix.geodetic.lat))
-    .row("lon", degrees(fix.geodetic.lon))
-    .row("h", metres(fix.geodetic.h))
-    .row("ECEF x y z", metres3(fix.ecef))
-    .row("ENU from observer", metres3(fix.enu))
+  ops::Table("target (WGS84, ellipsoidal height)")
+    .row("lat", ops::degrees(fix.geodetic.lat))
+    .row("lon", ops::degrees(fix.geodetic.lon))
+    .row("h", ops::metres(fix.geodetic.h))
+    .row("ECEF x y z", ops::metres3(fix.ecef))
+    .row("ENU from observer", ops::metres3(fix.enu))
     .row("UTM/UPS", fmt::format("{} E {:.3f} N {:.3f} m", grid.zone_name(), grid.easting, grid.northing))
     .row("MGRS", grid.mgrs)
-    .row("1-sigma E N U", metres3(covariance.diagonal().cwiseSqrt()))
+    .row("1-sigma E N U", ops::metres3(covariance.diagonal().cwiseSqrt()))
     .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", acc.cep50, acc.ce90))
     .row("LE90", fmt::format("{:.3f} m (vertical)", acc.le90))
     .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", acc.sep50, acc.sep90))
@@ -111,7 +112,7 @@ void add_locate(CLI::App& app)
     ->required();
   cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->type_name("M")->required();
   cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs, uncertainty");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->callback([opts] { run_locate(*opts); });
 }
 

@@ -1,9 +1,10 @@
 // tnav measure: what separates two targets (or every pair).
 
 #include "cli.hpp"
-#include "measure_report.hpp"
-#include "output.hpp"
-#include "project_io.hpp"
+
+#include <tnav/ops/measure_report.hpp>
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -45,10 +46,10 @@ void run_measure(const MeasureOptions& o)
   {
     throw UsageError(fmt::format("--all measures every pair: '{}' is not expected with it", o.a));
   }
-  const storage::Project project = open_project(o.file, false);
-  const storage::SessionInfo session = choose_session(project, o.session);
+  const storage::Project project = ops::open_project(o.file, false);
+  const storage::SessionInfo session = ops::choose_session(project, o.session);
   const std::vector<storage::TargetRow> rows = project.targets(session.name);
-  const LatestTargets targets(rows);
+  const ops::LatestTargets targets(rows);
   const std::vector<const storage::TargetRow*>& order = targets.order;
   const std::string where = fmt::format("session '{}'", session.name);
   const auto find = [&](const std::string& name) -> const storage::TargetRow& { return targets.find(name, o.file, where); };
@@ -59,10 +60,10 @@ void run_measure(const MeasureOptions& o)
     const storage::TargetRow& b = find(o.b);
     if (o.json)
     {
-      print_json(measure_json(a, b));
+      ops::print_json(ops::measure_json(a, b));
       return;
     }
-    print_measure(a, b);
+    ops::print_measure(a, b);
     return;
   }
   // Every pair through the batch path (core pairs.hpp), on every hardware thread; the JSON is

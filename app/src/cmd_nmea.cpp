@@ -3,7 +3,8 @@
 
 #include "cli.hpp"
 #include "device_input.hpp"
-#include "output.hpp"
+
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
@@ -112,12 +113,12 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   const NmeaCounts& c = reader.counts();
   if (o.json)
   {
-    print_json({{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
+    ops::print_json({{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
       {"malformed", c.malformed}, {"unknown", c.unknown}, {"rejected", c.rejected}});
   }
   else if (!to_stdout)
   {
-    Table(fmt::format("{} -> {}", o.log, o.output))
+    ops::Table(fmt::format("{} -> {}", o.log, o.output))
       .row("lines", std::to_string(c.lines))
       .row("sentences read", std::to_string(c.sentences))
       .row("shots written", std::to_string(c.shots))

@@ -1,9 +1,10 @@
 // tnav sessions: the sessions of a project.
 
 #include "cli.hpp"
-#include "output.hpp"
-#include "project_io.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <fmt/format.h>
 
@@ -23,7 +24,7 @@ struct SessionsOptions
 
 void run_sessions(const SessionsOptions& o)
 {
-  const storage::Project project = open_project(o.file, false);
+  const storage::Project project = ops::open_project(o.file, false);
   const std::vector<storage::SessionInfo> sessions = project.sessions();
   if (o.json)
   {
@@ -34,10 +35,10 @@ void run_sessions(const SessionsOptions& o)
         {"origin", {{"lat", s.origin.lat}, {"lon", s.origin.lon}, {"h", s.origin.h}}},
         {"observations", s.observations}, {"targets", s.targets}, {"references", s.references},
         {"calibration", s.calibration ? nlohmann::ordered_json(*s.calibration) : nullptr},
-        {"sensor_model", to_json(s.sensor_model)},
-        {"calibrated_sensor_model", s.calibrated_model ? to_json(*s.calibrated_model) : nullptr}});
+        {"sensor_model", ops::to_json(s.sensor_model)},
+        {"calibrated_sensor_model", s.calibrated_model ? ops::to_json(*s.calibrated_model) : nullptr}});
     }
-    print_json(out);
+    ops::print_json(out);
     return;
   }
   if (sessions.empty())

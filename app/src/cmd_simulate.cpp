@@ -1,8 +1,9 @@
 // tnav simulate paper: the paper's figures 3, 4 and 5 from tnav's own positioning and calibration.
 
 #include "cli.hpp"
-#include "output.hpp"
 #include "progress.hpp"
+
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/csv.hpp>
@@ -276,10 +277,10 @@ void run_survey(const SimulateOptions& o)
   const nlohmann::ordered_json j{{"observations", (dir / "obs.csv").string()}, {"references", (dir / "ref.csv").string()},
     {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},
     {"true_errors", {{"heading_bias_deg", e.heading_bias}, {"pitch_bias_deg", e.pitch_bias}, {"range_scale", e.range_scale},
-                      {"observer_offset_enu_m", json_array(e.observer_offset_enu)}}}};
+                      {"observer_offset_enu_m", ops::json_array(e.observer_offset_enu)}}}};
   if (o.json)
   {
-    print_json(j);
+    ops::print_json(j);
     return;
   }
   std::cout << fmt::format("wrote {} sightings to {}, the reference points to {} and the truth to {}\n"
@@ -333,7 +334,7 @@ void run_simulate(const SimulateOptions& o)
     {
       printed["plots"].push_back(p.string());
     }
-    print_json(printed);
+    ops::print_json(printed);
     return;
   }
   print_table(sim);

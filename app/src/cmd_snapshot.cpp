@@ -1,8 +1,9 @@
 // tnav snapshot: a picture of a session, rendered off-screen (no window, no X server needed).
 
 #include "cli.hpp"
-#include "scene_source.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/scene_source.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/viz/render.hpp>
@@ -30,7 +31,7 @@ struct SnapshotCommandOptions
   bool raw = false;
   bool no_labels = false;
   bool verbose = false;
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 template <typename F>
@@ -56,16 +57,16 @@ void run_snapshot(const SnapshotCommandOptions& o)
   options.scene.raw = o.raw;
   options.scene.labels = !o.no_labels;
 
-  SceneRequest request;
+  ops::SceneRequest request;
   request.source = o.source;
   request.session = o.session;
   request.references = o.references;
   request.raw = o.raw;
   if (o.ellipsoids)
   {
-    request.model = sensor_model_from(o.sensor);
+    request.model = ops::sensor_model_from(o.sensor);
   }
-  const LoadedScene loaded = load_scene(request);
+  const ops::LoadedScene loaded = ops::load_scene(request);
   const viz::SnapshotStats stats = viz::write_snapshot(loaded.scene, options, o.out);
   if (o.verbose)
   {
@@ -97,7 +98,7 @@ void add_snapshot(CLI::App& app)
   cmd->add_flag("--raw", opts->raw, "Draw raw (uncalibrated) positions (and track the raw shots)");
   cmd->add_flag("--no-labels", opts->no_labels, "Leave out the name labels");
   cmd->add_flag("-v,--verbose", opts->verbose, "Print the timings and the renderer");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->callback([opts] { run_snapshot(*opts); });
 }
 

@@ -10,9 +10,10 @@
 #include "cli.hpp"
 #include "device_input.hpp"
 #include "line_reader.hpp"
-#include "project_io.hpp"
-#include "sensor_options.hpp"
 #include "survey_shell.hpp"
+
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -54,7 +55,7 @@ struct SurveyOptions
   int baud = 4800;
   bool no_window = false;
   std::string size = "1024x768";
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 // How often the window's timer drains the queue: a shot typed in the shell shows within this.
@@ -127,9 +128,9 @@ class ViewerWindow final : public SurveyWindow
 {
 public:
   explicit ViewerWindow(viz::Viewer& viewer) : viewer_(viewer) {}
-  void show(const LoadedScene& loaded) override
+  void show(const ops::LoadedScene& loaded) override
   {
-    auto shared = std::make_shared<LoadedScene>(loaded);
+    auto shared = std::make_shared<ops::LoadedScene>(loaded);
     viewer_.set_scene(shared->scene, [shared](std::size_t a, std::size_t b) { return shared->difference(a, b); });
   }
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
@@ -238,7 +239,7 @@ void run_survey(const SurveyOptions& o)
   {
     throw UsageError("--input -: standard input is the shell's; give the stream as a file, FIFO or serial device");
   }
-  storage::Project project = open_project(o.file, true);
+  storage::Project project = ops::open_project(o.file, true);
   const std::string session = o.session.empty() ? default_session(project, o.file) : o.session;
   if (!o.input.empty())
   {
@@ -249,12 +250,12 @@ void run_survey(const SurveyOptions& o)
     }
   }
   // The session's own sensor model when it exists; the options (or the paper's) for a new one.
-  SensorModel model = sensor_model_from(o.sensor);
+  SensorModel model = ops::sensor_model_from(o.sensor);
   for (const storage::SessionInfo& s : project.sessions())
   {
     if (s.name == session)
     {
-      if (given(o.sensor) && to_json(model) != to_json(s.sensor_model))
+      if (ops::given(o.sensor) && ops::to_json(model) != ops::to_json(s.sensor_model))
       {
         throw UsageError(fmt::format("{}: session '{}' was imported with another sensor model (expected the same "
                                      "sensor options as before, or none to use the session's; `tnav sessions --json` "
@@ -420,7 +421,7 @@ void add_survey(CLI::App& app)
   cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1024x768)")->type_name("WxH");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->footer("\n" + SurveyShell::help_text());
   cmd->callback([opts] { run_survey(*opts); });
 }

@@ -1,8 +1,9 @@
 // tnav targets: the positioned targets of a project or session.
 
 #include "cli.hpp"
-#include "output.hpp"
-#include "project_io.hpp"
+
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
@@ -41,8 +42,8 @@ nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
   const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
   const Matrix3 p = e.covariance.topLeftCorner<3, 3>();
   return {{"time", format_time_iso8601(e.time)}, {"lat", g.lat}, {"lon", g.lon}, {"h", g.h},
-    {"enu", json_array(e.position_enu())}, {"velocity_enu", json_array(e.velocity_enu())},
-    {"sigma_enu", json_array(Vector3(std::sqrt(p(0, 0)), std::sqrt(p(1, 1)), std::sqrt(p(2, 2))))},
+    {"enu", ops::json_array(e.position_enu())}, {"velocity_enu", ops::json_array(e.velocity_enu())},
+    {"sigma_enu", ops::json_array(Vector3(std::sqrt(p(0, 0)), std::sqrt(p(1, 1)), std::sqrt(p(2, 2))))},
     {"speed", e.speed()}, {"speed_sigma", e.speed_sigma()}, {"course", number_or_null(e.course())},
     {"course_sigma", number_or_null(e.course_sigma())}, {"nis", e.nis}, {"gated", e.gated},
     {"restarted", e.restarted}};
@@ -53,7 +54,7 @@ nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
 /// rows' derived shots, core shot.hpp).
 void run_track(const storage::Project& project, const TargetsOptions& o)
 {
-  const storage::SessionInfo session = choose_session(project, o.session);
+  const storage::SessionInfo session = ops::choose_session(project, o.session);
   const storage::SessionInfo* found = &session;
   std::vector<Sighting> shots;
   std::vector<SensorModel> models;
@@ -82,7 +83,7 @@ void run_track(const storage::Project& project, const TargetsOptions& o)
       filtered.push_back(epoch_json(track.filtered[i], frame));
       smoothed.push_back(epoch_json(track.smoothed[i], frame));
     }
-    print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibrated},
+    ops::print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibrated},
       {"shots", track.filtered.size()}, {"gated", track.gated}, {"filtered", filtered}, {"smoothed", smoothed}});
     return;
   }
@@ -104,21 +105,21 @@ void run_track(const storage::Project& project, const TargetsOptions& o)
 
 void run_targets(const TargetsOptions& o)
 {
-  const storage::Project project = open_project(o.file, false);
+  const storage::Project project = ops::open_project(o.file, false);
   if (!o.track.empty())
   {
     run_track(project, o);
     return;
   }
-  const std::vector<storage::TargetRow> targets = project.targets(choose_session(project, o.session).name, o.raw);
+  const std::vector<storage::TargetRow> targets = project.targets(ops::choose_session(project, o.session).name, o.raw);
   if (o.json)
   {
     auto out = nlohmann::ordered_json::array();
     for (const storage::TargetRow& t : targets)
     {
-      out.push_back(target_json(t));
+      out.push_back(ops::target_json(t));
     }
-    print_json(out);
+    ops::print_json(out);
     return;
   }
   std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10}\n", "name", "session",

@@ -1,8 +1,9 @@
 // tnav view: the session in an interactive 3D window.
 
 #include "cli.hpp"
-#include "scene_source.hpp"
-#include "sensor_options.hpp"
+
+#include <tnav/ops/scene_source.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -23,7 +24,7 @@ struct ViewCommandOptions
   std::string references;
   std::string size = "1280x800";
   std::string view = "iso";
-  SensorOptions sensor;
+  ops::SensorOptions sensor;
 };
 
 void run_view(const ViewCommandOptions& o)
@@ -38,12 +39,12 @@ void run_view(const ViewCommandOptions& o)
   {
     throw UsageError(e.what());
   }
-  SceneRequest request;
+  ops::SceneRequest request;
   request.source = o.source;
   request.session = o.session;
   request.references = o.references;
-  request.model = sensor_model_from(o.sensor);
-  auto loaded = std::make_shared<LoadedScene>(load_scene(request));
+  request.model = ops::sensor_model_from(o.sensor);
+  auto loaded = std::make_shared<ops::LoadedScene>(ops::load_scene(request));
 
   const std::filesystem::path source(o.source);
   options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");
@@ -69,7 +70,7 @@ void add_view(CLI::App& app)
     ->type_name("REF.csv");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");
   cmd->add_option("--view", opts->view, "Initial camera: top, iso (default), side or observer")->type_name("VIEW");
-  add_sensor_options(*cmd, opts->sensor);
+  ops::add_sensor_options(*cmd, opts->sensor);
   cmd->footer("\n" + viz::viewer_help() + "\n");
   cmd->callback([opts] { run_view(*opts); });
 }

@@ -1,12 +1,11 @@
 #include "survey_shell.hpp"
 
-#include "calibration_report.hpp"
-#include "measure_report.hpp"
-#include "operations.hpp"
-#include "output.hpp"
-#include "project_io.hpp"
-#include "project_scene.hpp"
-#include "sensor_options.hpp"
+#include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/measure_report.hpp>
+#include <tnav/ops/operations.hpp>
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/calibration.hpp>
@@ -370,10 +369,10 @@ void SurveyShell::cmd_observer(const std::vector<std::string>& args)
       return;
     }
     const ObserverPose& o = *observer_;
-    Table(fmt::format("observer ({})", o.from))
-      .row("lat", degrees(o.position.lat))
-      .row("lon", degrees(o.position.lon))
-      .row("h", metres(o.position.h))
+    ops::Table(fmt::format("observer ({})", o.from))
+      .row("lat", ops::degrees(o.position.lat))
+      .row("lon", ops::degrees(o.position.lon))
+      .row("h", ops::metres(o.position.h))
       .row("heading pitch roll", fmt::format("{:.6f} {:.6f} {:.6f} deg", o.attitude.heading, o.attitude.pitch,
                                    o.attitude.roll))
       .print();
@@ -532,7 +531,7 @@ void SurveyShell::store(Sighting sighting, const std::string& source, const std:
     throw Error("the shot was stored but its target cannot be read back");
   }
   std::cout << fmt::format("{}shot {} stored (observation {}): lat {:.10f} lon {:.10f} h {:.6f} m, ENU {}{}{}\n",
-    prefix, it->name, *id, it->position.lat, it->position.lon, it->position.h, metres3(it->enu),
+    prefix, it->name, *id, it->position.lat, it->position.lon, it->position.h, ops::metres3(it->enu),
     it->ce90 ? fmt::format(", CE90 {:.3f} m", *it->ce90) : std::string(), it->calibrated ? ", calibrated" : "");
 }
 
@@ -623,16 +622,16 @@ void SurveyShell::cmd_measure(const std::vector<std::string>& in)
   const bool json = take_flag(args, "--json");
   expect_args(args, 2, 2, syntax_of("measure"));
   const std::vector<storage::TargetRow> rows = targets();
-  const LatestTargets latest(rows);
+  const ops::LatestTargets latest(rows);
   const std::string where = fmt::format("session '{}'", session_);
   const storage::TargetRow& a = latest.find(args[1], project_.file().string(), where);
   const storage::TargetRow& b = latest.find(args[2], project_.file().string(), where);
   if (json)
   {
-    print_json(measure_json(a, b));
+    ops::print_json(ops::measure_json(a, b));
     return;
   }
-  print_measure(a, b);
+  ops::print_measure(a, b);
 }
 
 void SurveyShell::cmd_list(const std::vector<std::string>& in)
@@ -646,12 +645,12 @@ void SurveyShell::cmd_list(const std::vector<std::string>& in)
     auto out = nlohmann::ordered_json::array();
     for (const storage::TargetRow& t : rows)
     {
-      out.push_back(target_json(t));
+      out.push_back(ops::target_json(t));
     }
-    print_json(out);
+    ops::print_json(out);
     return;
   }
-  const LatestTargets latest(rows);
+  const ops::LatestTargets latest(rows);
   std::map<std::string, std::size_t> fixes;
   for (const storage::TargetRow& t : rows)
   {
@@ -705,16 +704,16 @@ void SurveyShell::cmd_uncertainty(const std::vector<std::string>& args)
   {
     throw UsageError(fmt::format("session '{}' has no targets yet", session_));
   }
-  const LatestTargets latest(rows);
+  const ops::LatestTargets latest(rows);
   const storage::TargetRow& t =
     args.size() == 2 ? latest.find(args[1], project_.file().string(), fmt::format("session '{}'", session_)) : rows.back();
   // The row's derived shot: the figures `tnav targets` stores and every door prints.
   const Covariance3 c = shot_covariance(t.shot);
   const Accuracy a = accuracy(c);
   const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
-  Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
+  ops::Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
           "the survey's"))
-    .row("1-sigma E N U", metres3(sigma))
+    .row("1-sigma E N U", ops::metres3(sigma))
     .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", a.cep50, a.ce90))
     .row("LE90", fmt::format("{:.3f} m (vertical)", a.le90))
     .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", a.sep50, a.sep90))
@@ -733,14 +732,14 @@ void SurveyShell::cmd_calibrate(const std::vector<std::string>& in)
   {
     throw UsageError(fmt::format("session '{}' has no sightings yet (expected 'reference' and 'sight' first)", session_));
   }
-  const SessionCalibration c = calibrate_session(project_, session_, method, unknowns, model_);
+  const ops::SessionCalibration c = ops::calibrate_session(project_, session_, method, unknowns, model_);
   dirty_ = true;
   if (json)
   {
-    print_json(calibration_json(c, session_));
+    ops::print_json(ops::calibration_json(c, session_));
     return;
   }
-  print_report(c.result);
+  ops::print_report(c.result);
   std::cout << fmt::format("stored as calibration {} of session '{}'; its targets were recomputed\n", c.id, session_);
 }
 
@@ -756,9 +755,9 @@ void SurveyShell::cmd_uncalibrate()
     session_);
 }
 
-LoadedScene SurveyShell::scene() const
+ops::LoadedScene SurveyShell::scene() const
 {
-  return scene_from_project(project_, session_);
+  return ops::scene_of_session(project_, session_, false, true);
 }
 
 void SurveyShell::cmd_snapshot(const std::vector<std::string>& args)
@@ -781,7 +780,7 @@ void SurveyShell::cmd_snapshot(const std::vector<std::string>& args)
   {
     options.scene.view = viz::parse_view_preset(args[2], "view");
   }
-  const LoadedScene loaded = scene();
+  const ops::LoadedScene loaded = scene();
   (void)viz::write_snapshot(loaded.scene, options, png);
   std::cout << fmt::format("wrote {} ({}x{}, {} targets)\n", png.string(), options.size.width, options.size.height,
     loaded.scene.targets.size());

@@ -4,7 +4,7 @@
 /// observer's pose and the shots of this run. It runs on one thread (the main, GUI one); the
 /// shell's input and the device stream reach it through the main thread's queue (cmd_survey.cpp).
 
-#include "scene_source.hpp"
+#include <tnav/ops/scene_source.hpp>
 
 #include <tnav/core/nmea.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -26,7 +26,7 @@ public:
   virtual ~SurveyWindow() = default;
   /// Shows this scene instead of the last one; a measurement between two of its targets takes its
   /// uncertainty from their derived shots (`LoadedScene::difference`).
-  virtual void show(const LoadedScene& scene) = 0;
+  virtual void show(const ops::LoadedScene& scene) = 0;
   /// How many targets the window shows now.
   [[nodiscard]] virtual std::size_t shown_targets() const = 0;
   /// Writes the window's picture to `png`.
@@ -98,7 +98,7 @@ private:
   [[nodiscard]] bool session_exists() const;
   [[nodiscard]] std::string next_target_name() const;
   [[nodiscard]] std::vector<storage::TargetRow> targets() const;
-  [[nodiscard]] LoadedScene scene() const;
+  [[nodiscard]] ops::LoadedScene scene() const;
 
   storage::Project project_;
   std::string session_;

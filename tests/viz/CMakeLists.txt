@@ -9,13 +9,13 @@ set(_viz_dirs
 # the suppressions name only those libraries (see lsan.supp).
 set(_viz_env "LIBGL_ALWAYS_SOFTWARE=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 
-# The app's scene loading (CSV and project file) is tested here too: it links the storage library
-# beside viz, as the tnav executable does (viz itself does not know SQLite).
-add_library(tnav_viz_testing STATIC image_compare.cpp ${PROJECT_SOURCE_DIR}/app/src/scene_source.cpp
-  ${PROJECT_SOURCE_DIR}/app/src/project_io.cpp ${PROJECT_SOURCE_DIR}/app/src/output.cpp)
-target_include_directories(tnav_viz_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/app/src)
+# The scene loading of the operations layer (CSV and project file, app/ops) is tested here too:
+# tnav_ops links the storage library beside viz, as the tnav executable does (viz itself does not
+# know SQLite).
+add_library(tnav_viz_testing STATIC image_compare.cpp)
+target_include_directories(tnav_viz_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tnav_viz_testing PUBLIC ${_viz_dirs})
-target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::viz_internal tnav::storage fmt::fmt
+target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::ops tnav::viz_internal tnav::storage fmt::fmt
   nlohmann_json::nlohmann_json GTest::gtest)
 vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
 

@@ -1,9 +1,9 @@
-// The scene of a project file (app/src/scene_source.cpp): what it takes from the storage library's
+// The scene of a project file (app/ops/src/scene_source.cpp): what it takes from the storage library's
 // rows, against what was imported. No rendering here (cli_snapshot_project.cmake renders).
 
 #include "image_compare.hpp"
-#include "scene_source.hpp"
 
+#include <tnav/ops/scene_source.hpp>
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -17,7 +17,7 @@
 #include <array>
 #include <set>
 
-namespace tnav::app
+namespace tnav::ops
 {
 namespace
 {
@@ -167,4 +167,4 @@ TEST_F(ProjectScene, SessionErrors)
 }
 
 } // namespace
-} // namespace tnav::app
+} // namespace tnav::ops

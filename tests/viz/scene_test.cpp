@@ -1,10 +1,10 @@
 // Rendering tests of the scene: baselines, determinism, edge cases, the snapshot API.
 
 #include "image_compare.hpp"
-#include "scene_source.hpp"
 #include "render_window.hpp"
 #include "scene_view.hpp"
 
+#include <tnav/ops/scene_source.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/storage/project.hpp>
 #include <tnav/viz/render.hpp>
@@ -27,15 +27,15 @@ namespace
 
 const std::filesystem::path kData = TNAV_VIZ_DATA_DIR;
 
-app::LoadedScene demo(bool covariances)
+ops::LoadedScene demo(bool covariances)
 {
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = (kData / "demo_session.csv").string();
   if (covariances)
   {
     request.model = SensorModel::paper();
   }
-  return app::load_scene(request);
+  return ops::load_scene(request);
 }
 
 std::string bytes_of(const std::filesystem::path& file)
@@ -90,7 +90,7 @@ TEST_F(Render, DemoFromTheObserverMatchesBaseline)
 TEST_F(Render, EllipsoidsOfAPoorUnitShowAtTheSessionScale)
 {
   // A unit with a 1.5 deg heading error: its 90 % ellipsoids are tens of metres across at 1 km.
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = (kData / "demo_session.csv").string();
   SensorModel poor = SensorModel::paper();
   poor.heading.bias = 1.5;
@@ -100,7 +100,7 @@ TEST_F(Render, EllipsoidsOfAPoorUnitShowAtTheSessionScale)
   o.scene.ellipsoids = true;
   o.scene.labels = false;
   const auto png = dir_ / "ellipsoids_poor_unit_640.png";
-  (void)write_snapshot(app::load_scene(request).scene, o, png);
+  (void)write_snapshot(ops::load_scene(request).scene, o, png);
   const std::string failure = test::compare_to_baseline(png, "ellipsoids_poor_unit_640.png");
   EXPECT_TRUE(failure.empty()) << failure;
 }
@@ -165,10 +165,10 @@ TEST_F(Render, EmptySession)
 
 TEST_F(Render, OneTarget)
 {
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = (kData / "one_target.csv").string();
   request.model = SensorModel::paper();
-  const app::LoadedScene one = app::load_scene(request);
+  const ops::LoadedScene one = ops::load_scene(request);
   ASSERT_EQ(one.scene.targets.size(), 1u);
   SnapshotOptions o;
   o.size = {640, 400};
@@ -227,7 +227,7 @@ TEST(Scene, InfoOverlaySaysWhatIsShown)
 
 TEST(Scene, CsvSourceMakesStationsTracksAndReferences)
 {
-  const app::LoadedScene d = demo(true);
+  const ops::LoadedScene d = demo(true);
   EXPECT_EQ(d.scene.observers.size(), 2u);
   EXPECT_EQ(d.scene.references.size(), 2u);
   EXPECT_EQ(d.scene.targets.size(), 13u); // T01..T12 and VEH
@@ -240,11 +240,11 @@ TEST(Scene, CsvSourceMakesStationsTracksAndReferences)
 
 TEST(Scene, UnknownSourcesAreRefusedClearly)
 {
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = "survey.gpkg"; // a project file that is not there: the storage library says so
-  EXPECT_THROW((void)app::load_scene(request), storage::StorageError);
+  EXPECT_THROW((void)ops::load_scene(request), storage::StorageError);
   request.source = "survey.txt";
-  EXPECT_THROW((void)app::load_scene(request), UsageError);
+  EXPECT_THROW((void)ops::load_scene(request), UsageError);
 }
 
 TEST(Snapshot, OptionsAreChecked)

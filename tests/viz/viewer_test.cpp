@@ -2,8 +2,8 @@
 // synthetic clicks at targets' display positions and key presses.
 
 #include "image_compare.hpp"
-#include "scene_source.hpp"
 
+#include <tnav/ops/scene_source.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
 #include <tnav/viz/viewer.hpp>
@@ -18,12 +18,12 @@ namespace tnav::viz
 namespace
 {
 
-app::LoadedScene demo()
+ops::LoadedScene demo()
 {
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = (std::filesystem::path(TNAV_VIZ_DATA_DIR) / "demo_session.csv").string();
   request.model = SensorModel::paper();
-  return app::load_scene(request);
+  return ops::load_scene(request);
 }
 
 class ViewerTest : public ::testing::Test
@@ -66,7 +66,7 @@ protected:
   }
 
   std::filesystem::path dir_;
-  app::LoadedScene loaded_;
+  ops::LoadedScene loaded_;
   std::optional<Viewer> viewer_;
 };
 

@@ -1,8 +1,8 @@
 // The on-screen viewer and the X11 off-screen fallback, run under xvfb-run (tests/viz/CMakeLists.txt).
 
 #include "image_compare.hpp"
-#include "scene_source.hpp"
 
+#include <tnav/ops/scene_source.hpp>
 #include <tnav/viz/render.hpp>
 #include <tnav/viz/viewer.hpp>
 
@@ -16,12 +16,12 @@ namespace tnav::viz
 namespace
 {
 
-app::LoadedScene demo()
+ops::LoadedScene demo()
 {
-  app::SceneRequest request;
+  ops::SceneRequest request;
   request.source = (std::filesystem::path(TNAV_VIZ_DATA_DIR) / "demo_session.csv").string();
   request.model = SensorModel::paper();
-  return app::load_scene(request);
+  return ops::load_scene(request);
 }
 
 TEST(Window, OnScreenViewerRendersPicksAndTakesKeys)
@@ -31,7 +31,7 @@ TEST(Window, OnScreenViewerRendersPicksAndTakesKeys)
     GTEST_SKIP() << "no X display (this test runs under xvfb-run)";
   }
   const auto dir = test::temp_dir("window");
-  const app::LoadedScene d = demo();
+  const ops::LoadedScene d = demo();
   ViewerOptions o;
   o.size = {800, 500};
   o.scene.view = ViewPreset::top;

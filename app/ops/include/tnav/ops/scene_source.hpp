@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// What to load and how.
@@ -71,5 +71,9 @@ struct LoadedScene
 /// the uncalibrated positions, `covariances` adds each target's covariance.
 [[nodiscard]] LoadedScene scene_of_session(
   const storage::Project& project, const storage::SessionInfo& session, bool raw, bool covariances);
+/// The same for the session named `session`; one that does not exist yet (a survey before its
+/// first shot) gives an empty scene of that name.
+[[nodiscard]] LoadedScene scene_of_session(
+  const storage::Project& project, const std::string& session, bool raw, bool covariances);
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// A calibration computed and stored for a session.
@@ -36,4 +36,4 @@ SessionCalibration calibrate_session(storage::Project& project, const std::strin
 /// `calibrate --json`'s object: the estimator's report with `calibration_id` and `session`.
 [[nodiscard]] nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session);
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -1,7 +1,7 @@
-#include "operations.hpp"
+#include <tnav/ops/operations.hpp>
 
-#include "calibration_report.hpp"
-#include "sensor_options.hpp"
+#include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/sensor_options.hpp>
 
 #include <tnav/core/error.hpp>
 
@@ -9,7 +9,7 @@
 
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
@@ -50,4 +50,4 @@ nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::
   return j;
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

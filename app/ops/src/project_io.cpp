@@ -1,6 +1,6 @@
-#include "project_io.hpp"
+#include <tnav/ops/project_io.hpp>
 
-#include "output.hpp"
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
@@ -10,7 +10,7 @@
 
 #include <map>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 storage::Project open_project(const std::string& file, bool write)
@@ -135,4 +135,4 @@ std::vector<NamedTrack> session_tracks(const storage::Project& project, const st
   return session_tracks(project.targets(session.name, raw), session);
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// The reference sightings among `sightings`, each paired with its known point from `references`
@@ -28,4 +28,4 @@ namespace tnav::app
 /// Prints the report as a readable table.
 void print_report(const CalibrationResult& result);
 
-} // namespace tnav::app
+} // namespace tnav::ops

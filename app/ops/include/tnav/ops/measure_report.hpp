@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// The latest fix of each target name, in order of first appearance (rows in observation order).
@@ -43,4 +43,4 @@ struct LatestTargets
 /// Prints the measure from `a` to `b` as a table on stdout.
 void print_measure(const storage::TargetRow& a, const storage::TargetRow& b);
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -1,11 +1,11 @@
-#include "output.hpp"
+#include <tnav/ops/output.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <iostream>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 nlohmann::ordered_json json_array(const Vector3& v)
@@ -54,4 +54,4 @@ std::string metres3(const Vector3& v)
   return fmt::format("{:.6f} {:.6f} {:.6f} m", v.x(), v.y(), v.z());
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -1,6 +1,6 @@
-#include "scene_source.hpp"
+#include <tnav/ops/scene_source.hpp>
 
-#include "project_io.hpp"
+#include <tnav/ops/project_io.hpp>
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/csv.hpp>
@@ -16,7 +16,7 @@
 #include <optional>
 #include <span>
 
-namespace tnav::app
+namespace tnav::ops
 {
 namespace
 {
@@ -316,4 +316,20 @@ LoadedScene scene_of_session(
   return out;
 }
 
-} // namespace tnav::app
+LoadedScene scene_of_session(
+  const storage::Project& project, const std::string& session, bool raw, bool covariances)
+{
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    if (s.name == session)
+    {
+      return scene_of_session(project, s, raw, covariances);
+    }
+  }
+  LoadedScene out;
+  out.scene.session = session;
+  out.scene.calibration = "no shots yet";
+  return out;
+}
+
+} // namespace tnav::ops

@@ -1,6 +1,6 @@
-#include "calibration_report.hpp"
+#include <tnav/ops/calibration_report.hpp>
 
-#include "output.hpp"
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
 
@@ -9,7 +9,7 @@
 #include <iostream>
 #include <map>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 std::vector<ReferenceSighting> pair_references(
@@ -118,4 +118,4 @@ void print_report(const CalibrationResult& r)
   std::cout << text;
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

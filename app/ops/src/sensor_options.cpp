@@ -1,7 +1,6 @@
-#include "sensor_options.hpp"
+#include <tnav/ops/sensor_options.hpp>
 
-#include "cli.hpp"
-#include "output.hpp"
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/parse.hpp>
@@ -10,7 +9,7 @@
 
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 namespace
 {
@@ -172,4 +171,4 @@ nlohmann::ordered_json to_json(const Covariance3& c, const Accuracy& a)
   };
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

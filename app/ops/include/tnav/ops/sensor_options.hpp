@@ -10,7 +10,7 @@
 
 #include <string>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// The options as typed; empty means "keep the base model's value".
@@ -38,4 +38,4 @@ void add_sensor_options(CLI::App& cmd, SensorOptions& options);
 /// The accuracy figures as JSON: covariance, sigmas, ellipsoid, CEP50, CE90, LE90, SEP50, SEP90.
 [[nodiscard]] nlohmann::ordered_json to_json(const Covariance3& enu, const Accuracy& accuracy);
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// `[x, y, z]`.
@@ -41,4 +41,4 @@ private:
 /// Three metre components, `e n u` or `x y z`.
 [[nodiscard]] std::string metres3(const Vector3& v);
 
-} // namespace tnav::app
+} // namespace tnav::ops

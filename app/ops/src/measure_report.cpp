@@ -1,6 +1,6 @@
-#include "measure_report.hpp"
+#include <tnav/ops/measure_report.hpp>
 
-#include "output.hpp"
+#include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace tnav::app
+namespace tnav::ops
 {
 namespace
 {
@@ -95,4 +95,4 @@ void print_measure(const storage::TargetRow& a, const storage::TargetRow& b)
     .print();
 }
 
-} // namespace tnav::app
+} // namespace tnav::ops

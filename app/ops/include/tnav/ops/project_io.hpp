@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace tnav::app
+namespace tnav::ops
 {
 
 /// Opens `file` as a tnav project; read-only when `write` is false.
@@ -56,4 +56,4 @@ struct NamedTrack
 [[nodiscard]] std::vector<NamedTrack> session_tracks(const storage::Project& project,
   const storage::SessionInfo& session, bool raw);
 
-} // namespace tnav::app
+} // namespace tnav::ops

@@ -1,0 +1,17 @@
+# tnav_ops: the operations both front-ends run (the subcommands, cli.cpp and cmd_*.cpp, and the
+# survey shell): one implementation each, between the libraries and the front-ends. It hands the
+# storage library's rows to viz as core values (viz does not know SQLite, storage does not know VTK).
+add_library(tnav_ops STATIC
+  src/calibration_report.cpp
+  src/measure_report.cpp
+  src/operations.cpp
+  src/output.cpp
+  src/project_io.cpp
+  src/scene_source.cpp
+  src/sensor_options.cpp
+)
+add_library(tnav::ops ALIAS tnav_ops)
+target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnav_ops
+  PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE tnav::options fmt::fmt)
