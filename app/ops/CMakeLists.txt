@@ -4,11 +4,18 @@
 add_library(tnav_ops STATIC
   src/calibration_report.cpp
   src/measure_report.cpp
-  src/operations.cpp
+  src/calibrate.cpp
+  src/command.cpp
+  src/edit.cpp
+  src/export.cpp
+  src/measure.cpp
   src/output.cpp
   src/project_io.cpp
   src/scene_source.cpp
   src/sensor_options.cpp
+  src/snapshot.cpp
+  src/targets.cpp
+  src/write_file.cpp
 )
 add_library(tnav::ops ALIAS tnav_ops)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -55,6 +55,7 @@ int run(int argc, char** argv)
   add_targets(app);
   add_measure(app);
   add_export(app);
+  add_rename(app);
   add_snapshot(app);
   add_view(app);
   add_nmea(app);

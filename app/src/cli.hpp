@@ -30,6 +30,7 @@ void add_sessions(CLI::App& app);
 void add_targets(CLI::App& app);
 void add_measure(CLI::App& app);
 void add_export(CLI::App& app);
+void add_rename(CLI::App& app);
 void add_snapshot(CLI::App& app);
 void add_view(CLI::App& app);
 void add_nmea(CLI::App& app);

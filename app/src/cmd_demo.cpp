@@ -8,10 +8,12 @@
 #include "cli.hpp"
 #include "progress.hpp"
 
+#include <tnav/ops/calibrate.hpp>
 #include <tnav/ops/calibration_report.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/sensor_options.hpp>
+#include <tnav/ops/write_file.hpp>
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/error.hpp>
@@ -27,7 +29,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -52,13 +53,7 @@ struct DemoOptions
 
 void write_text(const fs::path& file, const std::string& text)
 {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out)
-  {
-    throw Error(fmt::format("{}: cannot write (check the directory's permissions and free space)", file.string()));
-  }
+  ops::write_file(file, [&](ops::PendingFile& f) { f.stream() << text; });
 }
 
 /// Error of one located target against its truth, in the ENU frame at the truth.
@@ -216,7 +211,7 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
   snapshot.scene.view = viz::ViewPreset::iso;
   snapshot.scene.ellipsoids = true;
   const fs::path png = dir / "demo.png";
-  viz::write_snapshot(loaded.scene, snapshot, png);
+  ops::write_file(png, [&](ops::PendingFile& f) { (void)viz::write_snapshot(loaded.scene, snapshot, f.path()); });
   written.push_back(png);
 
   viz::LinePlot by_range;
@@ -226,7 +221,7 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
   by_range.series = {{"before calibration (paper's unit errors)", r.range_before_x, r.range_before_y},
     {"after calibration (full, scale and offset)", r.range_before_x, r.range_after_y}};
   const fs::path errors_png = dir / "demo-errors.png";
-  viz::write_line_plot(by_range, errors_png);
+  ops::write_file(errors_png, [&](ops::PendingFile& f) { viz::write_line_plot(by_range, f.path()); });
   written.push_back(errors_png);
 
   if (!r.track_t.empty())
@@ -237,7 +232,7 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
     track.y_title = "3D position error (m)";
     track.series = {{"before calibration", r.track_t, r.track_before}, {"after calibration", r.track_t, r.track_after}};
     const fs::path track_png = dir / "demo-track.png";
-    viz::write_line_plot(track, track_png);
+    ops::write_file(track_png, [&](ops::PendingFile& f) { viz::write_line_plot(track, f.path()); });
     written.push_back(track_png);
   }
 }
@@ -296,23 +291,11 @@ void run_demo(const DemoOptions& o)
     const std::vector<storage::TargetRow> before = project.targets(std::string(kSession));
 
     // 3. Calibrate against the reference points.
-    const std::vector<Sighting> sightings = project.observations(kSession);
-    std::vector<ReferencePoint> references;
-    for (const storage::StoredReference& r : project.references(std::string(kSession)))
-    {
-      references.push_back(r.point);
-    }
     Unknowns unknowns;
     unknowns.scale = true;
     unknowns.offset = true;
-    calibration = calibrate(ops::pair_references(sightings, references, obs_csv.string()), CalibrationMethod::full,
-      unknowns, survey.model);
-    nlohmann::ordered_json report = ops::to_json(calibration);
-    const SensorModel after_model = calibrated_model(survey.model, calibration);
-    report["sensor_model"] = ops::to_json(survey.model);
-    report["calibrated_sensor_model"] = ops::to_json(after_model);
-    project.store_calibration(kSession, std::string(to_string(calibration.method)), calibration.calibration,
-      calibration.residual_rms_m, report.dump(), after_model);
+    calibration =
+      ops::calibrate_session(project, std::string(kSession), CalibrationMethod::full, unknowns, survey.model).result;
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
     result = compare(survey, before, after);
   }

@@ -5,6 +5,7 @@
 #include "device_input.hpp"
 
 #include <tnav/ops/output.hpp>
+#include <tnav/ops/write_file.hpp>
 
 #include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
@@ -14,7 +15,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -42,73 +42,67 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   options.attitude_source = o.attitude == "ins" ? AttitudeSource::ins : AttitudeSource::laser;
   options.max_fix_age = o.max_fix_age;
   options.max_attitude_age = o.max_attitude_age;
-  DeviceInput input(o.log, o.baud);
   const bool to_stdout = o.output == "-";
-  const std::filesystem::path final_path(o.output);
-  const std::filesystem::path tmp = final_path.string() + ".tmp";
-  std::ofstream file;
+  // A file is written through a temporary file beside it, renamed into place at the end.
+  std::vector<ops::KeptFile> keep;
+  if (o.log != "-")
+  {
+    keep.push_back({o.log, "the stream being read"});
+  }
   if (!to_stdout)
   {
-    file.open(tmp, std::ios::binary | std::ios::trunc);
-    if (!file)
-    {
-      throw Error(fmt::format("{}: cannot open for writing", tmp.string()));
-    }
+    ops::check_output(o.output, keep);
   }
-  std::ostream& out = to_stdout ? std::cout : file;
+  DeviceInput input(o.log, o.baud);
   NmeaReader reader(o.log == "-" ? "<stdin>" : o.log, options);
-  std::size_t reported = 0;
-  const auto drain = [&](const std::vector<NmeaShot>& shots) {
-    std::vector<Sighting> rows;
-    for (const NmeaShot& s : shots)
-    {
-      rows.push_back(s.sighting);
-    }
-    // The header once, then each shot as it is settled: a live stream shows its shots at once.
-    std::ostringstream text;
-    write_observations_csv(text, rows);
-    std::string body = text.str();
-    if (reader.counts().shots > rows.size())
-    {
-      body.erase(0, body.find('\n') + 1);
-    }
-    if (!rows.empty())
-    {
-      out << body << std::flush;
-    }
-    for (; reported < reader.issues().size(); ++reported)
-    {
-      if (!o.quiet)
+  const auto convert = [&](std::ostream& out) {
+    std::size_t reported = 0;
+    const auto drain = [&](const std::vector<NmeaShot>& shots) {
+      std::vector<Sighting> rows;
+      for (const NmeaShot& s : shots)
       {
-        std::cerr << "tnav: warning: " << reader.issues()[reported].message << '\n';
+        rows.push_back(s.sighting);
       }
+      // The header once, then each shot as it is settled: a live stream shows its shots at once.
+      std::ostringstream text;
+      write_observations_csv(text, rows);
+      std::string body = text.str();
+      if (reader.counts().shots > rows.size())
+      {
+        body.erase(0, body.find('\n') + 1);
+      }
+      if (!rows.empty())
+      {
+        out << body << std::flush;
+      }
+      for (; reported < reader.issues().size(); ++reported)
+      {
+        if (!o.quiet)
+        {
+          std::cerr << "tnav: warning: " << reader.issues()[reported].message << '\n';
+        }
+      }
+    };
+    std::string line;
+    while (std::getline(input.stream(), line))
+    {
+      drain(reader.feed(line));
     }
+    drain(reader.finish());
+    if (reader.counts().shots == 0)
+    {
+      std::vector<Sighting> none;
+      write_observations_csv(out, none);
+    }
+    out.flush();
   };
-  std::string line;
-  while (std::getline(input.stream(), line))
+  if (to_stdout)
   {
-    drain(reader.feed(line));
+    convert(std::cout);
   }
-  drain(reader.finish());
-  if (reader.counts().shots == 0)
+  else
   {
-    std::vector<Sighting> none;
-    write_observations_csv(out, none);
-  }
-  out.flush();
-  if (!to_stdout)
-  {
-    file.close();
-    if (!file)
-    {
-      throw Error(fmt::format("{}: write failed", tmp.string()));
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, final_path, ec);
-    if (ec)
-    {
-      throw Error(fmt::format("{}: cannot rename into place: {}", final_path.string(), ec.message()));
-    }
+    ops::write_file(o.output, [&](ops::PendingFile& f) { convert(f.stream()); }, keep);
   }
   const NmeaCounts& c = reader.counts();
   if (o.json)
@@ -138,16 +132,7 @@ struct SimulateLogOptions
 
 void write_text(const std::filesystem::path& path, const std::string& text)
 {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f.flush())
-    {
-      throw Error(fmt::format("{}: write failed", tmp.string()));
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  ops::write_file(path, [&](ops::PendingFile& f) { f.stream() << text; });
 }
 
 void run_simulate_log(const SimulateLogOptions& o)

@@ -4,6 +4,7 @@
 #include "progress.hpp"
 
 #include <tnav/ops/output.hpp>
+#include <tnav/ops/write_file.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/csv.hpp>
@@ -17,7 +18,6 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -38,27 +38,11 @@ struct SimulateOptions
   bool json = false;
 };
 
-// Writes `text` to `dir/name` through a temporary file renamed into place, so that an
-// interrupted run never leaves a half-written file under the final name.
+// Writes `text` to `dir/name` through ops::write_file: an interrupted run never leaves a
+// half-written file under the final name.
 void write_file(const std::filesystem::path& dir, const std::string& name, const std::string& text)
 {
-  const std::filesystem::path final_path = dir / name;
-  const std::filesystem::path tmp = dir / (name + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-    {
-      throw Error(fmt::format("{}: cannot write the file (disk full or no permission?)", tmp.string()));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, final_path, ec);
-  if (ec)
-  {
-    throw Error(fmt::format("{}: cannot write the file: {}", final_path.string(), ec.message()));
-  }
+  ops::write_file(dir / name, [&](ops::PendingFile& f) { f.stream() << text; });
 }
 
 std::string fig3_csv(const std::vector<RangeErrorRow>& rows, const char* what)
@@ -171,14 +155,7 @@ std::vector<std::filesystem::path> write_plots(const PaperSimulation& sim, const
   std::vector<std::filesystem::path> written;
   for (const auto& [name, plot] : plots)
   {
-    const std::filesystem::path tmp = dir / (name + ".tmp.png");
-    viz::write_line_plot(plot, tmp, size);
-    std::error_code ec;
-    std::filesystem::rename(tmp, dir / name, ec);
-    if (ec)
-    {
-      throw Error(fmt::format("{}: cannot write the file: {}", (dir / name).string(), ec.message()));
-    }
+    ops::write_file(dir / name, [&](ops::PendingFile& f) { viz::write_line_plot(plot, f.path(), size); });
     written.push_back(dir / name);
   }
   return written;

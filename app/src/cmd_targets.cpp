@@ -1,153 +1,25 @@
-// tnav targets: the positioned targets of a project or session.
+// tnav targets: the positioned targets of a session, or the track of one; the operation is
+// ops/targets.hpp.
 
 #include "cli.hpp"
 
-#include <tnav/ops/output.hpp>
 #include <tnav/ops/project_io.hpp>
+#include <tnav/ops/targets.hpp>
 
-#include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
-#include <tnav/core/error.hpp>
-#include <tnav/core/geodesy.hpp>
-#include <tnav/core/track.hpp>
-
-#include <fmt/format.h>
-
-#include <cmath>
-#include <iostream>
 #include <memory>
 
 namespace tnav::app
 {
-namespace
-{
-
-struct TargetsOptions
-{
-  std::string file;
-  std::string session;
-  bool raw = false;
-  bool json = false;
-  std::string track;
-};
-
-std::string figure(const std::optional<double>& v)
-{
-  return v ? fmt::format("{:.3f}", *v) : std::string("-");
-}
-
-nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
-{
-  const Geodetic g = frame.geodetic(e.position_enu());
-  const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
-  const Matrix3 p = e.covariance.topLeftCorner<3, 3>();
-  return {{"time", format_time_iso8601(e.time)}, {"lat", g.lat}, {"lon", g.lon}, {"h", g.h},
-    {"enu", ops::json_array(e.position_enu())}, {"velocity_enu", ops::json_array(e.velocity_enu())},
-    {"sigma_enu", ops::json_array(Vector3(std::sqrt(p(0, 0)), std::sqrt(p(1, 1)), std::sqrt(p(2, 2))))},
-    {"speed", e.speed()}, {"speed_sigma", e.speed_sigma()}, {"course", number_or_null(e.course())},
-    {"course_sigma", number_or_null(e.course_sigma())}, {"nis", e.nis}, {"gated", e.gated},
-    {"restarted", e.restarted}};
-}
-
-/// The track of one target: its shots in the session under their current name (calibrated unless
-/// `raw`), filtered and smoothed in the session's ENU frame, each shot under its own model (the
-/// rows' derived shots, core shot.hpp).
-void run_track(const storage::Project& project, const TargetsOptions& o)
-{
-  const storage::SessionInfo session = ops::choose_session(project, o.session);
-  const storage::SessionInfo* found = &session;
-  std::vector<Sighting> shots;
-  std::vector<SensorModel> models;
-  bool calibrated = false;
-  for (const storage::TargetRow& r : project.targets(session.name, o.raw))
-  {
-    if (r.name == o.track)
-    {
-      shots.push_back({r.shot.corrected, SightingKind::target, r.name, 0});
-      models.push_back(r.shot.model);
-      calibrated = calibrated || r.calibrated;
-    }
-  }
-  if (shots.empty())
-  {
-    throw Error(fmt::format("{}: no target named '{}' in session '{}'", o.file, o.track, session.name));
-  }
-  const LocalFrame frame(found->origin);
-  const Track track = track_target(shots, models, frame);
-  if (o.json)
-  {
-    auto filtered = nlohmann::ordered_json::array();
-    auto smoothed = nlohmann::ordered_json::array();
-    for (std::size_t i = 0; i < track.filtered.size(); ++i)
-    {
-      filtered.push_back(epoch_json(track.filtered[i], frame));
-      smoothed.push_back(epoch_json(track.smoothed[i], frame));
-    }
-    ops::print_json({{"name", o.track}, {"session", found->name}, {"calibrated", calibrated},
-      {"shots", track.filtered.size()}, {"gated", track.gated}, {"filtered", filtered}, {"smoothed", smoothed}});
-    return;
-  }
-  std::string text = fmt::format("track of '{}' in session '{}' ({} shots, {} gated, {}; smoothed)\n", o.track,
-    found->name, track.filtered.size(), track.gated, calibrated ? "calibrated" : "not calibrated");
-  text += fmt::format("{:<24} {:>15} {:>15} {:>9} {:>7} {:>12} {:>7} {:>14} {:>5}\n", "time", "lat (deg)", "lon (deg)",
-    "h (m)", "sd (m)", "speed (m/s)", "+-", "course (deg)", "+-");
-  for (std::size_t i = 0; i < track.smoothed.size(); ++i)
-  {
-    const TrackEpoch& e = track.smoothed[i];
-    const Geodetic g = frame.geodetic(e.position_enu());
-    const double sd = std::sqrt(e.covariance(0, 0) + e.covariance(1, 1));
-    text += fmt::format("{:<24} {:>15.9f} {:>15.9f} {:>9.3f} {:>7.2f} {:>12.2f} {:>7.2f} {:>14.1f} {:>5.1f}{}\n",
-      format_time_iso8601(e.time), g.lat, g.lon, g.h, sd, e.speed(), e.speed_sigma(), e.course(), e.course_sigma(),
-      track.filtered[i].gated ? "  gated" : "");
-  }
-  std::cout << text;
-}
-
-void run_targets(const TargetsOptions& o)
-{
-  const storage::Project project = ops::open_project(o.file, false);
-  if (!o.track.empty())
-  {
-    run_track(project, o);
-    return;
-  }
-  const std::vector<storage::TargetRow> targets = project.targets(ops::choose_session(project, o.session).name, o.raw);
-  if (o.json)
-  {
-    auto out = nlohmann::ordered_json::array();
-    for (const storage::TargetRow& t : targets)
-    {
-      out.push_back(ops::target_json(t));
-    }
-    ops::print_json(out);
-    return;
-  }
-  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10}\n", "name", "session",
-    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "calibrated");
-  for (const storage::TargetRow& t : targets)
-  {
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10}\n", t.name, t.session,
-      t.position.lat, t.position.lon, t.position.h, figure(t.ce90), figure(t.le90), t.calibrated ? "yes" : "no");
-  }
-  std::cout << text;
-}
-
-} // namespace
 
 void add_targets(CLI::App& app)
 {
-  auto opts = std::make_shared<TargetsOptions>();
-  CLI::App* cmd = app.add_subcommand("targets", "List the targets of a project (positions, uncertainty, calibration)");
-  cmd->add_option("FILE", opts->file, "The project file (*.gpkg)")->required();
-  cmd->add_option("--session", opts->session, "The session (default: the only one)")->type_name("S");
-  cmd->add_flag("--raw", opts->raw, "Positions and figures from the raw observations, without calibration");
-  cmd->add_flag("--json", opts->json,
-    "Print a JSON array: name, session, time, lat, lon, h, enu, ce90, le90, sep, calibrated, calibration_id");
-  cmd->add_option("--track", opts->track,
-       "List the track of target NAME: its shots through a constant-velocity Kalman filter and smoother, with speed "
-       "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
-    ->type_name("NAME");
-  cmd->callback([opts] { run_targets(*opts); });
+  auto opts = std::make_shared<ops::TargetsOptions>();
+  CLI::App* cmd = app.add_subcommand("targets");
+  ops::define_targets(*cmd, *opts, ops::Front::subcommand);
+  cmd->callback([opts] {
+    const storage::Project project = ops::open_project(opts->file, false);
+    ops::run_targets(project, ops::choose_session(project, opts->session), *opts);
+  });
 }
 
 } // namespace tnav::app

@@ -2,7 +2,7 @@
 
 #include <tnav/ops/calibration_report.hpp>
 #include <tnav/ops/measure_report.hpp>
-#include <tnav/ops/operations.hpp>
+#include <tnav/ops/calibrate.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>

@@ -1,0 +1,68 @@
+#pragma once
+/// @file
+/// Calibrating a stored session: the operation and the one CLI11 definition of `tnav calibrate`
+/// and the survey shell's `calibrate` (command.hpp).
+
+#include <tnav/ops/command.hpp>
+#include <tnav/ops/sensor_options.hpp>
+
+#include <tnav/core/calibrate.hpp>
+#include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace tnav::ops
+{
+
+/// A calibration computed and stored for a session.
+struct SessionCalibration
+{
+  CalibrationResult result;
+  SensorModel model;      ///< the model it was estimated under
+  SensorModel calibrated; ///< the model after it, under which the session's targets' figures are now
+  std::int64_t id = 0;    ///< of the stored calibration
+};
+
+/// Calibrates `session` against its reference sightings with `method` and `unknowns`, under
+/// `model` (none: the session's own, as imported), stores the calibration with its report and
+/// the calibrated model, and recomputes the session's targets. Throws tnav::Error naming the file
+/// and session when it has no sightings of a reference point; what `calibrate` throws when the
+/// sightings cannot determine an unknown.
+SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
+  const Unknowns& unknowns, const std::optional<SensorModel>& model);
+
+/// `calibrate --json`'s object: the estimator's report with `calibration_id` and `session`.
+[[nodiscard]] nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session);
+
+/// The options of `calibrate`, as typed.
+struct CalibrateOptions
+{
+  std::string source;      ///< subcommand: FILE.gpkg or OBS.csv
+  std::string session;     ///< subcommand: --session
+  std::string references;  ///< subcommand, with an observation CSV: --references
+  std::string method;      ///< --method (empty: full)
+  std::string method_word; ///< the shell: `calibrate METHOD`
+  std::string estimate;
+  bool json = false;
+  SensorOptions sensor;
+};
+
+/// The definition of `calibrate`: --method, --estimate, --json and the sensor options; the
+/// subcommand adds its source (a project file or an observation CSV), --session and --references,
+/// the shell the method as a word (`calibrate exact`).
+void define_calibrate(CLI::App& cmd, CalibrateOptions& options, Front front);
+
+/// The method and unknowns the options name (UsageError naming the option when they are not valid).
+[[nodiscard]] CalibrationMethod calibration_method(const CalibrateOptions& options);
+[[nodiscard]] Unknowns calibration_unknowns(const CalibrateOptions& options);
+
+/// Calibrates `session` of `project` as the options say (the session's own model unless sensor
+/// options are given) and prints the report, or its JSON object with --json.
+void run_calibrate(storage::Project& project, const std::string& session, const CalibrateOptions& options);
+
+} // namespace tnav::ops

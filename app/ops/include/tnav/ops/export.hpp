@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// Exporting targets and tracks (CSV, GeoJSON, KML, Cursor-on-Target): the operation and the one
+/// CLI11 definition of `tnav export` and the survey shell's `export` (command.hpp).
+
+#include <tnav/ops/command.hpp>
+
+#include <tnav/storage/export.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace tnav::ops
+{
+
+/// The tracks of the sessions (one, or every one) among `rows` (`Project::targets` of the same
+/// sessions), as the storage library's export takes them: the smoothed estimate at every shot (what
+/// `tnav targets --track NAME` lists), calibrated as the targets are.
+[[nodiscard]] std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
+  std::span<const storage::TargetRow> rows, const std::optional<std::string>& session);
+
+/// What an export wrote.
+struct ExportCounts
+{
+  std::size_t targets = 0;
+  std::size_t tracks = 0;
+  bool tracks_written = false; ///< the format carries tracks (not Cursor-on-Target) and there were some
+};
+
+/// Writes the targets and tracks of `session` (none: every session) to `out` in `format`, through
+/// `write_file` (never over the project file itself). Throws storage::StorageError for an unknown
+/// session: it is an error, not an empty file.
+ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
+  storage::ExportFormat format, const std::filesystem::path& out);
+
+/// The options of `export`, as typed.
+struct ExportOptions
+{
+  std::string file;       ///< subcommand
+  std::string session;    ///< subcommand: only this session
+  std::string format;     ///< --format
+  std::string out;        ///< -o, --output
+  std::string format_word; ///< the shell: `export FORMAT OUT`
+  std::string out_word;
+};
+
+/// The definition of `export`: --format and -o/--output; the subcommand adds FILE and --session,
+/// the shell takes the format and the file as words too (`export geojson OUT`).
+void define_export(CLI::App& cmd, ExportOptions& options, Front front);
+
+/// Exports as the options say and prints what was written ("wrote N targets and M tracks to OUT").
+void run_export(const storage::Project& project, const std::optional<std::string>& session, const ExportOptions& options);
+
+} // namespace tnav::ops

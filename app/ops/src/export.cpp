@@ -1,0 +1,95 @@
+#include <tnav/ops/export.hpp>
+
+#include <tnav/ops/project_io.hpp>
+#include <tnav/ops/write_file.hpp>
+
+#include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/track.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace tnav::ops
+{
+
+std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
+  std::span<const storage::TargetRow> rows, const std::optional<std::string>& only)
+{
+  std::vector<storage::TrackRow> out;
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    if (only && s.name != *only)
+    {
+      continue;
+    }
+    for (const NamedTrack& t : session_tracks(rows, s))
+    {
+      const LocalFrame frame(t.origin);
+      storage::TrackRow row{t.name, t.session, t.calibrated, {}};
+      for (std::size_t i = 0; i < t.track.smoothed.size(); ++i)
+      {
+        const TrackEpoch& e = t.track.smoothed[i];
+        row.epochs.push_back({e.time, frame.geodetic(e.position_enu()), e.speed(), e.speed_sigma(), e.course(),
+          e.course_sigma(), t.track.filtered[i].gated});
+      }
+      out.push_back(std::move(row));
+    }
+  }
+  return out;
+}
+
+ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
+  storage::ExportFormat format, const std::filesystem::path& out)
+{
+  const KeptFile keep[] = {{project.file(), "the project file"}};
+  check_output(out, keep);
+  if (session)
+  {
+    (void)project.session(*session); // an unknown session is an error, not an empty file
+  }
+  const std::vector<storage::TargetRow> targets = project.targets(session);
+  const std::vector<storage::TrackRow> tracks = export_tracks(project, targets, session);
+  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks); }, keep);
+  return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
+}
+
+void define_export(CLI::App& cmd, ExportOptions& o, Front front)
+{
+  cmd.description("Export the targets and tracks as CSV, GeoJSON (RFC 7946), KML or Cursor-on-Target");
+  add_project_arguments(cmd, o.file, o.session, front, "The project file (*.gpkg)", "Only this session");
+  if (front == Front::shell)
+  {
+    cmd.add_option("FORMAT", o.format_word, "The format, as --format gives it")->type_name("csv|geojson|kml|cot");
+    cmd.add_option("OUT", o.out_word, "The file to write, as --output gives it")->type_name("OUT");
+  }
+  CLI::Option* format = cmd.add_option("--format", o.format, "csv, geojson, kml or cot")->type_name("F");
+  CLI::Option* out = cmd.add_option("-o,--output", o.out, "The file to write")->type_name("OUT");
+  if (front == Front::subcommand)
+  {
+    format->required();
+    out->required();
+  }
+}
+
+void run_export(const storage::Project& project, const std::optional<std::string>& session, const ExportOptions& o)
+{
+  const std::string format_name = positional_or_option(o.format_word, o.format, "--format");
+  const std::string out = positional_or_option(o.out_word, o.out, "--output");
+  if (format_name.empty() || out.empty())
+  {
+    throw UsageError("export needs a format and a file (expected 'export FORMAT OUT' or 'export --format F -o OUT')");
+  }
+  const auto format = storage::export_format(format_name);
+  if (!format)
+  {
+    throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
+  }
+  const ExportCounts n = export_project(project, session, *format, out);
+  std::cout << fmt::format("wrote {} targets{} to {} ({})\n", n.targets,
+    n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
+    format_name);
+}
+
+} // namespace tnav::ops
