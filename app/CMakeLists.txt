@@ -1,10 +1,10 @@
 add_subdirectory(simulation)
+add_subdirectory(ops)
 
 configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tnav/app/version.hpp @ONLY)
 
 add_executable(tnav
   src/main.cpp
-  src/calibration_report.cpp
   src/cli.cpp
   src/cmd_bench.cpp
   src/cmd_calibrate.cpp
@@ -16,6 +16,7 @@ add_executable(tnav
   src/cmd_measure.cpp
   src/cmd_nmea.cpp
   src/cmd_new.cpp
+  src/cmd_rename.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
   src/cmd_survey.cpp
@@ -24,14 +25,7 @@ add_executable(tnav
   src/cmd_view.cpp
   src/device_input.cpp
   src/line_reader.cpp
-  src/measure_report.cpp
-  src/operations.cpp
-  src/output.cpp
   src/progress.cpp
-  src/project_io.cpp
-  src/project_scene.cpp
-  src/scene_source.cpp
-  src/sensor_options.cpp
   src/survey_shell.cpp
 )
 # libedit (Debian's BSD line editor, readline-compatible API): the survey shell's line editing.
@@ -39,5 +33,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tnav PRIVATE tnav::options tnav::core tnav::simulation tnav::storage tnav::viz CLI11::CLI11 fmt::fmt
-  nlohmann_json::nlohmann_json PkgConfig::LIBEDIT Threads::Threads)
+target_link_libraries(tnav PRIVATE tnav::options tnav::ops tnav::core tnav::simulation tnav::storage tnav::viz CLI11::CLI11
+  fmt::fmt nlohmann_json::nlohmann_json PkgConfig::LIBEDIT Threads::Threads)

@@ -1,8 +1,10 @@
 // tnav simulate paper: the paper's figures 3, 4 and 5 from tnav's own positioning and calibration.
 
 #include "cli.hpp"
-#include "output.hpp"
 #include "progress.hpp"
+
+#include <tnav/ops/output.hpp>
+#include <tnav/ops/write_file.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/simulation/simulation.hpp>
@@ -15,7 +17,6 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -36,27 +37,11 @@ struct SimulateOptions
   bool json = false;
 };
 
-// Writes `text` to `dir/name` through a temporary file renamed into place, so that an
-// interrupted run never leaves a half-written file under the final name.
+// Writes `text` to `dir/name` through ops::write_file: an interrupted run never leaves a
+// half-written file under the final name.
 void write_file(const std::filesystem::path& dir, const std::string& name, const std::string& text)
 {
-  const std::filesystem::path final_path = dir / name;
-  const std::filesystem::path tmp = dir / (name + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-    {
-      throw Error(fmt::format("{}: cannot write the file (disk full or no permission?)", tmp.string()));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, final_path, ec);
-  if (ec)
-  {
-    throw Error(fmt::format("{}: cannot write the file: {}", final_path.string(), ec.message()));
-  }
+  ops::write_file(dir / name, [&](ops::PendingFile& f) { f.stream() << text; });
 }
 
 std::string fig3_csv(const std::vector<RangeErrorRow>& rows, const char* what)
@@ -169,14 +154,7 @@ std::vector<std::filesystem::path> write_plots(const PaperSimulation& sim, const
   std::vector<std::filesystem::path> written;
   for (const auto& [name, plot] : plots)
   {
-    const std::filesystem::path tmp = dir / (name + ".tmp.png");
-    viz::write_line_plot(plot, tmp, size);
-    std::error_code ec;
-    std::filesystem::rename(tmp, dir / name, ec);
-    if (ec)
-    {
-      throw Error(fmt::format("{}: cannot write the file: {}", (dir / name).string(), ec.message()));
-    }
+    ops::write_file(dir / name, [&](ops::PendingFile& f) { viz::write_line_plot(plot, f.path(), size); });
     written.push_back(dir / name);
   }
   return written;
@@ -275,10 +253,10 @@ void run_survey(const SimulateOptions& o)
   const nlohmann::ordered_json j{{"observations", (dir / "obs.csv").string()}, {"references", (dir / "ref.csv").string()},
     {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},
     {"true_errors", {{"heading_bias_deg", e.heading_bias}, {"pitch_bias_deg", e.pitch_bias}, {"range_scale", e.range_scale},
-                      {"observer_offset_enu_m", json_array(e.observer_offset_enu)}}}};
+                      {"observer_offset_enu_m", ops::json_array(e.observer_offset_enu)}}}};
   if (o.json)
   {
-    print_json(j);
+    ops::print_json(j);
     return;
   }
   std::cout << fmt::format("wrote {} sightings to {}, the reference points to {} and the truth to {}\n"
@@ -332,7 +310,7 @@ void run_simulate(const SimulateOptions& o)
     {
       printed["plots"].push_back(p.string());
     }
-    print_json(printed);
+    ops::print_json(printed);
     return;
   }
   print_table(sim);

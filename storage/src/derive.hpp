@@ -5,6 +5,7 @@
 /// What an import, a recompute and a raw listing give a shot.
 
 #include <tnav/core/shot.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 

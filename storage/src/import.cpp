@@ -13,7 +13,7 @@
 #include "project_impl.hpp"
 
 #include <tnav/core/geodesy.hpp>
-#include <tnav/core/nmea.hpp>
+#include <tnav/core/io/nmea.hpp>
 
 #include <fmt/format.h>
 

@@ -6,8 +6,9 @@
 // against an independent numpy propagation by tests/cli/test_consistency.py).
 
 #include "image_compare.hpp"
-#include "measure_report.hpp"
-#include "scene_source.hpp"
+
+#include <tnav/ops/measure_report.hpp>
+#include <tnav/ops/scene_source.hpp>
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -23,7 +24,7 @@
 #include <cmath>
 #include <map>
 
-namespace tnav::app
+namespace tnav::ops
 {
 namespace
 {
@@ -217,4 +218,4 @@ TEST_F(Consistency, TheViewerAndTheSnapshotShowTheStoredFigures)
 }
 
 } // namespace
-} // namespace tnav::app
+} // namespace tnav::ops
