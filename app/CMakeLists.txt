@@ -26,6 +26,7 @@ add_executable(tnav
   src/line_reader.cpp
   src/progress.cpp
   src/survey_shell.cpp
+  src/survey_shots.cpp
 )
 # libedit (Debian's BSD line editor, readline-compatible API): the survey shell's line editing.
 find_package(PkgConfig REQUIRED)

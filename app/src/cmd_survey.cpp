@@ -203,25 +203,11 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
   });
 }
 
-std::string default_session(const storage::Project& project, const std::string& file)
+// The session rule of every command (ops::choose_session), and a new session 'survey' in a
+// project that has none yet.
+std::string default_session(const storage::Project& project)
 {
-  const std::vector<storage::SessionInfo> sessions = project.sessions();
-  if (sessions.size() == 1)
-  {
-    return sessions.front().name;
-  }
-  if (sessions.empty())
-  {
-    return "survey";
-  }
-  std::string names;
-  for (const storage::SessionInfo& s : sessions)
-  {
-    names += (names.empty() ? "'" : ", '") + s.name + "'";
-  }
-  throw UsageError(fmt::format("{} has several sessions: --session names the one to survey into (one of {}, or a new "
-                               "name)",
-    file, names));
+  return project.sessions().empty() ? std::string("survey") : ops::choose_session(project, "").name;
 }
 
 void run_survey(const SurveyOptions& o)
@@ -240,7 +226,7 @@ void run_survey(const SurveyOptions& o)
     throw UsageError("--input -: standard input is the shell's; give the stream as a file, FIFO or serial device");
   }
   storage::Project project = ops::open_project(o.file, true);
-  const std::string session = o.session.empty() ? default_session(project, o.file) : o.session;
+  const std::string session = o.session.empty() ? default_session(project) : o.session;
   if (!o.input.empty())
   {
     std::error_code ec;

@@ -1,68 +1,28 @@
+// The survey shell's command table, parsing and help, and the commands it shares with the
+// subcommands (each built by the subcommand's own definition, tnav/ops/command.hpp).
+
 #include "survey_shell.hpp"
 
-#include <tnav/ops/calibration_report.hpp>
-#include <tnav/ops/measure_report.hpp>
 #include <tnav/ops/calibrate.hpp>
+#include <tnav/ops/export.hpp>
+#include <tnav/ops/measure.hpp>
+#include <tnav/ops/measure_report.hpp>
 #include <tnav/ops/output.hpp>
-#include <tnav/ops/project_io.hpp>
-#include <tnav/ops/sensor_options.hpp>
+#include <tnav/ops/write_file.hpp>
 
-#include <tnav/core/calibrate.hpp>
-#include <tnav/core/calibration.hpp>
-#include <tnav/core/csv.hpp>
 #include <tnav/core/error.hpp>
-#include <tnav/core/parse.hpp>
-#include <tnav/core/positioning.hpp>
-#include <tnav/storage/export.hpp>
-#include <tnav/viz/render.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <fstream>
 #include <iostream>
 #include <map>
-#include <set>
-#include <span>
+#include <memory>
 
 namespace tnav::app
 {
 namespace
 {
-
-struct CommandHelp
-{
-  const char* name;
-  const char* syntax;
-  const char* what;
-};
-
-constexpr CommandHelp kCommands[] = {
-  {"observer", "observer [LAT,LON,H [HEADING PITCH [ROLL]]]",
-    "show the observer, or set its position (and attitude, degrees)"},
-  {"attitude", "attitude HEADING PITCH [ROLL]", "set the observer's attitude (the boresight), degrees"},
-  {"reference", "reference NAME LAT,LON,H [SIGMA]", "add a reference point with a known position (sigma: metres)"},
-  {"sight", "sight NAME [HEADING PITCH] RANGE", "sight reference point NAME (the observer's attitude if no angles)"},
-  {"shoot", "shoot [HEADING PITCH] RANGE [NAME]", "shoot a target (default name T1, T2, ...); stored at once"},
-  {"shoot next", "shoot next [NAME]", "the next shot from the stream (--input) is target NAME"},
-  {"name", "name NAME", "name the last shot's target"},
-  {"rename", "rename OLD NEW", "rename a target"},
-  {"measure", "measure A B [--json]", "slant/horizontal range, height difference, azimuth, elevation (as tnav measure)"},
-  {"list", "list [--json]", "the session's targets (latest fix of each name) and reference points"},
-  {"undo", "undo", "remove the last shot or sighting of this survey from the project"},
-  {"uncertainty", "uncertainty [NAME]", "1-sigma, CEP50/CE90, LE90, SEP50/SEP90 of a target (default: the last)"},
-  {"calibrate", "calibrate [paper|exact|full] [--estimate LIST] [--json]",
-    "calibrate from the reference sightings, print the residual report, recompute the targets"},
-  {"uncalibrate", "uncalibrate", "drop the active calibration (the targets go back to raw)"},
-  {"snapshot", "snapshot FILE.png [VIEW]", "write a picture (the window as shown; without one: VIEW top|iso|side|observer)"},
-  {"export", "export csv|geojson|kml|cot FILE", "export the session's targets"},
-  {"status", "status", "the session, its counts, the stream and what the window shows"},
-  {"stream", "stream [wait]", "the stream's counts; wait: until it has ended and its shots are stored"},
-  {"help", "help", "this list"},
-  {"quit", "quit | exit", "leave (every shot is already stored)"},
-};
 
 std::vector<std::string> split(const std::string& line)
 {
@@ -103,81 +63,91 @@ std::vector<std::string> split(const std::string& line)
   return out;
 }
 
-double number(const std::string& text, std::string_view what)
+// CLI11's own names for the type of a value, which say less than the positional's name.
+bool default_type_name(const std::string& name)
 {
-  return parse_number(text, what);
+  static const std::set<std::string> names{"TEXT", "FLOAT", "INT", "UINT", "BOOLEAN", "NUMBER", "VALUE", "ENUM",
+    "CHAR", ""};
+  return names.contains(name);
 }
 
-bool is_number(const std::string& text)
+std::string positional_word(const CLI::Option& o)
 {
-  try
-  {
-    (void)parse_number(text, "");
-    return true;
-  }
-  catch (const ParseError&)
-  {
-    return false;
-  }
+  const std::string type = o.get_type_name();
+  return default_type_name(type) ? o.get_name(true) : type;
 }
 
-/// Takes `--flag` out of `args`; true if it was there.
-bool take_flag(std::vector<std::string>& args, std::string_view flag)
+std::string option_word(const CLI::Option& o)
 {
-  const auto it = std::find(args.begin(), args.end(), flag);
-  if (it == args.end())
+  std::string name = o.get_name(false, false);
+  const std::size_t comma = name.find(',');
+  if (comma != std::string::npos)
   {
-    return false;
+    name = name.substr(0, comma); // -o,--output: -o
   }
-  args.erase(it);
-  return true;
+  if (o.get_items_expected_max() == 0)
+  {
+    return "[" + name + "]";
+  }
+  return "[" + name + " " + o.get_type_name() + "]";
 }
 
-/// Takes `--option VALUE` out of `args`.
-std::optional<std::string> take_option(std::vector<std::string>& args, std::string_view option)
+std::string positional_syntax(const std::vector<const CLI::Option*>& positionals)
 {
-  const auto it = std::find(args.begin(), args.end(), option);
-  if (it == args.end())
+  std::string out;
+  std::size_t open = 0;
+  for (std::size_t i = 0; i < positionals.size(); ++i)
   {
-    return std::nullopt;
-  }
-  if (it + 1 == args.end())
-  {
-    throw UsageError(fmt::format("{} needs a value", option));
-  }
-  std::string value = *(it + 1);
-  args.erase(it, it + 2);
-  return value;
-}
-
-void expect_args(const std::vector<std::string>& args, std::size_t min, std::size_t max, std::string_view syntax)
-{
-  if (args.size() - 1 < min || args.size() - 1 > max)
-  {
-    throw UsageError(fmt::format("'{}' takes {} (expected '{}')", args.front(),
-      min == max ? fmt::format("{} argument{}", min, min == 1 ? "" : "s") : fmt::format("{} to {} arguments", min, max),
-      syntax));
-  }
-}
-
-std::string syntax_of(std::string_view name)
-{
-  for (const CommandHelp& c : kCommands)
-  {
-    if (name == c.name)
+    const CLI::Option& p = *positionals[i];
+    const std::string word = positional_word(p);
+    const bool own_brackets = word.find('[') != std::string::npos;
+    // A positional that needs the one before it shares its brackets (HEADING PITCH).
+    const bool paired = i > 0 && positionals[i - 1]->get_needs().contains(const_cast<CLI::Option*>(&p));
+    if (!out.empty())
     {
-      return c.syntax;
+      out += ' ';
     }
+    if (!p.get_required() && !own_brackets && !paired)
+    {
+      out += '[';
+      ++open;
+    }
+    out += word;
   }
-  return std::string(name);
-}
-
-double now_seconds()
-{
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return out + std::string(open, ']');
 }
 
 } // namespace
+
+std::string command_syntax(const CLI::App& command, std::size_t width)
+{
+  std::string head = command.get_name();
+  std::vector<const CLI::Option*> positionals = command.get_options([](const CLI::Option* o) { return o->get_positional(); });
+  if (!positionals.empty())
+  {
+    head += " " + positional_syntax(positionals);
+  }
+  std::string options;
+  std::set<std::string> groups;
+  for (const CLI::Option* o :
+    command.get_options([&](const CLI::Option* o) { return o->nonpositional() && o != command.get_help_ptr(); }))
+  {
+    if (o->get_group() != "Options")
+    {
+      if (groups.insert(o->get_group()).second)
+      {
+        options += fmt::format(" [{} ...]", o->get_name(false, false));
+      }
+      continue;
+    }
+    options += " " + option_word(*o);
+  }
+  if (options.empty())
+  {
+    return head;
+  }
+  return head.size() + options.size() <= width ? head + options : head + " [OPTIONS]";
+}
 
 SurveyShell::SurveyShell(storage::Project project, std::string session, SensorModel model, std::string stream)
   : project_(std::move(project))
@@ -187,12 +157,114 @@ SurveyShell::SurveyShell(storage::Project project, std::string session, SensorMo
 {
 }
 
+std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
+{
+  std::vector<Command> table = shot_commands(shell);
+  const auto front = ops::Front::shell;
+  table.push_back({"rename", {}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::RenameOptions>();
+                     ops::define_rename(app, *o, front);
+                     app.callback([shell, o] {
+                       ops::run_rename(shell->project_, shell->session_, *o);
+                       shell->renamed(o->from, o->to);
+                     });
+                   }});
+  table.push_back({"measure", {}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::MeasureOptions>();
+                     ops::define_measure(app, *o, front);
+                     app.callback([shell, o] {
+                       shell->require_session("targets to measure");
+                       ops::run_measure(shell->project_, shell->session_, *o);
+                     });
+                   }});
+  table.push_back({"list", {"targets"}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::TargetsOptions>();
+                     ops::define_targets(app, *o, front);
+                     app.callback([shell, o] { shell->cmd_list(*o); });
+                   }});
+  table.push_back({"calibrate", {}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::CalibrateOptions>();
+                     ops::define_calibrate(app, *o, front);
+                     app.callback([shell, o] {
+                       (void)ops::calibration_method(*o); // the options' errors first
+                       (void)ops::calibration_unknowns(*o);
+                       if (!shell->session_exists())
+                       {
+                         throw UsageError(fmt::format("session '{}' has no sightings yet (expected 'reference' and "
+                                                      "'sight' first)",
+                           shell->session_));
+                       }
+                       shell->dirty_ = true;
+                       ops::run_calibrate(shell->project_, shell->session_, *o);
+                     });
+                   }});
+  table.push_back({"uncalibrate", {}, [shell](CLI::App& app) {
+                     app.description("Drop the active calibration (the targets go back to raw)");
+                     app.callback([shell] { shell->cmd_uncalibrate(); });
+                   }});
+  table.push_back({"snapshot", {}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::SnapshotCommandOptions>();
+                     ops::define_snapshot(app, *o, front);
+                     app.footer("With the window open, the picture is the window as shown (press 1-4 in it for the "
+                                "view), and no option but the file goes with it.");
+                     app.callback([shell, o] { shell->cmd_snapshot(*o); });
+                   }});
+  table.push_back({"export", {}, [shell, front](CLI::App& app) {
+                     auto o = std::make_shared<ops::ExportOptions>();
+                     ops::define_export(app, *o, front);
+                     app.callback([shell, o] {
+                       shell->require_session("targets to export");
+                       ops::run_export(shell->project_, shell->session_, *o);
+                     });
+                   }});
+  table.push_back({"status", {}, [shell](CLI::App& app) {
+                     app.description("The session, its counts, the stream and what the window shows");
+                     app.callback([shell] { shell->cmd_status(); });
+                   }});
+  table.push_back({"stream", {}, [shell](CLI::App& app) {
+                     app.description("The stream's counts");
+                     app.add_subcommand("wait", "Wait until the stream has ended and its shots are stored, then its "
+                                                "counts");
+                     app.callback([shell] { shell->cmd_stream(); });
+                   }});
+  table.push_back({"help", {"?"}, [shell](CLI::App& app) {
+                     auto name = std::make_shared<std::string>();
+                     app.description("This list, or the options of one command (as COMMAND --help)");
+                     app.add_option("COMMAND", *name, "The command");
+                     app.callback([shell, name] {
+                       if (name->empty())
+                       {
+                         std::cout << help_text();
+                         return;
+                       }
+                       shell->dispatch({*name, "--help"});
+                     });
+                   }});
+  table.push_back({"quit", {"exit"}, [shell](CLI::App& app) {
+                     app.description("Leave (also 'exit', or the end of input); every shot is already stored");
+                     app.callback([shell] { shell->quit_ = true; });
+                   }});
+  return table;
+}
+
 std::string SurveyShell::help_text()
 {
-  std::string text = "commands (angles in degrees, distances in metres, positions LAT,LON,H):\n";
-  for (const CommandHelp& c : kCommands)
+  std::string text = "commands (angles in degrees, distances in metres, positions LAT,LON,H;\n"
+                     "'help COMMAND' or 'COMMAND --help' lists a command's options):\n";
+  const auto line = [&text](const std::string& syntax, const std::string& what) {
+    constexpr std::size_t kColumn = 44;
+    text += syntax.size() < kColumn ? fmt::format("  {:<{}} {}\n", syntax, kColumn, what)
+                                    : fmt::format("  {}\n  {:<{}} {}\n", syntax, "", kColumn, what);
+  };
+  for (const Command& c : commands(nullptr))
   {
-    text += fmt::format("  {:<58} {}\n", c.syntax, c.what);
+    CLI::App app(std::string(), c.name);
+    c.define(app);
+    line(command_syntax(app), app.get_description());
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    {
+      line(c.name + " " + command_syntax(*sub), sub->get_description());
+    }
   }
   return text;
 }
@@ -200,21 +272,12 @@ std::string SurveyShell::help_text()
 bool SurveyShell::execute(const std::string& line)
 {
   ++line_;
-  bool go_on = true;
   try
   {
-    const std::string text = line.substr(0, line.find('#'));
-    const std::vector<std::string> args = split(text);
-    if (!args.empty())
+    const std::vector<std::string> words = split(line.substr(0, line.find('#')));
+    if (!words.empty())
     {
-      if (args.front() == "quit" || args.front() == "exit")
-      {
-        go_on = false;
-      }
-      else
-      {
-        dispatch(args);
-      }
+      dispatch(words);
     }
   }
   catch (const std::exception& e)
@@ -223,98 +286,40 @@ bool SurveyShell::execute(const std::string& line)
     std::cerr << "error: " << e.what() << std::endl;
   }
   std::cout << std::flush;
-  return go_on;
+  return !quit_;
 }
 
-void SurveyShell::dispatch(const std::vector<std::string>& args)
+void SurveyShell::dispatch(const std::vector<std::string>& words)
 {
-  const std::string& c = args.front();
-  if (c == "help" || c == "?")
-  {
-    std::cout << help_text();
-  }
-  else if (c == "observer")
-  {
-    cmd_observer(args);
-  }
-  else if (c == "attitude")
-  {
-    cmd_attitude(args);
-  }
-  else if (c == "reference")
-  {
-    cmd_reference(args);
-  }
-  else if (c == "sight")
-  {
-    cmd_shoot(args, SightingKind::reference);
-  }
-  else if (c == "shoot")
-  {
-    cmd_shoot(args, SightingKind::target);
-  }
-  else if (c == "name")
-  {
-    cmd_name(args);
-  }
-  else if (c == "rename")
-  {
-    cmd_rename(args);
-  }
-  else if (c == "measure")
-  {
-    cmd_measure(args);
-  }
-  else if (c == "list")
-  {
-    cmd_list(args);
-  }
-  else if (c == "undo")
-  {
-    expect_args(args, 0, 0, "undo");
-    cmd_undo();
-  }
-  else if (c == "uncertainty")
-  {
-    cmd_uncertainty(args);
-  }
-  else if (c == "calibrate")
-  {
-    cmd_calibrate(args);
-  }
-  else if (c == "uncalibrate")
-  {
-    expect_args(args, 0, 0, "uncalibrate");
-    cmd_uncalibrate();
-  }
-  else if (c == "snapshot")
-  {
-    cmd_snapshot(args);
-  }
-  else if (c == "export")
-  {
-    cmd_export(args);
-  }
-  else if (c == "status")
-  {
-    expect_args(args, 0, 0, "status");
-    cmd_status();
-  }
-  else if (c == "stream")
-  {
-    cmd_stream(args);
-  }
-  else
+  const std::vector<Command> table = commands(this);
+  const auto it = std::find_if(table.begin(), table.end(), [&](const Command& c) {
+    return c.name == words.front() || std::find(c.aliases.begin(), c.aliases.end(), words.front()) != c.aliases.end();
+  });
+  if (it == table.end())
   {
     std::string names;
-    for (const CommandHelp& h : kCommands)
+    for (const Command& c : table)
     {
-      if (std::string_view(h.name).find(' ') == std::string_view::npos)
-      {
-        names += (names.empty() ? "" : ", ") + std::string(h.name);
-      }
+      names += (names.empty() ? "" : ", ") + c.name;
     }
-    throw UsageError(fmt::format("'{}' is not a survey command (expected one of: {}; 'help' shows their syntax)", c, names));
+    throw UsageError(fmt::format("'{}' is not a survey command (expected one of: {}; 'help' shows their syntax)",
+      words.front(), names));
+  }
+  CLI::App app(std::string(), it->name);
+  it->define(app);
+  // CLI11 takes the arguments last first.
+  std::vector<std::string> args(words.rbegin(), words.rend() - 1);
+  try
+  {
+    app.parse(args);
+  }
+  catch (const CLI::CallForHelp&)
+  {
+    std::cout << app.help();
+  }
+  catch (const CLI::ParseError& e)
+  {
+    throw UsageError(fmt::format("{}: {} (see 'help {}')", it->name, e.what(), it->name));
   }
 }
 
@@ -324,330 +329,36 @@ bool SurveyShell::session_exists() const
   return std::any_of(all.begin(), all.end(), [&](const storage::SessionInfo& s) { return s.name == session_; });
 }
 
-std::vector<storage::TargetRow> SurveyShell::targets() const
+void SurveyShell::require_session(std::string_view what) const
 {
-  return session_exists() ? project_.targets(session_) : std::vector<storage::TargetRow>{};
-}
-
-std::string SurveyShell::next_target_name() const
-{
-  std::set<std::string> used;
-  for (const storage::TargetRow& t : targets())
+  if (!session_exists())
   {
-    used.insert(t.name);
-  }
-  if (session_exists())
-  {
-    for (const Sighting& s : project_.observations(session_))
-    {
-      used.insert(s.name);
-    }
-    for (const storage::StoredReference& r : project_.references(session_))
-    {
-      used.insert(r.point.name);
-    }
-  }
-  for (std::size_t n = 1;; ++n)
-  {
-    std::string name = fmt::format("T{}", n);
-    if (!used.contains(name))
-    {
-      return name;
-    }
+    throw UsageError(fmt::format("session '{}' has no shots yet (expected {})", session_, what));
   }
 }
 
-void SurveyShell::cmd_observer(const std::vector<std::string>& args)
+std::vector<storage::TargetRow> SurveyShell::targets(bool raw) const
 {
-  expect_args(args, 0, 4, syntax_of("observer"));
-  if (args.size() == 1)
+  return session_exists() ? project_.targets(session_, raw) : std::vector<storage::TargetRow>{};
+}
+
+ops::LoadedScene SurveyShell::scene(bool raw, bool covariances) const
+{
+  return ops::scene_of_session(project_, session_, raw, covariances);
+}
+
+void SurveyShell::cmd_list(const ops::TargetsOptions& o)
+{
+  if (!o.track.empty())
   {
-    if (!observer_)
-    {
-      std::cout << "observer: not set (set it with 'observer LAT,LON,H HEADING PITCH'"
-                << (stream_.empty() ? "" : ", or wait for a shot from the stream") << ")\n";
-      return;
-    }
-    const ObserverPose& o = *observer_;
-    ops::Table(fmt::format("observer ({})", o.from))
-      .row("lat", ops::degrees(o.position.lat))
-      .row("lon", ops::degrees(o.position.lon))
-      .row("h", ops::metres(o.position.h))
-      .row("heading pitch roll", fmt::format("{:.6f} {:.6f} {:.6f} deg", o.attitude.heading, o.attitude.pitch,
-                                   o.attitude.roll))
-      .print();
+    require_session("a target's shots");
+    ops::print_track(project_, project_.session(session_), o.track, o.raw, o.json);
     return;
   }
-  if (args.size() == 3)
+  const std::vector<storage::TargetRow> rows = targets(o.raw);
+  if (o.json)
   {
-    throw UsageError(fmt::format("the attitude needs a heading and a pitch (expected '{}')", syntax_of("observer")));
-  }
-  ObserverPose pose;
-  pose.position = parse_geodetic(args[1], "observer position");
-  pose.attitude = observer_ ? observer_->attitude : Attitude{};
-  if (args.size() >= 4)
-  {
-    pose.attitude = {number(args[2], "heading"), number(args[3], "pitch"), args.size() == 5 ? number(args[4], "roll") : 0.0};
-  }
-  pose.from = "typed";
-  Observation check{0, pose.position, pose.attitude, 1};
-  validate(check);
-  observer_ = pose;
-  std::cout << fmt::format("observer at {:.10f},{:.10f},{:.6f}, heading {:.6f} pitch {:.6f} roll {:.6f} deg\n",
-    pose.position.lat, pose.position.lon, pose.position.h, pose.attitude.heading, pose.attitude.pitch,
-    pose.attitude.roll);
-}
-
-void SurveyShell::cmd_attitude(const std::vector<std::string>& args)
-{
-  expect_args(args, 2, 3, syntax_of("attitude"));
-  if (!observer_)
-  {
-    throw UsageError("set the observer's position first ('observer LAT,LON,H')");
-  }
-  ObserverPose pose = *observer_;
-  pose.attitude = {number(args[1], "heading"), number(args[2], "pitch"), args.size() == 4 ? number(args[3], "roll") : 0.0};
-  pose.from = "typed";
-  validate(Observation{0, pose.position, pose.attitude, 1});
-  observer_ = pose;
-  std::cout << fmt::format("attitude heading {:.6f} pitch {:.6f} roll {:.6f} deg\n", pose.attitude.heading,
-    pose.attitude.pitch, pose.attitude.roll);
-}
-
-void SurveyShell::cmd_reference(const std::vector<std::string>& args)
-{
-  expect_args(args, 2, 3, syntax_of("reference"));
-  ReferencePoint r;
-  r.name = args[1];
-  r.position = parse_geodetic(args[2], "reference position");
-  if (args.size() == 4)
-  {
-    r.sigma = number(args[3], "sigma");
-    if (!(r.sigma >= 0))
-    {
-      throw UsageError(fmt::format("sigma: {} (expected metres >= 0)", args[3]));
-    }
-  }
-  storage::ImportOptions o;
-  o.session = session_;
-  o.source = "survey";
-  o.references_source = fmt::format("survey:{}", line_);
-  o.sensor_model = model_;
-  const storage::ImportResult result = project_.import({}, std::span(&r, 1), o);
-  dirty_ = true;
-  std::cout << fmt::format("reference {} at {:.10f},{:.10f},{:.6f} (sigma {} m){}\n", r.name, r.position.lat,
-    r.position.lon, r.position.h, r.sigma, result.references == 0 ? ": already in the session" : " stored");
-}
-
-void SurveyShell::cmd_shoot(const std::vector<std::string>& args, SightingKind kind)
-{
-  if (kind == SightingKind::target && args.size() >= 2 && args[1] == "next")
-  {
-    expect_args(args, 1, 2, syntax_of("shoot next"));
-    if (stream_.empty())
-    {
-      throw UsageError("there is no stream: 'shoot next' names the next shot of --input SOURCE");
-    }
-    armed_name_ = args.size() == 3 ? args[2] : next_target_name();
-    std::cout << fmt::format("the next shot from the stream will be target {}\n", *armed_name_);
-    return;
-  }
-  // shoot [HEADING PITCH] RANGE [NAME] / sight NAME [HEADING PITCH] RANGE
-  std::vector<std::string> rest(args.begin() + 1, args.end());
-  std::string name;
-  const std::string syntax = syntax_of(args.front());
-  if (kind == SightingKind::reference)
-  {
-    if (rest.empty() || is_number(rest.front()))
-    {
-      throw UsageError(fmt::format("'sight' needs the reference point's name first (expected '{}')", syntax));
-    }
-    name = rest.front();
-    rest.erase(rest.begin());
-  }
-  else if (!rest.empty() && !is_number(rest.back()))
-  {
-    name = rest.back();
-    rest.pop_back();
-  }
-  if (rest.size() != 1 && rest.size() != 3)
-  {
-    throw UsageError(fmt::format("'{}' takes a range, or a heading, a pitch and a range (expected '{}')", args.front(), syntax));
-  }
-  if (!observer_)
-  {
-    throw UsageError("no observer yet: set it with 'observer LAT,LON,H HEADING PITCH'");
-  }
-  Sighting s;
-  s.kind = kind;
-  s.name = name.empty() ? next_target_name() : name;
-  s.line = line_;
-  s.observation.time = now_seconds();
-  s.observation.observer = observer_->position;
-  s.observation.attitude = observer_->attitude;
-  if (rest.size() == 3)
-  {
-    s.observation.attitude.heading = number(rest[0], "heading");
-    s.observation.attitude.pitch = number(rest[1], "pitch");
-  }
-  s.observation.range = number(rest.back(), "range");
-  validate(s.observation);
-  store(std::move(s), "survey", "");
-}
-
-void SurveyShell::store(Sighting sighting, const std::string& source, const std::string& prefix, const ShotSigma& reported)
-{
-  storage::ImportOptions o;
-  o.session = session_;
-  o.source = source;
-  o.sensor_model = model_;
-  o.reported = std::span(&reported, 1);
-  project_.import(std::span(&sighting, 1), {}, o);
-  dirty_ = true;
-  const std::optional<std::int64_t> id = project_.last_observation_id(session_);
-  if (!id)
-  {
-    throw Error("the shot was stored but cannot be read back");
-  }
-  shots_.push_back({*id, sighting.name, sighting.kind});
-  const Observation& ob = sighting.observation;
-  if (sighting.kind == SightingKind::reference)
-  {
-    bool known = false;
-    for (const storage::StoredReference& r : project_.references(session_))
-    {
-      known = known || r.point.name == sighting.name;
-    }
-    std::cout << fmt::format("{}sighting of reference {} stored (observation {}): heading {:.6f} pitch {:.6f} deg, "
-                             "range {:.3f} m{}\n",
-      prefix, sighting.name, *id, ob.attitude.heading, ob.attitude.pitch, ob.range,
-      known ? "" : fmt::format("; note: no reference point '{}' yet (add it with 'reference')", sighting.name));
-    return;
-  }
-  const std::vector<storage::TargetRow> rows = project_.targets(session_);
-  const auto it = std::find_if(rows.begin(), rows.end(), [&](const storage::TargetRow& t) { return t.observation_id == *id; });
-  if (it == rows.end())
-  {
-    throw Error("the shot was stored but its target cannot be read back");
-  }
-  std::cout << fmt::format("{}shot {} stored (observation {}): lat {:.10f} lon {:.10f} h {:.6f} m, ENU {}{}{}\n",
-    prefix, it->name, *id, it->position.lat, it->position.lon, it->position.h, ops::metres3(it->enu),
-    it->ce90 ? fmt::format(", CE90 {:.3f} m", *it->ce90) : std::string(), it->calibrated ? ", calibrated" : "");
-}
-
-void SurveyShell::stream_shot(const NmeaShot& shot)
-{
-  ++stream_shots_;
-  Sighting s = shot.sighting;
-  if (armed_name_)
-  {
-    s.name = *armed_name_;
-    s.kind = SightingKind::target;
-    armed_name_.reset();
-  }
-  else if (s.name.starts_with(kUnnamedStreamPrefix))
-  {
-    s.name = next_target_name();
-  }
-  observer_ = ObserverPose{s.observation.observer, s.observation.attitude,
-    fmt::format("stream, shot at {}", format_time_iso8601(s.observation.time))};
-  try
-  {
-    store(std::move(s), stream_, "stream: ", shot.sigma);
-  }
-  catch (const std::exception& e)
-  {
-    std::cout << std::flush;
-    std::cerr << "stream: error: " << e.what() << std::endl;
-  }
-  std::cout << std::flush;
-}
-
-void SurveyShell::stream_issue(const NmeaIssue& issue)
-{
-  ++stream_issues_;
-  std::cerr << "stream: warning: " << issue.message << std::endl;
-}
-
-void SurveyShell::stream_ended(const NmeaCounts& counts)
-{
-  stream_end_ = counts;
-  std::cout << fmt::format("stream: {} ended: {} lines, {} shots, {} bad or rejected lines\n", stream_, counts.lines,
-                 counts.shots, counts.bad_checksum + counts.malformed + counts.unknown + counts.rejected)
-            << std::flush;
-}
-
-void SurveyShell::cmd_name(const std::vector<std::string>& args)
-{
-  expect_args(args, 1, 1, syntax_of("name"));
-  const auto last = std::find_if(shots_.rbegin(), shots_.rend(), [](const Shot& s) { return s.kind == SightingKind::target; });
-  if (last == shots_.rend())
-  {
-    throw UsageError("no target shot in this survey yet (expected 'shoot' first, or 'rename OLD NEW')");
-  }
-  const std::string old = last->name;
-  project_.rename_target(session_, old, args[1]);
-  for (Shot& s : shots_)
-  {
-    if (s.kind == SightingKind::target && s.name == old)
-    {
-      s.name = args[1];
-    }
-  }
-  dirty_ = true;
-  std::cout << fmt::format("target {} is now {}\n", old, args[1]);
-}
-
-void SurveyShell::cmd_rename(const std::vector<std::string>& args)
-{
-  expect_args(args, 2, 2, syntax_of("rename"));
-  if (!session_exists() || project_.rename_target(session_, args[1], args[2]) == 0)
-  {
-    throw UsageError(fmt::format("no target named '{}' in session '{}'", args[1], session_));
-  }
-  for (Shot& s : shots_)
-  {
-    if (s.kind == SightingKind::target && s.name == args[1])
-    {
-      s.name = args[2];
-    }
-  }
-  dirty_ = true;
-  std::cout << fmt::format("target {} is now {}\n", args[1], args[2]);
-}
-
-void SurveyShell::cmd_measure(const std::vector<std::string>& in)
-{
-  std::vector<std::string> args = in;
-  const bool json = take_flag(args, "--json");
-  expect_args(args, 2, 2, syntax_of("measure"));
-  const std::vector<storage::TargetRow> rows = targets();
-  const ops::LatestTargets latest(rows);
-  const std::string where = fmt::format("session '{}'", session_);
-  const storage::TargetRow& a = latest.find(args[1], project_.file().string(), where);
-  const storage::TargetRow& b = latest.find(args[2], project_.file().string(), where);
-  if (json)
-  {
-    ops::print_json(ops::measure_json(a, b));
-    return;
-  }
-  ops::print_measure(a, b);
-}
-
-void SurveyShell::cmd_list(const std::vector<std::string>& in)
-{
-  std::vector<std::string> args = in;
-  const bool json = take_flag(args, "--json");
-  expect_args(args, 0, 0, syntax_of("list"));
-  const std::vector<storage::TargetRow> rows = targets();
-  if (json)
-  {
-    auto out = nlohmann::ordered_json::array();
-    for (const storage::TargetRow& t : rows)
-    {
-      out.push_back(ops::target_json(t));
-    }
-    ops::print_json(out);
+    ops::print_json(ops::targets_json(rows));
     return;
   }
   const ops::LatestTargets latest(rows);
@@ -678,71 +389,6 @@ void SurveyShell::cmd_list(const std::vector<std::string>& in)
   }
 }
 
-void SurveyShell::cmd_undo()
-{
-  if (shots_.empty())
-  {
-    throw UsageError("nothing to undo: no shot or sighting in this survey yet");
-  }
-  const Shot last = shots_.back();
-  if (!project_.remove_observation(last.observation_id))
-  {
-    shots_.pop_back();
-    throw Error(fmt::format("observation {} ({}) is no longer in the project", last.observation_id, last.name));
-  }
-  shots_.pop_back();
-  dirty_ = true;
-  std::cout << fmt::format("removed the {} of {} (observation {})\n",
-    last.kind == SightingKind::target ? "shot" : "sighting", last.name, last.observation_id);
-}
-
-void SurveyShell::cmd_uncertainty(const std::vector<std::string>& args)
-{
-  expect_args(args, 0, 1, syntax_of("uncertainty"));
-  const std::vector<storage::TargetRow> rows = targets();
-  if (rows.empty())
-  {
-    throw UsageError(fmt::format("session '{}' has no targets yet", session_));
-  }
-  const ops::LatestTargets latest(rows);
-  const storage::TargetRow& t =
-    args.size() == 2 ? latest.find(args[1], project_.file().string(), fmt::format("session '{}'", session_)) : rows.back();
-  // The row's derived shot: the figures `tnav targets` stores and every door prints.
-  const Covariance3 c = shot_covariance(t.shot);
-  const Accuracy a = accuracy(c);
-  const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
-  ops::Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
-          "the survey's"))
-    .row("1-sigma E N U", ops::metres3(sigma))
-    .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", a.cep50, a.ce90))
-    .row("LE90", fmt::format("{:.3f} m (vertical)", a.le90))
-    .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", a.sep50, a.sep90))
-    .print();
-}
-
-void SurveyShell::cmd_calibrate(const std::vector<std::string>& in)
-{
-  std::vector<std::string> args = in;
-  const bool json = take_flag(args, "--json");
-  const std::optional<std::string> estimate = take_option(args, "--estimate");
-  expect_args(args, 0, 1, syntax_of("calibrate"));
-  const CalibrationMethod method = parse_calibration_method(args.size() == 2 ? args[1] : "full", "method");
-  const Unknowns unknowns = Unknowns::parse(estimate.value_or(""), "--estimate");
-  if (!session_exists())
-  {
-    throw UsageError(fmt::format("session '{}' has no sightings yet (expected 'reference' and 'sight' first)", session_));
-  }
-  const ops::SessionCalibration c = ops::calibrate_session(project_, session_, method, unknowns, model_);
-  dirty_ = true;
-  if (json)
-  {
-    ops::print_json(ops::calibration_json(c, session_));
-    return;
-  }
-  ops::print_report(c.result);
-  std::cout << fmt::format("stored as calibration {} of session '{}'; its targets were recomputed\n", c.id, session_);
-}
-
 void SurveyShell::cmd_uncalibrate()
 {
   if (!session_exists() || !project_.active_calibration(session_))
@@ -755,65 +401,27 @@ void SurveyShell::cmd_uncalibrate()
     session_);
 }
 
-ops::LoadedScene SurveyShell::scene() const
+void SurveyShell::cmd_snapshot(const ops::SnapshotCommandOptions& o)
 {
-  return ops::scene_of_session(project_, session_, false, true);
-}
-
-void SurveyShell::cmd_snapshot(const std::vector<std::string>& args)
-{
-  expect_args(args, 1, 2, syntax_of("snapshot"));
-  const std::filesystem::path png(args[1]);
+  const std::filesystem::path png = ops::snapshot_output(o);
+  const ops::KeptFile keep[] = {{project_.file(), "the project file"}};
   if (window_ != nullptr)
   {
-    if (args.size() == 3)
+    if (ops::picture_options_given(o))
     {
-      throw UsageError("the snapshot is the window as shown (press 1-4 in it for the view); VIEW goes without a window");
+      throw UsageError("the snapshot is the window as shown (press 1-4 in it for the view); the picture's options "
+                       "go without a window");
     }
     refresh_window();
-    window_->screenshot(png);
+    ops::write_file(png, [&](ops::PendingFile& f) { window_->screenshot(f.path()); }, keep);
     std::cout << fmt::format("wrote {} (the window, {} targets)\n", png.string(), window_->shown_targets());
     return;
   }
-  viz::SnapshotOptions options;
-  if (args.size() == 3)
-  {
-    options.scene.view = viz::parse_view_preset(args[2], "view");
-  }
-  const ops::LoadedScene loaded = scene();
-  (void)viz::write_snapshot(loaded.scene, options, png);
+  (void)ops::snapshot_options(o); // its usage errors before the scene is read
+  const ops::LoadedScene loaded = scene(o.raw, true);
+  const viz::SnapshotOptions options = ops::write_snapshot(loaded, o, keep);
   std::cout << fmt::format("wrote {} ({}x{}, {} targets)\n", png.string(), options.size.width, options.size.height,
     loaded.scene.targets.size());
-}
-
-void SurveyShell::cmd_export(const std::vector<std::string>& args)
-{
-  expect_args(args, 2, 2, syntax_of("export"));
-  const auto format = storage::export_format(args[1]);
-  if (!format)
-  {
-    throw UsageError(fmt::format("'{}' is not a format (expected csv, geojson, kml or cot)", args[1]));
-  }
-  const std::vector<storage::TargetRow> rows = targets();
-  const std::filesystem::path out(args[2]);
-  const std::filesystem::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream stream(tmp, std::ios::binary | std::ios::trunc);
-    if (!stream)
-    {
-      throw Error(fmt::format("{}: cannot open the file for writing", out.string()));
-    }
-    storage::write(stream, *format, rows);
-    stream.flush();
-    if (!stream)
-    {
-      stream.close();
-      std::filesystem::remove(tmp);
-      throw Error(fmt::format("{}: writing failed (disk full?)", out.string()));
-    }
-  }
-  std::filesystem::rename(tmp, out);
-  std::cout << fmt::format("wrote {} targets to {} ({})\n", rows.size(), out.string(), args[1]);
 }
 
 void SurveyShell::cmd_status()
@@ -856,13 +464,8 @@ void SurveyShell::cmd_status()
   }
 }
 
-void SurveyShell::cmd_stream(const std::vector<std::string>& args)
+void SurveyShell::cmd_stream()
 {
-  expect_args(args, 0, 1, syntax_of("stream"));
-  if (args.size() == 2 && args[1] != "wait")
-  {
-    throw UsageError(fmt::format("'stream {}' (expected 'stream' or 'stream wait')", args[1]));
-  }
   if (stream_.empty())
   {
     throw UsageError("there is no stream (expected 'tnav survey FILE --input SOURCE')");

@@ -3,16 +3,30 @@
 /// The commands of `tnav survey`: one SurveyShell holds the open project, the session, the
 /// observer's pose and the shots of this run. It runs on one thread (the main, GUI one); the
 /// shell's input and the device stream reach it through the main thread's queue (cmd_survey.cpp).
+///
+/// Every command is a CLI11 definition. A command that has a subcommand (calibrate, export,
+/// list/targets, measure, rename, snapshot) is built by the same function as `tnav <command>`
+/// (tnav/ops/command.hpp), so it takes that subcommand's options with the same help; the shell
+/// supplies the project and the session. `help` is generated from the definitions.
+/// survey_shell.cpp holds the command table, the parsing, the help and the commands shared with
+/// the subcommands; survey_shots.cpp the shell's own commands (the observer, shots, sightings).
 
+#include <tnav/ops/edit.hpp>
 #include <tnav/ops/scene_source.hpp>
+#include <tnav/ops/snapshot.hpp>
+#include <tnav/ops/targets.hpp>
 
 #include <tnav/core/nmea.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/project.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,61 +76,84 @@ public:
   /// Shows the current state in the window if something changed since it was last shown.
   void refresh_window();
 
-  /// Every command with its syntax, one per line.
+  /// Every command with its syntax and what it does, one per line (generated from the commands'
+  /// CLI11 definitions).
   [[nodiscard]] static std::string help_text();
   [[nodiscard]] const std::string& session() const noexcept { return session_; }
 
 private:
-  struct Shot
+  /// One command: its name, other names, and its CLI11 definition (options and the callback that
+  /// runs it on this shell), built afresh for every line.
+  struct Command
   {
-    std::int64_t observation_id = 0;
     std::string name;
-    SightingKind kind = SightingKind::target;
+    std::vector<std::string> aliases;
+    std::function<void(CLI::App&)> define;
   };
+  /// The command table, in the order `help` lists it; `shell` may be null (for the help, which
+  /// runs nothing).
+  static std::vector<Command> commands(SurveyShell* shell);
+  /// The shell's own commands for the observer, shots and sightings (survey_shots.cpp).
+  static std::vector<Command> shot_commands(SurveyShell* shell);
 
-  void dispatch(const std::vector<std::string>& args);
-  void cmd_observer(const std::vector<std::string>& args);
-  void cmd_attitude(const std::vector<std::string>& args);
-  void cmd_reference(const std::vector<std::string>& args);
-  void cmd_shoot(const std::vector<std::string>& args, SightingKind kind);
-  void cmd_name(const std::vector<std::string>& args);
-  void cmd_rename(const std::vector<std::string>& args);
-  void cmd_measure(const std::vector<std::string>& args);
-  void cmd_list(const std::vector<std::string>& args);
-  void cmd_undo();
-  void cmd_uncertainty(const std::vector<std::string>& args);
-  void cmd_calibrate(const std::vector<std::string>& args);
+  void dispatch(const std::vector<std::string>& words);
+  /// A UsageError saying the session has no shots yet (`what` it needs) unless it exists.
+  void require_session(std::string_view what) const;
+  void cmd_list(const ops::TargetsOptions& options);
+  void cmd_snapshot(const ops::SnapshotCommandOptions& options);
   void cmd_uncalibrate();
-  void cmd_snapshot(const std::vector<std::string>& args);
-  void cmd_export(const std::vector<std::string>& args);
   void cmd_status();
-  void cmd_stream(const std::vector<std::string>& args);
+  void cmd_stream();
+  // The shell's own commands (survey_shots.cpp).
+  void show_observer() const;
+  void set_observer(ObserverPose pose, std::string_view what = "observer");
+  void add_reference(const std::string& name, const std::string& position, const std::string& sigma);
+  void arm(const std::string& name);
+  void shoot(SightingKind kind, std::string name, std::vector<std::string> words);
+  void name_last(const std::string& name);
+  void undo();
+  void cmd_uncertainty(const std::string& name);
 
   /// Stores one sighting as its own transaction (with the 1-sigmas its stream reported, if any),
-  /// reports it, and remembers it for undo.
+  /// reports it, and remembers it for undo. Reads back only that shot's target.
   void store(Sighting sighting, const std::string& source, const std::string& prefix, const ShotSigma& reported = {});
   [[nodiscard]] bool session_exists() const;
-  [[nodiscard]] std::string next_target_name() const;
-  [[nodiscard]] std::vector<storage::TargetRow> targets() const;
-  [[nodiscard]] ops::LoadedScene scene() const;
+  [[nodiscard]] std::vector<storage::TargetRow> targets(bool raw = false) const;
+  [[nodiscard]] ops::LoadedScene scene(bool raw = false, bool covariances = true) const;
+  /// The next free name T1, T2, ...: the session's names are read once (at the first call), then
+  /// kept up to date by this shell, so a numbered shot costs the same in a session of any size.
+  [[nodiscard]] std::string next_target_name();
+  void note_name(const std::string& name);
+  /// After a rename of `from` to `to`: the run's shots follow it.
+  void renamed(const std::string& from, const std::string& to);
 
   storage::Project project_;
   std::string session_;
   SensorModel model_;
   std::string stream_;
   std::optional<ObserverPose> observer_;
-  std::vector<Shot> shots_; ///< of this run, for undo
+  std::vector<ops::StoredShot> shots_; ///< of this run, for undo
   std::optional<std::string> armed_name_;
+  std::optional<std::set<std::string>> used_names_; ///< read at the first numbered name
+  std::size_t next_number_ = 1;
   std::size_t line_ = 0;
   std::size_t stream_shots_ = 0;
   std::size_t stream_issues_ = 0;
   std::optional<NmeaCounts> stream_end_;
   SurveyWindow* window_ = nullptr;
   bool dirty_ = true;
+  bool quit_ = false;
 };
 
 /// Names the stream reader gives shots that carry no name (PTNAV): the shell numbers them T1,
 /// T2, ... with the typed shots instead.
 inline constexpr std::string_view kUnnamedStreamPrefix = "\x01unnamed";
+
+/// The syntax of a command from its CLI11 definition: its name, its positional arguments (optional
+/// ones in brackets, nested in order; two that need each other in one pair of brackets; one whose
+/// type name holds brackets of its own, such as `[HEADING PITCH] RANGE [NAME]`, as it is) and its
+/// options (each `[--flag]` or `[--option VALUE]`, a group of options as its first one and `...`),
+/// or `[OPTIONS]` when they would make the line longer than `width`.
+[[nodiscard]] std::string command_syntax(const CLI::App& command, std::size_t width = 60);
 
 } // namespace tnav::app
