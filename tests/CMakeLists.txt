@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One GoogleTest binary per library; each test case is its own CTest test.
+# One GoogleTest binary per library (core, storage, ops; viz in viz/); each test case is its own CTest test.
 add_executable(tnav_core_tests
   core/batch_test.cpp
   core/calibrate_test.cpp
@@ -34,6 +34,13 @@ target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQL
 # sqlite_test.cpp tests the storage library's private SQLite wrappers.
 target_include_directories(tnav_storage_tests PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)
 gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT 60)
+
+add_executable(tnav_ops_tests
+  ops/command_test.cpp
+  ops/write_file_test.cpp
+)
+target_link_libraries(tnav_ops_tests PRIVATE tnav::options tnav::ops GTest::gtest_main)
+gtest_discover_tests(tnav_ops_tests TEST_PREFIX "ops." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)
 add_subdirectory(viz)

@@ -4,6 +4,7 @@
 #include "survey_shell.hpp"
 
 #include <tnav/ops/calibrate.hpp>
+#include <tnav/ops/command.hpp>
 #include <tnav/ops/export.hpp>
 #include <tnav/ops/measure.hpp>
 #include <tnav/ops/measure_report.hpp>
@@ -63,91 +64,7 @@ std::vector<std::string> split(const std::string& line)
   return out;
 }
 
-// CLI11's own names for the type of a value, which say less than the positional's name.
-bool default_type_name(const std::string& name)
-{
-  static const std::set<std::string> names{"TEXT", "FLOAT", "INT", "UINT", "BOOLEAN", "NUMBER", "VALUE", "ENUM",
-    "CHAR", ""};
-  return names.contains(name);
-}
-
-std::string positional_word(const CLI::Option& o)
-{
-  const std::string type = o.get_type_name();
-  return default_type_name(type) ? o.get_name(true) : type;
-}
-
-std::string option_word(const CLI::Option& o)
-{
-  std::string name = o.get_name(false, false);
-  const std::size_t comma = name.find(',');
-  if (comma != std::string::npos)
-  {
-    name = name.substr(0, comma); // -o,--output: -o
-  }
-  if (o.get_items_expected_max() == 0)
-  {
-    return "[" + name + "]";
-  }
-  return "[" + name + " " + o.get_type_name() + "]";
-}
-
-std::string positional_syntax(const std::vector<const CLI::Option*>& positionals)
-{
-  std::string out;
-  std::size_t open = 0;
-  for (std::size_t i = 0; i < positionals.size(); ++i)
-  {
-    const CLI::Option& p = *positionals[i];
-    const std::string word = positional_word(p);
-    const bool own_brackets = word.find('[') != std::string::npos;
-    // A positional that needs the one before it shares its brackets (HEADING PITCH).
-    const bool paired = i > 0 && positionals[i - 1]->get_needs().contains(const_cast<CLI::Option*>(&p));
-    if (!out.empty())
-    {
-      out += ' ';
-    }
-    if (!p.get_required() && !own_brackets && !paired)
-    {
-      out += '[';
-      ++open;
-    }
-    out += word;
-  }
-  return out + std::string(open, ']');
-}
-
 } // namespace
-
-std::string command_syntax(const CLI::App& command, std::size_t width)
-{
-  std::string head = command.get_name();
-  std::vector<const CLI::Option*> positionals = command.get_options([](const CLI::Option* o) { return o->get_positional(); });
-  if (!positionals.empty())
-  {
-    head += " " + positional_syntax(positionals);
-  }
-  std::string options;
-  std::set<std::string> groups;
-  for (const CLI::Option* o :
-    command.get_options([&](const CLI::Option* o) { return o->nonpositional() && o != command.get_help_ptr(); }))
-  {
-    if (o->get_group() != "Options")
-    {
-      if (groups.insert(o->get_group()).second)
-      {
-        options += fmt::format(" [{} ...]", o->get_name(false, false));
-      }
-      continue;
-    }
-    options += " " + option_word(*o);
-  }
-  if (options.empty())
-  {
-    return head;
-  }
-  return head.size() + options.size() <= width ? head + options : head + " [OPTIONS]";
-}
 
 SurveyShell::SurveyShell(storage::Project project, std::string session, SensorModel model, std::string stream)
   : project_(std::move(project))
@@ -260,10 +177,10 @@ std::string SurveyShell::help_text()
   {
     CLI::App app(std::string(), c.name);
     c.define(app);
-    line(command_syntax(app), app.get_description());
+    line(ops::command_syntax(app), app.get_description());
     for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
     {
-      line(c.name + " " + command_syntax(*sub), sub->get_description());
+      line(c.name + " " + ops::command_syntax(*sub), sub->get_description());
     }
   }
   return text;

@@ -149,11 +149,4 @@ private:
 /// T2, ... with the typed shots instead.
 inline constexpr std::string_view kUnnamedStreamPrefix = "\x01unnamed";
 
-/// The syntax of a command from its CLI11 definition: its name, its positional arguments (optional
-/// ones in brackets, nested in order; two that need each other in one pair of brackets; one whose
-/// type name holds brackets of its own, such as `[HEADING PITCH] RANGE [NAME]`, as it is) and its
-/// options (each `[--flag]` or `[--option VALUE]`, a group of options as its first one and `...`),
-/// or `[OPTIONS]` when they would make the line longer than `width`.
-[[nodiscard]] std::string command_syntax(const CLI::App& command, std::size_t width = 60);
-
 } // namespace tnav::app

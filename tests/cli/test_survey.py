@@ -238,6 +238,90 @@ class SurveyPipe(ProjectCase):
         self.assertEqual(proc.stderr.count("error:"), 6, proc.stderr)
         self.assertEqual(run_json("sessions", gpkg), [])
 
+    def test_the_session_frame_is_at_the_first_observer_position(self):
+        # A reference point typed before the first shot does not move the frame (docs/user-guide.md,
+        # "The survey shell"): the target is at the ENU that locate gives from the observer.
+        gpkg = self.new()
+        proc = survey(gpkg, [f"observer {OBSERVER} 30 2", "reference R1 45.001,126.001,210", "shoot 1000 mast",
+                             "list --json"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(proc.stderr, "")
+        located = run_json("locate", "--observer", OBSERVER, "--heading", "30", "--pitch", "2", "--range", "1000")
+        for expected, want in zip(located["enu"], (499.695414, 865.497845, 34.899497)):
+            self.assertAlmostEqual(expected, want, delta=1e-6)
+        listed = json_lines(proc.stdout)[0]
+        stored = run_json("targets", gpkg)
+        for mast in (listed[0], stored[0]):
+            self.assertEqual(mast["name"], "mast")
+            for got, want in zip(mast["enu"], located["enu"]):
+                self.assertAlmostEqual(got, want, delta=1e-3)
+        self.assertIn("ENU 499.695414 865.497845 34.899497 m", proc.stdout)
+
+    def reference_survey(self, gpkg):
+        """Three reference points sighted with a heading bias of +0.2 deg, from one observer."""
+        lines = [f"observer {OBSERVER} 0 0"]
+        for i, (heading, pitch, distance) in enumerate(((10, 1, 400), (130, -1, 700), (250, 2, 1100))):
+            ref = run_json("locate", "--observer", OBSERVER, "--heading", str(heading), "--pitch", str(pitch),
+                           "--range", str(distance))
+            lines += [f"reference R{i} {ref['lat']!r},{ref['lon']!r},{ref['h']!r} 0.02",
+                      f"sight R{i} {heading + 0.2} {pitch} {distance}"]
+        proc = survey(gpkg, lines + ["shoot 45 1 500 mast"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+
+    def test_calibrate_takes_the_subcommands_options(self):
+        # The shell's "does not fit" advice asks for sensor options: its calibrate takes them, and
+        # gives what tnav calibrate gives with the same options on the same file.
+        gpkg = self.new()
+        self.reference_survey(gpkg)
+        other = self.path("copy.gpkg")
+        with open(gpkg, "rb") as src, open(other, "wb") as dst:
+            dst.write(src.read())
+        options = ["--sigma-heading", "0.01", "--estimate", "scale,offset"]
+        proc = survey(gpkg, ["calibrate full " + " ".join(options) + " --json"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(proc.stderr, "")
+        from_shell = json_lines(proc.stdout)[0]
+        from_subcommand = run_json("calibrate", other, "--method", "full", *options)
+        self.assertEqual(from_shell, from_subcommand)
+        self.assertAlmostEqual(from_shell["heading_bias_deg"], 0.2, places=6)
+        # The method as an option works in the shell too; given twice, it is refused.
+        proc = survey(gpkg, ["calibrate --method exact --json", "calibrate exact --method full"])
+        self.assertEqual(json_lines(proc.stdout)[0]["method"], "exact")
+        self.assertIn("error: --method is given twice", proc.stderr)
+        self.assertEqual(proc.stderr.count("error:"), 1, proc.stderr)
+
+    def test_export_writes_the_tracks_as_tnav_export_does(self):
+        gpkg = self.new()
+        shots = [f"shoot {20 + 2 * i} 1 {600 + 15 * i} truck" for i in range(5)]
+        ours, theirs = self.path("shell.geojson"), self.path("export.geojson")
+        proc = survey(gpkg, [f"observer {OBSERVER} 0 1", "shoot 300 1 400 mast", *shots, f"export geojson {ours}"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("wrote 6 targets and 1 track to", proc.stdout)
+        run("export", gpkg, "--format", "geojson", "-o", theirs)
+        with open(ours, encoding="utf-8") as a, open(theirs, encoding="utf-8") as b:
+            shell_features, export_features = json.load(a)["features"], json.load(b)["features"]
+        self.assertEqual(shell_features, export_features)
+        self.assertEqual(len(shell_features), 7)
+        # The subcommand's options work in the shell too.
+        csv = self.path("t.csv")
+        proc = survey(gpkg, [f"export --format csv -o {csv}", f"export csv {csv} -o {csv}"])
+        self.assertTrue(os.path.exists(csv))
+        self.assertIn("error: --output is given twice", proc.stderr)
+
+    def test_a_shot_reads_back_only_its_own_target(self):
+        # Each shot's answer comes from its own row: numbered names continue after the names the
+        # session already has, read once, and an undone number is not given again.
+        gpkg = self.new()
+        proc = survey(gpkg, [f"observer {OBSERVER} 0 1", "shoot 100 T1", "shoot 110 T3", "shoot 120", "shoot 130",
+                             "undo", "shoot 140", "rename T2 T9", "shoot 150"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        for name in ("T1", "T3", "T2", "T4", "T5", "T6"):
+            self.assertIn(f"shot {name} stored", proc.stdout)
+        self.assertEqual([t["name"] for t in run_json("targets", gpkg)], ["T1", "T3", "T9", "T5", "T6"])
+        # A new run reads the session's names: T2 is still a raw observation's name, T4 is free.
+        proc = survey(gpkg, [f"observer {OBSERVER} 0 1", "shoot 160"])
+        self.assertIn("shot T4 stored", proc.stdout)
+
 
 class NoProgressInPipes(ProjectCase):
     def test_no_progress_output_when_stderr_is_not_a_terminal(self):

@@ -35,4 +35,11 @@ void add_project_arguments(CLI::App& cmd, std::string& file, std::string& sessio
 [[nodiscard]] std::string positional_or_option(
   const std::string& positional, const std::string& option_value, std::string_view option);
 
+/// The syntax of a command from its CLI11 definition: its name, its positional arguments (optional
+/// ones in brackets, nested in order; two that need each other in one pair of brackets; one whose
+/// type name holds brackets of its own, such as `[HEADING PITCH] RANGE [NAME]`, as it is) and its
+/// options (each `[--flag]` or `[--option VALUE]`, a group of options as its first one and `...`),
+/// or `[OPTIONS]` when they would make the line longer than `width`.
+[[nodiscard]] std::string command_syntax(const CLI::App& command, std::size_t width = 60);
+
 } // namespace tnav::ops
