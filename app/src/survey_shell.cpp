@@ -158,7 +158,7 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                      });
                    }});
   table.push_back({"quit", {"exit"}, [shell](CLI::App& app) {
-                     app.description("Leave (also 'exit', or the end of input); every shot is already stored");
+                     app.description("Leave; every shot is already stored (the end of input leaves too)");
                      app.callback([shell] { shell->quit_ = true; });
                    }});
   return table;
@@ -177,7 +177,12 @@ std::string SurveyShell::help_text()
   {
     CLI::App app(std::string(), c.name);
     c.define(app);
-    line(ops::command_syntax(app), app.get_description());
+    std::string what = app.get_description();
+    for (std::size_t i = 0; i < c.aliases.size(); ++i)
+    {
+      what += fmt::format("{}'{}'{}", i == 0 ? " (also " : ", ", c.aliases[i], i + 1 == c.aliases.size() ? ")" : "");
+    }
+    line(ops::command_syntax(app), what);
     for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
     {
       line(c.name + " " + ops::command_syntax(*sub), sub->get_description());

@@ -3,7 +3,8 @@
 For every shared command, the options `tnav COMMAND --help` lists and those the shell's
 `help COMMAND` lists are the same, with the same descriptions, but for the project FILE and
 --session (and a CSV's --references), which the shell supplies itself. The shell's `help` lists
-each of them with the subcommand's description."""
+each of them with the subcommand's description, and the user guide's table of the shell's
+commands is the syntax `help` prints."""
 
 import os
 import re
@@ -12,6 +13,9 @@ import unittest
 
 from projectdata import ProjectCase
 from tnavcli import TNAV, run
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+USER_GUIDE = os.path.join(HERE, "..", "..", "docs", "user-guide.md")
 
 # shell command -> subcommand
 SHARED = {"calibrate": "calibrate", "export": "export", "list": "targets", "measure": "measure",
@@ -82,6 +86,20 @@ class SharedHelp(ProjectCase):
             with self.subTest(command=command):
                 sub_what, _ = parse_help(run(subcommand, "--help").stdout)
                 self.assertRegex(listing, rf"\n  {command}\b[^\n]*(\n +)?{re.escape(sub_what)}\n")
+
+
+    def test_the_user_guides_table_is_the_syntax_help_prints(self):
+        listing = shell(self.gpkg, "help")
+        printed = []
+        for line in listing.splitlines()[2:]:
+            if line.startswith("  ") and not line.startswith("   "):
+                printed.append(re.split(r"\s{2,}", line.strip())[0])
+        with open(USER_GUIDE, encoding="utf-8") as f:
+            guide = f.read()
+        section = guide[guide.index("## The survey shell"):]
+        section = section[:section.index("\n## ", 1)]
+        table = [m.group(1).replace("\\|", "|") for m in re.finditer(r"^\| `([^`]+)`", section, re.M)]
+        self.assertEqual(table, printed)
 
 
 if __name__ == "__main__":
