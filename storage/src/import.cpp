@@ -60,6 +60,9 @@ struct ImportSession
   std::optional<ActiveCalibration> calibration;
   SessionModels models;
   Geodetic origin;
+  /// The span of the session's observation ids before the import (max - min + 1; 0: none), at
+  /// least its count: how large it is, without counting it.
+  std::int64_t observation_span = 0;
 };
 
 } // namespace detail
@@ -151,13 +154,25 @@ ImportInput validate_import(
   return in;
 }
 
+// Whether an import of `sightings` checks them against the session one lookup at a time in the
+// indexes (schema 5) instead of reading the session once: when they are few against the session's
+// observations, as the survey shell's one shot is. A lookup costs the same in a session of any size;
+// a bulk import reads the session in one pass, cheaper than as many lookups as it has rows.
+bool checks_by_lookup(const ImportSession& session, std::size_t sightings)
+{
+  return 8 * static_cast<std::int64_t>(sightings) < session.observation_span;
+}
+
 // Stage 4, names: reference points already in the session must be identical; a name is a
-// target's or a reference point's, never both; a reference sighting does not use a target's name.
-// Returns the reference points to add.
-std::vector<const ReferencePoint*> check_names(const Connection& db, const ImportSession& session, const ImportInput& in)
+// target's or a reference point's, never both; a reference sighting does not use the name of a
+// target observation of the session or of the input. Returns the reference points to add.
+std::vector<const ReferencePoint*> check_names(
+  const Connection& db, const ImportSession& session, const ImportInput& in, bool look_up)
 {
   const std::string& session_name = in.options.session;
-  std::set<std::string> reference_names;
+  // The session's reference point names: read at once, or looked up one name at a time.
+  std::set<std::string, std::less<>> reference_names;
+  if (!look_up)
   {
     Statement s = db.prepare("SELECT name FROM reference_points WHERE session_id = ?");
     s.bind(1, session.id);
@@ -166,73 +181,96 @@ std::vector<const ReferencePoint*> check_names(const Connection& db, const Impor
       reference_names.insert(s.column_text(0));
     }
   }
+  Statement existing = db.prepare("SELECT lat, lon, h, sigma_m FROM reference_points WHERE session_id = ? AND name = ?");
   std::vector<const ReferencePoint*> added;
+  std::map<std::string_view, const ReferencePoint*> earlier; // this input's new ones, by name
+  for (const ReferencePoint& r : in.references)
   {
-    Statement existing = db.prepare("SELECT lat, lon, h, sigma_m FROM reference_points WHERE session_id = ? AND name = ?");
-    std::map<std::string_view, const ReferencePoint*> earlier; // this input's, by name
-    for (const ReferencePoint& r : in.references)
+    std::optional<std::array<double, 4>> known;
+    if (const auto it = earlier.find(r.name); it != earlier.end())
     {
-      std::optional<std::array<double, 4>> known;
-      if (const auto it = earlier.find(r.name); it != earlier.end())
-      {
-        const ReferencePoint& e = *it->second;
-        known = std::array{e.position.lat, e.position.lon, e.position.h, e.sigma};
-      }
-      else
-      {
-        existing.bind(1, session.id).bind(2, r.name);
-        if (existing.step())
-        {
-          known = std::array{existing.column_double(0), existing.column_double(1), existing.column_double(2),
-            existing.column_double(3)};
-        }
-        existing.reset();
-      }
-      if (known)
-      {
-        if (*known != std::array{r.position.lat, r.position.lon, r.position.h, r.sigma})
-        {
-          throw ParseError(fmt::format("{}: reference point '{}' is already in session '{}' at another position "
-                                       "(expected the same lat, lon, h and sigma, or a new name)",
-            in.ref_source, r.name, session_name));
-        }
-        continue;
-      }
-      earlier.emplace(r.name, &r);
-      reference_names.insert(r.name);
-      added.push_back(&r);
+      const ReferencePoint& e = *it->second;
+      known = std::array{e.position.lat, e.position.lon, e.position.h, e.sigma};
     }
+    else
+    {
+      existing.bind(1, session.id).bind(2, r.name);
+      if (existing.step())
+      {
+        known = std::array{
+          existing.column_double(0), existing.column_double(1), existing.column_double(2), existing.column_double(3)};
+      }
+      existing.reset();
+    }
+    if (known)
+    {
+      if (*known != std::array{r.position.lat, r.position.lon, r.position.h, r.sigma})
+      {
+        throw ParseError(fmt::format("{}: reference point '{}' is already in session '{}' at another position "
+                                     "(expected the same lat, lon, h and sigma, or a new name)",
+          in.ref_source, r.name, session_name));
+      }
+      continue;
+    }
+    earlier.emplace(r.name, &r);
+    reference_names.insert(r.name);
+    added.push_back(&r);
   }
-
+  auto is_reference_point = [&, looked_up = std::map<std::string_view, bool>()](std::string_view name) mutable {
+    if (reference_names.contains(name))
+    {
+      return true;
+    }
+    if (!look_up)
+    {
+      return false;
+    }
+    const auto [it, fresh] = looked_up.try_emplace(name, false);
+    if (fresh)
+    {
+      existing.bind(1, session.id).bind(2, name);
+      it->second = existing.step();
+      existing.reset();
+    }
+    return it->second;
+  };
   for (const Sighting& s : in.sightings)
   {
-    if (s.kind == SightingKind::target && reference_names.contains(s.name))
+    if (s.kind == SightingKind::target && is_reference_point(s.name))
     {
       throw ParseError(fmt::format("{}:{}: column name: '{}' is the name of a reference point of session '{}' "
                                    "(expected a target name that no reference point uses)",
         in.source, s.line, s.name, session_name));
     }
   }
-  // The session's and this input's target names, read only when a reference is sighted.
+  // A reference sighting's name is looked up among the session's target observations
+  // (observations_target_name) and this input's targets.
   if (std::ranges::any_of(in.sightings, [](const Sighting& s) { return s.kind == SightingKind::reference; }))
   {
-    std::set<std::string, std::less<>> target_names;
-    Statement names = db.prepare("SELECT DISTINCT name FROM observations WHERE session_id = ? AND kind = 'target'");
-    names.bind(1, session.id);
-    while (names.step())
-    {
-      target_names.insert(names.column_text(0));
-    }
+    std::set<std::string_view> input_targets;
     for (const Sighting& s : in.sightings)
     {
       if (s.kind == SightingKind::target)
       {
-        target_names.insert(s.name);
+        input_targets.insert(s.name);
       }
     }
+    Statement target_named =
+      db.prepare("SELECT 1 FROM observations WHERE session_id = ? AND kind = 'target' AND name = ? LIMIT 1");
     for (const Sighting& s : in.sightings)
     {
-      if (s.kind == SightingKind::reference && target_names.contains(s.name))
+      if (s.kind != SightingKind::reference)
+      {
+        continue;
+      }
+      bool taken = input_targets.contains(s.name);
+      if (!taken)
+      {
+        target_named.bind(1, session.id).bind(2, s.name);
+        taken = target_named.step();
+        target_named.reset();
+      }
+      if (taken)
       {
         throw ParseError(fmt::format("{}:{}: column name: reference sighting '{}' uses the name of a target of "
                                      "session '{}' (expected a reference point name that no target uses)",
@@ -243,14 +281,26 @@ std::vector<const ReferencePoint*> check_names(const Connection& db, const Impor
   return added;
 }
 
+[[noreturn]] void throw_repeat(const ImportInput& in, const Sighting& repeating, std::string_view first_source,
+  std::int64_t first_line)
+{
+  throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
+                               "(expected each observation once; --allow-duplicates imports it anyway)",
+    in.source, repeating.line, repeating.name, format_time_iso8601(repeating.observation.time), first_source,
+    first_line, in.options.session));
+}
+
 // Stage 5, duplicates: the same kind, name and measured values as an observation already in the
 // session or earlier in this input. The error names the first sighting (in input order) that
-// repeats one, and the first observation it repeats (the session's before the input's).
-void find_duplicates(const Connection& db, const ImportSession& session, const ImportInput& in)
+// repeats one, and the first observation it repeats (the session's, in id order, before the
+// input's). With `look_up`, the session's observations of each sighting's kind and name are
+// looked up in the indexes (observations_target_name, observations_reference_name) and those at
+// its time compared; else the session is read once.
+void find_duplicates(const Connection& db, const ImportSession& session, const ImportInput& in, bool look_up)
 {
-  // The session's observations, then this input's, in that order: an observation repeats the
-  // first one before it with the same key. Sorting the keys' hashes finds them without a hash
-  // table of every key.
+  // The session's observations (when read at once), then this input's, in that order: an
+  // observation repeats the first one before it with the same key. Sorting the keys' hashes finds
+  // them without a hash table of every key.
   struct Earlier
   {
     std::string kind;
@@ -263,17 +313,20 @@ void find_duplicates(const Connection& db, const ImportSession& session, const I
   std::vector<std::string> sources{in.source};
   std::map<std::string, std::size_t> source_index{{in.source, 0}};
   std::vector<Earlier> earlier;
-  Statement s = db.prepare(
-    fmt::format("SELECT kind, name, {}, source, line FROM observations WHERE session_id = ?", kObservationColumns));
-  s.bind(1, session.id);
-  while (s.step())
+  if (!look_up)
   {
-    const auto [it, fresh] = source_index.emplace(s.column_text(10), sources.size());
-    if (fresh)
+    Statement s = db.prepare(fmt::format(
+      "SELECT kind, name, {}, source, line FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
+    s.bind(1, session.id);
+    while (s.step())
     {
-      sources.push_back(it->first);
+      const auto [it, fresh] = source_index.emplace(s.column_text(10), sources.size());
+      if (fresh)
+      {
+        sources.push_back(it->first);
+      }
+      earlier.push_back({s.column_text(0), s.column_text(1), read_observation(s, 2), it->second, s.column_int(11)});
     }
-    earlier.push_back({s.column_text(0), s.column_text(1), read_observation(s, 2), it->second, s.column_int(11)});
   }
   const std::size_t m = earlier.size();
   const auto key_at = [&](std::size_t i) {
@@ -319,15 +372,40 @@ void find_duplicates(const Connection& db, const ImportSession& session, const I
     }
     a = b;
   }
+  if (look_up)
+  {
+    // The sightings up to the first that repeats an earlier one of the input: one of them that
+    // repeats an observation of the session comes first (or is that one, and repeats the
+    // session's observation first).
+    const std::size_t last = repeat ? repeat->first - m : sightings.size();
+    const std::string columns = fmt::format("{}, source, line", kObservationColumns);
+    Statement targets_at = db.prepare(fmt::format("SELECT {} FROM observations WHERE session_id = ? AND kind = 'target' "
+                                                  "AND name = ? AND time = ? ORDER BY id",
+      columns));
+    Statement references_at = db.prepare(fmt::format("SELECT {} FROM observations WHERE session_id = ? AND "
+                                                     "kind = 'reference' AND name = ? AND time = ? ORDER BY id",
+      columns));
+    for (std::size_t i = 0; i < sightings.size() && i <= last; ++i)
+    {
+      const Sighting& sg = sightings[i];
+      Statement& at = sg.kind == SightingKind::target ? targets_at : references_at;
+      at.bind(1, session.id).bind(2, sg.name).bind(3, sg.observation.time);
+      const ObservationKey key = key_of(to_string(sg.kind), sg.name, sg.observation);
+      while (at.step())
+      {
+        if (key_of(to_string(sg.kind), sg.name, read_observation(at, 0)) == key)
+        {
+          throw_repeat(in, sg, at.column_text(8), at.column_int(9));
+        }
+      }
+      at.reset();
+    }
+  }
   if (repeat)
   {
-    const Sighting& sg = sightings[repeat->first - m];
     const std::size_t first = repeat->second;
-    throw ParseError(fmt::format("{}:{}: the observation of '{}' at time {} repeats {} line {} of session '{}' "
-                                 "(expected each observation once; --allow-duplicates imports it anyway)",
-      in.source, sg.line, sg.name, format_time_iso8601(sg.observation.time),
-      first < m ? sources[earlier[first].source] : in.source,
-      first < m ? earlier[first].line : static_cast<std::int64_t>(sightings[first - m].line), in.options.session));
+    throw_repeat(in, sightings[repeat->first - m], first < m ? sources[earlier[first].source] : in.source,
+      first < m ? earlier[first].line : static_cast<std::int64_t>(sightings[first - m].line));
   }
 }
 
@@ -486,11 +564,18 @@ ImportSession Project::Impl::import_session(const ImportInput& in)
                                    "shows it)",
         where(), options.session));
     }
+    // Two lookups at the ends of the session's range of the observations_session index.
+    Statement span = db.prepare("SELECT (SELECT min(id) FROM observations WHERE session_id = ?1), "
+                                "(SELECT max(id) FROM observations WHERE session_id = ?1)");
+    span.bind(1, session.id);
+    span.step();
+    if (!span.is_null(0))
+    {
+      session.observation_span = span.column_int(1) - span.column_int(0) + 1;
+    }
     if (!sightings.empty())
     {
-      Statement any = db.prepare("SELECT 1 FROM observations WHERE session_id = ? LIMIT 1");
-      any.bind(1, session.id);
-      if (!any.step())
+      if (session.observation_span == 0)
       {
         const Geodetic& origin = sightings.front().observation.observer;
         db.prepare("UPDATE sessions SET origin_lat = ?, origin_lon = ?, origin_h = ? WHERE id = ?")
@@ -536,13 +621,15 @@ ImportResult Project::import(
   // the model of each shot, computed on a worker thread from here on while this one checks the
   // input and writes the observations and observer positions.
   TargetChunks derived(sightings, session.models, options.reported, options.uncertainty);
-  const std::vector<const ReferencePoint*> new_references = check_names(p.db, session, in);
+  const bool look_up = checks_by_lookup(session, sightings.size());
+  const std::vector<const ReferencePoint*> new_references = check_names(p.db, session, in, look_up);
   if (!options.allow_duplicates)
   {
-    find_duplicates(p.db, session, in);
+    find_duplicates(p.db, session, in, look_up);
   }
   const ImportResult result = write_import(p.db, session, in, new_references, derived);
   tx.commit();
+  p.counted(session.id, {result.observations, result.targets, result.references});
   return result;
 }
 

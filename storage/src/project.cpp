@@ -335,12 +335,16 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       if (now < kSchemaVersion)
       {
         detail::migrate(db, now);
-        // Derived data is recomputed, so the columns a migration adds are filled.
         impl->schema = kSchemaVersion;
-        Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
-        while (ids.step())
+        // Derived data is recomputed, so the columns a migration adds are filled (schema 5 adds
+        // indexes only).
+        if (now < 4)
         {
-          impl->recompute(ids.column_int(0));
+          Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
+          while (ids.step())
+          {
+            impl->recompute(ids.column_int(0));
+          }
         }
       }
       tx.commit();
@@ -352,15 +356,48 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
   return Project(std::move(impl));
 }
 
+const std::map<std::int64_t, SessionCounts>& Project::Impl::session_counts() const
+{
+  const std::int64_t version = db.query_int("PRAGMA data_version").value_or(0);
+  if (!counts || counts->data_version != version)
+  {
+    Counts fresh{version, {}};
+    static constexpr std::pair<std::string_view, std::int64_t SessionCounts::*> tables[] = {
+      {"observations", &SessionCounts::observations},
+      {"targets", &SessionCounts::targets},
+      {"reference_points", &SessionCounts::references},
+    };
+    for (const auto& [table, member] : tables)
+    {
+      // Each through its session_id index, in one pass.
+      Statement s = db.prepare(fmt::format("SELECT session_id, count(*) FROM {} GROUP BY session_id", table));
+      while (s.step())
+      {
+        fresh.sessions[s.column_int(0)].*member = s.column_int(1);
+      }
+    }
+    counts = std::move(fresh);
+  }
+  return counts->sessions;
+}
+
+void Project::Impl::counted(std::int64_t session, const SessionCounts& delta)
+{
+  if (counts)
+  {
+    SessionCounts& c = counts->sessions[session];
+    c.observations += delta.observations;
+    c.targets += delta.targets;
+    c.references += delta.references;
+  }
+}
+
 std::vector<SessionInfo> Project::sessions() const
 {
   Connection& db = impl_->db;
   Transaction tx(db, Transaction::Kind::deferred);
   Statement s = db.prepare(
     "SELECT s.id, s.name, s.created, s.origin_lat, s.origin_lon, s.origin_h, "
-    "(SELECT count(*) FROM observations o WHERE o.session_id = s.id), "
-    "(SELECT count(*) FROM targets t WHERE t.session_id = s.id), "
-    "(SELECT count(*) FROM reference_points r WHERE r.session_id = s.id), "
     "(SELECT method FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1), "
     "(SELECT id FROM calibrations c WHERE c.session_id = s.id AND c.active ORDER BY c.id DESC LIMIT 1) "
     "FROM sessions s ORDER BY s.id");
@@ -372,19 +409,27 @@ std::vector<SessionInfo> Project::sessions() const
     i.name = s.column_text(1);
     i.created = s.column_text(2);
     i.origin = {s.column_double(3), s.column_double(4), s.column_double(5)};
-    i.observations = s.column_int(6);
-    i.targets = s.column_int(7);
-    i.references = s.column_int(8);
-    if (!s.is_null(9))
+    if (!s.is_null(6))
     {
-      i.calibration = s.column_text(9);
+      i.calibration = s.column_text(6);
     }
     i.sensor_model = impl_->session_model(i.id);
-    if (!s.is_null(10))
+    if (!s.is_null(7))
     {
-      i.calibrated_model = impl_->calibration_model(s.column_int(10));
+      i.calibrated_model = impl_->calibration_model(s.column_int(7));
     }
     out.push_back(std::move(i));
+  }
+  // The counts, kept by this Project between calls (Impl::counts), after the read above.
+  const std::map<std::int64_t, SessionCounts>& counts = impl_->session_counts();
+  for (SessionInfo& i : out)
+  {
+    if (const auto it = counts.find(i.id); it != counts.end())
+    {
+      i.observations = it->second.observations;
+      i.targets = it->second.targets;
+      i.references = it->second.references;
+    }
   }
   tx.commit();
   return out;
@@ -634,7 +679,9 @@ bool Project::remove_observation(std::int64_t observation_id)
   {
     return false;
   }
+  const std::int64_t session = find.column_int(0);
   db.prepare("DELETE FROM targets WHERE observation_id = ?").bind(1, observation_id).run();
+  const std::int64_t targets = sqlite3_changes64(db.handle());
   db.prepare("DELETE FROM observer_positions WHERE observation_id = ?").bind(1, observation_id).run();
   db.prepare("DELETE FROM observations WHERE id = ?").bind(1, observation_id).run();
   for (const std::string_view table : detail::kFeatureTables)
@@ -643,6 +690,7 @@ bool Project::remove_observation(std::int64_t observation_id)
   }
   detail::touch_contents(db, "observations");
   tx.commit();
+  p.counted(session, {-1, -targets, 0});
   return true;
 }
 

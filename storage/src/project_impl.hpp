@@ -21,6 +21,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -64,6 +65,14 @@ struct ImportSession;
 /// An active calibration: its id and values.
 using ActiveCalibration = std::pair<std::int64_t, Calibration>;
 
+/// The rows of a session that `Project::sessions` counts.
+struct SessionCounts
+{
+  std::int64_t observations = 0;
+  std::int64_t targets = 0;
+  std::int64_t references = 0;
+};
+
 struct Project::Impl
 {
   detail::Connection db;
@@ -72,6 +81,16 @@ struct Project::Impl
   /// older read-only. Only reads meet an older schema.
   int schema = 0;
   bool read_only = false;
+
+  /// The sessions' counts, kept between calls of `Project::sessions`: counting reads every row of
+  /// a session, so they are counted once, then kept up to date by this Project's own writes
+  /// (`counted`), and counted again when `PRAGMA data_version` says another connection wrote.
+  struct Counts
+  {
+    std::int64_t data_version = 0;
+    std::map<std::int64_t, SessionCounts> sessions;
+  };
+  mutable std::optional<Counts> counts;
 
   Impl(const std::filesystem::path& path, int flags, bool ro);
 
@@ -92,6 +111,12 @@ struct Project::Impl
   [[nodiscard]] std::optional<SensorModel> calibration_model(std::int64_t id) const;
   /// What holds for the shots of a session: its model, its active calibration and the model after it.
   [[nodiscard]] SessionModels session_models(std::int64_t session, const std::optional<ActiveCalibration>& cal) const;
+
+  /// Every session's counts, inside the caller's transaction, which has read already (so that
+  /// `data_version` is the one of what it reads).
+  [[nodiscard]] const std::map<std::int64_t, SessionCounts>& session_counts() const;
+  /// After this connection committed rows added to a session (or removed: negative counts).
+  void counted(std::int64_t session, const SessionCounts& delta);
 
   // import.cpp
 

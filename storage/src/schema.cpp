@@ -273,6 +273,19 @@ void migrate_to_4(Connection& db)
   touch_contents(db, "observations");
 }
 
+// Schema 5: the indexes that let a small import check its sightings against a large session at a
+// cost independent of the session's size (import.cpp): the target and the reference sightings of
+// each session by name. Partial, one per kind, so that a name is looked up among one kind alone.
+// Two columns only: with the time as a third, an import of 2e5 rows took 25 % longer (its index
+// no longer kept to SQLite's page cache), with the name alone 5 % (tnav_bench_import).
+void migrate_to_5(Connection& db)
+{
+  db.exec("CREATE INDEX observations_target_name ON observations(session_id, name) WHERE kind = 'target';"
+          "CREATE INDEX observations_reference_name ON observations(session_id, name) WHERE kind = 'reference'",
+    "migrating to schema 5");
+  touch_contents(db, "observations");
+}
+
 } // namespace
 
 std::array<double, 14> sensor_values(const SensorModel& m)
@@ -307,7 +320,7 @@ std::string sensor_column_list(std::string_view prefix)
 
 void migrate(Connection& db, int from)
 {
-  static_assert(kSchemaVersion == 4, "a new schema version needs its step here");
+  static_assert(kSchemaVersion == 5, "a new schema version needs its step here");
   if (from < 1)
   {
     db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
@@ -326,6 +339,10 @@ void migrate(Connection& db, int from)
   if (from < 4)
   {
     migrate_to_4(db);
+  }
+  if (from < 5)
+  {
+    migrate_to_5(db);
   }
   set_version(db, kSchemaVersion);
 }

@@ -210,6 +210,16 @@ class Gdal(ProjectCase):
                          .fetchone()[0], 0)
         db.close()
 
+    def test_a_fourth_schema_file_opens_and_migrates(self):
+        gpkg = self.schema_file(4)
+        self.validate(gpkg)
+        before = self.targets_json(gpkg)
+        after = self.import_more_and_check_migrated(gpkg)
+        self.assertEqual(after[:len(before)], before)
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_up_m = 0.9").fetchone()[0], 1)
+        db.close()
+
     def test_stays_valid_after_gdal_edits_it(self):
         gpkg = self.demo()
         # GDAL adds an R-tree (its triggers call ST_IsEmpty, ST_MinX, ...), edits through it, and adds

@@ -41,7 +41,9 @@ namespace tnav::storage
 /// of each session and of each calibration (`sensor_*` columns; sessions of older files get the
 /// paper's model, under which their figures were computed). 4: the 1-sigma a device stream
 /// reported for each shot (`reported_sigma_*` columns on observations, NULL where none).
-inline constexpr int kSchemaVersion = 4;
+/// 5: indexes of each session's target and reference sightings by name, so that a shot
+/// stored by the survey shell is checked at a cost independent of the session's size.
+inline constexpr int kSchemaVersion = 5;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
