@@ -276,8 +276,8 @@ void migrate_to_4(Connection& db)
 // Schema 5: the indexes that let a small import check its sightings against a large session at a
 // cost independent of the session's size (import.cpp): the target and the reference sightings of
 // each session by name. Partial, one per kind, so that a name is looked up among one kind alone.
-// Two columns only: with the time as a third, an import of 2e5 rows took 25 % longer (its index
-// no longer kept to SQLite's page cache), with the name alone 5 % (tnav_bench_import).
+// Two columns only: with the time as a third, an import of 2e5 rows took 25 % longer than without
+// the indexes, with these 4 % (tnav_bench_import, docs/developer-guide.md "Performance").
 void migrate_to_5(Connection& db)
 {
   db.exec("CREATE INDEX observations_target_name ON observations(session_id, name) WHERE kind = 'target';"
