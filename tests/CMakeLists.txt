@@ -27,8 +27,10 @@ gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 find_package(SQLite3 REQUIRED)
 add_executable(tnav_storage_tests
   storage/geometry_test.cpp
+  storage/migration_test.cpp
   storage/project_test.cpp
   storage/sqlite_test.cpp
+  storage/survey_test.cpp
 )
 target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQLite::SQLite3 GTest::gtest_main)
 # sqlite_test.cpp tests the storage library's private SQLite wrappers.
