@@ -4,7 +4,7 @@
 /// access as another client has it, a small survey, and the fixtures of the older schemas.
 
 #include <tnav/core/types.hpp>
-#include <tnav/core/csv.hpp>
+#include <tnav/core/io/csv.hpp>
 #include <tnav/storage/project.hpp>
 
 #include <gtest/gtest.h>
