@@ -1,4 +1,5 @@
 add_library(tnav_core
+  src/adjust.cpp
   src/batch.cpp
   src/batch_scalar.cpp
   src/batch_simd.cpp

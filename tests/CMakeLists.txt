@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # One GoogleTest binary per library (core, storage, ops; viz in viz/); each test case is its own CTest test.
 add_executable(tnav_core_tests
+  core/adjust_test.cpp
   core/batch_test.cpp
   core/calibrate_test.cpp
   core/calibration_test.cpp
