@@ -10,6 +10,7 @@ add_library(tnav_core
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp
+  src/named_target.cpp
   src/io/csv.cpp
   src/io/nmea.cpp
   src/io/nmea_fields.cpp

@@ -5,6 +5,7 @@
 #include <tnav/core/adjust.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
+#include <tnav/core/named_target.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/random.hpp>
 #include <tnav/core/shot.hpp>
@@ -302,6 +303,63 @@ TEST(Adjust, IndependentShotsGiveTheTextbookStatistic)
   EXPECT_NEAR(adj.chi_square, chi, 1e-6 * chi);
   EXPECT_NEAR(adj.chi_square_limit, tnav::chi_square_quantile(0.99, 15), 1e-9);
   EXPECT_NEAR(adj.covariance(0, 0), (0.25 + 1e-6) / 6.0, 1e-9);
+}
+
+} // namespace
+
+namespace
+{
+
+tnav::TargetShot target_shot(const Observation& o, const SensorModel& m, std::int64_t setup)
+{
+  tnav::SessionModels session;
+  session.imported = m;
+  return {tnav::derive_shot(o, tnav::ShotSigma{}, session, false), setup, 0, std::nullopt};
+}
+
+// One shot: the named target is that shot, to the last digit.
+TEST(NamedTarget, OneShotGivesTheShotsOwnNumbers)
+{
+  const SensorModel m = survey_model();
+  tnav::NormalGenerator g(4);
+  const Station s = draw_station(offset(kTruth, 0, -300, -20), m, g);
+  const tnav::TargetShot shot = target_shot(shoot(s, kTruth, m, g, 0), m, 1);
+  const tnav::TargetEstimate e = tnav::estimate_target(std::span(&shot, 1), tnav::LocalFrame(s.position));
+  EXPECT_EQ(e.motion, tnav::Motion::static_target);
+  EXPECT_FALSE(e.motion_given);
+  EXPECT_EQ(e.fix.ecef, tnav::shot_fix(shot.shot).ecef);
+  EXPECT_EQ(e.figures.ce90, tnav::shot_figures(shot.shot).ce90);
+  EXPECT_EQ(e.shots, 1u);
+}
+
+// Shots of a target driving at 10 m/s are decided moving and tracked; given static, the same
+// shots are adjusted as one point.
+TEST(NamedTarget, MotionDecidedOrGiven)
+{
+  const SensorModel m = survey_model();
+  tnav::NormalGenerator g(5);
+  const Station s = draw_station(offset(kTruth, 0, -300, -20), m, g);
+  std::vector<tnav::TargetShot> shots;
+  for (int k = 0; k < 10; ++k)
+  {
+    shots.push_back(target_shot(shoot(s, offset(kTruth, 10.0 * k, 0, 0), m, g, 100.0 + k), m, 1));
+  }
+  const tnav::LocalFrame frame(s.position);
+  const tnav::TargetEstimate moving = tnav::estimate_target(shots, frame);
+  EXPECT_EQ(moving.motion, tnav::Motion::moving);
+  ASSERT_TRUE(moving.track.has_value());
+  EXPECT_EQ(moving.first_time, 100.0);
+  EXPECT_EQ(moving.last_time, 109.0);
+  // The latest fix is near the last truth (90 m east of the start).
+  const Vector3 last = tnav::LocalFrame(offset(kTruth, 90, 0, 0)).enu_from_ecef(moving.fix.ecef);
+  EXPECT_LT(last.head<2>().norm(), 2 * moving.figures.ce90);
+  EXPECT_GT(moving.chi_square, moving.chi_square_limit);
+
+  shots.back().given = tnav::Motion::static_target;
+  const tnav::TargetEstimate given = tnav::estimate_target(shots, frame);
+  EXPECT_EQ(given.motion, tnav::Motion::static_target);
+  EXPECT_TRUE(given.motion_given);
+  EXPECT_FALSE(given.track.has_value());
 }
 
 } // namespace

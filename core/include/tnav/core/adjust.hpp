@@ -9,9 +9,10 @@
 ///   prior covariance `P_s` of their systematic variances; set-ups are independent;
 /// - `M_i = R_i J_i` maps them to the shot's target in ECEF (`J_i` the shot's Jacobian in its
 ///   observer's ENU frame, `R_i` that frame's rotation);
-/// - `e_i` is the shot's own noise, `R_i J_i N_i J_i^T R_i^T` with `N_i` its random variances, a
-///   source with no random part counting its systematic variance as noise too (track.hpp
-///   `track_noise_model`: the model says nothing of how it varies from shot to shot).
+/// - `e_i` is the shot's own noise, `R_i J_i N_i J_i^T R_i^T` with `N_i` its random variances (and
+///   a floor of 1 mm^2 per axis). The tests below count, for a source with no random part, its
+///   systematic variance as noise as well (track.hpp `track_noise_model`: the model says nothing of
+///   how that source varies from shot to shot, so a scatter it does not explain is not a motion).
 ///
 /// The estimate is generalised least squares with that full covariance (`C_s = D_s + M_s P_s
 /// M_s^T` per set-up, inverted with the Woodbury identity, so the cost is linear in the number of
