@@ -278,28 +278,21 @@ void SurveyShell::cmd_list(const ops::TargetsOptions& o)
     return;
   }
   const std::vector<storage::TargetRow> rows = targets(o.raw);
-  if (o.json)
+  if (o.shots)
   {
     ops::print_json(ops::targets_json(rows));
     return;
   }
-  const ops::LatestTargets latest(rows);
-  std::map<std::string, std::size_t> fixes;
-  for (const storage::TargetRow& t : rows)
+  const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
+  if (o.json)
   {
-    ++fixes[t.name];
+    ops::print_json(ops::targets_json(std::span<const storage::NamedTarget>(named)));
+    return;
   }
-  std::cout << fmt::format("session '{}': {} targets ({} shots)\n", session_, latest.order.size(), rows.size());
-  if (!latest.order.empty())
+  std::cout << fmt::format("session '{}': {} targets ({} shots)\n", session_, named.size(), rows.size());
+  if (!named.empty())
   {
-    std::cout << fmt::format("  {:<16} {:>16} {:>16} {:>12} {:>9} {:>6}  {}\n", "name", "lat (deg)", "lon (deg)", "h (m)",
-      "CE90 (m)", "fixes", "position");
-  }
-  for (const storage::TargetRow* t : latest.order)
-  {
-    std::cout << fmt::format("  {:<16} {:>16.10f} {:>16.10f} {:>12.4f} {:>9} {:>6}  {}\n", t->name, t->position.lat,
-      t->position.lon, t->position.h, t->ce90 ? fmt::format("{:.3f}", *t->ce90) : std::string("-"), fixes[t->name],
-      t->calibrated ? "calibrated" : "raw");
+    std::cout << ops::targets_table(named);
   }
   if (session_exists())
   {

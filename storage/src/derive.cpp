@@ -3,6 +3,9 @@
 #include "project_impl.hpp"
 
 #include <tnav/core/batch.hpp>
+#include <tnav/core/named_target.hpp>
+#include <tnav/core/time.hpp>
+#include <tnav/storage/geometry.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/shot.hpp>
@@ -12,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <map>
 
 namespace tnav::storage
@@ -197,7 +201,7 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
   std::vector<TargetFix> fixes;
   std::vector<Figures> figures;
   position_all(obs, reported, models, calibrated, fixes, figures);
-  Statement update = db.prepare("UPDATE targets SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
+  Statement update = db.prepare("UPDATE shots SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
                                 "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
                                 "WHERE observation_id = ?");
   for (std::size_t i = 0; i < ids.size(); ++i)
@@ -220,12 +224,13 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
     update.bind(13, ids[i]);
     update.run();
   }
-  detail::touch_contents(db, "targets");
+  detail::touch_contents(db, "shots");
+  refresh_named(session, std::nullopt);
   return static_cast<std::int64_t>(ids.size());
 }
 
 std::vector<TargetRow> Project::Impl::target_rows(
-  std::string_view where, std::optional<std::int64_t> key, bool raw) const
+  std::string_view where, std::optional<std::int64_t> key, bool raw, const std::optional<std::string>& name) const
 {
   const Impl& p = *this;
   const std::string uncertainty = p.schema >= 2 ? "t.ce90, t.le90, t.sep" : "NULL, NULL, NULL";
@@ -238,14 +243,19 @@ std::vector<TargetRow> Project::Impl::target_rows(
       reported_columns += fmt::format(", o.{}", column);
     }
   }
+  const int extra = 16 + 8 + (with_reported ? 5 : 0);
   Statement s = db.prepare(fmt::format(
     "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
-    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{} "
-    "FROM targets t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
-    uncertainty, reported_columns, where));
+    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{}, {} "
+    "FROM {} t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
+    uncertainty, reported_columns, p.schema >= 6 ? "t.station, o.motion" : "0, NULL", shot_table(), where));
   if (key)
   {
     s.bind(1, *key);
+  }
+  if (name)
+  {
+    s.bind(2, *name);
   }
   // What holds for each session's shots (core shot.hpp), read once a session.
   struct SessionState
@@ -276,6 +286,12 @@ std::vector<TargetRow> Project::Impl::target_rows(
     {
       t.reported = read_reported(s, 24);
     }
+    t.station = s.column_optional_int(extra).value_or(0);
+    t.setup = setup_key(t.session_id, t.station);
+    if (const auto motion = s.column_optional_text(extra + 1))
+    {
+      t.motion = parse_motion(*motion);
+    }
     auto state = states.find(t.session_id);
     if (state == states.end())
     {
@@ -291,6 +307,7 @@ std::vector<TargetRow> Project::Impl::target_rows(
       t.calibration_id.reset();
     }
     t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated);
+    t.session_origin = state->second.frame.origin();
     out.push_back(std::move(t));
   }
   if (raw)
@@ -328,6 +345,193 @@ std::vector<TargetRow> Project::Impl::target_rows(
     }
   }
   return out;
+}
+
+std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
+{
+  std::map<std::pair<std::int64_t, std::string_view>, std::size_t> index;
+  std::vector<NamedTarget> out;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+  {
+    const TargetRow& r = rows[i];
+    const auto [it, added] = index.try_emplace({r.session_id, r.name}, out.size());
+    if (added)
+    {
+      NamedTarget t;
+      t.session_id = r.session_id;
+      t.session = r.session;
+      t.name = r.name;
+      t.calibrated = r.calibrated;
+      t.calibration_id = r.calibration_id;
+      out.push_back(std::move(t));
+    }
+    out[it->second].rows.push_back(i);
+  }
+  for (NamedTarget& t : out)
+  {
+    TargetEstimate& e = t.estimate;
+    t.has_figures = std::all_of(t.rows.begin(), t.rows.end(), [&](std::size_t i) { return rows[i].ce90.has_value(); });
+    if (t.rows.size() == 1)
+    {
+      // The target is its shot, with the numbers stored for it.
+      const TargetRow& r = rows[t.rows.front()];
+      e.motion = r.motion.value_or(Motion::static_target);
+      e.motion_given = r.motion.has_value();
+      e.shots = e.used = 1;
+      e.first_time = e.last_time = r.time;
+      e.fix.geodetic = r.position;
+      e.fix.ecef = to_ecef(r.position);
+      e.covariance = shot_covariance(r.shot);
+      e.figures = {r.ce90.value_or(0), r.le90.value_or(0), r.sep.value_or(0)};
+      e.outcomes.assign(1, ShotOutcome{});
+      t.enu = r.enu;
+      continue;
+    }
+    std::vector<TargetShot> shots;
+    shots.reserve(t.rows.size());
+    for (const std::size_t i : t.rows)
+    {
+      const TargetRow& r = rows[i];
+      shots.push_back({r.shot, r.setup, r.observation_id > 0 ? static_cast<std::size_t>(r.observation_id) : 0, r.motion});
+    }
+    const LocalFrame frame(rows[t.rows.front()].session_origin);
+    e = estimate_target(shots, frame);
+    t.enu = frame.enu_from_ecef(e.fix.ecef);
+  }
+  return out;
+}
+
+void Project::Impl::refresh_named(std::int64_t session, const std::optional<std::vector<std::string>>& names)
+{
+  constexpr std::size_t kByName = 256; // more names than this: the whole session at once
+  std::vector<TargetRow> rows;
+  const bool whole = !names || names->size() > kByName;
+  if (whole)
+  {
+    rows = target_rows("WHERE t.session_id = ?", session, false);
+    db.prepare("DELETE FROM targets WHERE session_id = ?").bind(1, session).run();
+    db.prepare("DELETE FROM tracks WHERE session_id = ?").bind(1, session).run();
+    db.prepare("UPDATE shots SET residual_m = NULL, test = NULL, flag = NULL WHERE session_id = ? AND flag NOT NULL")
+      .bind(1, session)
+      .run();
+  }
+  else
+  {
+    Statement drop_target = db.prepare("DELETE FROM targets WHERE session_id = ? AND name = ?");
+    Statement drop_track = db.prepare("DELETE FROM tracks WHERE session_id = ? AND name = ?");
+    Statement clear = db.prepare(
+      "UPDATE shots SET residual_m = NULL, test = NULL, flag = NULL WHERE session_id = ? AND name = ? AND flag NOT NULL");
+    for (const std::string& name : *names)
+    {
+      std::vector<TargetRow> some = target_rows("WHERE t.session_id = ? AND t.name = ?", session, false, name);
+      std::move(some.begin(), some.end(), std::back_inserter(rows));
+      drop_target.bind(1, session).bind(2, name).run();
+      drop_track.bind(1, session).bind(2, name).run();
+      clear.bind(1, session).bind(2, name).run();
+    }
+  }
+  const std::vector<NamedTarget> named = name_targets(rows);
+  Statement insert = db.prepare(
+    "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, last_time, "
+    "lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, chi_square_limit) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement track = db.prepare(
+    "INSERT INTO tracks (geom, session_id, session, name, start_time, end_time, shots, gated, mean_speed, max_speed, "
+    "last_speed, last_course) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement residual = db.prepare("UPDATE shots SET residual_m = ?, test = ?, flag = ? WHERE fid = ?");
+  detail::Bounds target_bounds;
+  detail::Bounds track_bounds;
+  for (const NamedTarget& t : named)
+  {
+    const TargetEstimate& e = t.estimate;
+    const Geodetic& g = e.fix.geodetic;
+    target_bounds.add(g.lon, g.lat);
+    bind_point(insert, 1, g);
+    insert.bind(2, t.session_id).bind(3, t.session).bind(4, t.name).bind(5, to_string(e.motion));
+    insert.bind(6, e.motion_given ? 1 : 0).bind(7, static_cast<std::int64_t>(e.shots));
+    insert.bind(8, static_cast<std::int64_t>(e.used));
+    insert.bind(9, format_time_iso8601(e.first_time)).bind(10, format_time_iso8601(e.last_time));
+    insert.bind(11, g.lat).bind(12, g.lon).bind(13, g.h);
+    insert.bind(14, t.enu.x()).bind(15, t.enu.y()).bind(16, t.enu.z());
+    if (t.has_figures)
+    {
+      insert.bind(17, e.figures.ce90).bind(18, e.figures.le90).bind(19, e.figures.sep50);
+    }
+    else
+    {
+      insert.bind_null(17).bind_null(18).bind_null(19);
+    }
+    insert.bind(20, t.calibrated ? 1 : 0);
+    if (t.calibration_id)
+    {
+      insert.bind(21, *t.calibration_id);
+    }
+    else
+    {
+      insert.bind_null(21);
+    }
+    insert.bind(22, e.chi_square).bind(23, static_cast<std::int64_t>(e.dof)).bind(24, e.chi_square_limit);
+    insert.run();
+    if (t.rows.size() > 1)
+    {
+      for (std::size_t k = 0; k < t.rows.size(); ++k)
+      {
+        const ShotOutcome& o = e.outcomes[k];
+        const std::string_view flag = o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used";
+        residual.bind(1, o.residual_enu.norm()).bind(2, o.test).bind(3, flag).bind(4, rows[t.rows[k]].fid).run();
+      }
+    }
+    if (e.track && !e.track->smoothed.empty())
+    {
+      const LocalFrame frame(rows[t.rows.front()].session_origin);
+      std::vector<Geodetic> line;
+      double sum = 0;
+      double max = 0;
+      for (const TrackEpoch& epoch : e.track->smoothed)
+      {
+        line.push_back(to_geodetic(frame.ecef_from_enu(epoch.position_enu())));
+        track_bounds.add(line.back().lon, line.back().lat);
+        sum += epoch.speed();
+        max = std::max(max, epoch.speed());
+      }
+      if (line.size() == 1)
+      {
+        line.push_back(line.front()); // a LineString has at least two points
+      }
+      const auto blob = line_string_z_blob(line);
+      track.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+      track.bind(2, t.session_id).bind(3, t.session).bind(4, t.name);
+      track.bind(5, format_time_iso8601(e.first_time)).bind(6, format_time_iso8601(e.last_time));
+      track.bind(7, static_cast<std::int64_t>(e.shots)).bind(8, static_cast<std::int64_t>(e.track->gated));
+      const TrackEpoch& last = e.track->smoothed.back();
+      track.bind(9, sum / static_cast<double>(e.track->smoothed.size())).bind(10, max).bind(11, last.speed());
+      if (std::isfinite(last.course()))
+      {
+        track.bind(12, last.course());
+      }
+      else
+      {
+        track.bind_null(12);
+      }
+      track.run();
+    }
+  }
+  if (whole)
+  {
+    detail::touch_contents(db, "targets");
+    detail::touch_contents(db, "tracks");
+  }
+  else
+  {
+    detail::touch_contents_added(db, "targets", target_bounds);
+    detail::touch_contents_added(db, "tracks", track_bounds);
+  }
+}
+
+std::vector<NamedTarget> Project::named_targets(const std::optional<std::string>& session, bool raw) const
+{
+  const std::vector<TargetRow> rows = targets(session, raw);
+  return name_targets(rows);
 }
 
 } // namespace tnav::storage

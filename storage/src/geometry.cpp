@@ -54,6 +54,42 @@ std::array<std::uint8_t, 37> point_z_blob(const Geodetic& position, std::int32_t
   return b;
 }
 
+std::vector<std::uint8_t> line_string_z_blob(std::span<const Geodetic> points, std::int32_t srs_id)
+{
+  std::vector<std::uint8_t> b(8 + 48 + 9 + 24 * points.size());
+  b[0] = 'G';
+  b[1] = 'P';
+  b[2] = 0;
+  b[3] = 0x01 | (2 << 1); // little-endian, XYZ envelope
+  write_le(b.data() + 4, srs_id);
+  double min_x = INFINITY, max_x = -INFINITY, min_y = INFINITY, max_y = -INFINITY, min_z = INFINITY, max_z = -INFINITY;
+  for (const Geodetic& p : points)
+  {
+    min_x = std::min(min_x, p.lon);
+    max_x = std::max(max_x, p.lon);
+    min_y = std::min(min_y, p.lat);
+    max_y = std::max(max_y, p.lat);
+    min_z = std::min(min_z, p.h);
+    max_z = std::max(max_z, p.h);
+  }
+  const double envelope[] = {min_x, max_x, min_y, max_y, min_z, max_z};
+  for (std::size_t k = 0; k < 6; ++k)
+  {
+    write_le(b.data() + 8 + 8 * k, envelope[k]);
+  }
+  std::uint8_t* w = b.data() + 56;
+  w[0] = 0x01;
+  write_le(w + 1, std::uint32_t{1002}); // ISO WKB LineStringZ
+  write_le(w + 5, static_cast<std::uint32_t>(points.size()));
+  for (std::size_t k = 0; k < points.size(); ++k)
+  {
+    write_le(w + 9 + 24 * k, points[k].lon);
+    write_le(w + 17 + 24 * k, points[k].lat);
+    write_le(w + 25 + 24 * k, points[k].h);
+  }
+  return b;
+}
+
 std::optional<GeometryEnvelope> read_envelope(std::span<const std::uint8_t> blob)
 {
   if (blob.size() < 8 || blob[0] != 'G' || blob[1] != 'P' || blob[2] != 0)

@@ -409,6 +409,86 @@ void find_duplicates(const Connection& db, const ImportSession& session, const I
   }
 }
 
+// The station (observer set-up) of each sighting, in the order given, continuing the session's
+// last one: a sighting belongs to the station of the one before it while the observer stays
+// within kStationRadius of where that station began and no more than kStationGap passes between
+// them; otherwise it begins a new station. The session's `stations` rows are written here.
+std::vector<std::int64_t> assign_stations(
+  Connection& db, const ImportSession& session, std::span<const Sighting> sightings)
+{
+  struct Current
+  {
+    std::int64_t station = 0;
+    Vector3 ecef = Vector3::Zero();
+    Geodetic position;
+    double first = 0;
+    double last = 0;
+    std::int64_t observations = 0;
+    bool stored = false;
+  };
+  Current cur;
+  {
+    Statement last = db.prepare("SELECT station, lat, lon, h, first_seconds, last_seconds, observations FROM stations "
+                                "WHERE session_id = ? ORDER BY station DESC LIMIT 1");
+    last.bind(1, session.id);
+    if (last.step())
+    {
+      cur.station = last.column_int(0);
+      cur.position = {last.column_double(1), last.column_double(2), last.column_double(3)};
+      cur.ecef = to_ecef(cur.position);
+      cur.first = last.column_double(4);
+      cur.last = last.column_double(5);
+      cur.observations = last.column_int(6);
+      cur.stored = true;
+    }
+  }
+  Statement insert = db.prepare("INSERT INTO stations (geom, session_id, session, station, first_time, last_time, "
+                                "first_seconds, last_seconds, seconds, observations, lat, lon, h) "
+                                "VALUES (?, ?, (SELECT name FROM sessions WHERE id = ?2), ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement update = db.prepare("UPDATE stations SET first_time = ?, last_time = ?, first_seconds = ?, last_seconds = ?, "
+                                "seconds = ?, observations = ? WHERE session_id = ? AND station = ?");
+  detail::Bounds bounds;
+  const auto flush = [&] {
+    if (cur.station == 0)
+    {
+      return;
+    }
+    if (cur.stored)
+    {
+      update.bind(1, format_time_iso8601(cur.first)).bind(2, format_time_iso8601(cur.last));
+      update.bind(3, cur.first).bind(4, cur.last).bind(5, cur.last - cur.first).bind(6, cur.observations);
+      update.bind(7, session.id).bind(8, cur.station).run();
+      return;
+    }
+    bind_point(insert, 1, cur.position);
+    insert.bind(2, session.id).bind(3, cur.station);
+    insert.bind(4, format_time_iso8601(cur.first)).bind(5, format_time_iso8601(cur.last));
+    insert.bind(6, cur.first).bind(7, cur.last).bind(8, cur.last - cur.first).bind(9, cur.observations);
+    insert.bind(10, cur.position.lat).bind(11, cur.position.lon).bind(12, cur.position.h).run();
+    bounds.add(cur.position.lon, cur.position.lat);
+  };
+  std::vector<std::int64_t> out(sightings.size());
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    const Observation& o = sightings[i].observation;
+    const Vector3 ecef = to_ecef(o.observer);
+    const bool same = cur.station != 0 && (ecef - cur.ecef).norm() <= kStationRadius &&
+                      std::abs(o.time - cur.last) <= kStationGap;
+    if (!same)
+    {
+      flush();
+      cur = Current{cur.station + 1, ecef, o.observer, o.time, o.time, 0, false};
+    }
+    cur.first = std::min(cur.first, o.time);
+    cur.last = std::max(cur.last, o.time);
+    ++cur.observations;
+    out[i] = cur.station;
+  }
+  flush();
+  detail::touch_contents_added(db, "stations", bounds);
+  return out;
+}
+
 // Stage 6, write: the new reference points, the observations and their observer positions, then
 // the targets as the worker finishes them, and the layers' extents grown by the rows added.
 ImportResult write_import(Connection& db, const ImportSession& session, const ImportInput& in,
@@ -442,9 +522,9 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
   BatchInsert obs(db,
     fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, roll, "
-                "range, source, line, {})",
+                "range, source, line, {}, motion)",
       reported_column_list()),
-    19, sightings.size());
+    20, sightings.size());
   BatchInsert observer(db,
     "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
     "pitch)",
@@ -476,6 +556,14 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     bind_sigma(17, r.up);
     bind_sigma(18, r.heading);
     bind_sigma(19, r.pitch);
+    if (s.motion)
+    {
+      obs.bind_static(20, to_string(*s.motion));
+    }
+    else
+    {
+      obs.bind_null(20);
+    }
     obs.next();
 
     observer_bounds.add(o.observer.lon, o.observer.lat);
@@ -492,10 +580,11 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const auto& cal = session.calibration;
   const auto target_count = static_cast<std::size_t>(std::count_if(
     sightings.begin(), sightings.end(), [](const Sighting& s) { return s.kind == SightingKind::target; }));
+  const std::vector<std::int64_t> stations = assign_stations(db, session, sightings);
   BatchInsert target(db,
-    "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, calibrated, "
-    "calibration_id, ce90, le90, sep)",
-    17, target_count);
+    "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, calibrated, "
+    "calibration_id, ce90, le90, sep, station)",
+    18, target_count);
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
@@ -528,12 +617,13 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
       {
         target.bind_null(15).bind_null(16).bind_null(17);
       }
+      target.bind(18, stations[i]);
       target.next();
       ++result.targets;
     }
   }
   // The layers' extents grow by the rows added (no scan of the tables).
-  detail::touch_contents_added(db, "targets", target_bounds);
+  detail::touch_contents_added(db, "shots", target_bounds);
   detail::touch_contents_added(db, "observer_positions", observer_bounds);
   detail::touch_contents_added(db, "reference_points", reference_bounds);
   detail::touch_contents(db, "observations");
@@ -542,6 +632,37 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
 }
 
 } // namespace
+
+void Project::Impl::find_stations(std::int64_t session)
+{
+  db.prepare("DELETE FROM stations WHERE session_id = ?").bind(1, session).run();
+  std::vector<Sighting> sightings;
+  std::vector<std::int64_t> ids;
+  {
+    Statement s = db.prepare(fmt::format(
+      "SELECT id, kind, {} FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
+    s.bind(1, session);
+    while (s.step())
+    {
+      ids.push_back(s.column_int(0));
+      Sighting sg;
+      sg.kind = s.column_text(1) == "reference" ? SightingKind::reference : SightingKind::target;
+      sg.observation = read_observation(s, 2);
+      sightings.push_back(std::move(sg));
+    }
+  }
+  ImportSession is;
+  is.id = session;
+  const std::vector<std::int64_t> stations = assign_stations(db, is, sightings);
+  Statement update = db.prepare("UPDATE shots SET station = ? WHERE observation_id = ?");
+  for (std::size_t i = 0; i < ids.size(); ++i)
+  {
+    if (sightings[i].kind == SightingKind::target)
+    {
+      update.bind(1, stations[i]).bind(2, ids[i]).run();
+    }
+  }
+}
 
 // Stage 2, session: found by name (its stored model must be the one given, if any), or created with
 // its frame at the first observer position (the first reference point's when there is none). A
@@ -628,6 +749,18 @@ ImportResult Project::import(
     find_duplicates(p.db, session, in, look_up);
   }
   const ImportResult result = write_import(p.db, session, in, new_references, derived);
+  // The named targets the import touched, from all their shots.
+  std::vector<std::string> names;
+  for (const Sighting& s : sightings)
+  {
+    if (s.kind == SightingKind::target)
+    {
+      names.push_back(s.name);
+    }
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  p.refresh_named(session.id, names);
   tx.commit();
   p.counted(session.id, {result.observations, result.targets, result.references});
   return result;

@@ -338,12 +338,29 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
         impl->schema = kSchemaVersion;
         // Derived data is recomputed, so the columns a migration adds are filled (schema 5 adds
         // indexes only).
-        if (now < 4)
+        if (now < 6)
         {
-          Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
-          while (ids.step())
+          // Schema 6's derived layers (stations, named targets, tracks) from every session's shots;
+          // before schema 4, the figures too.
+          std::vector<std::int64_t> sessions;
           {
-            impl->recompute(ids.column_int(0));
+            Statement ids = db.prepare("SELECT id FROM sessions ORDER BY id");
+            while (ids.step())
+            {
+              sessions.push_back(ids.column_int(0));
+            }
+          }
+          for (const std::int64_t id : sessions)
+          {
+            impl->find_stations(id);
+            if (now < 4)
+            {
+              impl->recompute(id);
+            }
+            else
+            {
+              impl->refresh_named(id, std::nullopt);
+            }
           }
         }
       }
@@ -362,9 +379,9 @@ const std::map<std::int64_t, SessionCounts>& Project::Impl::session_counts() con
   if (!counts || counts->data_version != version)
   {
     Counts fresh{version, {}};
-    static constexpr std::pair<std::string_view, std::int64_t SessionCounts::*> tables[] = {
+    const std::pair<std::string_view, std::int64_t SessionCounts::*> tables[] = {
       {"observations", &SessionCounts::observations},
-      {"targets", &SessionCounts::targets},
+      {shot_table(), &SessionCounts::targets},
       {"reference_points", &SessionCounts::references},
     };
     for (const auto& [table, member] : tables)
@@ -680,11 +697,24 @@ bool Project::remove_observation(std::int64_t observation_id)
     return false;
   }
   const std::int64_t session = find.column_int(0);
-  db.prepare("DELETE FROM targets WHERE observation_id = ?").bind(1, observation_id).run();
+  std::optional<std::string> name;
+  {
+    Statement named = db.prepare("SELECT name FROM shots WHERE observation_id = ?");
+    named.bind(1, observation_id);
+    if (named.step())
+    {
+      name = named.column_text(0);
+    }
+  }
+  db.prepare("DELETE FROM shots WHERE observation_id = ?").bind(1, observation_id).run();
   const std::int64_t targets = sqlite3_changes64(db.handle());
   db.prepare("DELETE FROM observer_positions WHERE observation_id = ?").bind(1, observation_id).run();
   db.prepare("DELETE FROM observations WHERE id = ?").bind(1, observation_id).run();
-  for (const std::string_view table : detail::kFeatureTables)
+  if (name)
+  {
+    p.refresh_named(session, std::vector<std::string>{*name});
+  }
+  for (const std::string_view table : {"shots", "observer_positions", "targets", "tracks"})
   {
     detail::touch_contents(db, table);
   }
@@ -715,14 +745,14 @@ std::int64_t Project::rename_target(const std::string& session, const std::strin
   }
   if (from != to)
   {
-    Statement taken = db.prepare("SELECT 1 FROM targets WHERE session_id = ? AND name = ?");
+    Statement taken = db.prepare("SELECT 1 FROM shots WHERE session_id = ? AND name = ?");
     taken.bind(1, id).bind(2, to);
     if (taken.step())
     {
       throw UsageError(fmt::format("session '{}' already has a target named '{}' (expected a new name)", session, to));
     }
   }
-  Statement count = db.prepare("SELECT count(*) FROM targets WHERE session_id = ? AND name = ?");
+  Statement count = db.prepare("SELECT count(*) FROM shots WHERE session_id = ? AND name = ?");
   count.bind(1, id).bind(2, from);
   count.step();
   const std::int64_t n = count.column_int(0);
@@ -731,14 +761,17 @@ std::int64_t Project::rename_target(const std::string& session, const std::strin
     return n;
   }
   db.prepare("UPDATE observer_positions SET sighted = ? WHERE session_id = ? AND observation_id IN "
-             "(SELECT observation_id FROM targets WHERE session_id = ? AND name = ?)")
+             "(SELECT observation_id FROM shots WHERE session_id = ? AND name = ?)")
     .bind(1, to)
     .bind(2, id)
     .bind(3, id)
     .bind(4, from)
     .run();
-  db.prepare("UPDATE targets SET name = ? WHERE session_id = ? AND name = ?").bind(1, to).bind(2, id).bind(3, from).run();
+  db.prepare("UPDATE shots SET name = ? WHERE session_id = ? AND name = ?").bind(1, to).bind(2, id).bind(3, from).run();
+  p.refresh_named(id, std::vector<std::string>{from, to});
+  detail::touch_contents(db, "shots");
   detail::touch_contents(db, "targets");
+  detail::touch_contents(db, "tracks");
   detail::touch_contents(db, "observer_positions");
   tx.commit();
   return n;

@@ -127,10 +127,19 @@ struct Project::Impl
 
   /// The target rows `where` selects (a WHERE clause on `targets t` with at most one parameter,
   /// `key`), in observation order, each with its derived shot; `raw` as Project::targets.
-  [[nodiscard]] std::vector<TargetRow> target_rows(std::string_view where, std::optional<std::int64_t> key, bool raw) const;
+  [[nodiscard]] std::vector<TargetRow> target_rows(std::string_view where, std::optional<std::int64_t> key, bool raw,
+    const std::optional<std::string>& name = std::nullopt) const;
   /// Recomputes the targets of a session from its raw observations under its active calibration,
   /// inside the caller's transaction (a write: the file is at kSchemaVersion). Returns their count.
   std::int64_t recompute(std::int64_t session);
+  /// Rewrites the named targets (and tracks, and the shots' residuals and flags) of `session`:
+  /// of the names given, or of all its names. Inside the caller's transaction.
+  void refresh_named(std::int64_t session, const std::optional<std::vector<std::string>>& names);
+  /// The stations of a session's observations, from scratch (the `stations` rows and each shot's
+  /// station), as an import finds them (import.cpp `assign_stations`).
+  void find_stations(std::int64_t session);
+  /// The per-shot table: `shots` from schema 6 on, `targets` before.
+  [[nodiscard]] std::string_view shot_table() const { return schema >= 6 ? "shots" : "targets"; }
 };
 
 } // namespace tnav::storage

@@ -286,7 +286,208 @@ void migrate_to_5(Connection& db)
   touch_contents(db, "observations");
 }
 
+// Schema 6: a target is named, a shot is one sighting of it. The per-shot layer `targets` becomes
+// `shots` (with the station it was shot from, its residual in its target's estimate and its
+// flag); the new `targets` holds one feature per named target (static: adjusted from all its
+// shots; moving: its latest smoothed fix), `tracks` one LineString Z per moving target, and
+// `stations` one point per observer set-up. Observations keep the motion the user gave. Every
+// feature layer gets a GeoPackage R-tree index, and `layer_styles` QGIS's default styles.
+// The derived rows are filled by the caller (Project::open recomputes every session).
+constexpr std::string_view kSchema6 = R"sql(
+ALTER TABLE observations ADD COLUMN motion TEXT;
+ALTER TABLE targets RENAME TO shots;
+INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id, min_x, min_y, max_x, max_y)
+  SELECT 'shots', data_type, 'shots', 'Every target shot: its own position and figures (derived from observations)',
+    srs_id, min_x, min_y, max_x, max_y FROM gpkg_contents WHERE table_name = 'targets';
+UPDATE gpkg_geometry_columns SET table_name = 'shots' WHERE table_name = 'targets';
+UPDATE gpkg_extensions SET table_name = 'shots' WHERE table_name = 'targets';
+DELETE FROM gpkg_contents WHERE table_name = 'targets';
+ALTER TABLE shots ADD COLUMN station INTEGER;
+ALTER TABLE shots ADD COLUMN residual_m DOUBLE;
+ALTER TABLE shots ADD COLUMN test DOUBLE;
+ALTER TABLE shots ADD COLUMN flag TEXT;
+DROP INDEX IF EXISTS targets_session;
+CREATE INDEX shots_session_name ON shots(session_id, name);
+CREATE TABLE targets (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
+  session_id INTEGER NOT NULL REFERENCES sessions(id), session TEXT NOT NULL, name TEXT NOT NULL,
+  motion TEXT NOT NULL CHECK (motion IN ('static', 'moving')), motion_given BOOLEAN NOT NULL DEFAULT 0,
+  shots INTEGER NOT NULL, used INTEGER NOT NULL, first_time DATETIME, last_time DATETIME,
+  lat DOUBLE, lon DOUBLE, h DOUBLE, e DOUBLE, n DOUBLE, u DOUBLE, ce90 DOUBLE, le90 DOUBLE, sep DOUBLE,
+  calibrated BOOLEAN NOT NULL DEFAULT 0, calibration_id INTEGER REFERENCES calibrations(id),
+  chi_square DOUBLE, dof INTEGER, chi_square_limit DOUBLE,
+  UNIQUE (session_id, name));
+CREATE TABLE tracks (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom LINESTRING,
+  session_id INTEGER NOT NULL REFERENCES sessions(id), session TEXT NOT NULL, name TEXT NOT NULL,
+  start_time DATETIME, end_time DATETIME, shots INTEGER NOT NULL, gated INTEGER NOT NULL,
+  mean_speed DOUBLE, max_speed DOUBLE, last_speed DOUBLE, last_course DOUBLE,
+  UNIQUE (session_id, name));
+CREATE TABLE stations (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
+  session_id INTEGER NOT NULL REFERENCES sessions(id), session TEXT NOT NULL, station INTEGER NOT NULL,
+  first_time DATETIME, last_time DATETIME, first_seconds DOUBLE, last_seconds DOUBLE, seconds DOUBLE,
+  observations INTEGER NOT NULL, lat DOUBLE NOT NULL, lon DOUBLE NOT NULL, h DOUBLE NOT NULL,
+  UNIQUE (session_id, station));
+INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id) VALUES
+  ('targets', 'features', 'targets', 'One feature per named target: static ones adjusted from all their shots, moving ones at their latest smoothed fix', 4979),
+  ('tracks', 'features', 'tracks', 'The smoothed track of each moving target', 4979),
+  ('stations', 'features', 'stations', 'Observer set-ups: where the observer stood and for how long', 4979);
+INSERT INTO gpkg_geometry_columns VALUES
+  ('targets', 'geom', 'POINT', 4979, 1, 0),
+  ('tracks', 'geom', 'LINESTRING', 4979, 1, 0),
+  ('stations', 'geom', 'POINT', 4979, 1, 0);
+)sql";
+
+// An R-tree index that another writer (GDAL, QGIS) made on `table` before schema 6.
+void drop_rtree(Connection& db, std::string_view table)
+{
+  std::vector<std::string> names;
+  {
+    Statement all = db.prepare("SELECT name FROM sqlite_master WHERE type = 'trigger' AND tbl_name = ?");
+    all.bind(1, table);
+    const std::string prefix = fmt::format("rtree_{}_geom_", table);
+    while (all.step())
+    {
+      std::string name = all.column_text(0);
+      if (name.rfind(prefix, 0) == 0)
+      {
+        names.push_back(std::move(name));
+      }
+    }
+  }
+  for (const std::string& name : names)
+  {
+    db.exec(fmt::format("DROP TRIGGER \"{}\"", name), "migrating to schema 6");
+  }
+  db.exec(fmt::format("DROP TABLE IF EXISTS \"rtree_{}_geom\"", table), "migrating to schema 6");
+  db.prepare("DELETE FROM gpkg_extensions WHERE table_name = ? AND extension_name = 'gpkg_rtree_index'")
+    .bind(1, table)
+    .run();
+}
+
+// QGIS's default styles (its `layer_styles` table, read when a layer is opened): targets labelled
+// by name and coloured by motion, shots as small points, tracks as lines, stations as triangles,
+// reference points as stars, in the colours of tnav's snapshot.
+std::string marker(std::string_view name, std::string_view shape, std::string_view colour, double size)
+{
+  return fmt::format(R"(<symbol type="marker" name="{}" alpha="1" clip_to_extent="1" force_rhr="0">)"
+                     R"(<layer class="SimpleMarker" enabled="1" locked="0" pass="0"><Option type="Map">)"
+                     R"(<Option name="name" type="QString" value="{}"/><Option name="color" type="QString" value="{},255"/>)"
+                     R"(<Option name="outline_color" type="QString" value="35,35,35,255"/>)"
+                     R"(<Option name="size" type="QString" value="{}"/></Option></layer></symbol>)",
+    name, shape, colour, size);
+}
+
+std::string qml(std::string_view renderer, bool labels)
+{
+  std::string out = R"(<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>)"
+                    R"(<qgis version="3.28.0" styleCategories="Symbology|Labeling">)";
+  out += renderer;
+  if (labels)
+  {
+    out += R"(<labeling type="simple"><settings calloutType="simple">)"
+           R"(<text-style fieldName="name" isExpression="0" fontSize="9" textColor="20,20,20,255"/>)"
+           R"(<placement placement="1" dist="1.5"/></settings></labeling>)";
+  }
+  out += "</qgis>";
+  return out;
+}
+
+std::string single(std::string symbol)
+{
+  return R"(<renderer-v2 type="singleSymbol" symbollevels="0" enableorderby="0" forceraster="0"><symbols>)" + symbol +
+         "</symbols></renderer-v2>";
+}
+
+void create_layer_styles(Connection& db)
+{
+  db.exec(R"sql(
+CREATE TABLE IF NOT EXISTS layer_styles (id INTEGER PRIMARY KEY AUTOINCREMENT, f_table_catalog TEXT(256),
+  f_table_schema TEXT(256), f_table_name TEXT(256), f_geometry_column TEXT(256), styleName TEXT(30),
+  styleQML TEXT, styleSLD TEXT, useAsDefault BOOLEAN, description TEXT, owner TEXT(30), ui TEXT(30),
+  update_time DATETIME DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')));
+INSERT OR IGNORE INTO gpkg_contents (table_name, data_type, identifier, description)
+  VALUES ('layer_styles', 'attributes', 'layer_styles', 'Default QGIS styles of the layers');
+)sql",
+    "creating the layer styles");
+  const std::string targets =
+    R"(<renderer-v2 type="categorizedSymbol" attr="motion" symbollevels="0" enableorderby="0" forceraster="0">)"
+    R"(<categories><category render="true" symbol="0" value="static" label="static"/>)"
+    R"(<category render="true" symbol="1" value="moving" label="moving"/></categories><symbols>)" +
+    marker("0", "circle", "230,120,30", 3.2) + marker("1", "diamond", "220,40,40", 3.6) + "</symbols></renderer-v2>";
+  const std::string tracks =
+    R"(<renderer-v2 type="singleSymbol" symbollevels="0" enableorderby="0" forceraster="0"><symbols>)"
+    R"(<symbol type="line" name="0" alpha="1" clip_to_extent="1" force_rhr="0"><layer class="SimpleLine" enabled="1" )"
+    R"(locked="0" pass="0"><Option type="Map"><Option name="line_color" type="QString" value="220,40,40,255"/>)"
+    R"(<Option name="line_width" type="QString" value="0.6"/></Option></layer></symbol></symbols></renderer-v2>)";
+  const struct
+  {
+    std::string_view table;
+    std::string style;
+  } styles[] = {
+    {"targets", qml(targets, true)},
+    {"shots", qml(single(marker("0", "circle", "150,150,150", 1.4)), false)},
+    {"tracks", qml(tracks, true)},
+    {"stations", qml(single(marker("0", "triangle", "40,90,200", 3.6)), false)},
+    {"reference_points", qml(single(marker("0", "star", "40,160,60", 4.0)), true)},
+    {"observer_positions", qml(single(marker("0", "circle", "40,90,200", 1.2)), false)},
+  };
+  Statement insert = db.prepare("INSERT INTO layer_styles (f_table_catalog, f_table_schema, f_table_name, "
+                                "f_geometry_column, styleName, styleQML, styleSLD, useAsDefault, description, owner) "
+                                "VALUES ('', '', ?, 'geom', ?, ?, '', 1, 'tnav default style', 'tnav')");
+  for (const auto& s : styles)
+  {
+    insert.bind(1, s.table).bind(2, s.table).bind(3, s.style).run();
+  }
+}
+
+void migrate_to_6(Connection& db)
+{
+  for (const std::string_view table : {"targets", "reference_points", "observer_positions"})
+  {
+    drop_rtree(db, table);
+  }
+  db.exec(std::string(kSchema6), "migrating to schema 6");
+  for (const std::string_view table : kFeatureTables)
+  {
+    create_rtree(db, table);
+  }
+  create_layer_styles(db);
+  touch_contents(db, "observations");
+}
+
 } // namespace
+
+void create_rtree(Connection& db, std::string_view table)
+{
+  // The GeoPackage R-tree spatial index extension (GeoPackage 1.3, annex F.3): the virtual table
+  // and the triggers that keep it, named as the standard names them, so GDAL and QGIS use it.
+  const std::string rtree = fmt::format("rtree_{}_geom", table);
+  const std::string row = R"(VALUES (NEW.fid, ST_MinX(NEW.geom), ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)))";
+  const std::string present = "NEW.geom NOT NULL AND NOT ST_IsEmpty(NEW.geom)";
+  const std::string absent = "NEW.geom ISNULL OR ST_IsEmpty(NEW.geom)";
+  db.exec(fmt::format(R"sql(
+CREATE VIRTUAL TABLE "{0}" USING rtree(id, minx, maxx, miny, maxy);
+INSERT OR REPLACE INTO "{0}" SELECT fid, ST_MinX(geom), ST_MaxX(geom), ST_MinY(geom), ST_MaxY(geom) FROM "{1}"
+  WHERE geom NOT NULL AND NOT ST_IsEmpty(geom);
+CREATE TRIGGER "{0}_insert" AFTER INSERT ON "{1}" WHEN ({3})
+  BEGIN INSERT OR REPLACE INTO "{0}" {2}; END;
+CREATE TRIGGER "{0}_update1" AFTER UPDATE OF geom ON "{1}" WHEN OLD.fid = NEW.fid AND ({3})
+  BEGIN INSERT OR REPLACE INTO "{0}" {2}; END;
+CREATE TRIGGER "{0}_update2" AFTER UPDATE OF geom ON "{1}" WHEN OLD.fid = NEW.fid AND ({4})
+  BEGIN DELETE FROM "{0}" WHERE id = OLD.fid; END;
+CREATE TRIGGER "{0}_update3" AFTER UPDATE ON "{1}" WHEN OLD.fid != NEW.fid AND ({3})
+  BEGIN DELETE FROM "{0}" WHERE id = OLD.fid; INSERT OR REPLACE INTO "{0}" {2}; END;
+CREATE TRIGGER "{0}_update4" AFTER UPDATE ON "{1}" WHEN OLD.fid != NEW.fid AND ({4})
+  BEGIN DELETE FROM "{0}" WHERE id IN (OLD.fid, NEW.fid); END;
+CREATE TRIGGER "{0}_delete" AFTER DELETE ON "{1}" WHEN OLD.geom NOT NULL
+  BEGIN DELETE FROM "{0}" WHERE id = OLD.fid; END;
+)sql",
+            rtree, table, row, present, absent),
+    fmt::format("creating the R-tree index of {}", table));
+  db.prepare("INSERT INTO gpkg_extensions (table_name, column_name, extension_name, definition, scope) "
+             "VALUES (?, 'geom', 'gpkg_rtree_index', 'http://www.geopackage.org/spec120/#extension_rtree', 'write-only')")
+    .bind(1, table)
+    .run();
+}
 
 std::array<double, 14> sensor_values(const SensorModel& m)
 {
@@ -320,7 +521,7 @@ std::string sensor_column_list(std::string_view prefix)
 
 void migrate(Connection& db, int from)
 {
-  static_assert(kSchemaVersion == 5, "a new schema version needs its step here");
+  static_assert(kSchemaVersion == 6, "a new schema version needs its step here");
   if (from < 1)
   {
     db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
@@ -343,6 +544,10 @@ void migrate(Connection& db, int from)
   if (from < 5)
   {
     migrate_to_5(db);
+  }
+  if (from < 6)
+  {
+    migrate_to_6(db);
   }
   set_version(db, kSchemaVersion);
 }

@@ -14,8 +14,9 @@ namespace tnav::storage::detail
 {
 
 /// The feature tables (PointZ, EPSG:4979) and the attribute tables tnav writes.
-inline constexpr std::string_view kFeatureTables[] = {"targets", "reference_points", "observer_positions"};
-inline constexpr std::string_view kAttributeTables[] = {"sessions", "observations", "calibrations", "app_meta"};
+inline constexpr std::string_view kFeatureTables[] = {
+  "targets", "shots", "tracks", "stations", "reference_points", "observer_positions"};
+inline constexpr std::string_view kAttributeTables[] = {"sessions", "observations", "calibrations", "app_meta", "layer_styles"};
 
 /// The sensor model's columns (schema 3), on `sessions` (the model the session was imported with)
 /// and on `calibrations` (the model after that calibration, `calibrated_model`; NULL for
@@ -41,6 +42,10 @@ inline constexpr std::array<std::string_view, 5> kReportedSigmaColumns{"reported
 /// inside the caller's transaction, and records it in app_meta. Older schemas are only read
 /// (a read-only open); nothing writes them.
 void migrate(Connection& db, int from);
+
+/// The GeoPackage R-tree index of `table`'s `geom` (virtual table, filled, and its triggers),
+/// registered in gpkg_extensions.
+void create_rtree(Connection& db, std::string_view table);
 
 /// Registers ST_IsEmpty, ST_MinX, ST_MaxX, ST_MinY, ST_MaxY, ST_MinZ, ST_MaxZ, ST_SRID and
 /// ST_GeometryType on the connection (GDAL's R-tree triggers call the first five).

@@ -292,6 +292,11 @@ std::optional<std::int64_t> Statement::column_optional_int(int column) const
   return is_null(column) ? std::nullopt : std::optional<std::int64_t>(column_int(column));
 }
 
+std::optional<std::string> Statement::column_optional_text(int column) const
+{
+  return is_null(column) ? std::nullopt : std::optional<std::string>(column_text(column));
+}
+
 namespace
 {
 

@@ -89,6 +89,7 @@ public:
   [[nodiscard]] std::string column_text(int column) const;
   [[nodiscard]] std::optional<double> column_optional_double(int column) const;
   [[nodiscard]] std::optional<std::int64_t> column_optional_int(int column) const;
+  [[nodiscard]] std::optional<std::string> column_optional_text(int column) const;
 
 private:
   sqlite3* db_;

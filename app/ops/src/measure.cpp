@@ -22,8 +22,8 @@ void define_measure(CLI::App& cmd, MeasureOptions& o, Front front)
 {
   cmd.description("Slant range, horizontal range, height difference, azimuth and elevation between two targets");
   add_project_arguments(cmd, o.file, o.session, front);
-  cmd.add_option("A", o.a, "Name of the first target (its latest fix)");
-  cmd.add_option("B", o.b, "Name of the second target (its latest fix)");
+  cmd.add_option("A", o.a, "Name of the first target (its estimate: adjusted from all its shots if static, its latest smoothed fix if moving)");
+  cmd.add_option("B", o.b, "Name of the second target (likewise)");
   cmd.add_flag("--all", o.all, "Every pair of targets, as a table (or a JSON array)");
   cmd.add_flag("--json", o.json,
     "Print one JSON object (an array with --all): from, to, slant_range, horizontal_range, height_difference, "
@@ -68,7 +68,7 @@ void run_measure(const storage::Project& project, const std::string& session, co
   for (const storage::TargetRow* t : order)
   {
     positions.push_back(t->position);
-    shots.push_back(shot_terms(t->shot, t->session_id));
+    shots.push_back(shot_terms(t->shot, t->setup));
   }
   const std::vector<PairMeasure> pairs = measure_all_pairs(positions, shots, BatchOptions{.threads = 0});
   fmt::memory_buffer buffer;

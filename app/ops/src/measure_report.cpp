@@ -23,21 +23,33 @@ std::string plus_minus(double value, double sigma, int decimals, std::string_vie
 
 } // namespace
 
-LatestTargets::LatestTargets(const std::vector<storage::TargetRow>& rows)
+LatestTargets::LatestTargets(const std::vector<storage::TargetRow>& shots)
 {
-  for (const storage::TargetRow& t : rows)
+  const std::vector<storage::NamedTarget> named = storage::name_targets(shots);
+  rows.reserve(named.size());
+  for (const storage::NamedTarget& t : named)
   {
-    auto [it, fresh] = latest.emplace(t.name, &t);
-    if (fresh)
+    // Its latest shot in time.
+    std::size_t last = t.rows.front();
+    for (const std::size_t i : t.rows)
     {
-      order.push_back(&t);
+      last = shots[i].time >= shots[last].time ? i : last;
     }
-    else
+    storage::TargetRow r = shots[last];
+    r.position = t.estimate.fix.geodetic;
+    r.enu = t.enu;
+    if (t.has_figures)
     {
-      const auto pos = std::find(order.begin(), order.end(), it->second);
-      *pos = &t;
-      it->second = &t;
+      r.ce90 = t.estimate.figures.ce90;
+      r.le90 = t.estimate.figures.le90;
+      r.sep = t.estimate.figures.sep50;
     }
+    rows.push_back(std::move(r));
+  }
+  for (const storage::TargetRow& r : rows)
+  {
+    latest.emplace(r.name, &r);
+    order.push_back(&r);
   }
 }
 
@@ -60,7 +72,7 @@ const storage::TargetRow& LatestTargets::find(
 
 InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
 {
-  return tnav::measure_uncertainty(a.position, a.shot, a.session_id, b.position, b.shot, b.session_id);
+  return tnav::measure_uncertainty(a.position, a.shot, a.setup, b.position, b.shot, b.setup);
 }
 
 nlohmann::ordered_json measure_json(
@@ -86,7 +98,7 @@ void print_measure(const storage::TargetRow& a, const storage::TargetRow& b)
   const Inverse inv = inverse(a.position, b.position);
   const InverseUncertainty u = measure_uncertainty(a, b);
   Table(fmt::format("{} -> {} (uncertainty: the {}sensor model of the session{})", a.name, b.name,
-          a.calibrated ? "calibrated " : "", a.session_id == b.session_id ? "" : "s, which share no error"))
+          a.calibrated ? "calibrated " : "", a.setup == b.setup ? "" : "s or set-ups, which share no error"))
     .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
     .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
     .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")

@@ -38,6 +38,35 @@ nlohmann::ordered_json target_json(const storage::TargetRow& t)
   };
 }
 
+nlohmann::ordered_json named_target_json(const storage::NamedTarget& t)
+{
+  const TargetEstimate& e = t.estimate;
+  const auto figure = [&](double v) { return t.has_figures ? nlohmann::ordered_json(v) : nullptr; };
+  return {
+    {"name", t.name},
+    {"session", t.session},
+    {"time", format_time_iso8601(e.last_time)},
+    {"lat", e.fix.geodetic.lat},
+    {"lon", e.fix.geodetic.lon},
+    {"h", e.fix.geodetic.h},
+    {"enu", json_array(t.enu)},
+    {"ce90", figure(e.figures.ce90)},
+    {"le90", figure(e.figures.le90)},
+    {"sep", figure(e.figures.sep50)},
+    {"calibrated", t.calibrated},
+    {"calibration_id", t.calibration_id ? nlohmann::ordered_json(*t.calibration_id) : nullptr},
+    {"motion", to_string(e.motion)},
+    {"motion_given", e.motion_given},
+    {"shots", e.shots},
+    {"used", e.used},
+    {"first_time", format_time_iso8601(e.first_time)},
+    {"last_time", format_time_iso8601(e.last_time)},
+    {"chi_square", e.chi_square},
+    {"dof", e.dof},
+    {"chi_square_limit", e.chi_square_limit},
+  };
+}
+
 storage::SessionInfo choose_session(const storage::Project& project, const std::string& requested)
 {
   if (!requested.empty())

@@ -288,7 +288,7 @@ LoadedScene scene_of_session(
     {
       scene.targets.push_back({});
       out.target_shots.push_back({});
-      out.target_setups.push_back(row.session_id);
+      out.target_setups.push_back(row.setup);
     }
     viz::SceneTarget& t = scene.targets[it->second];
     t.name = row.name;

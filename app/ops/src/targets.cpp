@@ -21,11 +21,17 @@ void define_targets(CLI::App& cmd, TargetsOptions& o, Front front)
 {
   cmd.description(front == Front::subcommand
       ? "List the targets of a project (positions, uncertainty, calibration)"
-      : "List the session's targets (the latest fix of each name) and reference points");
+      : "List the session's named targets (static ones adjusted from all their shots, moving ones at their latest "
+        "smoothed fix) and reference points");
   add_project_arguments(cmd, o.file, o.session, front);
   cmd.add_flag("--raw", o.raw, "Positions and figures from the raw observations, without calibration");
   cmd.add_flag("--json", o.json,
-    "Print a JSON array: name, session, time, lat, lon, h, enu, ce90, le90, sep, calibrated, calibration_id");
+    "Print a JSON array, one object per named target: name, session, time, lat, lon, h, enu, ce90, le90, sep, "
+    "calibrated, calibration_id, motion, motion_given, shots, used, first_time, last_time, chi_square, dof, "
+    "chi_square_limit");
+  cmd.add_flag("--shots", o.shots,
+    "List every shot instead of one row per named target (JSON: the keys of a target, with station, residual_m, "
+    "test and flag)");
   cmd.add_option("--track", o.track,
        "List the track of target NAME: its shots through a constant-velocity Kalman filter and smoother, with speed "
        "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
@@ -107,12 +113,57 @@ void print_track(const storage::Project& project, const storage::SessionInfo& se
 
 nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows)
 {
-  auto out = nlohmann::ordered_json::array();
-  for (const storage::TargetRow& t : rows)
+  // Each shot's part in its named target's estimate.
+  const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
+  std::vector<const ShotOutcome*> outcome(rows.size(), nullptr);
+  std::vector<const storage::NamedTarget*> of(rows.size(), nullptr);
+  for (const storage::NamedTarget& t : named)
   {
-    out.push_back(target_json(t));
+    for (std::size_t k = 0; k < t.rows.size(); ++k)
+    {
+      outcome[t.rows[k]] = &t.estimate.outcomes[k];
+      of[t.rows[k]] = &t;
+    }
+  }
+  auto out = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < rows.size(); ++i)
+  {
+    nlohmann::ordered_json j = target_json(rows[i]);
+    j["station"] = rows[i].station;
+    const ShotOutcome& o = *outcome[i];
+    const bool alone = of[i]->rows.size() == 1;
+    j["residual_m"] = alone ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.residual_enu.norm());
+    j["test"] = alone ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.test);
+    j["flag"] = o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used";
+    out.push_back(std::move(j));
   }
   return out;
+}
+
+nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> targets)
+{
+  auto out = nlohmann::ordered_json::array();
+  for (const storage::NamedTarget& t : targets)
+  {
+    out.push_back(named_target_json(t));
+  }
+  return out;
+}
+
+std::string targets_table(std::span<const storage::NamedTarget> targets)
+{
+  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}\n", "name",
+    "session", "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots", "calibrated");
+  for (const storage::NamedTarget& t : targets)
+  {
+    const TargetEstimate& e = t.estimate;
+    const auto fig = [&](double v) { return t.has_figures ? fmt::format("{:.3f}", v) : std::string("-"); };
+    const std::string shots = e.used == e.shots ? fmt::format("{}", e.shots) : fmt::format("{}/{}", e.used, e.shots);
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}\n", t.name,
+      t.session, e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
+      to_string(e.motion), shots, t.calibrated ? "yes" : "no");
+  }
+  return text;
 }
 
 void run_targets(const storage::Project& project, const storage::SessionInfo& session, const TargetsOptions& o)
@@ -123,6 +174,17 @@ void run_targets(const storage::Project& project, const storage::SessionInfo& se
     return;
   }
   const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw);
+  if (!o.shots)
+  {
+    const std::vector<storage::NamedTarget> named = storage::name_targets(targets);
+    if (o.json)
+    {
+      print_json(targets_json(std::span<const storage::NamedTarget>(named)));
+      return;
+    }
+    std::cout << targets_table(named);
+    return;
+  }
   if (o.json)
   {
     print_json(targets_json(targets));

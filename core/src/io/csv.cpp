@@ -213,7 +213,7 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
 {
   static constexpr std::array<std::string_view, 9> required{
     "time", "kind", "name", "lat", "lon", "h", "heading", "pitch", "range"};
-  static constexpr std::array<std::string_view, 1> optional{"roll"};
+  static constexpr std::array<std::string_view, 2> optional{"roll", "motion"};
   CsvReader csv(in, source);
   csv.read_header(required, optional);
   std::vector<Sighting> out;
@@ -261,6 +261,16 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
       o.attitude.roll = csv.number(f, "roll", any);
     }
     o.range = csv.number(f, "range", [](double x) { check_positive(x, "range", "a distance in metres > 0"); });
+    if (csv.has("motion") && !csv.text(f, "motion").empty())
+    {
+      const std::string_view motion = csv.text(f, "motion");
+      s.motion = parse_motion(motion);
+      if (!s.motion || s.kind != SightingKind::target)
+      {
+        throw ParseError(fmt::format("{}: '{}' is not a motion (expected static, moving or empty{})",
+          csv.where("motion"), motion.substr(0, 40), s.kind == SightingKind::target ? "" : "; a reference point does not move"));
+      }
+    }
     out.push_back(std::move(s));
   }
   return out;

@@ -43,18 +43,6 @@
 namespace tnav
 {
 
-/// Whether a named target stood still while it was shot.
-enum class Motion
-{
-  static_target,
-  moving,
-};
-
-/// `"static"` or `"moving"`.
-[[nodiscard]] std::string_view to_string(Motion motion);
-/// The motion named `"static"` or `"moving"`; nothing for any other text.
-[[nodiscard]] std::optional<Motion> parse_motion(std::string_view text);
-
 struct AdjustOptions
 {
   /// The global test's probability: the shots agree with one point below this quantile.

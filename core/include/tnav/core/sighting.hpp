@@ -7,6 +7,7 @@
 #include <tnav/core/types.hpp>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -23,6 +24,18 @@ enum class SightingKind
 /// `"target"` or `"reference"`.
 [[nodiscard]] std::string_view to_string(SightingKind kind);
 
+/// Whether a named target stood still while it was shot.
+enum class Motion
+{
+  static_target,
+  moving,
+};
+
+/// `"static"` or `"moving"`.
+[[nodiscard]] std::string_view to_string(Motion motion);
+/// The motion named `"static"` or `"moving"`; nothing for any other text.
+[[nodiscard]] std::optional<Motion> parse_motion(std::string_view text);
+
 /// One row of an observation file: the shot, what it was aimed at, and where it came from.
 struct Sighting
 {
@@ -30,6 +43,9 @@ struct Sighting
   SightingKind kind = SightingKind::target;
   std::string name;        ///< the target's or reference point's label
   std::size_t line = 0;    ///< 1-based line in the source file
+  /// The target's motion as the user gave it (the `motion` column, PTNAV's motion field, `shoot
+  /// --moving`); nothing: decided from its shots (named_target.hpp).
+  std::optional<Motion> motion = std::nullopt;
 };
 
 /// A point whose WGS84 position is known in advance (surveyed).

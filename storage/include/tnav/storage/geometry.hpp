@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 namespace tnav::storage
 {
@@ -18,6 +19,10 @@ namespace tnav::storage
 [[nodiscard]] std::array<std::uint8_t, 37> point_z_blob(const Geodetic& position, std::int32_t srs_id = 4979);
 
 /// What the SQL functions need from a blob: emptiness, the srs_id and the bounds.
+/// A GeoPackage geometry blob of a WKB LineStringZ (ISO type 1002) through `points`, with an XYZ
+/// envelope (so that GDAL's R-tree triggers bound it without parsing the body).
+[[nodiscard]] std::vector<std::uint8_t> line_string_z_blob(std::span<const Geodetic> points, std::int32_t srs_id = 4979);
+
 struct GeometryEnvelope
 {
   std::int32_t srs_id = 0;

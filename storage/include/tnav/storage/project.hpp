@@ -18,6 +18,7 @@
 /// SQLite's locks serialise writers and readers wait (busy timeout) instead of failing.
 
 #include <tnav/core/calibration.hpp>
+#include <tnav/core/named_target.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/shot.hpp>
 #include <tnav/core/shot_sigma.hpp>
@@ -45,7 +46,11 @@ namespace tnav::storage
 /// reported for each shot (`reported_sigma_*` columns on observations, NULL where none).
 /// 5: indexes of each session's target and reference sightings by name, so that a shot
 /// stored by the survey shell is checked at a cost independent of the session's size.
-inline constexpr int kSchemaVersion = 5;
+/// 6: named targets (the `targets` layer: one feature per named target, static ones adjusted from
+/// all their shots, moving ones at their latest smoothed fix), `shots` (what `targets` was, with
+/// the station, residual and flag of each shot), `tracks`, `stations`, the motion given with each
+/// observation, R-tree indexes on every feature layer and QGIS's default styles.
+inline constexpr int kSchemaVersion = 6;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
@@ -94,7 +99,49 @@ struct TargetRow
   /// The corrected observation and the model the target's figures are under (core shot.hpp
   /// `derive_shot`): what every front-end measures, draws and exports it with.
   DerivedShot shot;
+  /// The observer set-up (station) of the session the shot was taken from (1, 2, ...; 0 before
+  /// schema 6), and the key of the set-up among all sessions' (`setup_key`): shots of one set-up
+  /// share its systematic errors (core shot.hpp `shot_terms`).
+  std::int64_t station = 0;
+  std::int64_t setup = 0;
+  /// The motion given with the shot (none: decided from the target's shots).
+  std::optional<Motion> motion;
+  Geodetic session_origin; ///< the session frame's origin (`enu` is in it)
 };
+
+/// A session's observer set-ups (stations) are found from the observer positions in the order the
+/// sightings came: a sighting begins a new station when the observer is more than kStationRadius
+/// metres from where the current one began, or more than kStationGap seconds passed since its
+/// last sighting.
+inline constexpr double kStationRadius = 5.0;
+inline constexpr double kStationGap = 600.0;
+
+/// The key of a station of a session among all sessions' stations.
+[[nodiscard]] constexpr std::int64_t setup_key(std::int64_t session_id, std::int64_t station)
+{
+  return session_id * 1'000'000 + station;
+}
+
+/// A named target of a session from all its shots (core named_target.hpp `estimate_target`),
+/// as the project file's `targets` layer holds it and every front-end shows it.
+struct NamedTarget
+{
+  std::int64_t session_id = 0;
+  std::string session;
+  std::string name;
+  TargetEstimate estimate;
+  Vector3 enu = Vector3::Zero(); ///< of the estimate, in the session frame
+  bool calibrated = false;
+  std::optional<std::int64_t> calibration_id;
+  bool has_figures = true;       ///< the shots' uncertainty is known (an import without it leaves none)
+  std::vector<std::size_t> rows; ///< its shots: indices into the rows it was made from, in their order
+};
+
+/// The named targets of `rows` (shots of any sessions), in the order of their first shot: a name
+/// shot once is that shot, its numbers taken from the row as stored; a name shot more often goes
+/// through `estimate_target`. The one function that makes the `targets` layer and every
+/// front-end's named targets.
+[[nodiscard]] std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows);
 
 /// A reference point of a session.
 struct StoredReference
@@ -208,6 +255,8 @@ public:
   /// (core `derive_shot`). With `raw`, the positions and figures are recomputed from the raw
   /// observations under the session's model as imported (and `calibrated` is false).
   [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
+  /// The named targets of one session or all (`name_targets` of `targets(session, raw)`).
+  [[nodiscard]] std::vector<NamedTarget> named_targets(const std::optional<std::string>& session, bool raw = false) const;
   /// The target feature of one observation, as `targets` gives it, or nothing when that observation
   /// has none (a reference sighting, or no such observation). Costs the same in a session of any size.
   [[nodiscard]] std::optional<TargetRow> target(std::int64_t observation_id) const;

@@ -16,16 +16,24 @@
 namespace tnav::ops
 {
 
-/// The latest fix of each target name, in order of first appearance (rows in observation order).
+/// Each named target (storage `name_targets`) as a row to measure from, in order of first
+/// appearance: its latest shot with the position, ENU and figures of the target's estimate (a
+/// static target's adjusted position, a moving one's latest smoothed fix). A measure's uncertainty
+/// is that of the latest shots (core `measure_uncertainty` of their derived shots, which share the
+/// systematic errors of one set-up): exact for a target shot once, an upper bound for one adjusted
+/// from several shots.
 struct LatestTargets
 {
   explicit LatestTargets(const std::vector<storage::TargetRow>& rows);
+  LatestTargets(const LatestTargets&) = delete;
+  LatestTargets& operator=(const LatestTargets&) = delete;
 
   /// The latest fix named `name`. Throws tnav::Error naming `file`, `where` (e.g. "session 's1'")
   /// and the names there are when there is none.
   [[nodiscard]] const storage::TargetRow& find(
     const std::string& name, const std::string& file, const std::string& where) const;
 
+  std::vector<storage::TargetRow> rows; ///< one per named target
   std::map<std::string, const storage::TargetRow*> latest;
   std::vector<const storage::TargetRow*> order;
 };

@@ -23,6 +23,10 @@ namespace tnav::ops
 /// `{"name", "session", "time", "lat", "lon", "h", "enu", "ce90", "le90", "sep", "calibrated",
 /// "calibration_id"}` (null for unknown figures).
 [[nodiscard]] nlohmann::ordered_json target_json(const storage::TargetRow& t);
+/// A named target as `targets --json` prints it: the keys of `target_json` (its time the last
+/// shot's) with its motion (given or decided), shots, shots used, first and last time and the
+/// global test of its shots (chi_square, dof, chi_square_limit).
+[[nodiscard]] nlohmann::ordered_json named_target_json(const storage::NamedTarget& t);
 
 /// One moving target's track: its shots through core's constant-velocity Kalman filter and RTS
 /// smoother (tnav/core/track.hpp), in the ENU frame at `origin`.

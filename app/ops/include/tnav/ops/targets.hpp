@@ -23,6 +23,7 @@ struct TargetsOptions
   bool raw = false;
   bool json = false;
   std::string track;
+  bool shots = false; ///< every shot instead of one row per named target
 };
 
 /// The definition of `targets`: --raw, --json and --track; the subcommand adds FILE and --session.
@@ -30,8 +31,12 @@ struct TargetsOptions
 /// reference points).
 void define_targets(CLI::App& cmd, TargetsOptions& options, Front front);
 
-/// `targets --json`'s array: `target_json` of each row, in order.
+/// `targets --shots --json`'s array: `target_json` of each shot, with its station, residual and flag.
 [[nodiscard]] nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows);
+/// `targets --json`'s array: `named_target_json` of each named target, in order.
+[[nodiscard]] nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> targets);
+/// The named targets as a table (`targets`, the shell's `list`).
+[[nodiscard]] std::string targets_table(std::span<const storage::NamedTarget> targets);
 
 /// Prints the track of target `name` in `session`: its shots under their current name (calibrated
 /// unless `raw`), each under its own model (the rows' derived shots), filtered and smoothed in the
