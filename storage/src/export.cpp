@@ -373,7 +373,7 @@ void write_cot(std::ostream& out, std::span<const TargetRow> targets)
     out << fmt::format("<event version=\"2.0\" uid=\"{}\" type=\"a-u-G\" how=\"h-e\" time=\"{}\" start=\"{}\" "
                        "stale=\"{}\"><point lat=\"{}\" lon=\"{}\" hae=\"{}\" ce=\"{}\" le=\"{}\"/>"
                        "<detail><contact callsign=\"{}\"/><remarks>{}</remarks></detail></event>\n",
-      xml_text(fmt::format("tnav.{}.{}", t.session, t.fid)), time, time, stale, number(t.position.lat),
+      xml_text(fmt::format("tnav.{}.{}", t.session, t.name)), time, time, stale, number(t.position.lat),
       number(normal_lon(t.position.lon)), number(t.position.h), optional_number(t.ce90, unknown),
       optional_number(t.le90, unknown), xml_text(t.name),
       xml_text(fmt::format("session {}{}", t.session, t.calibrated ? ", calibrated" : "")));

@@ -1,5 +1,6 @@
 #include <tnav/ops/export.hpp>
 
+#include <tnav/ops/measure_report.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/write_file.hpp>
 
@@ -41,7 +42,7 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
 }
 
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
-  storage::ExportFormat format, const std::filesystem::path& out)
+  storage::ExportFormat format, const std::filesystem::path& out, bool shots)
 {
   const KeptFile keep[] = {{project.file(), "the project file"}};
   check_output(out, keep);
@@ -49,8 +50,11 @@ ExportCounts export_project(const storage::Project& project, const std::optional
   {
     (void)project.session(*session); // an unknown session is an error, not an empty file
   }
-  const std::vector<storage::TargetRow> targets = project.targets(session);
-  const std::vector<storage::TrackRow> tracks = export_tracks(project, targets, session);
+  const std::vector<storage::TargetRow> shot_rows = project.targets(session);
+  const std::vector<storage::TrackRow> tracks = export_tracks(project, shot_rows, session);
+  // One feature per named target (its estimate, as `targets` lists it), or every shot.
+  const LatestTargets named(shot_rows);
+  const std::span<const storage::TargetRow> targets = shots ? std::span(shot_rows) : std::span(named.rows);
   write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks); }, keep);
   return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
 }
@@ -66,6 +70,7 @@ void define_export(CLI::App& cmd, ExportOptions& o, Front front)
   }
   CLI::Option* format = cmd.add_option("--format", o.format, "csv, geojson, kml or cot")->type_name("F");
   CLI::Option* out = cmd.add_option("-o,--output", o.out, "The file to write")->type_name("OUT");
+  cmd.add_flag("--shots", o.shots, "Every shot instead of one feature per named target (its estimate)");
   if (front == Front::subcommand)
   {
     format->required();
@@ -86,8 +91,8 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  const ExportCounts n = export_project(project, session, *format, out);
-  std::cout << fmt::format("wrote {} targets{} to {} ({})\n", n.targets,
+  const ExportCounts n = export_project(project, session, *format, out, o.shots);
+  std::cout << fmt::format("wrote {} {}{} to {} ({})\n", n.targets, o.shots ? "shots" : "targets",
     n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
     format_name);
 }

@@ -7,6 +7,8 @@
 #include <tnav/core/sighting.hpp>
 #include <tnav/core/time.hpp>
 
+#include <tnav/core/named_target.hpp>
+
 #include <fmt/format.h>
 
 #include <map>
@@ -93,11 +95,11 @@ storage::SessionInfo choose_session(const storage::Project& project, const std::
 }
 
 std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, std::span<const SensorModel> models,
-  const Geodetic& origin, const std::string& session)
+  std::span<const std::int64_t> setups, const Geodetic& origin, const std::string& session)
 {
   std::map<std::string, std::size_t> index;
-  std::vector<std::vector<Sighting>> shots;
-  std::vector<std::vector<SensorModel>> shot_models;
+  std::vector<std::vector<TargetShot>> shots;
+  std::vector<std::string> names;
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
@@ -109,13 +111,10 @@ std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, std::span
     if (inserted)
     {
       shots.emplace_back();
-      shot_models.emplace_back();
+      names.push_back(s.name);
     }
-    shots[it->second].push_back(s);
-    if (!models.empty())
-    {
-      shot_models[it->second].push_back(models[i]);
-    }
+    shots[it->second].push_back({{s.observation, models.empty() ? SensorModel::paper() : models[i]},
+      setups.empty() ? 0 : setups[i], s.line, s.motion});
   }
   std::vector<NamedTrack> out;
   const LocalFrame frame(origin);
@@ -125,13 +124,10 @@ std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, std::span
     {
       continue;
     }
-    try
+    TargetEstimate e = estimate_target(shots[k], frame);
+    if (e.track)
     {
-      out.push_back({session, shots[k].front().name, false, origin, track_target(shots[k], shot_models[k], frame)});
-    }
-    catch (const Error&)
-    {
-      // Two shots at one time: not a track the filter can follow (see the header).
+      out.push_back({session, names[k], false, origin, std::move(*e.track)});
     }
   }
   return out;
@@ -141,6 +137,7 @@ std::vector<NamedTrack> session_tracks(std::span<const storage::TargetRow> rows,
 {
   std::vector<Sighting> shots;
   std::vector<SensorModel> models;
+  std::vector<std::int64_t> setups;
   bool calibrated = false;
   for (const storage::TargetRow& r : rows)
   {
@@ -148,11 +145,14 @@ std::vector<NamedTrack> session_tracks(std::span<const storage::TargetRow> rows,
     {
       continue;
     }
-    shots.push_back({r.shot.corrected, SightingKind::target, r.name, 0});
+    Sighting s{r.shot.corrected, SightingKind::target, r.name, static_cast<std::size_t>(r.observation_id)};
+    s.motion = r.motion;
+    shots.push_back(std::move(s));
     models.push_back(r.shot.model);
+    setups.push_back(r.setup);
     calibrated = calibrated || r.calibrated;
   }
-  std::vector<NamedTrack> tracks = tracks_of(shots, models, session.origin, session.name);
+  std::vector<NamedTrack> tracks = tracks_of(shots, models, setups, session.origin, session.name);
   for (NamedTrack& t : tracks)
   {
     t.calibrated = calibrated;

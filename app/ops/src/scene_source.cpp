@@ -129,7 +129,6 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
   // Targets by name, in order of first appearance; the last row of a name is its target.
   std::map<std::string, std::size_t> target_index;
   std::map<std::string, std::size_t> reference_index;
-  std::vector<std::vector<std::pair<double, Geodetic>>> fixes;
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
@@ -150,7 +149,6 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
       scene.targets.push_back({});
       out.target_shots.push_back({});
       out.target_setups.push_back(0);
-      fixes.emplace_back();
     }
     viz::SceneTarget& t = scene.targets[it->second];
     t.name = s.name;
@@ -165,7 +163,6 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
       t.covariance_enu = shot_covariance(shot);
     }
     out.target_shots[it->second] = shot;
-    fixes[it->second].emplace_back(s.observation.time, fix.geodetic);
   }
   for (const auto& [name, position] : known)
   {
@@ -174,33 +171,11 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
       scene.references.push_back({name, position});
     }
   }
-  // Tracks: the smoothed track of each name shot at several times; the shots themselves when the
-  // filter cannot follow them (two at one time).
-  std::map<std::string, viz::SceneTrack> smoothed;
+  // Tracks: the smoothed track of each moving target (tracks_of: given moving, or decided so).
   const std::vector<SensorModel> models(sightings.size(), request.model.value_or(SensorModel::paper()));
-  for (const NamedTrack& t : tracks_of(sightings, models, scene.frame_origin(), scene.session))
+  for (const NamedTrack& t : tracks_of(sightings, models, {}, scene.frame_origin(), scene.session))
   {
-    smoothed.emplace(t.name, scene_track(t));
-  }
-  for (std::size_t i = 0; i < fixes.size(); ++i)
-  {
-    if (fixes[i].size() < 2)
-    {
-      continue;
-    }
-    if (const auto it = smoothed.find(scene.targets[i].name); it != smoothed.end())
-    {
-      scene.tracks.push_back(std::move(it->second));
-      continue;
-    }
-    viz::SceneTrack track;
-    track.name = scene.targets[i].name;
-    std::stable_sort(fixes[i].begin(), fixes[i].end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (const auto& [time, position] : fixes[i])
-    {
-      track.points.push_back({time, position});
-    }
-    scene.tracks.push_back(std::move(track));
+    scene.tracks.push_back(scene_track(t));
   }
   return out;
 }
@@ -309,6 +284,18 @@ LoadedScene scene_of_session(
     out.target_shots[it->second] = shot;
   }
 
+  // Each name at its estimate (storage name_targets: adjusted if static, latest smoothed fix if
+  // moving), as `targets` lists it; names come in the same order of first appearance.
+  const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
+  const std::vector<storage::NamedTarget> named_shown = raw ? storage::name_targets(shown) : std::vector<storage::NamedTarget>{};
+  for (std::size_t k = 0; k < named.size() && k < scene.targets.size(); ++k)
+  {
+    scene.targets[k].position = named[k].estimate.fix.geodetic;
+    if (covariances)
+    {
+      scene.targets[k].covariance_enu = (raw ? named_shown[k] : named[k]).estimate.covariance;
+    }
+  }
   for (const NamedTrack& t : session_tracks(shown, session))
   {
     scene.tracks.push_back(scene_track(t));

@@ -44,12 +44,14 @@ struct NamedTrack
 /// several, a tnav::Error when there is none. One rule for every command.
 [[nodiscard]] storage::SessionInfo choose_session(const storage::Project& project, const std::string& requested);
 
-/// The tracks among `sightings`: every target name shot at two or more times (names in order of
-/// first appearance), each through `track_target` in the frame at `origin`, each shot under its
-/// model (`models`, one per sighting, or empty: the track filter's default). A name whose shots
-/// share a time cannot be filtered (track_target refuses it) and is left out.
+/// The tracks among `sightings`: every moving target (core `estimate_target`: the motion given,
+/// or decided from its shots), names in order of first appearance, tracked in the frame at
+/// `origin`, each shot under its model (`models`, one per sighting, or empty: the paper's) and
+/// of its set-up (`setups`, one per sighting, or empty: one set-up). A name whose shots share a
+/// time cannot be filtered and is left out.
 [[nodiscard]] std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings,
-  std::span<const SensorModel> models, const Geodetic& origin, const std::string& session);
+  std::span<const SensorModel> models, std::span<const std::int64_t> setups, const Geodetic& origin,
+  const std::string& session);
 
 /// The tracks of a session's target rows (`Project::targets` of one session): each shot's
 /// corrected observation under its model (the rows' derived shots), under the targets' current
