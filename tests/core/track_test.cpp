@@ -21,17 +21,21 @@ using Math = GeographicLib::Math;
 const tnav::Geodetic kObserver{45.0, 126.0, 200.0};
 
 /// A shot of a target at `truth` (ENU from the observer, who is at the frame's origin), with the
-/// random errors of the paper's model (taken as random) drawn from `rng`.
-tnav::Sighting shoot(const Vector3& truth, double time, std::mt19937_64& rng, const tnav::LocalFrame& frame)
+/// random errors of `m` (by default the paper's model, taken as random) drawn from `rng`.
+tnav::Sighting shoot(const Vector3& truth, double time, std::mt19937_64& rng, const tnav::LocalFrame& frame,
+  const tnav::SensorModel& m = tnav::TrackOptions::paper_as_random())
 {
   std::normal_distribution<double> z;
-  const tnav::SensorModel m = tnav::TrackOptions::paper_as_random();
   tnav::Observation o;
   o.time = time;
   o.observer = frame.geodetic(Vector3(m.east.sigma * z(rng), m.north.sigma * z(rng), m.up.sigma * z(rng)));
   o.attitude.heading = Math::atan2d(truth.x(), truth.y()) + m.heading.sigma * z(rng);
   o.attitude.pitch = Math::atan2d(truth.z(), std::hypot(truth.x(), truth.y())) + m.pitch.sigma * z(rng);
   o.range = truth.norm() * (1 + m.range.proportional.sigma * z(rng));
+  if (m.range.constant.sigma > 0)
+  {
+    o.range += m.range.constant.sigma * z(rng);
+  }
   tnav::Sighting s;
   s.observation = o;
   s.name = "truck";
@@ -174,7 +178,9 @@ TEST(Track, GatesAnOutlier)
   run.shots[25].observation.range += 40; // the laser hit something behind the target
   const tnav::Track track = tnav::track_target(run.shots, tnav::LocalFrame(kObserver));
   EXPECT_TRUE(track.filtered[25].gated);
-  EXPECT_GT(track.filtered[25].nis, 100);
+  // Under the model that explains it best: the manoeuvring model allows some 30 m of departure
+  // from a straight line in a second (a manoeuvre starting), so the 40 m shot's NIS is 26 there.
+  EXPECT_GT(track.filtered[25].nis, tnav::chi_square_quantile(0.999, 3));
   EXPECT_EQ(track.gated, 1U);
   EXPECT_LT((track.filtered[25].position_enu() - run.position[25]).norm(), 3.0);
 }
@@ -195,12 +201,16 @@ TEST(Track, RestartsAfterRepeatedGating)
 
 TEST(Track, NeesIsConsistent)
 {
-  // Truth drawn from the filter's own model (white-noise acceleration), so the normalised
+  // Truth drawn from the quiet model (white-noise acceleration) and the quiet model alone
+  // (manoeuvre_psd 0: a Kalman filter and Rauch-Tung-Striebel smoother), so the normalised
   // estimation error squared of the 6-state averages 6: over 200 runs of 40 shots, each epoch's
-  // mean is chi-square(1200)/200, within [5.35, 6.69] with 99 % probability.
+  // mean is chi-square(1200)/200, within [5.35, 6.69] with 99 % probability. (With the
+  // manoeuvring model beside it the mean is 5.45: the mixture owns to the small chance of a
+  // manoeuvre; StraightRunsAndA3gTurnAreConsistent tests the two models together.)
   constexpr int kRuns = 200;
   constexpr int kShots = 40;
   tnav::TrackOptions options;
+  options.manoeuvre_psd = 0;
   options.acceleration_psd = 0.5;
   options.initial_speed_sigma = 5;
   options.gate_probability = 0.999999;
