@@ -279,4 +279,295 @@ TEST(Track, RefusesNoShotsAndTwoAtOneTime)
   EXPECT_THROW((void)tnav::track_target(run.shots, tnav::LocalFrame(kObserver)), tnav::Error);
 }
 
+// Fast targets: vehicles and aircraft, straight and turning, against truth.
+
+constexpr double kG = 9.80665;
+
+/// A sensor model of random parts only: `degrees` on heading and pitch, `metres` on each
+/// coordinate of the observer's position and on the range.
+tnav::SensorModel random_model(double degrees, double metres)
+{
+  tnav::SensorModel m;
+  m.heading.sigma = degrees;
+  m.pitch.sigma = degrees;
+  m.east.sigma = metres;
+  m.north.sigma = metres;
+  m.up.sigma = metres;
+  m.range.constant.sigma = metres;
+  return m;
+}
+
+/// Level flight from `start` on `course` (degrees from north) at `speed`, then from `turn_start`
+/// a coordinated turn (constant speed) of `turn_g` g to the left.
+struct Flight
+{
+  Vector3 start = Vector3::Zero();
+  double course = 90;
+  double speed = 150;
+  double turn_start = 1e9;
+  double turn_g = 0;
+
+  [[nodiscard]] std::pair<Vector3, Vector3> operator()(double t) const
+  {
+    const double c0 = course * Math::degree();
+    const auto velocity = [&](double c) { return Vector3(speed * std::sin(c), speed * std::cos(c), 0); };
+    if (t <= turn_start || turn_g == 0)
+    {
+      return {start + t * velocity(c0), velocity(c0)};
+    }
+    const Vector3 p0 = start + turn_start * velocity(c0);
+    const double w = -turn_g * kG / speed; // course rate (rad/s), to the left
+    const double c = c0 + w * (t - turn_start);
+    const Vector3 p = p0 + speed / w * Vector3(std::cos(c0) - std::cos(c), std::sin(c) - std::sin(c0), 0);
+    return {p, velocity(c)};
+  }
+};
+
+/// Shots at 1 Hz of `motion` plus, when `psd` > 0, a random motion of white-noise acceleration
+/// of that spectral density (what the quiet model allows: the jitter of a real vehicle), with
+/// the random errors of `noise`.
+Shots simulate_with(const std::function<std::pair<Vector3, Vector3>(double)>& motion, int seconds, double psd,
+  const tnav::SensorModel& noise, std::uint64_t seed)
+{
+  const tnav::LocalFrame frame(kObserver);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> z;
+  Vector6 jitter = Vector6::Zero();
+  Shots run;
+  for (int t = 0; t < seconds; ++t)
+  {
+    if (t > 0 && psd > 0)
+    {
+      for (int axis = 0; axis < 3; ++axis)
+      {
+        // Exact discretisation over 1 s: the Cholesky factor of psd [[1/3, 1/2], [1/2, 1]].
+        const double a = z(rng);
+        const double b = z(rng);
+        jitter[axis] += jitter[axis + 3] + std::sqrt(psd / 3) * a;
+        jitter[axis + 3] += std::sqrt(psd) * (std::sqrt(3.0) / 2 * a + 0.5 * b);
+      }
+    }
+    const auto [p, v] = motion(t);
+    const Vector3 position = p + jitter.head<3>();
+    run.shots.push_back(shoot(position, 5000.0 + t, rng, frame, noise));
+    run.position.push_back(position);
+    run.velocity.push_back(v + jitter.tail<3>());
+  }
+  return run;
+}
+
+tnav::TrackOptions options_for(const tnav::SensorModel& noise)
+{
+  tnav::TrackOptions options;
+  options.model = noise;
+  return options;
+}
+
+/// The normalised estimation error squared of an epoch's position.
+double position_nees(const tnav::TrackEpoch& e, const Vector3& truth)
+{
+  const Vector3 d = e.position_enu() - truth;
+  return d.dot(e.covariance.topLeftCorner<3, 3>().ldlt().solve(d));
+}
+
+TEST(Track, AircraftAt150MetresASecondThroughA2gTurn)
+{
+  // 150 m/s east at 300 m above the observer, 1 to 3 km away; straight for 30 s, then a 2 g turn
+  // to the left (radius 1147 m) for 30 s. Two noises: the paper's errors taken as random (at 2 km:
+  // 7 m across the line of sight, 3 m along it), and random parts of 0.01 deg and 2 cm (0.35 m
+  // and 2 cm). Before the manoeuvring model, 9 of 12 such shots were gated and the smoothed
+  // speed was 0.
+  const Flight flight{Vector3(-2500, 500, 300), 90, 150, 30, 2};
+  const std::vector<tnav::SensorModel> noises{tnav::TrackOptions::paper_as_random(), random_model(0.01, 0.02)};
+  for (std::size_t n = 0; n < noises.size(); ++n)
+  {
+    double worst = 0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed)
+    {
+      const Shots run = simulate_with(flight, 60, 0, noises[n], 100 * n + seed);
+      const tnav::Track track = tnav::track_target(run.shots, tnav::LocalFrame(kObserver), options_for(noises[n]));
+      EXPECT_EQ(track.gated, 0U) << "noise " << n << " seed " << seed;
+      for (std::size_t i = 0; i < track.filtered.size(); ++i)
+      {
+        EXPECT_EQ(track.filtered[i].restarted, i == 0) << i;
+      }
+      for (std::size_t i = 5; i < track.smoothed.size(); ++i)
+      {
+        const tnav::TrackEpoch& e = track.smoothed[i];
+        const double error = std::abs(e.speed() - 150);
+        worst = std::max(worst, error);
+        // The last epoch has no later shot to smooth it: with the paper's errors its speed, a
+        // filtered one in the turn, is held to its own 3 sigma (about 15 m/s there).
+        const bool last_of_poor_shots = n == 0 && i + 1 == track.smoothed.size();
+        EXPECT_LT(error, last_of_poor_shots ? 3 * e.speed_sigma() : 0.05 * 150)
+          << "noise " << n << " seed " << seed << " shot " << i;
+      }
+      // The turn is seen: the course at the last shot (29 s into the turn) is 217 deg left of east.
+      const double course_error =
+        std::remainder(track.smoothed.back().course() - (90 - 2 * kG / 150 * 29 / Math::degree()), 360.0);
+      EXPECT_LT(std::abs(course_error), 3 * track.smoothed.back().course_sigma() + 0.5);
+    }
+    std::printf("noise %zu: worst smoothed speed error after 5 shots %.2f m/s\n", n, worst);
+  }
+}
+
+TEST(Track, TheQuietModelAloneLosesAFastTarget)
+{
+  // The control of the test above: the filter tnav had before (the quiet model alone, 20 m/s of
+  // initial velocity sigma) gates the 150 m/s aircraft's shots and restarts.
+  const Flight flight{Vector3(-2500, 500, 300), 90, 150, 30, 2};
+  const tnav::SensorModel noise = random_model(0.01, 0.02);
+  tnav::TrackOptions options = options_for(noise);
+  options.manoeuvre_psd = 0;
+  options.initial_speed_sigma = 20;
+  const Shots run = simulate_with(flight, 60, 0, noise, 101);
+  const tnav::Track track = tnav::track_target(run.shots, tnav::LocalFrame(kObserver), options);
+  EXPECT_TRUE(track.filtered[1].gated);
+  EXPECT_GT(track.gated, 20U);
+  std::printf("quiet model alone: %zu of %zu shots gated\n", track.gated, track.filtered.size());
+}
+
+struct Consistency
+{
+  std::size_t shots = 0, gated = 0, restarts = 0;
+  double mean_nees = 0;         ///< of the smoothed positions, over every run and epoch
+  int epochs_outside = 0;       ///< epochs whose mean over the runs is outside the 99 % band
+  double low = 0, high = 0;     ///< the band
+  double worst_epoch_low = 1e9, worst_epoch_high = 0;
+};
+
+Consistency consistency(const std::function<std::pair<Vector3, Vector3>(double)>& motion, int seconds,
+  const tnav::SensorModel& noise, int runs, std::uint64_t seed)
+{
+  Consistency c;
+  const tnav::TrackOptions options = options_for(noise);
+  std::vector<double> nees(static_cast<std::size_t>(seconds), 0.0);
+  for (int r = 0; r < runs; ++r)
+  {
+    const Shots run = simulate_with(motion, seconds, options.acceleration_psd, noise, seed + static_cast<std::uint64_t>(r));
+    const tnav::Track track = tnav::track_target(run.shots, tnav::LocalFrame(kObserver), options);
+    c.shots += track.filtered.size();
+    c.gated += track.gated;
+    for (std::size_t i = 0; i < track.smoothed.size(); ++i)
+    {
+      c.restarts += i > 0 && track.filtered[i].restarted;
+      nees[i] += position_nees(track.smoothed[i], run.position[i]) / runs;
+    }
+  }
+  c.low = tnav::chi_square_quantile(0.005, 3 * runs) / runs;
+  c.high = tnav::chi_square_quantile(0.995, 3 * runs) / runs;
+  for (double n : nees)
+  {
+    c.mean_nees += n / seconds;
+    c.epochs_outside += n < c.low || n > c.high;
+    c.worst_epoch_low = std::min(c.worst_epoch_low, n);
+    c.worst_epoch_high = std::max(c.worst_epoch_high, n);
+  }
+  return c;
+}
+
+TEST(Track, StraightRunsAndA3gTurnAreConsistent)
+{
+  // Straight runs at 5, 50 and 300 m/s and a 3 g turn at 150 m/s, each with the quiet model's
+  // jitter (white-noise acceleration of 1 m^2/s^3), 200 runs of 40 shots: no shot gated within
+  // the noise, and the smoothed positions' NEES (3 degrees of freedom) averages 3 over the runs,
+  // inside the 99 % chi-square band at nearly every epoch.
+  struct Case
+  {
+    const char* name;
+    Flight flight;
+  };
+  const std::vector<Case> cases{{"5 m/s", Flight{Vector3(-300, 400, 0), 60, 5}},
+    {"50 m/s", Flight{Vector3(-1000, 1500, 20), 90, 50}},
+    {"300 m/s", Flight{Vector3(-6000, 2500, 1000), 90, 300}},
+    {"3 g turn at 150 m/s", Flight{Vector3(-2500, 1500, 500), 90, 150, 10, 3}}};
+  const std::vector<tnav::SensorModel> noises{tnav::TrackOptions::paper_as_random(), random_model(0.01, 0.02)};
+  for (std::size_t n = 0; n < noises.size(); ++n)
+  {
+    for (const Case& k : cases)
+    {
+      const Consistency c = consistency(k.flight, 40, noises[n], 200, 1000 * n + 7);
+      std::printf("noise %zu, %s: %zu of %zu shots gated, %zu restarts, smoothed position NEES %.3f "
+                  "(epochs %.2f to %.2f, %d outside [%.2f, %.2f])\n",
+        n, k.name, c.gated, c.shots, c.restarts, c.mean_nees, c.worst_epoch_low, c.worst_epoch_high,
+        c.epochs_outside, c.low, c.high);
+      // A good shot fails a 99.9 % gate under the model that explains it best far less than once
+      // in a thousand.
+      EXPECT_LE(c.gated, c.shots / 1000) << k.name;
+      EXPECT_EQ(c.restarts, 0U) << k.name;
+      EXPECT_LT(c.mean_nees, c.high) << k.name; // never overconfident
+      if (n == 1)
+      {
+        // Good shots tell the models apart: consistent at (nearly) every epoch.
+        EXPECT_GT(c.mean_nees, c.low) << k.name;
+        EXPECT_LE(c.epochs_outside, 4) << k.name;
+      }
+      else
+      {
+        // Shots of 10 to 20 m at 3 to 6 km hardly tell a 300 m/s straight run or a turn from the
+        // other model, and the mixture keeps both in its covariance: conservative, by at most a
+        // third.
+        EXPECT_GT(c.mean_nees, 2.0) << k.name;
+      }
+    }
+  }
+}
+
+TEST(Track, GatesABlunderOfAnotherTarget)
+{
+  // 1 m of noise on every axis; at 150 m/s, straight for 30 s and then a 3 g turn. A shot of
+  // another target 50 m away (50 times the noise), once on the straight and once in the turn, in
+  // a different direction each seed, is gated and leaves the track where it was.
+  const tnav::SensorModel noise = random_model(0, 1);
+  const Flight flight{Vector3(-3000, 1000, 300), 90, 150, 30, 3};
+  for (std::uint64_t seed = 1; seed <= 8; ++seed)
+  {
+    Shots run = simulate_with(flight, 50, 0, noise, seed);
+    const tnav::LocalFrame frame(kObserver);
+    std::mt19937_64 rng(seed + 77);
+    for (const int blunder : {20, 40})
+    {
+      const double a = (45.0 * static_cast<double>(seed) + blunder) * Math::degree();
+      const Vector3 other = run.position[blunder] + 50 * Vector3(std::sin(a), std::cos(a), 0);
+      run.shots[static_cast<std::size_t>(blunder)] = shoot(other, 5000.0 + blunder, rng, frame, noise);
+    }
+    const tnav::Track track = tnav::track_target(run.shots, frame, options_for(noise));
+    EXPECT_EQ(track.gated, 2U) << "seed " << seed;
+    for (const std::size_t blunder : {20U, 40U})
+    {
+      EXPECT_TRUE(track.filtered[blunder].gated) << "seed " << seed << " shot " << blunder;
+      EXPECT_GT(track.filtered[blunder].nis, 16.27);
+      EXPECT_LT((track.smoothed[blunder].position_enu() - run.position[blunder]).norm(), 5.0);
+    }
+  }
+}
+
+TEST(Track, StandingTargetHasSpeedNearZero)
+{
+  // A mast 500 m away, shot once a second for 60 s with the paper's errors taken as random: the
+  // smoothed speed stays within 3 sigma of 0 (its sigma honest: not below the error it has).
+  const auto still = [](double) { return std::pair<Vector3, Vector3>{Vector3(300, 400, 5), Vector3::Zero()}; };
+  std::size_t epochs = 0;
+  std::size_t beyond = 0;
+  double velocity_nees = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed)
+  {
+    const Shots run = simulate_with(still, 60, 0, tnav::TrackOptions::paper_as_random(), seed);
+    const tnav::Track track = tnav::track_target(run.shots, tnav::LocalFrame(kObserver));
+    EXPECT_EQ(track.gated, 0U);
+    for (std::size_t i = 5; i < track.smoothed.size(); ++i)
+    {
+      const tnav::TrackEpoch& e = track.smoothed[i];
+      ++epochs;
+      beyond += e.speed() > 3 * e.speed_sigma();
+      const Vector3 v = e.velocity_enu();
+      velocity_nees += v.dot(e.covariance.bottomRightCorner<3, 3>().ldlt().solve(v));
+    }
+  }
+  velocity_nees /= static_cast<double>(epochs);
+  std::printf("standing: %zu of %zu smoothed speeds beyond 3 sigma, velocity NEES %.3f\n", beyond, epochs, velocity_nees);
+  EXPECT_LE(beyond, epochs / 100);
+  EXPECT_LT(velocity_nees, 3.5); // not overconfident
+}
+
 } // namespace
