@@ -71,17 +71,17 @@ using Matrix9 = Eigen::Matrix<double, 9, 9>;
 using Observe = Eigen::Matrix<double, 3, 9>;
 
 /// The models of the IMM, over [position, velocity, acceleration].
-enum class Motion
+enum class Dynamics
 {
   quiet,      ///< constant velocity, white-noise acceleration; the acceleration is no state of it
   manoeuvring ///< constant acceleration, white-noise jerk
 };
 
-Matrix9 transition(Motion m, double dt)
+Matrix9 transition(Dynamics m, double dt)
 {
   Matrix9 f = Matrix9::Identity();
   f.block<3, 3>(0, 3) = dt * Matrix3::Identity();
-  if (m == Motion::manoeuvring)
+  if (m == Dynamics::manoeuvring)
   {
     f.block<3, 3>(0, 6) = dt * dt / 2 * Matrix3::Identity();
     f.block<3, 3>(3, 6) = dt * Matrix3::Identity();
@@ -93,11 +93,11 @@ Matrix9 transition(Motion m, double dt)
   return f;
 }
 
-Matrix9 process_noise(Motion m, double dt, const TrackOptions& o)
+Matrix9 process_noise(Dynamics m, double dt, const TrackOptions& o)
 {
   Matrix9 out = Matrix9::Zero();
   const Matrix3 i3 = Matrix3::Identity();
-  if (m == Motion::quiet)
+  if (m == Dynamics::quiet)
   {
     const double q = o.acceleration_psd;
     out.block<3, 3>(0, 0) = q * dt * dt * dt / 3 * i3;
@@ -177,10 +177,10 @@ ModelEstimate combine(std::span<const ModelEstimate> e, std::span<const double> 
 /// uncorrelated with the rest. So a manoeuvre that the quiet model absorbed at first, when the
 /// shots are poor, keeps what the manoeuvring model learnt of it, and a manoeuvre may start at
 /// any shot.
-std::array<ModelEstimate, 2> as_seen_by(const std::array<ModelEstimate, 2>& m, Motion to, double sigma)
+std::array<ModelEstimate, 2> as_seen_by(const std::array<ModelEstimate, 2>& m, Dynamics to, double sigma)
 {
   std::array<ModelEstimate, 2> out = m;
-  if (to == Motion::manoeuvring)
+  if (to == Dynamics::manoeuvring)
   {
     out[0].x.tail<3>() = m[1].x.tail<3>();
     out[0].p.block<6, 3>(0, 6).setZero();
@@ -361,7 +361,7 @@ Track track_target(std::span<const Sighting> sightings, std::span<const SensorMo
   }
   const double gate = chi_square_quantile(options.gate_probability, 3);
   const int model_count = options.manoeuvre_psd > 0 ? 2 : 1;
-  constexpr std::array<Motion, 2> kMotion{Motion::quiet, Motion::manoeuvring};
+  constexpr std::array<Dynamics, 2> kDynamics{Dynamics::quiet, Dynamics::manoeuvring};
   Observe h = Observe::Zero();
   h.leftCols<3>() = Matrix3::Identity();
   const double a0 = options.manoeuvre_acceleration_sigma;
@@ -425,12 +425,12 @@ Track track_target(std::span<const Sighting> sightings, std::span<const SensorMo
         {
           w[m] = predicted[j] > 0 ? w[m] / predicted[j] : (m == j ? 1.0 : 0.0);
         }
-        const std::array<ModelEstimate, 2> sources = as_seen_by(prev.model, kMotion[j], a0);
+        const std::array<ModelEstimate, 2> sources = as_seen_by(prev.model, kDynamics[j], a0);
         const ModelEstimate start = combine(std::span(sources.data(), static_cast<std::size_t>(model_count)),
           std::span(w.data(), static_cast<std::size_t>(model_count)));
-        const Matrix9 f = transition(kMotion[j], k.dt);
+        const Matrix9 f = transition(kDynamics[j], k.dt);
         prediction[j].x = f * start.x;
-        prediction[j].p = symmetric(f * start.p * f.transpose() + process_noise(kMotion[j], k.dt, options));
+        prediction[j].p = symmetric(f * start.p * f.transpose() + process_noise(kDynamics[j], k.dt, options));
         innovation[j] = z.enu - h * prediction[j].x;
         const Matrix3 s_cov = h * prediction[j].p * h.transpose() + z.covariance;
         const Eigen::LDLT<Matrix3> ldlt(s_cov);
@@ -511,7 +511,7 @@ Track track_target(std::span<const Sighting> sightings, std::span<const SensorMo
     }
     std::array<ModelEstimate, 2> smoothed{};
     const std::array<std::array<ModelEstimate, 2>, 2> seen{
-      as_seen_by(fk.model, Motion::quiet, a0), as_seen_by(fk.model, Motion::manoeuvring, a0)};
+      as_seen_by(fk.model, Dynamics::quiet, a0), as_seen_by(fk.model, Dynamics::manoeuvring, a0)};
     for (int i = 0; i < model_count; ++i)
     {
       std::array<ModelEstimate, 2> pair{};
@@ -520,9 +520,9 @@ Track track_target(std::span<const Sighting> sightings, std::span<const SensorMo
       {
         // Model i's estimate at n as model j takes it in (as the filter mixed it), predicted by j.
         const ModelEstimate& from = seen[j][i];
-        const Matrix9 f = transition(kMotion[j], dt);
+        const Matrix9 f = transition(kDynamics[j], dt);
         const Vector9 x = f * from.x;
-        const Matrix9 p = symmetric(f * from.p * f.transpose() + process_noise(kMotion[j], dt, options));
+        const Matrix9 p = symmetric(f * from.p * f.transpose() + process_noise(kDynamics[j], dt, options));
         // C = P F^T P-^-1; P- is positive definite (the quiet model's acceleration has its sigma).
         const Matrix9 c = p.ldlt().solve(f * from.p).transpose();
         pair[j].x = from.x + c * (later[j].x - x);

@@ -307,7 +307,7 @@ ALTER TABLE shots ADD COLUMN residual_m DOUBLE;
 ALTER TABLE shots ADD COLUMN test DOUBLE;
 ALTER TABLE shots ADD COLUMN flag TEXT;
 DROP INDEX IF EXISTS targets_session;
-CREATE INDEX shots_session_name ON shots(session_id, name);
+CREATE INDEX shots_session_name ON shots(session_id, name, observation_id);
 CREATE TABLE targets (fid INTEGER PRIMARY KEY AUTOINCREMENT, geom POINT,
   session_id INTEGER NOT NULL REFERENCES sessions(id), session TEXT NOT NULL, name TEXT NOT NULL,
   motion TEXT NOT NULL CHECK (motion IN ('static', 'moving')), motion_given BOOLEAN NOT NULL DEFAULT 0,

@@ -39,8 +39,15 @@ TEST_F(ProjectTest, NewFileIsAGeoPackage13)
     std::to_string(tnav::storage::kSchemaVersion));
   EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_geometry_columns WHERE geometry_type_name = 'POINT' AND "
                        "srs_id = 4979 AND z = 1 AND m = 0"),
-    3);
-  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_contents WHERE data_type = 'attributes' AND srs_id IS NULL"), 4);
+    5); // targets, shots, stations, reference_points, observer_positions
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_geometry_columns WHERE table_name = 'tracks' AND "
+                       "geometry_type_name = 'LINESTRING' AND srs_id = 4979 AND z = 1 AND m = 0"),
+    1);
+  // sessions, observations, calibrations, app_meta, layer_styles
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_contents WHERE data_type = 'attributes' AND srs_id IS NULL"), 5);
+  // An R-tree on every feature layer, as GDAL makes them.
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_extensions WHERE extension_name = 'gpkg_rtree_index'"), 6);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND name LIKE 'rtree%'"), 36);
   EXPECT_EQ(db.text("SELECT organization_coordsys_id FROM gpkg_spatial_ref_sys WHERE srs_id = 4979"), "4979");
   EXPECT_NE(db.text("SELECT definition_12_063 FROM gpkg_spatial_ref_sys WHERE srs_id = 4979").find("CS[ellipsoidal,3]"),
     std::string::npos);
@@ -483,40 +490,29 @@ TEST_F(ProjectTest, UnknownSessionNamesTheKnownOnes)
   EXPECT_NE(message.find("'alpha'"), std::string::npos);
 }
 
+// tnav's own R-tree indexes (the GeoPackage extension, with the triggers GDAL makes, which call
+// ST_* functions plain SQLite does not have) follow every write: import, calibration, removal.
 TEST_F(ProjectTest, WritesThroughGdalStyleRtreeTriggers)
 {
-  {
-    Project p = Project::create(path("p.gpkg"));
-    p.import(survey(), {}, options());
-  }
-  {
-    // What GDAL adds when it opens the file for update: an R-tree whose triggers call ST_* functions
-    // that plain SQLite does not have.
-    RawDb db(path("p.gpkg"), true);
-    ASSERT_EQ(db.exec("CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
-                      "CREATE TRIGGER rtree_targets_geom_update1 AFTER UPDATE OF geom ON targets "
-                      "WHEN OLD.fid = NEW.fid AND (NEW.geom NOTNULL AND NOT ST_IsEmpty(NEW.geom)) BEGIN "
-                      "INSERT OR REPLACE INTO rtree_targets_geom VALUES (NEW.fid, ST_MinX(NEW.geom), "
-                      "ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)); END;"
-                      "CREATE TRIGGER rtree_targets_geom_insert AFTER INSERT ON targets "
-                      "WHEN (NEW.geom NOT NULL AND NOT ST_IsEmpty(NEW.geom)) BEGIN "
-                      "INSERT OR REPLACE INTO rtree_targets_geom VALUES (NEW.fid, ST_MinX(NEW.geom), "
-                      "ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)); END;"),
-      SQLITE_OK)
-      << db.error();
-  }
-  Project p = Project::open(path("p.gpkg"));
+  Project p = Project::create(path("p.gpkg"));
+  p.import(survey(), {}, options());
   std::vector<tnav::Sighting> more{sighting("T9", 10, 100, 8)};
   p.import(more, {}, options());
   tnav::Calibration cal;
   cal.heading_bias = 0.1;
   p.store_calibration("s1", "paper", cal, 0, "{}");
   RawDb db(path("p.gpkg"));
-  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), 3);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_shots_geom"), 3);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), db.integer("SELECT count(*) FROM targets"));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_observer_positions_geom"),
+    db.integer("SELECT count(*) FROM observer_positions"));
   const auto t = p.targets(std::string("s1")).back();
-  // R-tree bounds are 32-bit floats, rounded outwards.
-  EXPECT_NEAR(std::stod(db.text("SELECT minx FROM rtree_targets_geom WHERE id = " + std::to_string(t.fid))),
+  // R-tree bounds are 32-bit floats, rounded outwards; after the calibration moved the shot.
+  EXPECT_NEAR(std::stod(db.text("SELECT minx FROM rtree_shots_geom WHERE id = " + std::to_string(t.fid))),
     t.position.lon, 1e-4);
+  ASSERT_TRUE(p.remove_observation(t.observation_id));
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_shots_geom"), 2);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), db.integer("SELECT count(*) FROM targets"));
 }
 
 // The real client: GDAL adds its R-tree, then tnav imports and calibrates through GDAL's triggers,
@@ -533,7 +529,8 @@ TEST_F(ProjectTest, GdalEditedFileImportsAndCalibrates)
     Project p = Project::create(file);
     p.import(survey(), references(), options());
   }
-  ASSERT_EQ(std::system(("ogrinfo -q '" + file + "' -sql \"SELECT CreateSpatialIndex('targets', 'geom')\" > /dev/null").c_str()), 0);
+  // GDAL edits the shots through their R-tree triggers.
+  ASSERT_EQ(std::system(("ogrinfo -q -update '" + file + "' -sql \"UPDATE shots SET geom = geom\" > /dev/null").c_str()), 0);
   ASSERT_EQ(std::system(validate.c_str()), 0);
   Project p = Project::open(file);
   std::vector<tnav::Sighting> more{sighting("T7", 77, 700, 7)};
@@ -545,9 +542,9 @@ TEST_F(ProjectTest, GdalEditedFileImportsAndCalibrates)
   EXPECT_TRUE(p.check_integrity().ok);
   EXPECT_EQ(std::system(validate.c_str()), 0) << "after calibrating";
   RawDb db(file);
-  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), 3);
+  EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_shots_geom"), 3);
   const auto t = p.targets(std::string("s1"));
-  EXPECT_NEAR(db.real("SELECT maxy FROM rtree_targets_geom WHERE id = " + std::to_string(t[0].fid)), t[0].position.lat,
+  EXPECT_NEAR(db.real("SELECT maxy FROM rtree_shots_geom WHERE id = " + std::to_string(t[0].fid)), t[0].position.lat,
     1e-4);
 }
 

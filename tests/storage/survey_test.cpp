@@ -164,9 +164,19 @@ TEST_F(ProjectTest, ShotQueriesSearchIndexes)
   // last_observation_id and target(observation_id)
   expect_search("SELECT max(id) FROM observations WHERE session_id = ?",
     "USING COVERING INDEX observations_session (session_id=?)");
-  expect_search("SELECT t.fid FROM targets t JOIN observations o ON o.id = t.observation_id "
+  expect_search("SELECT t.fid FROM shots t JOIN observations o ON o.id = t.observation_id "
                 "WHERE t.observation_id = ? ORDER BY t.observation_id",
-    "sqlite_autoindex_targets_1 (observation_id=?)");
+    "sqlite_autoindex_shots_1 (observation_id=?)");
+  // The named target a shot changes: its shots, its old row and track, the session's last station.
+  expect_search("SELECT t.fid FROM shots t JOIN observations o ON o.id = t.observation_id "
+                "WHERE t.session_id = ? AND t.name = ? ORDER BY t.observation_id",
+    "INDEX shots_session_name (session_id=? AND name=?)");
+  expect_search("SELECT fid FROM targets WHERE session_id = ? AND name = ?",
+    "sqlite_autoindex_targets_1 (session_id=? AND name=?)");
+  expect_search("SELECT fid FROM tracks WHERE session_id = ? AND name = ?",
+    "sqlite_autoindex_tracks_1 (session_id=? AND name=?)");
+  expect_search("SELECT station, lat FROM stations WHERE session_id = ? ORDER BY station DESC LIMIT 1",
+    "sqlite_autoindex_stations_1 (session_id=?)");
 }
 
 // tnav survey stores one shot at a time, undoes the last and relabels targets.
