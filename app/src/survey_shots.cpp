@@ -470,10 +470,18 @@ void SurveyShell::cmd_uncertainty(const std::string& name)
     throw UsageError(fmt::format("session '{}' has no targets yet", session_));
   }
   const ops::LatestTargets latest(rows);
-  const storage::TargetRow& t =
-    name.empty() ? rows.back() : latest.find(name, project_.file().string(), fmt::format("session '{}'", session_));
-  // The row's derived shot: the figures `tnav targets` stores and every door prints.
-  const Covariance3 c = shot_covariance(t.shot);
+  const storage::TargetRow& t = latest.find(
+    name.empty() ? rows.back().name : name, project_.file().string(), fmt::format("session '{}'", session_));
+  // The named target's estimate (storage name_targets): the figures `tnav targets` lists and every
+  // door prints.
+  Covariance3 c = Covariance3::Zero();
+  for (const storage::NamedTarget& n : storage::name_targets(rows))
+  {
+    if (n.name == t.name)
+    {
+      c = n.estimate.covariance;
+    }
+  }
   const Accuracy a = accuracy(c);
   const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
   ops::Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",

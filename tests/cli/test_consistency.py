@@ -160,8 +160,8 @@ class OneTruth(unittest.TestCase):
     def tearDownClass(cls):
         shutil.rmtree(cls.dir, ignore_errors=True)
 
-    def targets(self, session):
-        return run_json("targets", self.gpkg, "--session", session)
+    def targets(self, session, *args):
+        return run_json("targets", self.gpkg, "--session", session, *args)
 
     def latest(self, session):
         out = {}
@@ -205,7 +205,7 @@ class OneTruth(unittest.TestCase):
 
     def test_every_target_against_locate(self):
         for session in ("field", "second"):
-            rows = self.targets(session)
+            rows = self.targets(session, "--shots")
             self.assertGreater(len(rows), 5)
             for t in rows:
                 raw = self.raw[(session, t["name"], t["time"])]
@@ -229,7 +229,7 @@ class OneTruth(unittest.TestCase):
         listed = [json.loads(line) for line in self.shell_field.splitlines() if line.startswith("[")]
         self.assertEqual(len(listed), 1)
         self.assertEqual(listed[0], rows)
-        # The shell's uncertainty: the latest shot of a name, to the 3 digits it prints.
+        # The shell's uncertainty: each named target's estimate, to the 3 digits it prints.
         latest = self.latest("field")
         blocks = self.shell_field.split("uncertainty of ")[1:]
         self.assertEqual(len(blocks), 4)
@@ -253,8 +253,10 @@ class OneTruth(unittest.TestCase):
             t = stored[(e["name"], e["time"])]
             for k in ("ce90", "le90", "sep"):
                 self.assertEqual(float(e[k]), t[k], f"csv {e['name']} {k}")
-        # The rename is seen by the export's tracks: every lorry row is a shot of the lorry's track.
-        lorry = [e for e in exported if e["name"] == "lorry"]
+        # The rename is seen by the export's tracks: every lorry shot is on the lorry's track.
+        run("export", self.gpkg, "--session", "field", "--format", "csv", "--shots", "-o", f"{out}-shots.csv")
+        with open(f"{out}-shots.csv", newline="") as f:
+            lorry = [e for e in csv.DictReader(f) if e["name"] == "lorry"]
         self.assertGreater(len(lorry), 10)
         self.assertEqual({e["track"] for e in lorry}, {"lorry"})
         with open(f"{out}.geojson") as f:

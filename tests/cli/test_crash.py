@@ -82,12 +82,13 @@ class HotJournal(ProjectCase):
             "db.execute('CREATE TABLE junk (x)')\n"
             "for i in range(20000):\n"
             "    db.execute('INSERT INTO junk VALUES (randomblob(200))')\n"
-            "db.execute(\"UPDATE targets SET name = 'half-written'\")\n"
+            "db.execute(\"UPDATE sessions SET name = 'half-written'\")\n"
             "os._exit(0)\n")
         subprocess.run([PYTHON, "-c", script], check=True, timeout=120)
         self.assertGreater(os.path.getsize(gpkg + "-journal"), 0)
         self.assertEqual([t["name"] for t in self.targets_json(gpkg)], ["T1", "T2", "T3"])
         self.assertEqual(run_json("sessions", gpkg)[0]["targets"], 3)
+        self.assertEqual(run_json("sessions", gpkg)[0]["name"], "demo")
         db = sqlite3.connect(gpkg)
         try:
             self.assertEqual(db.execute("PRAGMA integrity_check").fetchone()[0], "ok")

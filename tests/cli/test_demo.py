@@ -85,8 +85,9 @@ class Demo(ProjectCase):
         with open(self.file("demo-truth.csv"), newline="") as f:
             truth = [dict(r, lat=float(r["lat"]), lon=float(r["lon"]), h=float(r["h"]))
                      for r in csv.DictReader(f) if r["kind"] == "target"]
-        targets = self.targets_json(self.file("demo.gpkg"), "--session", "demo")
-        raw = self.targets_json(self.file("demo.gpkg"), "--session", "demo", "--raw")
+        # Every shot against the truth of each, row by row.
+        targets = self.targets_json(self.file("demo.gpkg"), "--session", "demo", "--shots")
+        raw = self.targets_json(self.file("demo.gpkg"), "--session", "demo", "--raw", "--shots")
         self.assertEqual(len(targets), len(truth))
         self.assertEqual([t["name"] for t in targets], [t["name"] for t in truth])
         self.assertTrue(all(t["calibrated"] for t in targets))
@@ -102,8 +103,13 @@ class Demo(ProjectCase):
         gpkg = self.file("demo.gpkg")
         self.validate(gpkg)
         if HAVE_GDAL:
+            # One feature per named target (12 static, M1 moving), one per shot.
             info = gdal("ogrinfo", "-ro", "-so", gpkg, "targets").stdout
-            self.assertIn("Feature Count: 72", info)
+            self.assertIn("Feature Count: 13", info)
+            self.assertIn("Feature Count: 72", gdal("ogrinfo", "-ro", "-so", gpkg, "shots").stdout)
+            tracks = gdal("ogrinfo", "-ro", "-so", gpkg, "tracks").stdout
+            self.assertIn("Feature Count: 1", tracks)
+            self.assertIn("Geometry: 3D Line String", tracks)
             self.assertIn("Geometry: 3D Point", info)
             self.assertIn("ID[\"EPSG\",4979]", info)
         for name, size in (("demo.png", (1280, 800)), ("demo-errors.png", (1000, 650)), ("demo-track.png", (1000, 650))):
@@ -115,7 +121,10 @@ class Demo(ProjectCase):
         run("demo", "--out", self.path("again"), "--no-pictures")
         again = run("demo", "--out", self.path("again"), "--no-pictures", "--seed", "2")
         self.assertNotIn("demo.png", again.stdout)
-        self.assertEqual(len(self.targets_json(self.path("again/demo.gpkg"))), 72)
+        self.assertEqual(len(self.targets_json(self.path("again/demo.gpkg"), "--shots")), 72)
+        named = self.targets_json(self.path("again/demo.gpkg"))
+        self.assertEqual(len(named), 13)
+        self.assertEqual([t["name"] for t in named if t["motion"] == "moving"], ["M1"])
         self.assertFalse(os.path.exists(self.path("again/demo.png")))
 
     def test_refuses_an_output_path_that_is_a_file(self):

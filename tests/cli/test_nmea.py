@@ -157,7 +157,7 @@ class Nmea2Csv(unittest.TestCase):
         rows = db.execute(
             "SELECT t.name, t.ce90, t.le90, o.reported_sigma_east_m, o.reported_sigma_north_m, o.reported_sigma_up_m, "
             "o.reported_sigma_heading_deg, o.reported_sigma_pitch_deg "
-            "FROM targets t JOIN observations o ON o.id = t.observation_id").fetchall()
+            "FROM shots t JOIN observations o ON o.id = t.observation_id").fetchall()
         db.close()
         with_gst = [r for r in rows if r[3] is not None]
         self.assertGreater(len(with_gst), len(rows) // 2)
@@ -173,7 +173,7 @@ class Nmea2Csv(unittest.TestCase):
         obs = os.path.join(self.dir, "obs.csv")
         run("nmea2csv", self.log, "-o", obs, "--quiet")
         run("import", gpkg, obs, "--session", "csv", "--sensor", "zero")
-        csv_targets = json.loads(run("targets", gpkg, "--session", "csv", "--json").stdout)
+        csv_targets = json.loads(run("targets", gpkg, "--session", "csv", "--shots", "--json").stdout)
         self.assertTrue(all(t["ce90"] == 0 for t in csv_targets))
 
     def test_refusals(self):

@@ -101,9 +101,12 @@ class Gdal(ProjectCase):
         for block in out.split("Layer name: ")[1:]:
             name = block.splitlines()[0].strip()
             layers[name] = block
-        self.assertEqual(set(layers), {"targets", "reference_points", "observer_positions", "sessions",
-                                       "observations", "calibrations", "app_meta"})
-        for name, count in (("targets", 3), ("reference_points", 1), ("observer_positions", 4)):
+        self.assertEqual(set(layers), {"targets", "shots", "tracks", "stations", "reference_points",
+                                       "observer_positions", "sessions", "observations", "calibrations", "app_meta",
+                                       "layer_styles"})
+        self.assertIn("Geometry: 3D Line String", layers["tracks"])
+        for name, count in (("targets", 3), ("shots", 3), ("stations", 2), ("reference_points", 1),
+                            ("observer_positions", 4)):
             self.assertIn("Geometry: 3D Point", layers[name])
             self.assertIn(f"Feature Count: {count}", layers[name])
             self.assertIn('ID["EPSG",4979]', layers[name])
@@ -158,6 +161,13 @@ class Gdal(ProjectCase):
         db.close()
         return gpkg
 
+    @staticmethod
+    def shot_figures(shots):
+        """What a shot has whatever schema it is read at (schema 6 adds its station and residual)."""
+        keys = ("name", "session", "time", "lat", "lon", "h", "enu", "ce90", "le90", "sep", "calibrated",
+                "calibration_id")
+        return [{k: t[k] for k in keys} for t in shots]
+
     def import_more_and_check_migrated(self, gpkg):
         """A write migrates the file: it then holds the schema `tnav new` writes, every target has
         figures, and it stays valid."""
@@ -165,8 +175,14 @@ class Gdal(ProjectCase):
         run("import", gpkg, self.path("more.csv"), "--session", "s1")
         run("new", self.path("new.gpkg"))
         self.assertEqual(schema_version(gpkg), schema_version(self.path("new.gpkg")))
-        targets = self.targets_json(gpkg)
+        targets = self.targets_json(gpkg, "--shots")
         self.assertEqual(len(targets), 7)
+        # The layers schema 6 derives: one named target per name, a station.
+        self.assertEqual(len(self.targets_json(gpkg)), len({t["name"] for t in targets}))
+        db = sqlite3.connect(gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM targets").fetchone()[0], len({t["name"] for t in targets}))
+        self.assertGreaterEqual(db.execute("SELECT count(*) FROM stations").fetchone()[0], 1)
+        db.close()
         self.assertTrue(all(t["ce90"] > 0 for t in targets))
         self.assertFalse([f for f in os.listdir(self.dir) if f.endswith(".bak")])
         self.validate(gpkg)
@@ -184,8 +200,8 @@ class Gdal(ProjectCase):
     def test_a_second_schema_file_opens_and_migrates(self):
         gpkg = self.schema_file(2)
         self.validate(gpkg)
-        # Read-only: as it is, the paper's model.
-        before = self.targets_json(gpkg)
+        # Read-only: as it is, the paper's model (every shot: the import adds shots to the names).
+        before = self.targets_json(gpkg, "--shots")
         self.assertTrue(all(t["ce90"] > 0 for t in before))
         session = run_json("sessions", gpkg)[0]
         self.assertEqual(session["sensor_model"]["heading_deg"]["bias"], 0.2)
@@ -201,8 +217,8 @@ class Gdal(ProjectCase):
     def test_a_third_schema_file_opens_and_migrates(self):
         gpkg = self.schema_file(3)
         self.validate(gpkg)
-        before = self.targets_json(gpkg)
-        after = self.import_more_and_check_migrated(gpkg)
+        before = self.shot_figures(self.targets_json(gpkg, "--shots"))
+        after = self.shot_figures(self.import_more_and_check_migrated(gpkg))
         self.assertEqual(after[:len(before)], before)
         # Observations from before schema 4 (and from CSVs) have no reported sigma.
         db = sqlite3.connect(gpkg)
@@ -213,8 +229,8 @@ class Gdal(ProjectCase):
     def test_a_fourth_schema_file_opens_and_migrates(self):
         gpkg = self.schema_file(4)
         self.validate(gpkg)
-        before = self.targets_json(gpkg)
-        after = self.import_more_and_check_migrated(gpkg)
+        before = self.shot_figures(self.targets_json(gpkg, "--shots"))
+        after = self.shot_figures(self.import_more_and_check_migrated(gpkg))
         self.assertEqual(after[:len(before)], before)
         db = sqlite3.connect(gpkg)
         self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_up_m = 0.9").fetchone()[0], 1)
@@ -222,25 +238,29 @@ class Gdal(ProjectCase):
 
     def test_stays_valid_after_gdal_edits_it(self):
         gpkg = self.demo()
-        # GDAL adds an R-tree (its triggers call ST_IsEmpty, ST_MinX, ...), edits through it, and adds
-        # a layer of its own.
-        gdal("ogrinfo", gpkg, "-sql", "SELECT CreateSpatialIndex('targets', 'geom')")
-        gdal("ogrinfo", "-update", gpkg, "-sql", "UPDATE targets SET name = name || '-gdal' WHERE name = 'T3'")
+        # Every feature layer has its R-tree, as GDAL makes them; GDAL edits a shot through its
+        # triggers (which call ST_IsEmpty, ST_MinX, ...), and adds a layer of its own.
+        db = sqlite3.connect(gpkg)
+        for table in ("targets", "shots", "tracks", "stations", "reference_points", "observer_positions"):
+            self.assertEqual(db.execute("SELECT count(*) FROM gpkg_extensions WHERE table_name = ? AND "
+                                        "extension_name = 'gpkg_rtree_index'", (table,)).fetchone()[0], 1, table)
+        db.close()
+        gdal("ogrinfo", "-update", gpkg, "-sql", "UPDATE shots SET name = name || '-gdal' WHERE name = 'T3'")
         write_csv(self.path("notes.csv"), ["id", "text"], [{"id": "1", "text": "a note"}])
         gdal("ogr2ogr", "-update", "-append", gpkg, self.path("notes.csv"), "-nln", "notes")
-        db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT count(*) FROM sqlite_master WHERE name = 'rtree_targets_geom'").fetchone()[0], 1)
-        db.close()
         self.validate(gpkg)
-        # tnav reads it, imports into it (through GDAL's triggers) and it stays valid.
+        # tnav derives its targets from the shots: it reads GDAL's edit, imports into the file
+        # (through the triggers) and it stays valid.
         self.assertIn("T3-gdal", [t["name"] for t in self.targets_json(gpkg)])
         write_csv(self.path("more.csv"), OBS_HEADER, observation_rows(20))
         run("import", gpkg, self.path("more.csv"), "--session", "demo")
-        self.assertEqual(len(self.targets_json(gpkg)), 23)
+        self.assertEqual(len(self.targets_json(gpkg, "--shots")), 23)
         db = sqlite3.connect(gpkg)
-        self.assertEqual(db.execute("SELECT count(*) FROM rtree_targets_geom").fetchone()[0], 23)
+        self.assertEqual(db.execute("SELECT count(*) FROM rtree_shots_geom").fetchone()[0], 23)
+        self.assertEqual(db.execute("SELECT count(*) FROM rtree_targets_geom").fetchone()[0],
+                         db.execute("SELECT count(*) FROM targets").fetchone()[0])
         db.close()
-        out = gdal("ogrinfo", "-ro", "-al", "-so", gpkg, "targets").stdout
+        out = gdal("ogrinfo", "-ro", "-al", "-so", gpkg, "shots").stdout
         self.assertIn("Feature Count: 23", out)
         self.validate(gpkg)
 

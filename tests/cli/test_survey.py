@@ -188,7 +188,8 @@ class SurveyPipe(ProjectCase):
         stored = run_json("targets", gpkg, "--session", "live")
         self.assertEqual(listed, stored)
         self.assertEqual(len(stored), len(batch))
-        self.assertGreater(len(stored), 10)
+        self.assertGreater(len(stored), 5)
+        self.assertGreater(len(run_json("targets", gpkg, "--session", "live", "--shots")), 10)
         for a, b in zip(stored, batch):
             self.assertEqual(a["name"], b["name"])
             self.assertAlmostEqual(a["lat"], b["lat"], places=10)
@@ -296,12 +297,12 @@ class SurveyPipe(ProjectCase):
         ours, theirs = self.path("shell.geojson"), self.path("export.geojson")
         proc = survey(gpkg, [f"observer {OBSERVER} 0 1", "shoot 300 1 400 mast", *shots, f"export geojson {ours}"])
         self.assertEqual(proc.returncode, 0, proc.stderr)
-        self.assertIn("wrote 6 targets and 1 track to", proc.stdout)
+        self.assertIn("wrote 2 targets and 1 track to", proc.stdout)
         run("export", gpkg, "--format", "geojson", "-o", theirs)
         with open(ours, encoding="utf-8") as a, open(theirs, encoding="utf-8") as b:
             shell_features, export_features = json.load(a)["features"], json.load(b)["features"]
         self.assertEqual(shell_features, export_features)
-        self.assertEqual(len(shell_features), 7)
+        self.assertEqual(len(shell_features), 3)  # mast, the truck at its latest fix, its track
         # The subcommand's options work in the shell too.
         csv = self.path("t.csv")
         proc = survey(gpkg, [f"export --format csv -o {csv}", f"export csv {csv} -o {csv}"])

@@ -30,20 +30,25 @@ class TrackExport(unittest.TestCase):
         run("calibrate", cls.gpkg, "--session", "morning")
         cls.targets = run_json("targets", cls.gpkg)
         names = [t["name"] for t in cls.targets]
-        moving = sorted({n for n in names if names.count(n) > 1})
+        assert len(set(names)) == len(names), names  # one object per named target
+        moving = [t["name"] for t in cls.targets if t["motion"] == "moving"]
         assert len(moving) == 1, moving
         cls.moving = moving[0]
         cls.track = run_json("targets", cls.gpkg, "--track", cls.moving)
-        cls.static = len(set(names)) - 1
+        cls.static = len(names) - 1
+        cls.shots = run_json("targets", cls.gpkg, "--shots")
 
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def export(self, fmt):
+    def export(self, fmt, *args):
         out = os.path.join(self.tmp.name, "out." + fmt)
-        proc = run("export", self.gpkg, "--format", fmt, "-o", out)
-        self.assertIn(f"wrote {len(self.targets)} targets", proc.stdout)
+        proc = run("export", self.gpkg, "--format", fmt, "-o", out, *args)
+        if "--shots" in args:
+            self.assertIn(f"wrote {len(self.shots)} shots", proc.stdout)
+        else:
+            self.assertIn(f"wrote {len(self.targets)} targets", proc.stdout)
         if fmt != "cot":
             self.assertIn("and 1 track to", proc.stdout)
         with open(out, encoding="utf-8") as f:
@@ -117,8 +122,16 @@ class TrackExport(unittest.TestCase):
         self.assertEqual(schema.get("id"), "tnav_track")
 
     def test_csv_track_columns(self):
+        # One row per named target: the moving one's is its latest smoothed epoch.
         rows = list(csv.DictReader(self.export("csv").splitlines()))
         self.assertEqual(len(rows), len(self.targets))
+        latest = [r for r in rows if r["track"]]
+        self.assertEqual(len(latest), 1)
+        self.assertEqual(latest[0]["time"], self.track["smoothed"][-1]["time"])
+        self.assertAlmostEqual(float(latest[0]["lat"]), self.track["smoothed"][-1]["lat"], delta=1e-9)
+        # Every shot: each of the moving target's with its epoch.
+        rows = list(csv.DictReader(self.export("csv", "--shots").splitlines()))
+        self.assertEqual(len(rows), len(self.shots))
         mine = [r for r in rows if r["track"]]
         self.assertTrue(all(r["name"] == self.moving and r["track"] == self.moving for r in mine))
         smoothed = self.track["smoothed"]

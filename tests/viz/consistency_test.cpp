@@ -21,6 +21,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <map>
 
@@ -151,11 +153,20 @@ TEST_F(Consistency, TheViewerAndTheSnapshotShowTheStoredFigures)
   const LatestTargets latest(rows);
   ASSERT_EQ(loaded->scene.targets.size(), latest.order.size());
 
-  // The ellipsoids the snapshot draws (the scene's covariances) and the stored figures, target by target.
+  // The ellipsoids the snapshot draws (the scene's covariances) and the stored figures, target by
+  // target: a target shot once against its shot's covariance by hand; one shot more often (the
+  // moving lorry) against its estimate (storage name_targets, the function the targets layer and
+  // `tnav targets` use).
+  const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
+  const auto wanted = [&](const std::string& name) {
+    const auto n = std::find_if(named.begin(), named.end(), [&](const storage::NamedTarget& x) { return x.name == name; });
+    EXPECT_NE(n, named.end()) << name;
+    return n == named.end() || n->rows.size() == 1 ? expected(name) : n->estimate.covariance;
+  };
   for (const viz::SceneTarget& t : loaded->scene.targets)
   {
     ASSERT_TRUE(t.covariance_enu.has_value()) << t.name;
-    const Covariance3 want = expected(t.name);
+    const Covariance3 want = wanted(t.name);
     EXPECT_LT((*t.covariance_enu - want).norm(), 1e-12 * want.norm()) << t.name;
     const Accuracy a = accuracy(want);
     const storage::TargetRow& row = latest.find(t.name, file_.string(), "field");
@@ -184,12 +195,12 @@ TEST_F(Consistency, TheViewerAndTheSnapshotShowTheStoredFigures)
     const std::size_t a = index_of(loaded->scene, from);
     const std::size_t b = index_of(loaded->scene, to);
     click(a);
-    const Accuracy fa = accuracy(expected(from));
+    const Accuracy fa = accuracy(wanted(from));
     EXPECT_NE(viewer.balloon_text().find(fmt::format("CE90 {:.2f} m  LE90 {:.2f} m", fa.ce90, fa.le90)),
       std::string::npos)
       << viewer.balloon_text();
     click(b);
-    const Accuracy fb = accuracy(expected(to));
+    const Accuracy fb = accuracy(wanted(to));
     EXPECT_NE(viewer.balloon_text().find(fmt::format("CE90 {:.2f} m  LE90 {:.2f} m", fb.ce90, fb.le90)),
       std::string::npos)
       << viewer.balloon_text();
