@@ -7,6 +7,7 @@ add_library(tnav_core
   src/calibrate_geometry.cpp
   src/calibration.cpp
   src/geodesy.cpp
+  src/geoid.cpp
   src/grid.cpp
   src/inverse.cpp
   src/io/csv.cpp
@@ -24,12 +25,14 @@ add_library(tnav_core
   src/uncertainty.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
+# The geoid model (geoid.cpp) reads its grid through PROJ (Debian's libproj-dev, proj-data).
+find_package(PROJ CONFIG REQUIRED)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # foreach_target.h re-includes HWY_TARGET_INCLUDE ("batch_simd.cpp") from the include path.
 target_include_directories(tnav_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tnav_core
   PUBLIC Eigen3::Eigen
-  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt hwy::hwy)
+  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt hwy::hwy PROJ::proj)
 # batch_simd.cpp is compiled once per instruction set by Highway's foreach_target.h (target
 # attributes per pass, so the default build stays portable: no -march flag). It needs no
 # -ffast-math: Highway's Sin, Cos and Atan are accurate to 3 ulp with strict IEEE arithmetic.

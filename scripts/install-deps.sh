@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history
   libedit-dev
+  # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
+  libproj-dev proj-data
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)

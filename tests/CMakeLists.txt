@@ -8,6 +8,7 @@ add_executable(tnav_core_tests
   core/calibration_test.cpp
   core/csv_test.cpp
   core/geodesy_test.cpp
+  core/geoid_test.cpp
   core/grid_test.cpp
   core/inverse_test.cpp
   core/nmea_test.cpp
@@ -21,7 +22,9 @@ add_executable(tnav_core_tests
   core/uncertainty_test.cpp
 )
 # hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.
-target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core tnav::simulation GeographicLib::GeographicLib hwy::hwy GTest::gtest_main)
+# PROJ: geoid_test.cpp checks the geoid against PROJ's own transformation.
+find_package(PROJ CONFIG REQUIRED)
+target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core tnav::simulation GeographicLib::GeographicLib hwy::hwy PROJ::proj GTest::gtest_main)
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 find_package(SQLite3 REQUIRED)
