@@ -13,6 +13,7 @@ add_library(tnav_core
   src/io/csv.cpp
   src/io/nmea.cpp
   src/io/nmea_fields.cpp
+  src/io/nmea_framing.cpp
   src/pairs.cpp
   src/parse.cpp
   src/positioning.cpp

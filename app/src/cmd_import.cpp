@@ -29,6 +29,8 @@ struct ImportCmdOptions
   std::string observations;
   std::string references;
   std::string session;
+  std::string date;
+  bool refuse_dead_reckoning = false;
   bool allow_duplicates = false;
   bool json = false;
   ops::SensorOptions sensor;
@@ -40,12 +42,13 @@ struct Observations
   std::vector<ShotSigma> reported; ///< a device log's: the 1-sigma it reported for each shot
   ObservationFormat format = ObservationFormat::csv;
   std::size_t log_issues = 0; ///< bad lines and rejected shots of a device log
+  std::size_t log_unused = 0; ///< well-formed sentences of a device log that tnav does not read
 };
 
 /// An observation CSV or a device log (nmea.hpp), told apart by content. A CSV with a bad row is
 /// an error (nothing is imported); a log's bad lines and rejected shots are reported on stderr and
 /// the rest is imported.
-Observations read_observations(const std::string& path, Progress& progress)
+Observations read_observations(const std::string& path, const NmeaOptions& options, Progress& progress)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -59,14 +62,23 @@ Observations read_observations(const std::string& path, Progress& progress)
     out.sightings = read_observations_csv(in, path);
     return out;
   }
-  const NmeaLog log = read_nmea_log(in, path);
+  const NmeaLog log = read_nmea_log(in, path, options);
   progress.without_line([&] {
     for (const NmeaIssue& issue : log.issues)
     {
       std::cerr << "tnav: warning: " << issue.message << '\n';
     }
+    for (const std::string& note : log.notes)
+    {
+      std::cerr << "tnav: note: " << note << '\n';
+    }
+    for (const std::string& line : nmea_summary(log.counts, path))
+    {
+      std::cerr << "tnav: note: " << line << '\n';
+    }
   });
   out.log_issues = log.issues.size();
+  out.log_unused = log.counts.unknown;
   out.sightings = log.sightings();
   for (const NmeaShot& shot : log.shots)
   {
@@ -86,8 +98,14 @@ void run_import(const ImportCmdOptions& o)
   // Parse everything before touching the project: a bad row anywhere imports nothing.
   const std::optional<SensorModel> model =
     ops::given(o.sensor) ? std::optional<SensorModel>(ops::sensor_model_from(o.sensor)) : std::nullopt;
+  NmeaOptions nmea;
+  if (!o.date.empty())
+  {
+    nmea.date = parse_date(o.date, "--date");
+  }
+  nmea.refuse_dead_reckoning = o.refuse_dead_reckoning;
   Progress progress(fmt::format("import: reading {}", o.observations));
-  const Observations observations = read_observations(o.observations, progress);
+  const Observations observations = read_observations(o.observations, nmea, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
   const std::vector<ReferencePoint> references =
     o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
@@ -113,7 +131,8 @@ void run_import(const ImportCmdOptions& o)
     .row("targets", std::to_string(r.targets))
     .row("reference points", std::to_string(r.references))
     .row("format", observations.format == ObservationFormat::nmea
-                     ? fmt::format("device log ({} bad lines or rejected shots)", observations.log_issues)
+                     ? fmt::format("device log ({} bad lines or rejected shots, {} sentences not used)",
+                         observations.log_issues, observations.log_unused)
                      : std::string("CSV"))
     .print();
 }
@@ -134,6 +153,11 @@ void add_import(CLI::App& app)
     ->type_name("REF.csv");
   cmd->add_option("--session", opts->session, "Session to import into (created if new; default: OBS's file stem)")
     ->type_name("S");
+  cmd->add_option("--date", opts->date,
+       "A device log's UTC date (of its first day), for a log without RMC sentences")
+    ->type_name("YYYY-MM-DD");
+  cmd->add_flag("--refuse-dead-reckoning", opts->refuse_dead_reckoning,
+    "Refuse a device log's GGA fixes of quality 6 (dead reckoning) instead of using them with a note");
   cmd->add_flag("--allow-duplicates", opts->allow_duplicates,
     "Import observations identical to ones already in the session");
   cmd->add_flag("--json", opts->json,

@@ -14,11 +14,14 @@
 #include <tnav/simulation/nmea_simulation.hpp>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <iostream>
+#include <algorithm>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 namespace tnav::app
 {
@@ -33,9 +36,26 @@ struct Nmea2CsvOptions
   std::string attitude = "laser";
   double max_fix_age = NmeaOptions{}.max_fix_age;
   double max_attitude_age = NmeaOptions{}.max_attitude_age;
+  std::string date;
+  bool refuse_dead_reckoning = false;
   bool quiet = false;
   bool json = false;
 };
+
+/// The counts as one JSON object: the contract's keys first (docs/developer-guide.md), then the
+/// reader's other figures.
+nlohmann::ordered_json counts_json(const NmeaCounts& c)
+{
+  nlohmann::ordered_json types = nlohmann::ordered_json::object();
+  for (const auto& [type, n] : c.unknown_types)
+  {
+    types[type] = n;
+  }
+  return {{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
+    {"malformed", c.malformed}, {"unknown", c.unknown}, {"rejected", c.rejected}, {"noise", c.noise},
+    {"refused_fixes", c.refused_fixes}, {"dead_reckoning", c.dead_reckoning}, {"geoid_filled", c.geoid_filled},
+    {"unknown_types", types}};
+}
 
 void run_nmea2csv(const Nmea2CsvOptions& o)
 {
@@ -43,6 +63,11 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   options.attitude_source = o.attitude == "ins" ? AttitudeSource::ins : AttitudeSource::laser;
   options.max_fix_age = o.max_fix_age;
   options.max_attitude_age = o.max_attitude_age;
+  options.refuse_dead_reckoning = o.refuse_dead_reckoning;
+  if (!o.date.empty())
+  {
+    options.date = parse_date(o.date, "--date");
+  }
   const bool to_stdout = o.output == "-";
   // A file is written through a temporary file beside it, renamed into place at the end.
   std::vector<ops::KeptFile> keep;
@@ -58,6 +83,7 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   NmeaReader reader(o.log == "-" ? "<stdin>" : o.log, options);
   const auto convert = [&](std::ostream& out) {
     std::size_t reported = 0;
+    std::size_t noted = 0;
     const auto drain = [&](const std::vector<NmeaShot>& shots) {
       std::vector<Sighting> rows;
       for (const NmeaShot& s : shots)
@@ -83,13 +109,36 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
           std::cerr << "tnav: warning: " << reader.issues()[reported].message << '\n';
         }
       }
+      for (; noted < reader.notes().size(); ++noted)
+      {
+        if (!o.quiet)
+        {
+          std::cerr << "tnav: note: " << reader.notes()[noted] << '\n';
+        }
+      }
     };
-    std::string line;
-    while (std::getline(input.stream(), line))
+    // Bytes as they come (a live stream's lines at once), lines ending at LF, CR or CR LF.
+    std::streambuf& in = *input.stream().rdbuf();
+    std::vector<char> buffer(1 << 16);
+    while (in.sgetc() != std::char_traits<char>::eof())
     {
-      drain(reader.feed(line));
+      const std::streamsize n =
+        in.sgetn(buffer.data(), std::min<std::streamsize>(std::max<std::streamsize>(in.in_avail(), 1),
+                                  static_cast<std::streamsize>(buffer.size())));
+      if (n <= 0)
+      {
+        break;
+      }
+      drain(reader.feed_data(std::string_view(buffer.data(), static_cast<std::size_t>(n))));
     }
     drain(reader.finish());
+    if (!o.quiet)
+    {
+      for (const std::string& line : nmea_summary(reader.counts(), o.log == "-" ? "<stdin>" : o.log))
+      {
+        std::cerr << "tnav: note: " << line << '\n';
+      }
+    }
     if (reader.counts().shots == 0)
     {
       std::vector<Sighting> none;
@@ -108,8 +157,7 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   const NmeaCounts& c = reader.counts();
   if (o.json)
   {
-    ops::print_json({{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
-      {"malformed", c.malformed}, {"unknown", c.unknown}, {"rejected", c.rejected}});
+    ops::print_json(counts_json(c));
   }
   else if (!to_stdout)
   {
@@ -121,6 +169,10 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
       .row("malformed", std::to_string(c.malformed))
       .row("unknown sentences", std::to_string(c.unknown))
       .row("rejected shots", std::to_string(c.rejected))
+      .row("lines with noise", std::to_string(c.noise))
+      .row("GGA not used as fixes", std::to_string(c.refused_fixes))
+      .row("dead-reckoning fixes", std::to_string(c.dead_reckoning))
+      .row("separations from EGM96", std::to_string(c.geoid_filled))
       .print();
   }
 }
@@ -168,7 +220,7 @@ void add_nmea(CLI::App& app)
 {
   auto opts = std::make_shared<Nmea2CsvOptions>();
   CLI::App* cmd = app.add_subcommand("nmea2csv",
-    "Convert a device stream (NMEA 0183 GGA, RMC, GST, HDT, PASHR, TruPulse PLTIT,HV and PTNAV,TGT) to an "
+    "Convert a device stream (NMEA 0183 GGA, RMC, GST, HDT, THS, PASHR, TruPulse PLTIT,HV and PTNAV,TGT) to an "
     "observation CSV");
   cmd->add_option("LOG", opts->log, "The stream: a file, a FIFO, '-' for standard input, or a serial device")
     ->required();
@@ -187,7 +239,12 @@ void add_nmea(CLI::App& app)
        "Seconds from a shot to the nearest INS attitude it may use")
     ->type_name("S")
     ->check(CLI::Range(0.0, 3600.0));
-  cmd->add_flag("-q,--quiet", opts->quiet, "Do not print each bad line and rejected shot on stderr");
+  cmd->add_option("--date", opts->date,
+       "The UTC date of the log's first day, for a log without RMC sentences (an RMC's date wins once it comes)")
+    ->type_name("YYYY-MM-DD");
+  cmd->add_flag("--refuse-dead-reckoning", opts->refuse_dead_reckoning,
+    "Refuse GGA fixes of quality 6 (dead reckoning) instead of using them with a note");
+  cmd->add_flag("-q,--quiet", opts->quiet, "Do not print each bad line, rejected shot and note on stderr");
   cmd->add_flag("--json", opts->json, "Print the counts as one JSON object");
   cmd->callback([opts] { run_nmea2csv(*opts); });
 

@@ -53,9 +53,15 @@ class Nmea2Csv(unittest.TestCase):
         self.assertEqual(counts["shots"], len(rows))
         self.assertEqual(len(rows), len(truth))
         self.assertEqual(counts["rejected"], 1)
-        self.assertEqual(counts["bad_checksum"] + counts["malformed"] + counts["unknown"], 4)
-        # Every problem is on stderr with its line number.
-        self.assertEqual(proc.stderr.count("tnav: warning: "), 5, proc.stderr)
+        # The simulator's corrupt lines: a bad checksum, a cut sentence, a GSV (well-formed, not read) and noise.
+        self.assertEqual(counts["bad_checksum"], 2)
+        self.assertEqual(counts["malformed"], 0)
+        self.assertEqual(counts["unknown"], 1)
+        self.assertEqual(counts["unknown_types"], {"GSV": 1})
+        self.assertEqual(counts["noise"], 1)
+        # Every problem is on stderr with its line number; the unused and the noise once each, summed up.
+        self.assertEqual(proc.stderr.count("tnav: warning: "), 3, proc.stderr)
+        self.assertIn("survey.nmea: 1 GSV sentence not used", proc.stderr)
         self.assertRegex(proc.stderr, r"survey\.nmea:\d+: checksum")
         self.assertRegex(proc.stderr, r"survey\.nmea:\d+: shot of 'silo' rejected: no INS heading")
         for row, t in zip(rows, truth):
@@ -111,7 +117,8 @@ class Nmea2Csv(unittest.TestCase):
         proc = run("nmea2csv", path, "-o", out, "--json")
         counts = json.loads(proc.stdout)
         self.assertEqual(counts["shots"], 1)
-        self.assertIn("bad.nmea:1: ", proc.stderr)
+        self.assertIn("bad.nmea: 1 line held bytes outside any sentence (binary data or text), skipped; the first is "
+                      "line 1", proc.stderr)
         self.assertIn("bad.nmea:2: checksum '00' does not match", proc.stderr)
 
     def test_import_detects_a_log_by_content(self):
@@ -122,7 +129,7 @@ class Nmea2Csv(unittest.TestCase):
         proc = run("import", gpkg, renamed, "--references", os.path.join(self.dir, "references.csv"), "--json")
         result = json.loads(proc.stdout)
         self.assertEqual(result["observations"], 49)
-        self.assertEqual(proc.stderr.count("tnav: warning: "), 5, proc.stderr)
+        self.assertEqual(proc.stderr.count("tnav: warning: "), 3, proc.stderr)
         self.assertEqual(result["session"], "survey")
         self.assertIn("survey.txt:", proc.stderr)
         names = {t["name"] for t in json.loads(run("targets", gpkg, "--json").stdout)}

@@ -128,13 +128,25 @@ TEST(Nmea, BadAndUnknownLinesAreCountedNotFatal)
   const auto log = read(text);
   EXPECT_EQ(log.shots.size(), 1U);
   EXPECT_EQ(log.counts.bad_checksum, 2U);
+  // Well-formed but not read: counted by type, not issues of their lines.
   EXPECT_EQ(log.counts.unknown, 2U);
-  EXPECT_EQ(log.counts.malformed, 3U);
-  ASSERT_EQ(log.issues.size(), 7U);
+  EXPECT_EQ(log.counts.unknown_types.at("GSV"), 1U);
+  EXPECT_EQ(log.counts.unknown_types.at("PLTIT,HT"), 1U);
+  EXPECT_EQ(log.counts.malformed, 2U);
+  // "garbage" is no sentence at all: noise, not a malformed sentence.
+  EXPECT_EQ(log.counts.noise, 1U);
+  EXPECT_EQ(log.counts.first_noise_line, 11U);
+  ASSERT_EQ(log.issues.size(), 4U);
   EXPECT_EQ(log.issues[0].line, 5U);
   EXPECT_NE(log.issues[0].message.find("log.nmea:5: checksum"), std::string::npos) << log.issues[0].message;
-  EXPECT_NE(log.issues[3].message.find("'1000' is not a time of day"), std::string::npos) << log.issues[3].message;
-  EXPECT_NE(log.issues[4].message.find("expected F, Y or M"), std::string::npos) << log.issues[4].message;
+  EXPECT_NE(log.issues[1].message.find("log.nmea:6: '$GPGGA,100000.50,4500.0000000,N' has no checksum"), std::string::npos)
+    << log.issues[1].message;
+  EXPECT_NE(log.issues[2].message.find("'1000' is not a time of day"), std::string::npos) << log.issues[2].message;
+  EXPECT_NE(log.issues[3].message.find("expected F, Y or M"), std::string::npos) << log.issues[3].message;
+  const auto summary = tnav::nmea_summary(log.counts, "log.nmea");
+  ASSERT_EQ(summary.size(), 3U);
+  EXPECT_EQ(summary[0].rfind("log.nmea: 1 GSV sentence not used", 0), 0U) << summary[0];
+  EXPECT_NE(summary[2].find("the first is line 11"), std::string::npos) << summary[2];
 }
 
 TEST(Nmea, StaleFixOrAttitudeRejectsTheShotWithTheReason)
@@ -156,7 +168,7 @@ TEST(Nmea, StaleFixOrAttitudeRejectsTheShotWithTheReason)
                                  nmea_sentence("PLTIT,HV,,M,,D,1.00,D,100.00,M") + "\n";
   const auto log2 = read(no_heading);
   ASSERT_EQ(log2.counts.rejected, 1U);
-  EXPECT_NE(log2.issues[0].message.find("no INS heading (PASHR or HDT) in the stream yet"), std::string::npos)
+  EXPECT_NE(log2.issues[0].message.find("no INS heading (PASHR, HDT or THS) in the stream yet"), std::string::npos)
     << log2.issues[0].message;
 
   // No RMC: no date.
@@ -233,7 +245,8 @@ TEST(NmeaSimulation, ReadsBackAgainstTruth)
     expected_shots += s.rejected ? 0 : 1;
   }
   ASSERT_EQ(log.shots.size(), expected_shots);
-  EXPECT_EQ(log.counts.bad_checksum + log.counts.malformed + log.counts.unknown, sim.corrupt_lines);
+  // The simulator's corrupt lines: a bad checksum, a cut line, a GSV and a line of noise.
+  EXPECT_EQ(log.counts.bad_checksum + log.counts.malformed + log.counts.unknown + log.counts.noise, sim.corrupt_lines);
   EXPECT_EQ(log.counts.rejected, sim.shots.size() - expected_shots);
   std::size_t i = 0;
   for (const auto& truth : sim.shots)

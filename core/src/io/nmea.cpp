@@ -1,11 +1,15 @@
 // The NMEA reader (tnav/core/io/nmea.hpp): the stream's clock and samples, the sentences it reads,
-// the shots it settles, and the whole-stream helpers. The syntax of the fields is in nmea_fields.cpp.
+// the shots it settles, and the whole-stream helpers. The syntax of the fields is in
+// nmea_fields.cpp, the framing of sentences in a line in nmea_framing.cpp.
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/io/nmea.hpp>
 #include <tnav/core/positioning.hpp>
 
 #include "nmea_fields.hpp"
+#include "nmea_framing.hpp"
+
+#include <tnav/core/geoid.hpp>
 
 #include <GeographicLib/Math.hpp>
 #include <fmt/format.h>
@@ -34,6 +38,17 @@ struct FixSample
 {
   double t;
   Geodetic position;
+  int quality = 1;
+  double separation = 0;
+  bool from_geoid = false;
+};
+
+/// A GGA that was read but not used as a fix, and why (for the reason of a rejected shot).
+struct RefusedFix
+{
+  double t;
+  std::size_t line;
+  std::string reason;
 };
 
 struct SigmaSample
@@ -82,7 +97,8 @@ TiltSample lerp(const TiltSample& a, const TiltSample& b, double f)
 
 FixSample lerp(const FixSample& a, const FixSample& b, double f)
 {
-  return {0, lerp(a.position, b.position, f)};
+  const FixSample& nearer = f <= 0.5 ? a : b;
+  return {0, lerp(a.position, b.position, f), nearer.quality, nearer.separation, nearer.from_geoid};
 }
 
 /// The sample at `t`: interpolated between two at most `gap` apart, or the nearest within `age`;
@@ -188,12 +204,15 @@ struct NmeaReader::Impl
   NmeaOptions options;
   NmeaCounts counts;
   std::vector<NmeaIssue> issues;
+  std::vector<std::string> notes;
 
   double clock = kNaN; ///< seconds since the first day of the stream, 00:00 UTC
   int day = 0;         ///< days since the stream's first day
-  std::optional<double> epoch; ///< seconds since 1970 of the stream's first day, from RMC
+  std::optional<double> epoch; ///< seconds since 1970 of the stream's first day, from RMC or the date given
+  bool epoch_given = false;    ///< the epoch is the date given, no RMC's yet
 
   std::deque<FixSample> fixes;
+  std::deque<RefusedFix> refused;
   std::deque<SigmaSample> position_sigmas;
   std::deque<HeadingSample> headings;
   std::deque<TiltSample> tilts;
@@ -205,6 +224,22 @@ struct NmeaReader::Impl
   std::size_t numbered = 0;
 
   std::size_t line = 0;
+  std::string partial;    ///< feed_data: the start of a line whose end has not come
+  bool after_cr = false;  ///< feed_data: the last byte was a CR (a LF next ends no line)
+  bool noted_geoid = false;
+  bool noted_dead_reckoning = false;
+  bool noted_date = false;
+
+  void set_date(std::chrono::year_month_day date)
+  {
+    epoch = static_cast<double>(std::chrono::sys_days{date}.time_since_epoch().count()) * 86400.0;
+    epoch_given = true;
+  }
+
+  void note(const std::string& text)
+  {
+    notes.push_back(fmt::format("{}:{}: {}", source, line, text));
+  }
 
   void issue(NmeaIssueKind k, std::size_t at, const std::string& message)
   {
@@ -218,7 +253,8 @@ struct NmeaReader::Impl
       break;
     case NmeaIssueKind::unknown:
       ++counts.unknown;
-      break;
+      ++counts.unknown_types[message];
+      return; // counted by type, not an issue of its line
     case NmeaIssueKind::rejected:
       ++counts.rejected;
       break;
@@ -279,6 +315,26 @@ struct NmeaReader::Impl
     return out;
   }
 
+  /// Why no fix near `t` was usable, when a GGA near it was refused; empty otherwise.
+  [[nodiscard]] std::string refused_near(double t) const
+  {
+    const RefusedFix* best = nullptr;
+    const double window = std::max(options.max_fix_gap, options.max_fix_age);
+    for (const RefusedFix& r : refused)
+    {
+      if (std::abs(r.t - t) <= window && (best == nullptr || std::abs(r.t - t) < std::abs(best->t - t)))
+      {
+        best = &r;
+      }
+    }
+    if (best == nullptr)
+    {
+      return {};
+    }
+    return fmt::format("no usable GNSS fix near the shot: the GGA at line {} ({:.2f} s from it) was refused: {}",
+      best->line, std::abs(best->t - t), best->reason);
+  }
+
   std::optional<NmeaShot> resolve(const PendingShot& s)
   {
     const auto reject = [&](const std::string& why) {
@@ -287,13 +343,15 @@ struct NmeaReader::Impl
     };
     if (!epoch)
     {
-      return reject("no date yet (the date comes from an RMC sentence)");
+      return reject("no date yet (the date comes from an RMC sentence with status A; for a log without RMC give "
+                    "its date with --date YYYY-MM-DD)");
     }
     std::string why;
     const auto fix = sample_at(fixes, s.t, options.max_fix_gap, options.max_fix_age, "GNSS fix (GGA)", why);
     if (!fix)
     {
-      return reject(why);
+      const std::string refusal = refused_near(s.t);
+      return reject(refusal.empty() ? why : refusal);
     }
     Attitude attitude;
     attitude.heading = s.azimuth;
@@ -301,7 +359,7 @@ struct NmeaReader::Impl
     if (needs_ins_heading(s))
     {
       const auto h = sample_at(headings, s.t, options.max_attitude_gap, options.max_attitude_age,
-        "INS heading (PASHR or HDT)", why);
+        "INS heading (PASHR, HDT or THS)", why);
       if (!h)
       {
         return reject(why);
@@ -330,6 +388,9 @@ struct NmeaReader::Impl
     shot.sighting.kind = s.kind;
     shot.sighting.name = s.name;
     shot.sighting.line = s.line;
+    shot.fix_quality = fix->quality;
+    shot.geoid_separation = fix->separation;
+    shot.separation_from_geoid = fix->from_geoid;
     try
     {
       validate(shot.sighting.observation);
@@ -359,7 +420,64 @@ struct NmeaReader::Impl
     return shot;
   }
 
+  /// One line, split at the CRs it may hold (a CR-only stream read by lines ending at LF).
   std::vector<NmeaShot> feed(std::string_view raw)
+  {
+    std::vector<NmeaShot> out;
+    std::size_t start = 0;
+    while (true)
+    {
+      const std::size_t cr = raw.find('\r', start);
+      append(out, physical(raw.substr(start, cr == std::string_view::npos ? cr : cr - start)));
+      if (cr == std::string_view::npos || cr + 1 == raw.size())
+      {
+        break; // the end, or a CR LF's CR
+      }
+      start = cr + 1;
+    }
+    return out;
+  }
+
+  std::vector<NmeaShot> feed_data(std::string_view bytes)
+  {
+    std::vector<NmeaShot> out;
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < bytes.size(); ++i)
+    {
+      const char c = bytes[i];
+      if (c != '\n' && c != '\r')
+      {
+        continue;
+      }
+      if (c == '\n' && after_cr && i == start && partial.empty())
+      {
+        after_cr = false; // the LF of a CR LF
+        start = i + 1;
+        continue;
+      }
+      partial.append(bytes.substr(start, i - start));
+      append(out, physical(partial));
+      partial.clear();
+      after_cr = c == '\r';
+      start = i + 1;
+    }
+    if (start < bytes.size())
+    {
+      partial.append(bytes.substr(start));
+      after_cr = false;
+    }
+    return out;
+  }
+
+  static void append(std::vector<NmeaShot>& out, std::vector<NmeaShot> more)
+  {
+    for (NmeaShot& s : more)
+    {
+      out.push_back(std::move(s));
+    }
+  }
+
+  std::vector<NmeaShot> physical(std::string_view raw)
   {
     ++line;
     ++counts.lines;
@@ -372,48 +490,69 @@ struct NmeaReader::Impl
     {
       return {};
     }
-    try
+    const Framing framing = frame_line(text);
+    if (framing.noise)
     {
-      sentence(text);
-      ++counts.sentences;
+      ++counts.noise;
+      if (counts.first_noise_line == 0)
+      {
+        counts.first_noise_line = line;
+      }
     }
-    catch (const FieldError& e)
+    for (const Piece& piece : framing.pieces)
     {
-      issue(e.kind, line, e.message);
+      try
+      {
+        check(piece);
+        if (sentence(piece))
+        {
+          ++counts.sentences;
+        }
+      }
+      catch (const FieldError& e)
+      {
+        issue(e.kind, line, e.message);
+      }
     }
     return settle(false);
   }
 
-  void sentence(std::string_view text)
+  static void check(const Piece& piece)
   {
-    if (text.front() != '$')
+    switch (piece.kind)
     {
-      fail(fmt::format("{} is not an NMEA sentence (expected $...*HH)", quote(text)));
-    }
-    const std::size_t star = text.rfind('*');
-    if (star == std::string_view::npos)
-    {
-      fail(fmt::format("{} has no checksum (expected *HH at the end)", quote(text)), NmeaIssueKind::bad_checksum);
-    }
-    const std::string_view body = text.substr(1, star - 1);
-    const std::string_view given = text.substr(star + 1);
-    unsigned value = 0;
-    const auto [ptr, ec] = std::from_chars(given.data(), given.data() + given.size(), value, 16);
-    if (given.size() != 2 || ec != std::errc{} || ptr != given.data() + given.size())
-    {
-      fail(fmt::format("checksum {} is not two hexadecimal digits", quote(given)), NmeaIssueKind::bad_checksum);
-    }
-    if (value != nmea_checksum(body))
-    {
-      fail(fmt::format("checksum {} does not match the sentence (computed {:02X})", quote(given), nmea_checksum(body)),
+    case Piece::Kind::sentence:
+      return;
+    case Piece::Kind::no_checksum:
+      fail(fmt::format("{} has no checksum (expected *HH at the end)", quote(piece.text)), NmeaIssueKind::bad_checksum);
+    case Piece::Kind::bad_digits:
+      fail(fmt::format("checksum {} is not two hexadecimal digits", quote(piece.given)), NmeaIssueKind::bad_checksum);
+    case Piece::Kind::mismatch:
+      fail(fmt::format("checksum {} does not match the sentence (computed {:02X})", quote(piece.given), piece.computed),
         NmeaIssueKind::bad_checksum);
     }
-    std::vector<std::string_view> f = split(body);
+  }
+
+  /// Reads one sentence with a good checksum: true if it is one tnav reads, false if it is
+  /// counted as unknown; a FieldError if it breaks its format.
+  bool sentence(const Piece& piece)
+  {
+    std::vector<std::string_view> f = split(piece.body);
     const std::string_view address = f[0];
+    const auto unknown = [&](std::string type) {
+      ++counts.unknown;
+      ++counts.unknown_types[std::move(type)];
+      return false;
+    };
+    if (piece.lead == '!')
+    {
+      return unknown(std::string(address)); // AIS and other encapsulated data
+    }
     const bool talker = address.size() == 5 && std::all_of(address.begin(), address.end(), [](char c) {
       return c >= 'A' && c <= 'Z';
     }) && address[0] != 'P';
     const std::string_view type = talker ? address.substr(2) : address;
+    const auto letter = [&](std::size_t i) { return f.size() > i && !f[i].empty() && f[i][0] >= 'A' && f[i][0] <= 'Z'; };
     if (type == "GGA")
     {
       gga(f);
@@ -430,23 +569,39 @@ struct NmeaReader::Impl
     {
       hdt(f);
     }
+    else if (type == "THS")
+    {
+      ths(f);
+    }
     else if (address == "PASHR")
     {
+      if (letter(1))
+      {
+        return unknown(fmt::format("PASHR,{}", f[1])); // Ashtech's own messages: POS, XMG, LTN, ATT...
+      }
       pashr(f);
     }
     else if (address == "PLTIT")
     {
+      if (f.size() < 2 || f[1] != "HV")
+      {
+        return unknown(fmt::format("PLTIT,{}", f.size() < 2 ? "" : f[1]));
+      }
       pltit(f);
     }
     else if (address == "PTNAV")
     {
+      if (f.size() < 2 || f[1] != "TGT")
+      {
+        return unknown(fmt::format("PTNAV,{}", f.size() < 2 ? "" : f[1]));
+      }
       ptnav(f);
     }
     else
     {
-      fail(fmt::format("{} is not a sentence tnav reads (GGA, RMC, GST, HDT, PASHR, PLTIT, PTNAV)", quote(address)),
-        NmeaIssueKind::unknown);
+      return unknown(std::string(type));
     }
+    return true;
   }
 
   static void need(const std::vector<std::string_view>& f, std::size_t count, std::string_view sentence)
@@ -457,37 +612,104 @@ struct NmeaReader::Impl
     }
   }
 
+  void refuse_fix(double t, std::string reason)
+  {
+    ++counts.refused_fixes;
+    refused.push_back({t, line, std::move(reason)});
+    while (refused.size() > 2 && refused.front().t < clock - kKeepSeconds)
+    {
+      refused.pop_front();
+    }
+  }
+
   void gga(const std::vector<std::string_view>& f)
   {
     need(f, 13, "GGA");
-    const double tod = time_of_day(f[1], "GGA");
-    const double quality = required_number(f[6], "GGA", "fix quality");
+    const std::string_view q = f[6];
+    if (q.size() != 1 || q[0] < '0' || q[0] > '9')
+    {
+      fail(fmt::format("GGA fix quality: {} (expected a digit, 0 to 8)", quote(q)));
+    }
+    const int quality = q[0] - '0';
     if (quality == 0)
     {
-      stream_time(tod);
-      return; // no fix: nothing to position from, and nothing wrong with the sentence
+      // No fix: nothing to position from, and nothing wrong with the sentence (its time may be empty).
+      if (!f[1].empty())
+      {
+        refuse_fix(stream_time(time_of_day(f[1], "GGA")), "fix quality 0 (the receiver had no fix)");
+      }
+      return;
     }
+    const double tod = time_of_day(f[1], "GGA");
     const double lat = angle_dm(f[2], f[3], "GGA", true);
     const double lon = angle_dm(f[4], f[5], "GGA", false);
     const double altitude = required_number(f[9], "GGA", "altitude");
-    if (f[10] != "M" || (!f[11].empty() && f[12] != "M"))
+    if (!f[10].empty() && f[10] != "M")
     {
-      fail("GGA altitude and geoid separation units: expected M");
+      fail(fmt::format("GGA altitude unit: {} (expected M, or empty for metres)", quote(f[10])));
     }
-    const double separation = number(f[11], "GGA", "geoid separation");
-    if (std::isnan(separation))
+    double separation = number(f[11], "GGA", "geoid separation");
+    if (!std::isnan(separation) && !f[12].empty() && f[12] != "M")
     {
-      fail("GGA geoid separation: empty (expected metres; the ellipsoidal height is altitude + separation)");
+      fail(fmt::format("GGA geoid separation unit: {} (expected M, or empty for metres)", quote(f[12])));
     }
     const double t = stream_time(tod);
-    insert_sorted(fixes, FixSample{t, Geodetic{lat, lon, altitude + separation}}, clock);
+    switch (quality)
+    {
+    case 7:
+      return refuse_fix(t, "fix quality 7 (manual input): not a measured position");
+    case 8:
+      return refuse_fix(t, "fix quality 8 (simulator): not a measured position");
+    case 6:
+      if (options.refuse_dead_reckoning)
+      {
+        return refuse_fix(t, "fix quality 6 (dead reckoning), refused as asked");
+      }
+      break;
+    default:
+      break;
+    }
+    const bool from_geoid = std::isnan(separation);
+    if (from_geoid)
+    {
+      if (!options.fill_geoid)
+      {
+        return refuse_fix(t, "its geoid separation is empty (the ellipsoidal height is altitude + separation; "
+                             "filling it from the geoid model is off)");
+      }
+      try
+      {
+        const Geoid& geoid = Geoid::egm96();
+        separation = geoid.separation(lat, lon);
+        if (!noted_geoid)
+        {
+          noted_geoid = true;
+          note(fmt::format("GGA geoid separation empty: the altitude is taken as above mean sea level and the "
+                           "separation of {} added ({:.3f} m here), for every such GGA of the stream",
+            geoid.name(), separation));
+        }
+      }
+      catch (const Error& e)
+      {
+        return refuse_fix(t, fmt::format("its geoid separation is empty and the geoid model is unavailable: {}", e.what()));
+      }
+      ++counts.geoid_filled;
+    }
+    if (quality == 6)
+    {
+      ++counts.dead_reckoning;
+      if (!noted_dead_reckoning)
+      {
+        noted_dead_reckoning = true;
+        note("GGA fix quality 6 (dead reckoning) used as survey fixes (counted as dead_reckoning; "
+             "--refuse-dead-reckoning refuses them)");
+      }
+    }
+    insert_sorted(fixes, FixSample{t, Geodetic{lat, lon, altitude + separation}, quality, separation, from_geoid}, clock);
   }
 
-  void rmc(const std::vector<std::string_view>& f)
+  std::chrono::year_month_day rmc_date(std::string_view date) const
   {
-    need(f, 10, "RMC");
-    const double tod = time_of_day(f[1], "RMC");
-    const std::string_view date = f[9];
     const auto digit = [&](std::size_t i) { return date[i] >= '0' && date[i] <= '9' ? date[i] - '0' : -100; };
     std::chrono::year_month_day ymd{};
     if (date.size() == 6)
@@ -501,27 +723,69 @@ struct NmeaReader::Impl
     {
       fail(fmt::format("RMC date: {} (expected ddmmyy)", quote(date)));
     }
-    if (f[2] != "A" && f[2] != "V")
+    return ymd;
+  }
+
+  void rmc(const std::vector<std::string_view>& f)
+  {
+    need(f, 10, "RMC");
+    const std::string_view status = f[2];
+    if (status != "A" && status != "V")
     {
-      fail(fmt::format("RMC status: {} (expected A or V)", quote(f[2])));
+      fail(fmt::format("RMC status: {} (expected A or V)", quote(status)));
     }
+    // NMEA 2.3 and later: the mode after the magnetic variation; N is "data not valid".
+    const bool void_fix = status == "V" || (f.size() > 12 && f[12] == "N");
+    if (void_fix)
+    {
+      // A void RMC says the receiver has no fix yet: its time and date may be empty.
+      if (!f[9].empty())
+      {
+        (void)rmc_date(f[9]);
+      }
+      if (!f[1].empty())
+      {
+        stream_time(time_of_day(f[1], "RMC"));
+      }
+      return;
+    }
+    const double tod = time_of_day(f[1], "RMC");
+    const std::chrono::year_month_day ymd = rmc_date(f[9]);
     const double t = stream_time(tod);
-    if (f[2] == "A")
+    const double days = static_cast<double>(std::chrono::sys_days{ymd}.time_since_epoch().count());
+    const double from_rmc = days * 86400.0 + tod - t;
+    if (epoch_given && !noted_date && std::abs(from_rmc - *epoch) > 1)
     {
-      const double days = static_cast<double>(std::chrono::sys_days{ymd}.time_since_epoch().count());
-      epoch = days * 86400.0 + tod - t;
+      noted_date = true;
+      note(fmt::format("the RMC's date {:04}-{:02}-{:02} is not the date given: the RMC's is used from here",
+        static_cast<int>(ymd.year()), static_cast<unsigned>(ymd.month()), static_cast<unsigned>(ymd.day())));
     }
+    epoch = from_rmc;
+    epoch_given = false;
   }
 
   void gst(const std::vector<std::string_view>& f)
   {
     need(f, 9, "GST");
+    if (f[1].empty())
+    {
+      return; // no time: nothing to attach the figures to (receivers send this before a fix)
+    }
     const double tod = time_of_day(f[1], "GST");
     const double lat = sigma_field(f[6], "GST", "latitude 1-sigma");
     const double lon = sigma_field(f[7], "GST", "longitude 1-sigma");
     const double alt = sigma_field(f[8], "GST", "altitude 1-sigma");
     const double t = stream_time(tod);
     insert_sorted(position_sigmas, SigmaSample{t, lon, lat, alt}, clock);
+  }
+
+  void heading_sample(double h, std::string_view sentence)
+  {
+    if (std::isnan(clock))
+    {
+      fail(fmt::format("{} before any time-stamped sentence: its time is unknown", sentence));
+    }
+    insert_sorted(headings, HeadingSample{clock, h}, clock);
   }
 
   void hdt(const std::vector<std::string_view>& f)
@@ -536,11 +800,23 @@ struct NmeaReader::Impl
     {
       fail(fmt::format("HDT heading reference: {} (expected T, true)", quote(f[2])));
     }
-    if (std::isnan(clock))
+    heading_sample(h, "HDT");
+  }
+
+  void ths(const std::vector<std::string_view>& f)
+  {
+    need(f, 3, "THS");
+    const double h = heading_field(f[1], "THS", "heading");
+    const std::string_view mode = f[2];
+    if (mode != "A" && mode != "E" && mode != "M" && mode != "S" && mode != "V")
     {
-      fail("HDT before any time-stamped sentence: its time is unknown");
+      fail(fmt::format("THS mode: {} (expected A, E, M, S or V)", quote(mode)));
     }
-    insert_sorted(headings, HeadingSample{clock, h}, clock);
+    if (std::isnan(h) || mode == "V" || mode == "M" || mode == "S")
+    {
+      return; // not valid, or not measured (manual input, simulator): nothing to use
+    }
+    heading_sample(h, "THS");
   }
 
   void pashr(const std::vector<std::string_view>& f)
@@ -578,11 +854,6 @@ struct NmeaReader::Impl
 
   void pltit(std::vector<std::string_view> f)
   {
-    if (f.size() < 2 || f[1] != "HV")
-    {
-      fail(fmt::format("PLTIT,{} is not a message tnav reads (expected PLTIT,HV)", f.size() < 2 ? "" : f[1]),
-        NmeaIssueKind::unknown);
-    }
     if (f.size() == 11 && f[10].empty())
     {
       f.pop_back(); // the TruPulse 360 puts a comma before the checksum
@@ -631,11 +902,6 @@ struct NmeaReader::Impl
 
   void ptnav(const std::vector<std::string_view>& f)
   {
-    if (f.size() < 2 || f[1] != "TGT")
-    {
-      fail(fmt::format("PTNAV,{} is not a message tnav reads (expected PTNAV,TGT)", f.size() < 2 ? "" : f[1]),
-        NmeaIssueKind::unknown);
-    }
     need(f, 3, "PTNAV,TGT");
     if (f.size() > 4)
     {
@@ -669,6 +935,10 @@ NmeaReader::NmeaReader(std::string source, NmeaOptions options) : impl_(std::mak
 {
   impl_->source = std::move(source);
   impl_->options = std::move(options);
+  if (impl_->options.date)
+  {
+    impl_->set_date(*impl_->options.date);
+  }
 }
 
 NmeaReader::~NmeaReader() = default;
@@ -680,9 +950,27 @@ std::vector<NmeaShot> NmeaReader::feed(std::string_view line)
   return impl_->feed(line);
 }
 
+std::vector<NmeaShot> NmeaReader::feed_data(std::string_view bytes)
+{
+  return impl_->feed_data(bytes);
+}
+
 std::vector<NmeaShot> NmeaReader::finish()
 {
-  return impl_->settle(true);
+  std::vector<NmeaShot> out;
+  if (!impl_->partial.empty())
+  {
+    const std::string last = std::move(impl_->partial);
+    impl_->partial.clear();
+    out = impl_->physical(last);
+  }
+  Impl::append(out, impl_->settle(true));
+  return out;
+}
+
+void NmeaReader::set_date(std::chrono::year_month_day date)
+{
+  impl_->set_date(date);
 }
 
 const NmeaCounts& NmeaReader::counts() const noexcept
@@ -693,6 +981,67 @@ const NmeaCounts& NmeaReader::counts() const noexcept
 const std::vector<NmeaIssue>& NmeaReader::issues() const noexcept
 {
   return impl_->issues;
+}
+
+const std::vector<std::string>& NmeaReader::notes() const noexcept
+{
+  return impl_->notes;
+}
+
+std::vector<std::string> nmea_summary(const NmeaCounts& counts, std::string_view source)
+{
+  std::vector<std::string> out;
+  for (const auto& [type, n] : counts.unknown_types)
+  {
+    out.push_back(fmt::format("{}: {} {} sentence{} not used (well-formed; tnav reads GGA, RMC, GST, HDT, THS, "
+                              "PASHR, PLTIT,HV, PTNAV,TGT)",
+      source, n, type, n == 1 ? "" : "s"));
+  }
+  if (counts.noise > 0)
+  {
+    out.push_back(fmt::format("{}: {} line{} held bytes outside any sentence (binary data or text), skipped; the "
+                              "first is line {}",
+      source, counts.noise, counts.noise == 1 ? "" : "s", counts.first_noise_line));
+  }
+  if (counts.refused_fixes > 0)
+  {
+    out.push_back(fmt::format("{}: {} GGA not used as fixes (quality 0 no fix, 7 manual, 8 simulator, 6 dead "
+                              "reckoning if refused, or an empty separation without the geoid model)",
+      source, counts.refused_fixes));
+  }
+  return out;
+}
+
+std::chrono::year_month_day parse_date(std::string_view text, std::string_view what)
+{
+  const auto digits = [&](std::size_t from, std::size_t n) {
+    int v = 0;
+    for (std::size_t i = from; i < from + n; ++i)
+    {
+      if (text[i] < '0' || text[i] > '9')
+      {
+        return -1;
+      }
+      v = v * 10 + (text[i] - '0');
+    }
+    return v;
+  };
+  if (text.size() == 10 && text[4] == '-' && text[7] == '-')
+  {
+    const int y = digits(0, 4);
+    const int m = digits(5, 2);
+    const int d = digits(8, 2);
+    if (y >= 0 && m >= 0 && d >= 0)
+    {
+      const std::chrono::year_month_day ymd{
+        std::chrono::year{y}, std::chrono::month{static_cast<unsigned>(m)}, std::chrono::day{static_cast<unsigned>(d)}};
+      if (ymd.ok())
+      {
+        return ymd;
+      }
+    }
+  }
+  throw ParseError(fmt::format("{}: {} is not a date (expected YYYY-MM-DD, e.g. 2026-12-14)", what, quote(text)));
 }
 
 std::vector<Sighting> NmeaLog::sightings() const
@@ -710,10 +1059,16 @@ NmeaLog read_nmea_log(std::istream& in, std::string_view source, const NmeaOptio
 {
   NmeaReader reader{std::string(source), options};
   NmeaLog log;
-  std::string line;
-  while (std::getline(in, line))
+  std::vector<char> buffer(1 << 16);
+  while (in)
   {
-    for (NmeaShot& s : reader.feed(line))
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n == 0)
+    {
+      break;
+    }
+    for (NmeaShot& s : reader.feed_data(std::string_view(buffer.data(), n)))
     {
       log.shots.push_back(std::move(s));
     }
@@ -723,6 +1078,7 @@ NmeaLog read_nmea_log(std::istream& in, std::string_view source, const NmeaOptio
     log.shots.push_back(std::move(s));
   }
   log.issues = reader.issues();
+  log.notes = reader.notes();
   log.counts = reader.counts();
   return log;
 }
@@ -739,28 +1095,56 @@ NmeaLog read_nmea_log(const std::filesystem::path& file, const NmeaOptions& opti
 
 ObservationFormat detect_observation_format(std::istream& in)
 {
+  constexpr std::size_t kLook = 64 * 1024;
   const auto start = in.tellg();
-  ObservationFormat format = ObservationFormat::csv;
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line))
-  {
-    std::string_view s = trim(line);
-    if (first && s.starts_with("\xEF\xBB\xBF"))
-    {
-      s.remove_prefix(3);
-    }
-    first = false;
-    if (s.empty() || s.front() == '#')
-    {
-      continue;
-    }
-    format = s.front() == '$' ? ObservationFormat::nmea : ObservationFormat::csv;
-    break;
-  }
+  std::string head(kLook, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
   in.clear();
   in.seekg(start);
-  return format;
+  std::string_view rest = head;
+  if (rest.starts_with("\xEF\xBB\xBF"))
+  {
+    rest.remove_prefix(3);
+  }
+  // The first non-empty, non-comment line.
+  while (!rest.empty())
+  {
+    const std::size_t end = rest.find_first_of("\r\n");
+    const std::string_view line = trim(rest.substr(0, end));
+    if (!line.empty() && line.front() != '#')
+    {
+      if (line.front() == '$' || line.front() == '!')
+      {
+        return ObservationFormat::nmea;
+      }
+      break;
+    }
+    if (end == std::string_view::npos)
+    {
+      break;
+    }
+    rest.remove_prefix(end + 1);
+  }
+  // Anywhere in the first bytes: a sentence whose checksum holds, which a CSV never has.
+  std::string_view all = head;
+  while (!all.empty())
+  {
+    const std::size_t end = all.find_first_of("\r\n");
+    for (const Piece& piece : frame_line(all.substr(0, end)).pieces)
+    {
+      if (piece.kind == Piece::Kind::sentence)
+      {
+        return ObservationFormat::nmea;
+      }
+    }
+    if (end == std::string_view::npos)
+    {
+      break;
+    }
+    all.remove_prefix(end + 1);
+  }
+  return ObservationFormat::csv;
 }
 
 } // namespace tnav
