@@ -24,7 +24,9 @@ add_executable(tnav_core_tests
 # hwy: batch_test.cpp forces the SIMD kernel onto each instruction set Highway compiled.
 # PROJ: geoid_test.cpp checks the geoid against PROJ's own transformation.
 find_package(PROJ CONFIG REQUIRED)
-target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core tnav::simulation GeographicLib::GeographicLib hwy::hwy PROJ::proj GTest::gtest_main)
+target_link_libraries(tnav_core_tests PRIVATE tnav::options tnav::core tnav::simulation GeographicLib::GeographicLib hwy::hwy PROJ::proj nlohmann_json::nlohmann_json GTest::gtest_main)
+# The device-log corpus (tests/data/nmea, written by its make_corpus.py) that nmea_test.cpp reads.
+target_compile_definitions(tnav_core_tests PRIVATE TNAV_NMEA_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/data/nmea")
 gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 find_package(SQLite3 REQUIRED)

@@ -8,8 +8,14 @@
 #include <tnav/simulation/nmea_simulation.hpp>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace
 {
@@ -284,6 +290,188 @@ TEST(NmeaSimulation, CsvRoundTrip)
     EXPECT_NEAR(back[i].observation.attitude.heading, sightings[i].observation.attitude.heading, 1e-6);
     EXPECT_NEAR(back[i].observation.range, sightings[i].observation.range, 1e-4);
   }
+}
+
+} // namespace
+
+namespace
+{
+
+/// The lines of a file as the corpus writes them: ending at LF, CR or CR LF (split here, not by
+/// the reader).
+std::vector<std::string> split_lines(const std::string& bytes)
+{
+  std::vector<std::string> lines;
+  std::string current;
+  bool open = false;
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+  {
+    const char c = bytes[i];
+    if (c == '\r' || c == '\n')
+    {
+      lines.push_back(current);
+      current.clear();
+      open = false;
+      if (c == '\r' && i + 1 < bytes.size() && bytes[i + 1] == '\n')
+      {
+        ++i;
+      }
+      continue;
+    }
+    current += c;
+    open = true;
+  }
+  if (open)
+  {
+    lines.push_back(current);
+  }
+  return lines;
+}
+
+std::string slurp(const std::filesystem::path& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+tnav::NmeaOptions corpus_options(const nlohmann::json& o)
+{
+  tnav::NmeaOptions options;
+  if (o.contains("attitude") && o["attitude"] == "ins")
+  {
+    options.attitude_source = tnav::AttitudeSource::ins;
+  }
+  if (o.contains("date"))
+  {
+    options.date = tnav::parse_date(o["date"].get<std::string>(), "date");
+  }
+  options.refuse_dead_reckoning = o.value("refuse_dead_reckoning", false);
+  return options;
+}
+
+/// The kinds a line holds, in the corpus's order (tests/data/nmea/make_corpus.py).
+std::string verdict(const tnav::NmeaCounts& before, const tnav::NmeaCounts& after, std::size_t rejected)
+{
+  const std::pair<const char*, std::size_t> kinds[] = {{"noise", after.noise - before.noise},
+    {"ok", after.sentences - before.sentences}, {"unknown", after.unknown - before.unknown},
+    {"checksum", after.bad_checksum - before.bad_checksum}, {"malformed", after.malformed - before.malformed},
+    {"rejected", rejected}};
+  std::string out;
+  for (const auto& [kind, n] : kinds)
+  {
+    if (n > 0)
+    {
+      out += (out.empty() ? "" : " ") + std::string(kind) + (n > 1 ? "*" + std::to_string(n) : "");
+    }
+  }
+  return out.empty() ? "blank" : out;
+}
+
+nlohmann::json corpus()
+{
+  std::ifstream in(std::filesystem::path(TNAV_NMEA_CORPUS) / "corpus.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(NmeaCorpus, HasEveryClass)
+{
+  const nlohmann::json c = corpus();
+  ASSERT_GE(c["logs"].size(), 30U);
+  std::size_t lines = 0;
+  for (const auto& log : c["logs"])
+  {
+    lines += log["lines"].get<std::size_t>();
+  }
+  EXPECT_GT(lines, 400U);
+}
+
+TEST(NmeaCorpus, EveryLineHasItsVerdict)
+{
+  std::size_t checked = 0;
+  const nlohmann::json all = corpus();
+  for (const auto& log : all["logs"])
+  {
+    const std::string name = log["log"];
+    SCOPED_TRACE(name);
+    const std::string bytes = slurp(std::filesystem::path(TNAV_NMEA_CORPUS) / name);
+    const std::vector<std::string> lines = split_lines(bytes);
+    const auto& verdicts = log["verdicts"];
+    ASSERT_EQ(lines.size(), verdicts.size());
+    const tnav::NmeaOptions options = corpus_options(log["options"]);
+    tnav::NmeaReader reader(name, options);
+    std::vector<tnav::NmeaCounts> after;
+    std::vector<tnav::NmeaCounts> before;
+    for (const std::string& line : lines)
+    {
+      before.push_back(reader.counts());
+      (void)reader.feed(line);
+      after.push_back(reader.counts());
+    }
+    (void)reader.finish();
+    std::vector<std::size_t> rejected(lines.size() + 1, 0);
+    for (const tnav::NmeaIssue& issue : reader.issues())
+    {
+      ASSERT_LE(issue.line, lines.size());
+      rejected[issue.line] += issue.kind == tnav::NmeaIssueKind::rejected ? 1 : 0;
+    }
+    for (std::size_t i = 0; i < lines.size(); ++i)
+    {
+      EXPECT_EQ(verdict(before[i], after[i], rejected[i + 1]), verdicts[i].get<std::string>())
+        << name << ":" << i + 1 << ": " << lines[i];
+      ++checked;
+    }
+    // The whole file in one piece: the reader's own line splitting gives the same counts.
+    std::istringstream in(bytes);
+    const tnav::NmeaLog whole = tnav::read_nmea_log(in, name, options);
+    const auto& expected = log["counts"];
+    EXPECT_EQ(whole.counts.lines, lines.size());
+    EXPECT_EQ(whole.counts.sentences, expected["sentences"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.shots, expected["shots"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.bad_checksum, expected["bad_checksum"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.malformed, expected["malformed"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.unknown, expected["unknown"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.rejected, expected["rejected"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.noise, expected["noise"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.sentences, reader.counts().sentences);
+    EXPECT_EQ(whole.counts.rejected, reader.counts().rejected);
+  }
+  EXPECT_GT(checked, 400U);
+}
+
+TEST(NmeaCorpus, EveryShotAsWritten)
+{
+  std::size_t checked = 0;
+  const nlohmann::json all = corpus();
+  for (const auto& log : all["logs"])
+  {
+    const std::string name = log["log"];
+    SCOPED_TRACE(name);
+    std::istringstream in(slurp(std::filesystem::path(TNAV_NMEA_CORPUS) / name));
+    const tnav::NmeaLog read = tnav::read_nmea_log(in, name, corpus_options(log["options"]));
+    const auto& shots = log["shots"];
+    ASSERT_EQ(read.shots.size(), shots.size());
+    for (std::size_t i = 0; i < shots.size(); ++i)
+    {
+      const auto& truth = shots[i];
+      const tnav::NmeaShot& shot = read.shots[i];
+      const tnav::Observation& o = shot.sighting.observation;
+      EXPECT_EQ(shot.sighting.line, truth["line"].get<std::size_t>());
+      EXPECT_EQ(shot.sighting.name, truth["name"].get<std::string>());
+      EXPECT_NEAR(o.time, truth["time"].get<double>(), 1e-6);
+      EXPECT_NEAR(o.observer.lat, truth["lat"].get<double>(), 1e-10);
+      EXPECT_NEAR(o.observer.lon, truth["lon"].get<double>(), 1e-10);
+      // An empty separation: EGM96 through PROJ against the grid read by the corpus's writer.
+      EXPECT_NEAR(o.observer.h, truth["h"].get<double>(), 1e-4);
+      EXPECT_NEAR(o.attitude.heading, truth["heading"].get<double>(), 1e-9);
+      EXPECT_NEAR(o.attitude.pitch, truth["pitch"].get<double>(), 1e-9);
+      EXPECT_NEAR(o.range, truth["range"].get<double>(), 1e-9);
+      EXPECT_EQ(shot.fix_quality, truth["fix_quality"].get<int>());
+      EXPECT_NEAR(shot.geoid_separation, truth["geoid_separation"].get<double>(), 1e-4);
+      EXPECT_EQ(shot.separation_from_geoid, truth["separation_from_geoid"].get<bool>());
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 60U);
 }
 
 } // namespace

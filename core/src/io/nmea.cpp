@@ -628,7 +628,7 @@ struct NmeaReader::Impl
     const std::string_view q = f[6];
     if (q.size() != 1 || q[0] < '0' || q[0] > '9')
     {
-      fail(fmt::format("GGA fix quality: {} (expected a digit, 0 to 8)", quote(q)));
+      fail(fmt::format("GGA fix quality: {} (expected a digit, 0 to 9)", quote(q)));
     }
     const int quality = q[0] - '0';
     if (quality == 0)
