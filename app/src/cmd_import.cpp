@@ -101,7 +101,14 @@ void run_import(const ImportCmdOptions& o)
   NmeaOptions nmea;
   if (!o.date.empty())
   {
-    nmea.date = parse_date(o.date, "--date");
+    try
+    {
+      nmea.date = parse_date(o.date, "--date");
+    }
+    catch (const ParseError& e)
+    {
+      throw UsageError(e.what());
+    }
   }
   nmea.refuse_dead_reckoning = o.refuse_dead_reckoning;
   Progress progress(fmt::format("import: reading {}", o.observations));

@@ -66,7 +66,14 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   options.refuse_dead_reckoning = o.refuse_dead_reckoning;
   if (!o.date.empty())
   {
-    options.date = parse_date(o.date, "--date");
+    try
+    {
+      options.date = parse_date(o.date, "--date");
+    }
+    catch (const ParseError& e)
+    {
+      throw UsageError(e.what());
+    }
   }
   const bool to_stdout = o.output == "-";
   // A file is written through a temporary file beside it, renamed into place at the end.

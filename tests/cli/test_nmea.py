@@ -19,6 +19,7 @@ except ImportError:  # pragma: no cover
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SAMPLE = os.path.join(HERE, "..", "..", "resources", "sample-survey.nmea")
+CORPUS = os.path.join(HERE, "..", "data", "nmea")
 
 
 def checksum(body):
@@ -191,6 +192,144 @@ class Nmea2Csv(unittest.TestCase):
         self.assertEqual(proc.returncode, 2)
         proc = run("nmea2csv", self.log, "-o", "-", "--attitude", "compass", check=False)
         self.assertEqual(proc.returncode, 2)
+
+
+def corpus_logs():
+    with open(os.path.join(CORPUS, "corpus.json")) as f:
+        return json.load(f)["logs"]
+
+
+def corpus_args(log, command):
+    args = []
+    options = log["options"]
+    if "date" in options:
+        args += ["--date", options["date"]]
+    if options.get("refuse_dead_reckoning"):
+        args.append("--refuse-dead-reckoning")
+    if command == "nmea2csv" and options.get("attitude") == "ins":
+        args += ["--attitude", "ins"]
+    return args
+
+
+def iso(t):
+    import datetime
+    return datetime.datetime.fromtimestamp(t, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3] + "Z"
+
+
+class NmeaCorpus(unittest.TestCase):
+    """The logs of tests/data/nmea (make_corpus.py) through the CLI: the counts, the messages, the
+    observations, and every shot's target against pymap3d from the shot as written in the log."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_counts_messages_and_observations(self):
+        logs = corpus_logs()
+        self.assertGreaterEqual(len(logs), 30)
+        for log in logs:
+            with self.subTest(log=log["log"]):
+                path = os.path.join(CORPUS, log["log"])
+                out = os.path.join(self.dir, "obs.csv")
+                proc = run("nmea2csv", path, "-o", out, "--json", *corpus_args(log, "nmea2csv"))
+                counts = json.loads(proc.stdout.splitlines()[-1])
+                self.assertEqual(counts["lines"], log["lines"])
+                for key, value in log["counts"].items():
+                    self.assertEqual(counts[key], value, key)
+                stderr = proc.stderr.replace(path, log["log"])
+                for message in log["messages"]:
+                    self.assertIn(message, stderr)
+                # One line per bad sentence or rejected shot; the unused and the noise summed up.
+                self.assertEqual(stderr.count("tnav: warning: "),
+                                 counts["bad_checksum"] + counts["malformed"] + counts["rejected"], stderr)
+                for kind, n in counts["unknown_types"].items():
+                    self.assertIn(f"{log['log']}: {n} {kind} sentence", stderr)
+                rows = read_csv(out)
+                self.assertEqual(len(rows), len(log["shots"]))
+                for row, shot in zip(rows, log["shots"]):
+                    self.assertEqual(row["name"], shot["name"])
+                    self.assertEqual(row["time"], iso(shot["time"]))
+                    self.assertAlmostEqual(float(row["lat"]), shot["lat"], delta=1e-9)
+                    self.assertAlmostEqual(float(row["lon"]), shot["lon"], delta=1e-9)
+                    self.assertAlmostEqual(float(row["h"]), shot["h"], delta=1.5e-4)
+                    self.assertAlmostEqual(float(row["heading"]), shot["heading"], delta=1e-6)
+                    self.assertAlmostEqual(float(row["pitch"]), shot["pitch"], delta=1e-6)
+                    self.assertAlmostEqual(float(row["range"]), shot["range"], delta=1e-4)
+
+    @unittest.skipIf(pymap3d is None, "pymap3d missing")
+    def test_every_shot_positioned_to_a_millimetre(self):
+        gpkg = os.path.join(self.dir, "corpus.gpkg")
+        run("new", gpkg)
+        checked = 0
+        for log in corpus_logs():
+            if not log["shots"]:
+                continue
+            with self.subTest(log=log["log"]):
+                session = log["log"][:-5]
+                proc = run("import", gpkg, os.path.join(CORPUS, log["log"]), "--session", session, "--json",
+                           *corpus_args(log, "import"))
+                self.assertEqual(json.loads(proc.stdout)["observations"], len(log["shots"]))
+                targets = {t["name"]: t for t in json.loads(run("targets", gpkg, "--session", session, "--raw",
+                                                                "--json").stdout)}
+                for shot in log["shots"]:
+                    lat, lon, h = pymap3d.aer2geodetic(shot["heading"], shot["pitch"], shot["range"], shot["lat"],
+                                                       shot["lon"], shot["h"])
+                    t = targets[shot["name"]]
+                    e, n, u = pymap3d.geodetic2enu(t["lat"], t["lon"], t["h"], lat, lon, h)
+                    self.assertLess((e * e + n * n + u * u) ** 0.5, 1e-3, shot)
+                    checked += 1
+        self.assertGreater(checked, 60)
+
+    def test_import_detects_logs_by_content_and_does_not_count_unused_sentences_as_bad(self):
+        gpkg = os.path.join(self.dir, "detect.gpkg")
+        run("new", gpkg)
+        for name in ["gpsd_json_preamble", "binary_first", "text_header_first", "binary_frames_before_sentences"]:
+            with self.subTest(log=name):
+                proc = run("import", gpkg, os.path.join(CORPUS, name + ".nmea"), "--session", name)
+                self.assertIn("device log", proc.stdout)
+        proc = run("import", gpkg, os.path.join(CORPUS, "gsa_gsv_are_not_bad_lines.nmea"), "--session", "gsv")
+        self.assertIn("device log (0 bad lines or rejected shots, 15 sentences not used)", proc.stdout)
+        self.assertIn("gsa_gsv_are_not_bad_lines.nmea: 6 GSA sentences not used", proc.stderr)
+        self.assertIn("gsa_gsv_are_not_bad_lines.nmea: 9 GSV sentences not used", proc.stderr)
+        self.assertNotIn("warning", proc.stderr)
+
+    def test_date_option(self):
+        log = os.path.join(CORPUS, "gga_only_without_date.nmea")
+        out = os.path.join(self.dir, "obs.csv")
+        proc = run("nmea2csv", log, "-o", out, "--json")
+        self.assertEqual(json.loads(proc.stdout)["rejected"], 3)
+        self.assertIn("give its date with --date YYYY-MM-DD", proc.stderr)
+        proc = run("nmea2csv", log, "-o", out, "--json", "--date", "2026-12-14")
+        self.assertEqual(json.loads(proc.stdout)["shots"], 3)
+        self.assertEqual(read_csv(out)[0]["time"], "2026-12-14T10:00:00.000Z")
+        gpkg = os.path.join(self.dir, "date.gpkg")
+        run("new", gpkg)
+        proc = run("import", gpkg, log, "--date", "2026-12-14", "--json")
+        self.assertEqual(json.loads(proc.stdout)["observations"], 3)
+        for command in (["nmea2csv", log, "-o", out], ["import", gpkg, log]):
+            proc = run(*command, "--date", "14/12/2026", check=False)
+            self.assertEqual(proc.returncode, 2, proc.stderr)
+            self.assertIn("--date: '14/12/2026' is not a date (expected YYYY-MM-DD", proc.stderr)
+
+    def test_dead_reckoning_noted_or_refused(self):
+        log = os.path.join(CORPUS, "dead_reckoning.nmea")
+        out = os.path.join(self.dir, "obs.csv")
+        counts = json.loads(run("nmea2csv", log, "-o", out, "--json").stdout)
+        self.assertEqual((counts["shots"], counts["dead_reckoning"], counts["refused_fixes"]), (3, 1, 0))
+        self.assertEqual(read_csv(out)[2]["h"], "203.5000")  # the dead-reckoning fix: 190.5 + 13
+        # Refused, the last shot takes the fix 1 s before it (within --max-fix-age) ...
+        proc = run("nmea2csv", log, "-o", out, "--json", "--refuse-dead-reckoning")
+        counts = json.loads(proc.stdout)
+        self.assertEqual((counts["shots"], counts["dead_reckoning"], counts["refused_fixes"]), (3, 0, 1))
+        self.assertEqual(read_csv(out)[2]["h"], "203.0100")
+        # ... and none when the nearest is further.
+        proc = run("nmea2csv", log, "-o", out, "--json", "--refuse-dead-reckoning", "--max-fix-age", "0.5")
+        counts = json.loads(proc.stdout)
+        self.assertEqual((counts["shots"], counts["rejected"]), (2, 1))
+        self.assertIn("was refused: fix quality 6 (dead reckoning), refused as asked", proc.stderr)
 
 
 if __name__ == "__main__":
