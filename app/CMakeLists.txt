@@ -24,6 +24,7 @@ add_executable(tnav
   src/cmd_targets.cpp
   src/cmd_view.cpp
   src/device_input.cpp
+  src/net_source.cpp
   src/line_reader.cpp
   src/progress.cpp
   src/survey_shell.cpp

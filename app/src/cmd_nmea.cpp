@@ -38,6 +38,7 @@ struct Nmea2CsvOptions
   double max_attitude_age = NmeaOptions{}.max_attitude_age;
   std::string date;
   bool refuse_dead_reckoning = false;
+  NetOptions net;
   bool quiet = false;
   bool json = false;
 };
@@ -78,7 +79,7 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   const bool to_stdout = o.output == "-";
   // A file is written through a temporary file beside it, renamed into place at the end.
   std::vector<ops::KeptFile> keep;
-  if (o.log != "-")
+  if (o.log != "-" && !is_net_url(o.log))
   {
     keep.push_back({o.log, "the stream being read"});
   }
@@ -86,7 +87,7 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   {
     ops::check_output(o.output, keep);
   }
-  DeviceInput input(o.log, o.baud);
+  DeviceInput input(o.log, o.baud, o.net);
   NmeaReader reader(o.log == "-" ? "<stdin>" : o.log, options);
   const auto convert = [&](std::ostream& out) {
     std::size_t reported = 0;
@@ -229,7 +230,9 @@ void add_nmea(CLI::App& app)
   CLI::App* cmd = app.add_subcommand("nmea2csv",
     "Convert a device stream (NMEA 0183 GGA, RMC, GST, HDT, THS, PASHR, TruPulse PLTIT,HV and PTNAV,TGT) to an "
     "observation CSV");
-  cmd->add_option("LOG", opts->log, "The stream: a file, a FIFO, '-' for standard input, or a serial device")
+  cmd->add_option("LOG", opts->log,
+       "The stream: a file, a FIFO, '-' for standard input, a serial device, tcp://HOST:PORT (a device's NMEA "
+       "server) or udp://[HOST:]PORT (datagrams sent to this port)")
     ->required();
   cmd->add_option("-o,--output", opts->output, "The observation CSV to write ('-' for standard output, row by row)")
     ->type_name("OBS.csv")
@@ -246,6 +249,14 @@ void add_nmea(CLI::App& app)
        "Seconds from a shot to the nearest INS attitude it may use")
     ->type_name("S")
     ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--reconnect", opts->net.reconnect_s,
+       "Seconds to keep connecting again after a tcp:// connection drops (0: end the stream there)")
+    ->type_name("S")
+    ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--idle", opts->net.idle_s,
+       "End a tcp:// or udp:// stream after this many seconds without data (0: never)")
+    ->type_name("S")
+    ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--date", opts->date,
        "The UTC date of the log's first day, for a log without RMC sentences (an RMC's date wins once it comes)")
     ->type_name("YYYY-MM-DD");

@@ -160,7 +160,6 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
       queue.post([&shell, shot = std::move(shot)] { shell.stream_shot(shot); });
     }
   };
-  std::string pending;
   char buffer[4096];
   while (!stop.load())
   {
@@ -174,7 +173,8 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
     {
       continue;
     }
-    const ssize_t n = ready < 0 ? -1 : ::read(input.fd(), buffer, sizeof buffer);
+    // A network source connects again after a drop inside read_some.
+    const ssize_t n = ready < 0 ? -1 : input.read_some(buffer, sizeof buffer);
     if (n < 0 && errno == EINTR)
     {
       continue;
@@ -183,18 +183,8 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
     {
       break; // the end of the stream (or an error reading it)
     }
-    pending.append(buffer, static_cast<std::size_t>(n));
-    std::size_t start = 0;
-    for (std::size_t nl = pending.find('\n'); nl != std::string::npos; nl = pending.find('\n', start))
-    {
-      hand_over(reader.feed(std::string_view(pending).substr(start, nl - start)));
-      start = nl + 1;
-    }
-    pending.erase(0, start);
-  }
-  if (!pending.empty())
-  {
-    hand_over(reader.feed(pending));
+    // Lines end at LF, CR or CR LF (a TruPulse with its line feed off sends CR only).
+    hand_over(reader.feed_data(std::string_view(buffer, static_cast<std::size_t>(n))));
   }
   hand_over(reader.finish());
   queue.post([&shell, &end, counts = reader.counts()] {
@@ -227,7 +217,7 @@ void run_survey(const SurveyOptions& o)
   }
   storage::Project project = ops::open_project(o.file, true);
   const std::string session = o.session.empty() ? default_session(project) : o.session;
-  if (!o.input.empty())
+  if (!o.input.empty() && !is_net_url(o.input))
   {
     std::error_code ec;
     if (!std::filesystem::exists(o.input, ec))
@@ -402,7 +392,8 @@ void add_survey(CLI::App& app)
        "Session to survey into (created at the first shot; default: the project's only session, or 'survey')")
     ->type_name("S");
   cmd->add_option("--input", opts->input,
-       "A device stream (NMEA 0183 + TruPulse, see tnav nmea2csv): a file, a FIFO or a serial device")
+       "A device stream (NMEA 0183 + TruPulse, see tnav nmea2csv): a file, a FIFO, a serial device, "
+       "tcp://HOST:PORT or udp://[HOST:]PORT")
     ->type_name("SOURCE");
   cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");

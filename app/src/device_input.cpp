@@ -43,9 +43,14 @@ speed_t baud_constant(int baud, const std::string& path)
 
 } // namespace
 
-DeviceInput::DeviceInput(const std::string& path, int baud)
+DeviceInput::DeviceInput(const std::string& path, int baud, NetOptions net)
 {
-  if (path == "-")
+  if (is_net_url(path))
+  {
+    net_ = std::make_unique<NetSource>(path, net);
+    fd_ = net_->fd();
+  }
+  else if (path == "-")
   {
     fd_ = STDIN_FILENO;
   }
@@ -61,7 +66,7 @@ DeviceInput::DeviceInput(const std::string& path, int baud)
   struct stat st
   {
   };
-  if (::fstat(fd_, &st) == 0)
+  if (!net_ && ::fstat(fd_, &st) == 0)
   {
     seekable_ = S_ISREG(st.st_mode);
     if (S_ISCHR(st.st_mode) && ::isatty(fd_) == 1 && path != "-")
@@ -89,7 +94,7 @@ DeviceInput::DeviceInput(const std::string& path, int baud)
       }
     }
   }
-  buffer_ = std::make_unique<Buffer>(fd_);
+  buffer_ = std::make_unique<Buffer>(fd_, this);
   stream_.rdbuf(buffer_.get());
 }
 
@@ -101,17 +106,27 @@ DeviceInput::~DeviceInput()
   }
 }
 
+ssize_t DeviceInput::read_some(char* data, std::size_t size)
+{
+  if (net_)
+  {
+    return net_->read(data, size);
+  }
+  ssize_t n = 0;
+  do
+  {
+    n = ::read(fd_, data, size);
+  } while (n < 0 && errno == EINTR);
+  return n;
+}
+
 DeviceInput::Buffer::int_type DeviceInput::Buffer::underflow()
 {
   if (gptr() < egptr())
   {
     return traits_type::to_int_type(*gptr());
   }
-  ssize_t n = 0;
-  do
-  {
-    n = ::read(fd_, data_, sizeof data_);
-  } while (n < 0 && errno == EINTR);
+  const ssize_t n = owner_->read_some(data_, sizeof data_);
   if (n <= 0)
   {
     return traits_type::eof();

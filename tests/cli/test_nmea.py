@@ -8,6 +8,7 @@ import os
 import subprocess
 import tempfile
 import threading
+import time
 import unittest
 
 from tnavcli import TNAV, run
@@ -330,6 +331,173 @@ class NmeaCorpus(unittest.TestCase):
         counts = json.loads(proc.stdout)
         self.assertEqual((counts["shots"], counts["rejected"]), (2, 1))
         self.assertIn("was refused: fix quality 6 (dead reckoning), refused as asked", proc.stderr)
+
+
+def serve_tcp(parts, pause=0.2):
+    """A device's NMEA server on 127.0.0.1: one connection per part, each closed after its part (a
+    drop), then the server goes away. Returns (port, thread)."""
+    import socket
+    server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    server.settimeout(60)
+
+    def serve():
+        try:
+            for part in parts:
+                conn, _ = server.accept()
+                conn.sendall(part)
+                time.sleep(pause)
+                conn.close()
+        finally:
+            server.close()
+
+    thread = threading.Thread(target=serve)
+    thread.start()
+    return server.getsockname()[1], thread
+
+
+def split_at_line(data, fraction):
+    """The bytes cut at the end of the line nearest `fraction` of them."""
+    at = int(len(data) * fraction)
+    ends = [i + 1 for i, b in enumerate(data) if b in (10, 13) and not (b == 13 and data[i + 1:i + 2] == b"\n")]
+    at = min(ends, key=lambda e: abs(e - at))
+    return data[:at], data[at:]
+
+
+class NmeaLive(unittest.TestCase):
+    """Network sources end to end: a local TCP server that drops the connection, datagrams over UDP;
+    each gives the same rows and counts as the file."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def from_file(self, log, *args):
+        out = os.path.join(self.dir, "file.csv")
+        counts = json.loads(run("nmea2csv", log, "-o", out, "--json", *args).stdout.splitlines()[-1])
+        with open(out) as f:
+            return f.read(), counts
+
+    def test_tcp_reconnects_after_a_drop(self):
+        for name in ["quality_kept_with_the_shot.nmea", "truPulse_cr_only.nmea", "binary_frames_before_sentences.nmea"]:
+            with self.subTest(log=name):
+                log = os.path.join(CORPUS, name)
+                with open(log, "rb") as f:
+                    data = f.read()
+                port, thread = serve_tcp(split_at_line(data, 0.5))
+                out = os.path.join(self.dir, "tcp.csv")
+                proc = run("nmea2csv", f"tcp://127.0.0.1:{port}", "-o", out, "--json", "--reconnect", "1")
+                thread.join()
+                text, counts = self.from_file(log)
+                with open(out) as f:
+                    self.assertEqual(f.read(), text)
+                self.assertEqual(json.loads(proc.stdout.splitlines()[-1]), counts)
+                self.assertIn(f"tcp://127.0.0.1:{port}: the connection dropped; connecting again (for up to 1 s)",
+                              proc.stderr)
+                self.assertIn(f"tcp://127.0.0.1:{port}: connected again", proc.stderr)
+                self.assertIn("could not connect again within 1 s", proc.stderr)
+
+    def test_a_line_cut_by_a_drop_is_not_glued_to_the_next(self):
+        log = os.path.join(CORPUS, "quality_kept_with_the_shot.nmea")
+        with open(log, "rb") as f:
+            lines = f.read().split(b"\r\n")
+        # Line 13 is a GST: cut in its middle, the rest of it comes on the next connection.
+        self.assertTrue(lines[12].startswith(b"$GNGST"))
+        first = b"\r\n".join(lines[:12]) + b"\r\n" + lines[12][:20]
+        second = lines[12][20:] + b"\r\n" + b"\r\n".join(lines[13:])
+        port, thread = serve_tcp([first, second])
+        out = os.path.join(self.dir, "tcp.csv")
+        proc = run("nmea2csv", f"tcp://127.0.0.1:{port}", "-o", out, "--json", "--reconnect", "1")
+        thread.join()
+        text, reference = self.from_file(log)
+        counts = json.loads(proc.stdout.splitlines()[-1])
+        self.assertEqual(counts["lines"], reference["lines"] + 1)
+        self.assertEqual(counts["sentences"], reference["sentences"] - 1)
+        self.assertEqual(counts["bad_checksum"], reference["bad_checksum"] + 1)
+        self.assertEqual(counts["noise"], reference["noise"] + 1)
+        self.assertEqual(counts["shots"], reference["shots"])
+        self.assertIn(":13: '$GNGST,100002.00,0.9' has no checksum", proc.stderr)
+
+    def test_udp_datagrams(self):
+        import socket
+        import subprocess as sp
+        log = os.path.join(CORPUS, "ublox_other_sentences.nmea")
+        with open(log, "rb") as f:
+            data = f.read()
+        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+        probe.close()
+        out = os.path.join(self.dir, "udp.csv")
+        child = sp.Popen([TNAV, "nmea2csv", f"udp://127.0.0.1:{port}", "-o", out, "--json", "--idle", "1"],
+                         stdout=sp.PIPE, stderr=sp.PIPE, text=True)
+        try:
+            first = child.stderr.readline()
+            self.assertIn(f"udp://127.0.0.1:{port}: listening for datagrams", first)
+            sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            # Two lines a datagram, as receivers send an epoch's sentences together.
+            lines = data.split(b"\r\n")[:-1]
+            for i in range(0, len(lines), 2):
+                sender.sendto(b"".join(line + b"\r\n" for line in lines[i:i + 2]), ("127.0.0.1", port))
+                time.sleep(0.002)
+            sender.close()
+            stdout, stderr = child.communicate(timeout=60)
+        finally:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
+        self.assertEqual(child.returncode, 0, stderr)
+        self.assertIn("no data for 1 s: the stream ends", stderr)
+        text, counts = self.from_file(log)
+        with open(out) as f:
+            self.assertEqual(f.read(), text)
+        self.assertEqual(json.loads(stdout.splitlines()[-1]), counts)
+
+    def test_survey_over_tcp_stores_what_import_stores(self):
+        gpkg = os.path.join(self.dir, "live.gpkg")
+        run("new", gpkg)
+        with open(SAMPLE, "rb") as f:
+            data = f.read()
+        port, thread = serve_tcp(split_at_line(data, 0.4))
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        env.pop("DISPLAY", None)
+        proc = subprocess.run([TNAV, "survey", gpkg, "--no-window", "--input", f"tcp://127.0.0.1:{port}", "--session",
+                               "live"], input="stream wait\nquit\n", capture_output=True, text=True, timeout=120,
+                              env=env)
+        thread.join()
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("connected again", proc.stderr)
+        batch = os.path.join(self.dir, "batch.gpkg")
+        run("new", batch)
+        run("import", batch, SAMPLE, "--session", "live")
+        stored = json.loads(run("targets", gpkg, "--session", "live", "--json").stdout)
+        imported = json.loads(run("targets", batch, "--session", "live", "--json").stdout)
+        self.assertGreater(len(stored), 10)
+        self.assertEqual([t["name"] for t in stored], [t["name"] for t in imported])
+        for a, b in zip(stored, imported):
+            self.assertAlmostEqual(a["lat"], b["lat"], places=10)
+            self.assertAlmostEqual(a["lon"], b["lon"], places=10)
+            self.assertAlmostEqual(a["h"], b["h"], places=6)
+
+    def test_bad_urls(self):
+        for url, message in [("tcp://127.0.0.1", "not a network source (expected tcp://HOST:PORT"),
+                             ("udp://x:99999", "not a network source")]:
+            proc = run("nmea2csv", url, "-o", os.path.join(self.dir, "x.csv"), check=False)
+            self.assertEqual(proc.returncode, 2, proc.stderr)
+            self.assertIn(message, proc.stderr)
+        import socket
+        probe = socket.socket()
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+        probe.close()  # nobody listens there
+        proc = run("nmea2csv", f"tcp://127.0.0.1:{port}", "-o", os.path.join(self.dir, "x.csv"), check=False)
+        self.assertEqual(proc.returncode, 1)
+        self.assertIn(f"tcp://127.0.0.1:{port}: cannot connect: Connection refused", proc.stderr)
 
 
 if __name__ == "__main__":
