@@ -15,6 +15,8 @@ packages=(
   libproj-dev proj-data
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
+  # the live-source test of gpsd:// (gpsd reading a fake device on a socat pseudo-terminal pair)
+  gpsd socat
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)
   gdal-bin python3-gdal sqlite3
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes

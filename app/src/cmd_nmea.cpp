@@ -232,7 +232,7 @@ void add_nmea(CLI::App& app)
     "observation CSV");
   cmd->add_option("LOG", opts->log,
        "The stream: a file, a FIFO, '-' for standard input, a serial device, tcp://HOST:PORT (a device's NMEA "
-       "server) or udp://[HOST:]PORT (datagrams sent to this port)")
+       "server), udp://[HOST:]PORT (datagrams sent to this port) or gpsd://[HOST[:PORT]] (gpsd's raw NMEA)")
     ->required();
   cmd->add_option("-o,--output", opts->output, "The observation CSV to write ('-' for standard output, row by row)")
     ->type_name("OBS.csv")
@@ -250,11 +250,11 @@ void add_nmea(CLI::App& app)
     ->type_name("S")
     ->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--reconnect", opts->net.reconnect_s,
-       "Seconds to keep connecting again after a tcp:// connection drops (0: end the stream there)")
+       "Seconds to keep connecting again after a tcp:// or gpsd:// connection drops (0: end the stream there)")
     ->type_name("S")
     ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--idle", opts->net.idle_s,
-       "End a tcp:// or udp:// stream after this many seconds without data (0: never)")
+       "End a network stream after this many seconds without data (0: never)")
     ->type_name("S")
     ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--date", opts->date,

@@ -393,7 +393,7 @@ void add_survey(CLI::App& app)
     ->type_name("S");
   cmd->add_option("--input", opts->input,
        "A device stream (NMEA 0183 + TruPulse, see tnav nmea2csv): a file, a FIFO, a serial device, "
-       "tcp://HOST:PORT or udp://[HOST:]PORT")
+       "tcp://HOST:PORT, udp://[HOST:]PORT or gpsd://[HOST[:PORT]]")
     ->type_name("SOURCE");
   cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <iostream>
+#include <string_view>
 #include <thread>
 
 #include <netdb.h>
@@ -19,13 +20,22 @@ namespace tnav::app
 
 bool is_net_url(std::string_view path)
 {
-  return path.starts_with("tcp://") || path.starts_with("udp://");
+  return path.starts_with("tcp://") || path.starts_with("udp://") || path.starts_with("gpsd://");
 }
 
 NetSource::NetSource(std::string url, NetOptions options) : url_(std::move(url)), options_(options)
 {
-  tcp_ = url_.starts_with("tcp://");
-  const std::string rest = url_.substr(6);
+  gpsd_ = url_.starts_with("gpsd://");
+  tcp_ = gpsd_ || url_.starts_with("tcp://");
+  std::string rest = url_.substr(gpsd_ ? 7 : 6);
+  if (gpsd_ && rest.empty())
+  {
+    rest = "127.0.0.1:2947";
+  }
+  else if (gpsd_ && rest.find(':') == std::string::npos)
+  {
+    rest += ":2947";
+  }
   const std::size_t colon = rest.rfind(':');
   if (colon == std::string::npos)
   {
@@ -44,8 +54,8 @@ NetSource::NetSource(std::string url, NetOptions options) : url_(std::move(url))
   const bool digits = !port_.empty() && port_.size() <= 5 && port_.find_first_not_of("0123456789") == std::string::npos;
   if (host_.empty() || !digits || std::stoi(port_) == 0 || std::stoi(port_) > 65535)
   {
-    throw UsageError(fmt::format("{}: not a network source (expected tcp://HOST:PORT or udp://[HOST:]PORT, a port "
-                                 "from 1 to 65535)",
+    throw UsageError(fmt::format("{}: not a network source (expected tcp://HOST:PORT, udp://[HOST:]PORT or "
+                                 "gpsd://[HOST[:PORT]], a port from 1 to 65535)",
       url_));
   }
   if (tcp_)
@@ -55,6 +65,10 @@ NetSource::NetSource(std::string url, NetOptions options) : url_(std::move(url))
     if (fd_ < 0)
     {
       throw Error(fmt::format("{}: cannot connect: {}", url_, why));
+    }
+    if (gpsd_)
+    {
+      note("watching gpsd's devices (their raw NMEA)");
     }
   }
   else
@@ -136,6 +150,14 @@ int NetSource::connect_tcp(std::string& why) const
     if (::connect(s, a->ai_addr, a->ai_addrlen) == 0)
     {
       fd = s;
+      // gpsd: its devices' sentences as they come, verbatim (its JSON reports come too).
+      static constexpr std::string_view kWatch = "?WATCH={\"enable\":true,\"json\":true,\"nmea\":true};\n";
+      if (gpsd_ && ::send(s, kWatch.data(), kWatch.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(kWatch.size()))
+      {
+        why = fmt::format("cannot ask gpsd to watch: {}", std::strerror(errno));
+        ::close(s);
+        fd = -1;
+      }
     }
     else
     {
@@ -165,6 +187,8 @@ bool NetSource::reconnect()
       // The same descriptor number, so that a caller polling it goes on with the new connection.
       ::dup2(s, fd_);
       ::close(s);
+      line_start_ = true;
+      in_json_ = false;
       note("connected again");
       last_data_ = std::chrono::steady_clock::now();
       return true;
@@ -176,6 +200,30 @@ bool NetSource::reconnect()
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
+}
+
+std::size_t NetSource::drop_json(char* data, std::size_t n)
+{
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const char c = data[i];
+    if (line_start_ && c == '{')
+    {
+      in_json_ = true;
+    }
+    const bool end = c == '\n' || c == '\r';
+    if (!in_json_)
+    {
+      data[out++] = c;
+    }
+    if (c == '\n')
+    {
+      in_json_ = false; // gpsd ends its reports with CR LF: the CR is left out with them
+    }
+    line_start_ = end && !in_json_;
+  }
+  return out;
 }
 
 ssize_t NetSource::read(char* data, std::size_t size)
@@ -216,9 +264,14 @@ ssize_t NetSource::read(char* data, std::size_t size)
     }
     if (n > 0)
     {
-      line_open_ = data[n - 1] != '\n' && data[n - 1] != '\r';
       last_data_ = std::chrono::steady_clock::now();
-      return n;
+      const std::size_t kept = gpsd_ ? drop_json(data, static_cast<std::size_t>(n)) : static_cast<std::size_t>(n);
+      if (kept == 0)
+      {
+        continue;
+      }
+      line_open_ = data[kept - 1] != '\n' && data[kept - 1] != '\r';
+      return static_cast<ssize_t>(kept);
     }
     if (!tcp_)
     {

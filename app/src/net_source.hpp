@@ -3,7 +3,9 @@
 /// A device stream over the network, as GNSS receivers and INS units serve it: `tcp://HOST:PORT`
 /// (tnav connects to the device's NMEA server, and connects again when the connection drops) or
 /// `udp://[HOST:]PORT` (tnav binds the port, default all addresses, and reads the datagrams sent
-/// to it). Linux sockets; used through DeviceInput.
+/// to it), or `gpsd://[HOST[:PORT]]` (default 127.0.0.1:2947: tnav connects to gpsd, asks it with
+/// `?WATCH` for the raw NMEA of its devices, and reads those sentences; gpsd's own JSON reports are
+/// left out, since the sentences carry what tnav reads). Linux sockets; used through DeviceInput.
 
 #include <chrono>
 #include <cstddef>
@@ -22,14 +24,15 @@ struct NetOptions
   double idle_s = 0;
 };
 
-/// `tcp://...` or `udp://...`.
+/// `tcp://...`, `udp://...` or `gpsd://...`.
 [[nodiscard]] bool is_net_url(std::string_view path);
 
 class NetSource
 {
 public:
-  /// Connects (TCP) or binds (UDP); a tnav::Error naming the URL and the reason, or a UsageError
-  /// for a URL that is not `tcp://HOST:PORT` or `udp://[HOST:]PORT`.
+  /// Connects (TCP, gpsd) or binds (UDP); a tnav::Error naming the URL and the reason, or a
+  /// UsageError for a URL that is not `tcp://HOST:PORT`, `udp://[HOST:]PORT` or
+  /// `gpsd://[HOST[:PORT]]`.
   NetSource(std::string url, NetOptions options);
   ~NetSource();
   NetSource(const NetSource&) = delete;
@@ -45,12 +48,17 @@ public:
 
 private:
   int connect_tcp(std::string& why) const;
+  /// Leaves out the lines of gpsd's JSON reports (those starting with `{`); the bytes kept.
+  std::size_t drop_json(char* data, std::size_t n);
   bool reconnect();
   void note(const std::string& text) const;
 
   std::string url_;
   NetOptions options_;
   bool tcp_ = true;
+  bool gpsd_ = false;
+  bool line_start_ = true; ///< gpsd: the next byte starts a line
+  bool in_json_ = false;   ///< gpsd: inside a JSON report's line
   std::string host_;
   std::string port_;
   int fd_ = -1;
