@@ -1,6 +1,7 @@
 // The device-stream reader: sentences, checksums, units, interpolation, naming, issues, and the
 // simulated survey read back against its truth.
 
+#include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/csv.hpp>
 #include <tnav/core/io/nmea.hpp>
@@ -239,6 +240,58 @@ TEST(Nmea, DetectsTheFormatByContent)
   EXPECT_EQ(first, "\xEF\xBB\xBF# a log"); // put back at the start
   std::istringstream csv("time,kind,name,lat,lon,h,heading,pitch,range\n");
   EXPECT_EQ(tnav::detect_observation_format(csv), tnav::ObservationFormat::csv);
+}
+
+TEST(Nmea, DetectsALogAfterJsonBinaryOrTextByItsSentences)
+{
+  const std::string gga = nmea_sentence("GPGGA,100000.00,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,");
+  for (const std::string& head : {std::string("{\"class\":\"VERSION\",\"release\":\"3.22\"}\n"),
+         std::string("\xb5\x62\x01\x07\x24\x00\xff\r\n"), std::string("Logging started\nPort: COM3\n")})
+  {
+    std::istringstream in(head + gga + "\r\n");
+    EXPECT_EQ(tnav::detect_observation_format(in), tnav::ObservationFormat::nmea) << head;
+    EXPECT_EQ(in.tellg(), 0); // put back at the start
+  }
+  // A CSV whose name holds a `$`, and a sentence whose checksum is wrong, are not logs.
+  std::istringstream csv("time,kind,name,lat,lon,h,heading,pitch,range\n2026-12-14T10:00:00Z,target,$GPGGA,45,126,"
+                         "200,30,1,100\n");
+  EXPECT_EQ(tnav::detect_observation_format(csv), tnav::ObservationFormat::csv);
+  std::string bad = gga;
+  bad.back() = bad.back() == '0' ? '1' : '0';
+  std::istringstream wrong("Logging started\n" + bad + "\n");
+  EXPECT_EQ(tnav::detect_observation_format(wrong), tnav::ObservationFormat::csv);
+}
+
+TEST(Nmea, FeedDataSplitsLinesAcrossChunksAndSetDateGivesTheDate)
+{
+  const std::string text = "# x\r\n" + preamble() + nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\r" +
+                           second_epoch();
+  for (std::size_t chunk : {1U, 2U, 3U, 7U, 1000U})
+  {
+    tnav::NmeaReader reader("chunks");
+    std::size_t shots = 0;
+    for (std::size_t at = 0; at < text.size(); at += chunk)
+    {
+      shots += reader.feed_data(std::string_view(text).substr(at, chunk)).size();
+    }
+    shots += reader.finish().size();
+    EXPECT_EQ(shots, 1U) << chunk;
+    EXPECT_EQ(reader.counts().lines, 8U) << chunk; // a comment, 4 + 1 + 2 sentences
+    EXPECT_EQ(reader.counts().sentences, 7U) << chunk;
+  }
+  // Without its RMC, the stream's date comes from set_date.
+  std::string no_rmc = text;
+  no_rmc.erase(no_rmc.find("$GPRMC"), no_rmc.find('\n', no_rmc.find("$GPRMC")) + 1 - no_rmc.find("$GPRMC"));
+  tnav::NmeaReader reader("dated");
+  reader.set_date(std::chrono::year_month_day{std::chrono::year{2026}, std::chrono::month{12}, std::chrono::day{14}});
+  std::vector<tnav::NmeaShot> shots = reader.feed_data(no_rmc);
+  for (auto& s : reader.finish())
+  {
+    shots.push_back(std::move(s));
+  }
+  ASSERT_EQ(shots.size(), 1U);
+  EXPECT_DOUBLE_EQ(shots[0].sighting.observation.time, 1797242400.0);
+  EXPECT_THROW((void)tnav::parse_date("2026-02-30", "--date"), tnav::ParseError);
 }
 
 TEST(NmeaSimulation, ReadsBackAgainstTruth)
