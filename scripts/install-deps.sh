@@ -11,8 +11,12 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history
   libedit-dev
+  # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
+  libproj-dev proj-data
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
+  # the live-source test of gpsd:// (gpsd reading a fake device on a socat pseudo-terminal pair)
+  gpsd socat
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)
   gdal-bin python3-gdal sqlite3
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes

@@ -1,6 +1,7 @@
 // The device-stream reader: sentences, checksums, units, interpolation, naming, issues, and the
 // simulated survey read back against its truth.
 
+#include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/csv.hpp>
 #include <tnav/core/io/nmea.hpp>
@@ -8,8 +9,14 @@
 #include <tnav/simulation/nmea_simulation.hpp>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace
 {
@@ -128,13 +135,25 @@ TEST(Nmea, BadAndUnknownLinesAreCountedNotFatal)
   const auto log = read(text);
   EXPECT_EQ(log.shots.size(), 1U);
   EXPECT_EQ(log.counts.bad_checksum, 2U);
+  // Well-formed but not read: counted by type, not issues of their lines.
   EXPECT_EQ(log.counts.unknown, 2U);
-  EXPECT_EQ(log.counts.malformed, 3U);
-  ASSERT_EQ(log.issues.size(), 7U);
+  EXPECT_EQ(log.counts.unknown_types.at("GSV"), 1U);
+  EXPECT_EQ(log.counts.unknown_types.at("PLTIT,HT"), 1U);
+  EXPECT_EQ(log.counts.malformed, 2U);
+  // "garbage" is no sentence at all: noise, not a malformed sentence.
+  EXPECT_EQ(log.counts.noise, 1U);
+  EXPECT_EQ(log.counts.first_noise_line, 11U);
+  ASSERT_EQ(log.issues.size(), 4U);
   EXPECT_EQ(log.issues[0].line, 5U);
   EXPECT_NE(log.issues[0].message.find("log.nmea:5: checksum"), std::string::npos) << log.issues[0].message;
-  EXPECT_NE(log.issues[3].message.find("'1000' is not a time of day"), std::string::npos) << log.issues[3].message;
-  EXPECT_NE(log.issues[4].message.find("expected F, Y or M"), std::string::npos) << log.issues[4].message;
+  EXPECT_NE(log.issues[1].message.find("log.nmea:6: '$GPGGA,100000.50,4500.0000000,N' has no checksum"), std::string::npos)
+    << log.issues[1].message;
+  EXPECT_NE(log.issues[2].message.find("'1000' is not a time of day"), std::string::npos) << log.issues[2].message;
+  EXPECT_NE(log.issues[3].message.find("expected F, Y or M"), std::string::npos) << log.issues[3].message;
+  const auto summary = tnav::nmea_summary(log.counts, "log.nmea");
+  ASSERT_EQ(summary.size(), 3U);
+  EXPECT_EQ(summary[0].rfind("log.nmea: 1 GSV sentence not used", 0), 0U) << summary[0];
+  EXPECT_NE(summary[2].find("the first is line 11"), std::string::npos) << summary[2];
 }
 
 TEST(Nmea, StaleFixOrAttitudeRejectsTheShotWithTheReason)
@@ -156,7 +175,7 @@ TEST(Nmea, StaleFixOrAttitudeRejectsTheShotWithTheReason)
                                  nmea_sentence("PLTIT,HV,,M,,D,1.00,D,100.00,M") + "\n";
   const auto log2 = read(no_heading);
   ASSERT_EQ(log2.counts.rejected, 1U);
-  EXPECT_NE(log2.issues[0].message.find("no INS heading (PASHR or HDT) in the stream yet"), std::string::npos)
+  EXPECT_NE(log2.issues[0].message.find("no INS heading (PASHR, HDT or THS) in the stream yet"), std::string::npos)
     << log2.issues[0].message;
 
   // No RMC: no date.
@@ -223,6 +242,58 @@ TEST(Nmea, DetectsTheFormatByContent)
   EXPECT_EQ(tnav::detect_observation_format(csv), tnav::ObservationFormat::csv);
 }
 
+TEST(Nmea, DetectsALogAfterJsonBinaryOrTextByItsSentences)
+{
+  const std::string gga = nmea_sentence("GPGGA,100000.00,4500.0,N,12600.0,E,1,12,0.9,190.0,M,10.0,M,,");
+  for (const std::string& head : {std::string("{\"class\":\"VERSION\",\"release\":\"3.22\"}\n"),
+         std::string("\xb5\x62\x01\x07\x24\x00\xff\r\n"), std::string("Logging started\nPort: COM3\n")})
+  {
+    std::istringstream in(head + gga + "\r\n");
+    EXPECT_EQ(tnav::detect_observation_format(in), tnav::ObservationFormat::nmea) << head;
+    EXPECT_EQ(in.tellg(), 0); // put back at the start
+  }
+  // A CSV whose name holds a `$`, and a sentence whose checksum is wrong, are not logs.
+  std::istringstream csv("time,kind,name,lat,lon,h,heading,pitch,range\n2026-12-14T10:00:00Z,target,$GPGGA,45,126,"
+                         "200,30,1,100\n");
+  EXPECT_EQ(tnav::detect_observation_format(csv), tnav::ObservationFormat::csv);
+  std::string bad = gga;
+  bad.back() = bad.back() == '0' ? '1' : '0';
+  std::istringstream wrong("Logging started\n" + bad + "\n");
+  EXPECT_EQ(tnav::detect_observation_format(wrong), tnav::ObservationFormat::csv);
+}
+
+TEST(Nmea, FeedDataSplitsLinesAcrossChunksAndSetDateGivesTheDate)
+{
+  const std::string text = "# x\r\n" + preamble() + nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\r" +
+                           second_epoch();
+  for (std::size_t chunk : {1U, 2U, 3U, 7U, 1000U})
+  {
+    tnav::NmeaReader reader("chunks");
+    std::size_t shots = 0;
+    for (std::size_t at = 0; at < text.size(); at += chunk)
+    {
+      shots += reader.feed_data(std::string_view(text).substr(at, chunk)).size();
+    }
+    shots += reader.finish().size();
+    EXPECT_EQ(shots, 1U) << chunk;
+    EXPECT_EQ(reader.counts().lines, 8U) << chunk; // a comment, 4 + 1 + 2 sentences
+    EXPECT_EQ(reader.counts().sentences, 7U) << chunk;
+  }
+  // Without its RMC, the stream's date comes from set_date.
+  std::string no_rmc = text;
+  no_rmc.erase(no_rmc.find("$GPRMC"), no_rmc.find('\n', no_rmc.find("$GPRMC")) + 1 - no_rmc.find("$GPRMC"));
+  tnav::NmeaReader reader("dated");
+  reader.set_date(std::chrono::year_month_day{std::chrono::year{2026}, std::chrono::month{12}, std::chrono::day{14}});
+  std::vector<tnav::NmeaShot> shots = reader.feed_data(no_rmc);
+  for (auto& s : reader.finish())
+  {
+    shots.push_back(std::move(s));
+  }
+  ASSERT_EQ(shots.size(), 1U);
+  EXPECT_DOUBLE_EQ(shots[0].sighting.observation.time, 1797242400.0);
+  EXPECT_THROW((void)tnav::parse_date("2026-02-30", "--date"), tnav::ParseError);
+}
+
 TEST(NmeaSimulation, ReadsBackAgainstTruth)
 {
   const tnav::NmeaSimulation sim = tnav::simulate_nmea_log();
@@ -233,7 +304,8 @@ TEST(NmeaSimulation, ReadsBackAgainstTruth)
     expected_shots += s.rejected ? 0 : 1;
   }
   ASSERT_EQ(log.shots.size(), expected_shots);
-  EXPECT_EQ(log.counts.bad_checksum + log.counts.malformed + log.counts.unknown, sim.corrupt_lines);
+  // The simulator's corrupt lines: a bad checksum, a cut line, a GSV and a line of noise.
+  EXPECT_EQ(log.counts.bad_checksum + log.counts.malformed + log.counts.unknown + log.counts.noise, sim.corrupt_lines);
   EXPECT_EQ(log.counts.rejected, sim.shots.size() - expected_shots);
   std::size_t i = 0;
   for (const auto& truth : sim.shots)
@@ -271,6 +343,188 @@ TEST(NmeaSimulation, CsvRoundTrip)
     EXPECT_NEAR(back[i].observation.attitude.heading, sightings[i].observation.attitude.heading, 1e-6);
     EXPECT_NEAR(back[i].observation.range, sightings[i].observation.range, 1e-4);
   }
+}
+
+} // namespace
+
+namespace
+{
+
+/// The lines of a file as the corpus writes them: ending at LF, CR or CR LF (split here, not by
+/// the reader).
+std::vector<std::string> split_lines(const std::string& bytes)
+{
+  std::vector<std::string> lines;
+  std::string current;
+  bool open = false;
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+  {
+    const char c = bytes[i];
+    if (c == '\r' || c == '\n')
+    {
+      lines.push_back(current);
+      current.clear();
+      open = false;
+      if (c == '\r' && i + 1 < bytes.size() && bytes[i + 1] == '\n')
+      {
+        ++i;
+      }
+      continue;
+    }
+    current += c;
+    open = true;
+  }
+  if (open)
+  {
+    lines.push_back(current);
+  }
+  return lines;
+}
+
+std::string slurp(const std::filesystem::path& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+tnav::NmeaOptions corpus_options(const nlohmann::json& o)
+{
+  tnav::NmeaOptions options;
+  if (o.contains("attitude") && o["attitude"] == "ins")
+  {
+    options.attitude_source = tnav::AttitudeSource::ins;
+  }
+  if (o.contains("date"))
+  {
+    options.date = tnav::parse_date(o["date"].get<std::string>(), "date");
+  }
+  options.refuse_dead_reckoning = o.value("refuse_dead_reckoning", false);
+  return options;
+}
+
+/// The kinds a line holds, in the corpus's order (tests/data/nmea/make_corpus.py).
+std::string verdict(const tnav::NmeaCounts& before, const tnav::NmeaCounts& after, std::size_t rejected)
+{
+  const std::pair<const char*, std::size_t> kinds[] = {{"noise", after.noise - before.noise},
+    {"ok", after.sentences - before.sentences}, {"unknown", after.unknown - before.unknown},
+    {"checksum", after.bad_checksum - before.bad_checksum}, {"malformed", after.malformed - before.malformed},
+    {"rejected", rejected}};
+  std::string out;
+  for (const auto& [kind, n] : kinds)
+  {
+    if (n > 0)
+    {
+      out += (out.empty() ? "" : " ") + std::string(kind) + (n > 1 ? "*" + std::to_string(n) : "");
+    }
+  }
+  return out.empty() ? "blank" : out;
+}
+
+nlohmann::json corpus()
+{
+  std::ifstream in(std::filesystem::path(TNAV_NMEA_CORPUS) / "corpus.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(NmeaCorpus, HasEveryClass)
+{
+  const nlohmann::json c = corpus();
+  ASSERT_GE(c["logs"].size(), 30U);
+  std::size_t lines = 0;
+  for (const auto& log : c["logs"])
+  {
+    lines += log["lines"].get<std::size_t>();
+  }
+  EXPECT_GT(lines, 400U);
+}
+
+TEST(NmeaCorpus, EveryLineHasItsVerdict)
+{
+  std::size_t checked = 0;
+  const nlohmann::json all = corpus();
+  for (const auto& log : all["logs"])
+  {
+    const std::string name = log["log"];
+    SCOPED_TRACE(name);
+    const std::string bytes = slurp(std::filesystem::path(TNAV_NMEA_CORPUS) / name);
+    const std::vector<std::string> lines = split_lines(bytes);
+    const auto& verdicts = log["verdicts"];
+    ASSERT_EQ(lines.size(), verdicts.size());
+    const tnav::NmeaOptions options = corpus_options(log["options"]);
+    tnav::NmeaReader reader(name, options);
+    std::vector<tnav::NmeaCounts> after;
+    std::vector<tnav::NmeaCounts> before;
+    for (const std::string& line : lines)
+    {
+      before.push_back(reader.counts());
+      (void)reader.feed(line);
+      after.push_back(reader.counts());
+    }
+    (void)reader.finish();
+    std::vector<std::size_t> rejected(lines.size() + 1, 0);
+    for (const tnav::NmeaIssue& issue : reader.issues())
+    {
+      ASSERT_LE(issue.line, lines.size());
+      rejected[issue.line] += issue.kind == tnav::NmeaIssueKind::rejected ? 1 : 0;
+    }
+    for (std::size_t i = 0; i < lines.size(); ++i)
+    {
+      EXPECT_EQ(verdict(before[i], after[i], rejected[i + 1]), verdicts[i].get<std::string>())
+        << name << ":" << i + 1 << ": " << lines[i];
+      ++checked;
+    }
+    // The whole file in one piece: the reader's own line splitting gives the same counts.
+    std::istringstream in(bytes);
+    const tnav::NmeaLog whole = tnav::read_nmea_log(in, name, options);
+    const auto& expected = log["counts"];
+    EXPECT_EQ(whole.counts.lines, lines.size());
+    EXPECT_EQ(whole.counts.sentences, expected["sentences"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.shots, expected["shots"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.bad_checksum, expected["bad_checksum"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.malformed, expected["malformed"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.unknown, expected["unknown"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.rejected, expected["rejected"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.noise, expected["noise"].get<std::size_t>());
+    EXPECT_EQ(whole.counts.sentences, reader.counts().sentences);
+    EXPECT_EQ(whole.counts.rejected, reader.counts().rejected);
+  }
+  EXPECT_GT(checked, 400U);
+}
+
+TEST(NmeaCorpus, EveryShotAsWritten)
+{
+  std::size_t checked = 0;
+  const nlohmann::json all = corpus();
+  for (const auto& log : all["logs"])
+  {
+    const std::string name = log["log"];
+    SCOPED_TRACE(name);
+    std::istringstream in(slurp(std::filesystem::path(TNAV_NMEA_CORPUS) / name));
+    const tnav::NmeaLog read = tnav::read_nmea_log(in, name, corpus_options(log["options"]));
+    const auto& shots = log["shots"];
+    ASSERT_EQ(read.shots.size(), shots.size());
+    for (std::size_t i = 0; i < shots.size(); ++i)
+    {
+      const auto& truth = shots[i];
+      const tnav::NmeaShot& shot = read.shots[i];
+      const tnav::Observation& o = shot.sighting.observation;
+      EXPECT_EQ(shot.sighting.line, truth["line"].get<std::size_t>());
+      EXPECT_EQ(shot.sighting.name, truth["name"].get<std::string>());
+      EXPECT_NEAR(o.time, truth["time"].get<double>(), 1e-6);
+      EXPECT_NEAR(o.observer.lat, truth["lat"].get<double>(), 1e-10);
+      EXPECT_NEAR(o.observer.lon, truth["lon"].get<double>(), 1e-10);
+      // An empty separation: EGM96 through PROJ against the grid read by the corpus's writer.
+      EXPECT_NEAR(o.observer.h, truth["h"].get<double>(), 1e-4);
+      EXPECT_NEAR(o.attitude.heading, truth["heading"].get<double>(), 1e-9);
+      EXPECT_NEAR(o.attitude.pitch, truth["pitch"].get<double>(), 1e-9);
+      EXPECT_NEAR(o.range, truth["range"].get<double>(), 1e-9);
+      EXPECT_EQ(shot.fix_quality, truth["fix_quality"].get<int>());
+      EXPECT_NEAR(shot.geoid_separation, truth["geoid_separation"].get<double>(), 1e-4);
+      EXPECT_EQ(shot.separation_from_geoid, truth["separation_from_geoid"].get<bool>());
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 60U);
 }
 
 } // namespace
