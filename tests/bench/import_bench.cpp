@@ -134,9 +134,43 @@ void BM_BareSqliteInsert(benchmark::State& state)
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * rows.size()));
 }
 
-// The rows a tnav import writes (an observation, its observer position and its target, with the
-// geometry blobs, into the project's own tables, indexes and foreign keys), written by hand row by
-// row with positions computed before the clock starts.
+// The GeoPackage functions the R-tree triggers call (tnav registers its own on each connection;
+// a bare connection needs these), through the storage library's envelope reader.
+template <int K>
+void st_bound(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_value_blob(argv[0]));
+  const auto e = tnav::storage::read_envelope({data, static_cast<std::size_t>(sqlite3_value_bytes(argv[0]))});
+  if (!e || e->empty)
+  {
+    sqlite3_result_null(ctx);
+    return;
+  }
+  const double v[] = {e->min_x, e->max_x, e->min_y, e->max_y};
+  sqlite3_result_double(ctx, v[K]);
+}
+
+void st_is_empty(sqlite3_context* ctx, int, sqlite3_value** argv)
+{
+  const auto* data = static_cast<const std::uint8_t*>(sqlite3_value_blob(argv[0]));
+  const auto e = tnav::storage::read_envelope({data, static_cast<std::size_t>(sqlite3_value_bytes(argv[0]))});
+  sqlite3_result_int(ctx, e && e->empty ? 1 : 0);
+}
+
+void register_st_functions(sqlite3* db)
+{
+  const int flags = SQLITE_UTF8 | SQLITE_DETERMINISTIC;
+  check(sqlite3_create_function_v2(db, "ST_MinX", 1, flags, nullptr, st_bound<0>, nullptr, nullptr, nullptr), db);
+  check(sqlite3_create_function_v2(db, "ST_MaxX", 1, flags, nullptr, st_bound<1>, nullptr, nullptr, nullptr), db);
+  check(sqlite3_create_function_v2(db, "ST_MinY", 1, flags, nullptr, st_bound<2>, nullptr, nullptr, nullptr), db);
+  check(sqlite3_create_function_v2(db, "ST_MaxY", 1, flags, nullptr, st_bound<3>, nullptr, nullptr, nullptr), db);
+  check(sqlite3_create_function_v2(db, "ST_IsEmpty", 1, flags, nullptr, st_is_empty, nullptr, nullptr, nullptr), db);
+}
+
+// The rows a tnav import writes (an observation, its observer position, its shot, its named target
+// and, the observer having moved, its station, with the geometry blobs, into the project's own
+// tables, indexes, R-trees and foreign keys), written by hand row by row with positions computed
+// before the clock starts.
 void bare_project_rows(benchmark::State& state, bool foreign_keys)
 {
   const auto& rows = sightings(g_n);
@@ -153,6 +187,7 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys)
     state.ResumeTiming();
     sqlite3* db = nullptr;
     check(sqlite3_open(file.string().c_str(), &db), db);
+    register_st_functions(db);
     const std::string begin =
       std::string("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ") +
       (foreign_keys ? "ON" : "OFF") +
@@ -172,9 +207,23 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys)
             -1, &pos, nullptr),
       db);
     check(sqlite3_prepare_v2(db,
-            "INSERT INTO targets (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
-            "calibrated, calibration_id, ce90, le90, sep) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+            "calibrated, calibration_id, ce90, le90, sep, station) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             -1, &tgt, nullptr),
+      db);
+    sqlite3_stmt* named = nullptr;
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, "
+            "last_time, lat, lon, h, e, n, u, calibrated) "
+            "VALUES (?, 1, 'bench', ?, 'static', 0, 1, 1, ?, ?, ?, ?, ?, ?, ?, ?, 0)",
+            -1, &named, nullptr),
+      db);
+    sqlite3_stmt* station = nullptr;
+    check(sqlite3_prepare_v2(db,
+            "INSERT INTO stations (geom, session_id, session, station, first_time, last_time, first_seconds, "
+            "last_seconds, seconds, observations, lat, lon, h) VALUES (?, 1, 'bench', ?, ?, ?, ?, ?, 0, 1, ?, ?, ?)",
+            -1, &station, nullptr),
       db);
     for (std::size_t i = 0; i < rows.size(); ++i)
     {
@@ -229,12 +278,38 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys)
       sqlite3_bind_null(tgt, 15);
       sqlite3_bind_null(tgt, 16);
       sqlite3_bind_null(tgt, 17);
+      sqlite3_bind_int64(tgt, 18, static_cast<sqlite3_int64>(i + 1));
       check(sqlite3_step(tgt), db);
       sqlite3_reset(tgt);
+      sqlite3_bind_blob(named, 1, target_blob.data(), 37, SQLITE_TRANSIENT);
+      sqlite3_bind_text(named, 2, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+      sqlite3_bind_text(named, 3, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_text(named, 4, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_double(named, 5, f.geodetic.lat);
+      sqlite3_bind_double(named, 6, f.geodetic.lon);
+      sqlite3_bind_double(named, 7, f.geodetic.h);
+      sqlite3_bind_double(named, 8, f.enu.x());
+      sqlite3_bind_double(named, 9, f.enu.y());
+      sqlite3_bind_double(named, 10, f.enu.z());
+      check(sqlite3_step(named), db);
+      sqlite3_reset(named);
+      sqlite3_bind_blob(station, 1, observer_blob.data(), 37, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(station, 2, static_cast<sqlite3_int64>(i + 1));
+      sqlite3_bind_text(station, 3, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_text(station, 4, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+      sqlite3_bind_double(station, 5, o.time);
+      sqlite3_bind_double(station, 6, o.time);
+      sqlite3_bind_double(station, 7, o.observer.lat);
+      sqlite3_bind_double(station, 8, o.observer.lon);
+      sqlite3_bind_double(station, 9, o.observer.h);
+      check(sqlite3_step(station), db);
+      sqlite3_reset(station);
     }
     sqlite3_finalize(obs);
     sqlite3_finalize(pos);
     sqlite3_finalize(tgt);
+    sqlite3_finalize(named);
+    sqlite3_finalize(station);
     check(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), db);
     sqlite3_close(db);
   }
