@@ -17,6 +17,7 @@ add_executable(tnav
   src/cmd_nmea.cpp
   src/cmd_new.cpp
   src/cmd_rename.cpp
+  src/cmd_repair.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
   src/cmd_survey.cpp

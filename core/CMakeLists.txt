@@ -22,6 +22,7 @@ add_library(tnav_core
   src/time.cpp
   src/track.cpp
   src/uncertainty.cpp
+  src/validate.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,6 +7,7 @@ add_library(tnav_storage
   src/import.cpp
   src/project.cpp
   src/schema.cpp
+  src/schema_guard.cpp
   src/sqlite.cpp
 )
 add_library(tnav::storage ALIAS tnav_storage)

@@ -61,6 +61,7 @@ int run(int argc, char** argv)
   add_nmea(app);
   add_demo(app);
   add_survey(app);
+  add_repair(app);
 
   try
   {

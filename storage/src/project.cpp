@@ -2,6 +2,7 @@
 // Import is in import.cpp, the targets' derivation in derive.cpp (project_impl.hpp lists them).
 
 #include "project_impl.hpp"
+#include "schema_guard.hpp"
 
 #include <tnav/core/geodesy.hpp>
 
@@ -315,6 +316,7 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
   {
     throw StorageError(fmt::format("{}: the file is damaged (PRAGMA quick_check: {})", name, quick.value_or("?")));
   }
+  detail::guard_schema(db, name);
   if (!ro)
   {
     if (sqlite3_db_readonly(db.handle(), "main") == 1)

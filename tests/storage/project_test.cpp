@@ -493,7 +493,9 @@ TEST_F(ProjectTest, WritesThroughGdalStyleRtreeTriggers)
     // What GDAL adds when it opens the file for update: an R-tree whose triggers call ST_* functions
     // that plain SQLite does not have.
     RawDb db(path("p.gpkg"), true);
-    ASSERT_EQ(db.exec("CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
+    ASSERT_EQ(db.exec("INSERT INTO gpkg_extensions VALUES ('targets', 'geom', 'gpkg_rtree_index', "
+                      "'http://www.geopackage.org/spec120/#extension_rtree', 'write-only');"
+                      "CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
                       "CREATE TRIGGER rtree_targets_geom_update1 AFTER UPDATE OF geom ON targets "
                       "WHEN OLD.fid = NEW.fid AND (NEW.geom NOTNULL AND NOT ST_IsEmpty(NEW.geom)) BEGIN "
                       "INSERT OR REPLACE INTO rtree_targets_geom VALUES (NEW.fid, ST_MinX(NEW.geom), "

@@ -1,0 +1,179 @@
+"""The cases a hostile or careless user found (nothing lost, nothing planted), one test each,
+named for the case: outputs that could destroy the project or a device, temporary files, objects
+planted in the project file, standard output errors, bad values let in at the door, and the
+messages. Each test failed before its case was fixed."""
+
+import glob
+import json
+import os
+import sqlite3
+import stat
+import subprocess
+import threading
+import time
+import unittest
+
+from projectdata import HAVE_GDAL, OBS_HEADER, ProjectCase, gdal, observation_rows, write_csv
+from tnavcli import TNAV, run
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SAMPLE_LOG = os.path.join(HERE, "..", "..", "resources", "sample-survey.nmea")
+
+
+def shell(gpkg, lines, *args, timeout=120):
+    """tnav survey --no-window with `lines` on stdin."""
+    env = dict(os.environ, TNAV_HISTORY=os.devnull)
+    env.pop("DISPLAY", None)
+    return subprocess.run([TNAV, "survey", gpkg, "--no-window", *map(str, args)], input="\n".join(lines) + "\n",
+                          capture_output=True, text=True, timeout=timeout, env=env)
+
+
+class Hostile(ProjectCase):
+    def setUp(self):
+        super().setUp()
+        self.gpkg = self.demo()
+
+    def refused(self, args, *words, code=1, timeout=60):
+        proc = subprocess.run([TNAV, *map(str, args)], capture_output=True, text=True, timeout=timeout)
+        self.assertEqual(proc.returncode, code, proc.stderr)
+        self.assertTrue(proc.stderr.startswith("tnav: error: "), proc.stderr)
+        self.assertEqual(proc.stderr.count("\n"), 1, proc.stderr)
+        for w in words:
+            self.assertIn(w, proc.stderr)
+        return proc
+
+    def content(self, path):
+        with open(path, "rb") as f:
+            return f.read()
+
+    # 1. An output path can destroy the project or a device.
+    def test_case01_output_never_replaces_the_project_or_a_device(self):
+        before = self.content(self.gpkg)
+        self.refused(["export", self.gpkg, "--format", "csv", "-o", self.gpkg], "is the project file itself")
+        self.refused(["snapshot", self.gpkg, "-o", self.gpkg], "is the source file itself")
+        self.refused(["nmea2csv", SAMPLE_LOG, "-o", SAMPLE_LOG, "-q"], "is the stream being read itself")
+        fifo = self.path("fifo")
+        os.mkfifo(fifo)
+        self.refused(["export", self.gpkg, "--format", "csv", "-o", fifo], "is a FIFO")
+        self.refused(["export", self.gpkg, "--format", "csv", "-o", "/dev/null"], "is a character device")
+        self.assertTrue(stat.S_ISCHR(os.stat("/dev/null").st_mode))
+        self.assertTrue(stat.S_ISFIFO(os.stat(fifo).st_mode))
+        proc = shell(self.gpkg, [f"export csv {self.gpkg}", "status"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("is the project file itself", proc.stderr)
+        self.assertEqual(self.content(self.gpkg), before)
+        self.assertEqual(len(self.targets_json(self.gpkg)), 3)
+
+    # 2. The temporary file had a fixed name (OUT.tmp).
+    def test_case02_temporary_file_is_unique_and_never_followed(self):
+        out = self.path("out.json")
+        victim = self.path("victim.txt")
+        with open(victim, "w", encoding="utf-8") as f:
+            f.write("keep me")
+        with open(out + ".tmp", "w", encoding="utf-8") as f:
+            f.write("mine")
+        os.symlink(victim, out + ".tmp.XXXXXX")
+        run("export", self.gpkg, "--format", "geojson", "-o", out)
+        self.assertEqual(self.content(out + ".tmp"), b"mine")
+        self.assertEqual(self.content(victim), b"keep me")
+        with open(out, encoding="utf-8") as f:
+            self.assertEqual(json.load(f)["type"], "FeatureCollection")
+        # Two exports to one OUT at once: both succeed and OUT is one whole export.
+        gpkg2 = self.path("big.gpkg")
+        run("new", gpkg2)
+        write_csv(self.path("big.csv"), OBS_HEADER, observation_rows(3000))
+        run("import", gpkg2, self.path("big.csv"), "--session", "big")
+        procs = [subprocess.Popen([TNAV, "export", g, "--format", "geojson", "-o", out], stderr=subprocess.PIPE)
+                 for g in (gpkg2, self.gpkg, gpkg2, self.gpkg)]
+        for p in procs:
+            self.assertEqual(p.wait(timeout=120), 0, p.stderr.read())
+            p.stderr.close()
+        with open(out, encoding="utf-8") as f:
+            self.assertIn(len(json.load(f)["features"]), (3, 3000))
+        self.assertEqual(sorted(os.path.basename(p) for p in glob.glob(self.path("out.json*"))),
+                         ["out.json", "out.json.tmp", "out.json.tmp.XXXXXX"])
+
+    # 3. A project file can carry triggers that run on tnav's writes.
+    def plant(self, sql):
+        db = sqlite3.connect(self.gpkg)
+        db.executescript(sql)
+        db.commit()
+        db.close()
+
+    def test_case03_trigger_refused(self):
+        self.plant("CREATE TRIGGER evil AFTER INSERT ON targets BEGIN "
+                   "UPDATE targets SET lat = lat + 1, name = 'pwned' WHERE fid = NEW.fid; END;")
+        before = self.content(self.gpkg)
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        self.refused(["import", self.gpkg, self.path("two.csv"), "--session", "demo"],
+                     "trigger 'evil' on 'targets'", "tnav repair")
+        self.refused(["targets", self.gpkg], "trigger 'evil'")
+        self.assertEqual(self.content(self.gpkg), before)
+
+    def test_case03_endless_recursive_trigger_refused_at_once(self):
+        self.plant("CREATE TRIGGER spin AFTER INSERT ON observations BEGIN "
+                   "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT count(*) FROM c; END;")
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        start = time.monotonic()
+        self.refused(["import", self.gpkg, self.path("two.csv"), "--session", "demo"], "trigger 'spin'", timeout=20)
+        self.assertLess(time.monotonic() - start, 10)
+
+    def test_case03_disguised_objects_refused(self):
+        # Named like GDAL's R-tree trigger but doing something else; a view; a virtual table.
+        self.plant("INSERT INTO gpkg_extensions VALUES ('targets', 'geom', 'gpkg_rtree_index', "
+                   "'http://www.geopackage.org/spec120/#extension_rtree', 'write-only');"
+                   "CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
+                   "CREATE TRIGGER rtree_targets_geom_insert AFTER INSERT ON targets BEGIN "
+                   "UPDATE targets SET name = 'x' WHERE fid = NEW.fid; END;"
+                   "CREATE VIEW v AS SELECT * FROM targets;"
+                   "CREATE VIRTUAL TABLE words USING fts5(a);")
+        proc = self.refused(["targets", self.gpkg], "3 objects")
+        for w in ("trigger 'rtree_targets_geom_insert' on 'targets'", "view 'v'", "virtual table 'words'"):
+            self.assertIn(w, proc.stderr)
+
+    def test_case03_repair_writes_a_copy_that_opens_with_the_same_targets(self):
+        before = self.targets_json(self.gpkg)
+        self.plant("CREATE TRIGGER evil AFTER INSERT ON targets BEGIN SELECT 1; END;"
+                   "CREATE VIEW v AS SELECT 1;")
+        planted = self.content(self.gpkg)
+        out = self.path("fixed.gpkg")
+        self.refused(["repair", self.gpkg, "-o", self.gpkg], "is the project file itself")
+        proc = run("repair", self.gpkg, "-o", out)
+        self.assertIn("trigger 'evil' on 'targets'", proc.stdout)
+        self.assertIn("view 'v'", proc.stdout)
+        self.assertEqual(self.content(self.gpkg), planted)
+        self.assertEqual(self.targets_json(out), before)
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        run("import", out, self.path("two.csv"), "--session", "demo")
+        self.assertEqual(len(self.targets_json(out)), 5)
+        self.assertEqual(glob.glob(self.path("fixed.gpkg.tmp*")), [])
+        self.validate(out)
+
+    @unittest.skipUnless(HAVE_GDAL, "GDAL (gdal-bin, python3-gdal) is not installed")
+    def test_case03_gdal_edits_keep_the_file_openable(self):
+        gdal("ogrinfo", self.gpkg, "-sql", "SELECT CreateSpatialIndex('targets', 'geom')")
+        write_csv(self.path("pts.csv"), ["name", "lon", "lat"], [{"name": "a", "lon": "126", "lat": "45"}])
+        gdal("ogr2ogr", "-update", "-append", self.gpkg, self.path("pts.csv"), "-nln", "pts", "-a_srs", "EPSG:4326",
+             "-oo", "X_POSSIBLE_NAMES=lon", "-oo", "Y_POSSIBLE_NAMES=lat")
+        gdal("ogrinfo", "-update", self.gpkg, "-sql", "UPDATE targets SET name = name || '-g' WHERE name = 'T3'")
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        run("import", self.gpkg, self.path("two.csv"), "--session", "demo")
+        self.assertEqual(len(self.targets_json(self.gpkg)), 5)
+        db = sqlite3.connect(self.gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM rtree_targets_geom").fetchone()[0], 5)
+        db.close()
+        self.validate(self.gpkg)
+        proc = run("repair", self.gpkg, "-o", self.path("copy.gpkg"))
+        self.assertIn("held nothing to remove", proc.stdout)
+
+    # 14. Messages.
+    def test_case14_output_a_directory_or_empty_name(self):
+        os.mkdir(self.path("DIR"))
+        self.refused(["export", self.gpkg, "--format", "csv", "-o", self.path("DIR")], "is a directory")
+        self.refused(["nmea2csv", SAMPLE_LOG, "-o", self.path("DIR"), "-q"], "is a directory")
+        self.refused(["repair", self.gpkg, "-o", ""], "empty")
+        self.assertEqual(glob.glob(self.path("*.tmp*")) + glob.glob(self.path("DIR/*")), [])
+
+
+if __name__ == "__main__":
+    unittest.main()
