@@ -1,6 +1,7 @@
 find_package(SQLite3 3.35 REQUIRED)
 
 add_library(tnav_storage
+  src/create_beside.cpp
   src/derive.cpp
   src/export.cpp
   src/geometry.cpp

@@ -2,6 +2,7 @@
 // Import is in import.cpp, the targets' derivation in derive.cpp (project_impl.hpp lists them).
 
 #include "project_impl.hpp"
+#include "create_beside.hpp"
 #include "schema_guard.hpp"
 
 #include <tnav/core/geodesy.hpp>
@@ -216,13 +217,17 @@ int Project::schema_version() const
 Project Project::create(const std::filesystem::path& file, const CreateOptions& options)
 {
   std::error_code ec;
-  if (std::filesystem::exists(file, ec))
+  if (std::filesystem::exists(std::filesystem::symlink_status(file, ec)))
   {
     throw StorageError(fmt::format("{}: the file already exists (expected a new file name)", file.string()));
   }
-  auto impl = std::make_unique<Impl>(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, false);
+  // Built beside under a name of its own, then renamed into place without replacing anything: a
+  // crash or a kill part way leaves at most that other file, never a FILE that 'new' then refuses
+  // and nothing opens.
+  const std::filesystem::path building = detail::create_beside(file);
   try
   {
+    auto impl = std::make_unique<Impl>(building, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, false);
     Connection& db = impl->db;
     db.exec(fmt::format("PRAGMA application_id = {}; PRAGMA user_version = 10300", kGpkgApplicationId),
       "writing the GeoPackage header");
@@ -231,15 +236,28 @@ Project Project::create(const std::filesystem::path& file, const CreateOptions& 
     detail::migrate(db, 0);
     db.prepare("INSERT INTO app_meta (key, value) VALUES ('name', ?)").bind(1, options.name).run();
     tx.commit();
-    impl->schema = kSchemaVersion;
+  }
+  catch (const StorageError& e)
+  {
+    std::filesystem::remove(building, ec);
+    std::filesystem::remove(building.string() + "-journal", ec);
+    // The messages name the file asked for, not the one built beside it.
+    std::string message = e.what();
+    for (std::size_t at = message.find(building.string()); at != std::string::npos;
+         at = message.find(building.string(), at))
+    {
+      message.replace(at, building.string().size(), file.string());
+    }
+    throw StorageError(message);
   }
   catch (...)
   {
-    impl.reset();
-    std::filesystem::remove(file, ec);
+    std::filesystem::remove(building, ec);
+    std::filesystem::remove(building.string() + "-journal", ec);
     throw;
   }
-  return Project(std::move(impl));
+  detail::rename_into_place(building, file);
+  return open(file, OpenMode::read_write);
 }
 
 Project Project::open(const std::filesystem::path& file, OpenMode mode)

@@ -166,6 +166,69 @@ class Hostile(ProjectCase):
         proc = run("repair", self.gpkg, "-o", self.path("copy.gpkg"))
         self.assertIn("held nothing to remove", proc.stdout)
 
+    # 4. Write errors on standard output were ignored.
+    def full(self, *args):
+        with open("/dev/full", "w") as full:
+            proc = subprocess.run([TNAV, *map(str, args)], stdout=full, stderr=subprocess.PIPE, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 1, f"{args}: {proc.stderr}")
+        self.assertTrue(proc.stderr.startswith("tnav: error: writing the standard output failed"), proc.stderr)
+        self.assertEqual(proc.stderr.count("\n"), 1, proc.stderr)
+
+    def test_case04_standard_output_errors_exit_1(self):
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        for args in (["targets", self.gpkg, "--json"], ["targets", self.gpkg], ["sessions", self.gpkg, "--json"],
+                     ["sessions", self.gpkg], ["measure", self.gpkg, "--all", "--json"],
+                     ["measure", self.gpkg, "T1", "T2", "--json"], ["measure", self.gpkg, "T1", "T2"],
+                     ["nmea2csv", SAMPLE_LOG, "-o", "-", "-q"],
+                     ["locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1000",
+                      "--json"],
+                     ["inverse", "--from", "45,126,200", "--to", "45.01,126,200"],
+                     ["calibrate", self.gpkg, "--json"],
+                     ["import", self.gpkg, self.path("two.csv"), "--session", "other", "--json"]):
+            self.full(*args)
+        # The import had committed before its report failed: it is there, once.
+        self.assertEqual(len(self.targets_json(self.gpkg, "--session", "other")), 2)
+        proc = subprocess.run([TNAV, "targets", self.gpkg, "--session", "demo"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              text=True, timeout=60)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+
+    # 8. `ulimit -f` met by SIGXFSZ; `new` killed part way left a file nothing opens.
+    def limited(self, blocks, *args):
+        command = " ".join("'" + str(a).replace("'", "'\\''") + "'" for a in (TNAV, *args))
+        return subprocess.run(["bash", "-c", f"ulimit -f {blocks}; exec {command}"], capture_output=True, text=True,
+                              timeout=60)
+
+    def test_case08_file_size_limit_is_a_one_line_error(self):
+        write_csv(self.path("big.csv"), OBS_HEADER, observation_rows(3000))
+        gpkg2 = self.path("big.gpkg")
+        run("new", gpkg2)
+        run("import", gpkg2, self.path("big.csv"), "--session", "big")
+        out = self.path("out.json")
+        for args in (["export", gpkg2, "--format", "geojson", "-o", out], ["new", self.path("n.gpkg")]):
+            proc = self.limited(16, *args)
+            self.assertEqual(proc.returncode, 1, proc.stderr)
+            self.assertTrue(proc.stderr.startswith("tnav: error: "), proc.stderr)
+            self.assertEqual(proc.stderr.count("\n"), 1, proc.stderr)
+        self.assertIn("File too large", self.limited(16, "export", gpkg2, "--format", "geojson", "-o", out).stderr)
+        self.assertEqual(sorted(os.listdir(self.dir)), ["big.csv", "big.gpkg", "obs.csv", "p.gpkg", "ref.csv"])
+        run("new", self.path("n.gpkg"))
+        self.assertEqual(run("sessions", self.path("n.gpkg")).stdout, "no sessions\n")
+
+    def test_case08_new_killed_part_way_leaves_nothing_in_the_way(self):
+        import random
+        rng = random.Random(8)
+        for i in range(20):
+            gpkg = self.path(f"k{i}.gpkg")
+            child = subprocess.Popen([TNAV, "new", gpkg], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            time.sleep(rng.uniform(0.05, 0.25))
+            child.kill()
+            child.wait()
+            if os.path.exists(gpkg):
+                self.assertEqual(run("sessions", gpkg).stdout, "no sessions\n")
+            else:
+                run("new", gpkg)
+                self.assertEqual(run("sessions", gpkg).stdout, "no sessions\n")
+
     # 14. Messages.
     def test_case14_output_a_directory_or_empty_name(self):
         os.mkdir(self.path("DIR"))
