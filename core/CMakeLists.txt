@@ -6,6 +6,7 @@ add_library(tnav_core
   src/calibrate.cpp
   src/calibrate_geometry.cpp
   src/calibration.cpp
+  src/command_line.cpp
   src/geodesy.cpp
   src/grid.cpp
   src/inverse.cpp

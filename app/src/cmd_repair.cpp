@@ -43,8 +43,8 @@ void run_repair(const RepairOptions& o)
     removed.size() == 1 ? "" : "s");
   for (const storage::ForeignObject& r : removed)
   {
-    std::cout << (r.type == "trigger" ? fmt::format("  trigger {} on {}\n", tnav::quoted(r.name), tnav::quoted(r.table))
-                                      : fmt::format("  {} {}\n", r.type, tnav::quoted(r.name)));
+    std::cout << (r.type == "trigger" ? fmt::format("  trigger {} on {}\n", quoted_value(r.name), quoted_value(r.table))
+                                      : fmt::format("  {} {}\n", r.type, quoted_value(r.name)));
   }
   std::cout << "(what a removed trigger already did to the rows stays as it is)\n";
 }

@@ -6,6 +6,8 @@
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
+#include <tnav/core/validate.hpp>
+
 #include <fmt/format.h>
 
 #include <iostream>
@@ -50,7 +52,7 @@ void run_sessions(const SessionsOptions& o)
     "references", "calibration", "created");
   for (const storage::SessionInfo& s : sessions)
   {
-    text += fmt::format("{:<24} {:>12} {:>8} {:>10}  {:<12} {}\n", s.name, s.observations, s.targets, s.references,
+    text += fmt::format("{:<24} {:>12} {:>8} {:>10}  {:<12} {}\n", escaped(s.name), s.observations, s.targets, s.references,
       s.calibration.value_or("none"), s.created);
   }
   std::cout << text;

@@ -11,6 +11,7 @@
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/write_file.hpp>
 
+#include <tnav/core/command_line.hpp>
 #include <tnav/core/error.hpp>
 
 #include <fmt/format.h>
@@ -22,49 +23,6 @@
 
 namespace tnav::app
 {
-namespace
-{
-
-std::vector<std::string> split(const std::string& line)
-{
-  std::vector<std::string> out;
-  std::string word;
-  bool quoted = false;
-  bool any = false;
-  for (const char c : line)
-  {
-    if (c == '"')
-    {
-      quoted = !quoted;
-      any = true;
-    }
-    else if (!quoted && (c == ' ' || c == '\t'))
-    {
-      if (any)
-      {
-        out.push_back(word);
-      }
-      word.clear();
-      any = false;
-    }
-    else
-    {
-      word += c;
-      any = true;
-    }
-  }
-  if (quoted)
-  {
-    throw UsageError("a quote is not closed (expected \"NAME WITH SPACES\")");
-  }
-  if (any)
-  {
-    out.push_back(word);
-  }
-  return out;
-}
-
-} // namespace
 
 SurveyShell::SurveyShell(storage::Project project, std::string session, SensorModel model, std::string stream)
   : project_(std::move(project))
@@ -196,7 +154,7 @@ bool SurveyShell::execute(const std::string& line)
   ++line_;
   try
   {
-    const std::vector<std::string> words = split(line.substr(0, line.find('#')));
+    const std::vector<std::string> words = split_command_words(line);
     if (!words.empty())
     {
       dispatch(words);

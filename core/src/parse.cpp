@@ -2,6 +2,8 @@
 
 #include <tnav/core/error.hpp>
 
+#include <tnav/core/validate.hpp>
+
 #include <fmt/format.h>
 
 #include <array>
@@ -32,7 +34,7 @@ double parse_number(std::string_view text, std::string_view field)
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
   if (s.empty() || ec != std::errc{} || end != s.data() + s.size() || !std::isfinite(value))
   {
-    throw ParseError(fmt::format("{}: '{}' is not a number (expected a finite decimal number)", field, text));
+    throw ParseError(fmt::format("{}: {} is not a number (expected a finite decimal number)", field, quoted_value(text)));
   }
   return value;
 }
@@ -75,7 +77,7 @@ Geodetic parse_geodetic(std::string_view text, std::string_view field)
     if (last != (comma == std::string_view::npos))
     {
       throw ParseError(fmt::format(
-        "{}: '{}' is not a position (expected LAT,LON,H: degrees, degrees, metres)", field, text));
+        "{}: {} is not a position (expected LAT,LON,H: degrees, degrees, metres)", field, quoted_value(text)));
     }
     const std::string_view item = last ? rest : rest.substr(0, comma);
     try

@@ -1,4 +1,5 @@
 #include <tnav/core/positioning.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -25,13 +26,7 @@ Vector3 line_of_sight_enu(const Attitude& attitude, double range)
 
 void validate(const Observation& observation)
 {
-  check_range(observation.observer.lat, -90, 90, true, "lat", "degrees in [-90, 90]");
-  check_range(observation.observer.lon, -180, 360, false, "lon", "degrees in [-180, 360)");
-  check_finite(observation.observer.h, "h", "a finite height in metres");
-  check_finite(observation.attitude.heading, "heading", "finite degrees");
-  check_range(observation.attitude.pitch, -90, 90, true, "pitch", "degrees in [-90, 90]");
-  check_finite(observation.attitude.roll, "roll", "finite degrees");
-  check_positive(observation.range, "range", "a finite distance in metres > 0");
+  validate_observation(observation); // the one check of input (validate.hpp)
 }
 
 TargetFix locate(const Observation& observation)

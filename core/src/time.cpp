@@ -3,6 +3,8 @@
 #include <tnav/core/error.hpp>
 #include <tnav/core/parse.hpp>
 
+#include <tnav/core/validate.hpp>
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -86,9 +88,9 @@ double parse_time(std::string_view text, std::string_view field)
       return static_cast<double>(days) * 86400.0 + hour * 3600.0 + minute * 60.0 + second + fraction -
              offset_minutes * 60.0;
     }
-    throw ParseError(fmt::format("{}: '{}' is not a valid time (expected ISO 8601 UTC such as "
+    throw ParseError(fmt::format("{}: {} is not a valid time (expected ISO 8601 UTC such as "
                                  "2026-12-14T10:00:00.250Z, or seconds)",
-      field, text));
+      field, quoted_value(text)));
   }
   try
   {
@@ -96,9 +98,9 @@ double parse_time(std::string_view text, std::string_view field)
   }
   catch (const ParseError&)
   {
-    throw ParseError(fmt::format("{}: '{}' is not a time (expected ISO 8601 UTC such as "
+    throw ParseError(fmt::format("{}: {} is not a time (expected ISO 8601 UTC such as "
                                  "2026-12-14T10:00:00.250Z, or seconds)",
-      field, text));
+      field, quoted_value(text)));
   }
 }
 

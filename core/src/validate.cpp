@@ -1,5 +1,8 @@
 #include <tnav/core/validate.hpp>
 
+#include <tnav/core/error.hpp>
+#include <tnav/core/parse.hpp>
+
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -100,7 +103,28 @@ std::string escaped(std::string_view s)
   return out;
 }
 
-std::string quoted(std::string_view s)
+std::string valid_utf8(std::string_view s)
+{
+  std::string out;
+  out.reserve(s.size());
+  std::size_t i = 0;
+  while (i < s.size())
+  {
+    char32_t code = 0;
+    const std::size_t n = utf8_char(s.substr(i), code);
+    if (n == 0)
+    {
+      out += "\xEF\xBF\xBD";
+      ++i;
+      continue;
+    }
+    out.append(s.substr(i, n));
+    i += n;
+  }
+  return out;
+}
+
+std::string quoted_value(std::string_view s)
 {
   if (s.size() <= kQuotedLength)
   {
@@ -137,6 +161,55 @@ std::optional<std::string> name_problem(std::string_view name)
     i += n;
   }
   return std::nullopt;
+}
+
+void validate_name(std::string_view name, std::string_view field)
+{
+  if (const auto problem = name_problem(name))
+  {
+    throw ParseError(fmt::format("{}: {} is not a valid name ({}; expected printable UTF-8 text without control "
+                                 "characters)",
+      field, quoted_value(name), *problem));
+  }
+}
+
+void validate_observation(const Observation& o)
+{
+  check_range(o.time, bounds::kMinTime, bounds::kMaxTime, false, "time",
+    "a time from 1900-01-01 to before 2200-01-01, or seconds since 1970 in [-2208988800, 7258118400)");
+  check_range(o.observer.lat, -90, 90, true, "lat", "degrees in [-90, 90]");
+  check_range(o.observer.lon, -180, 360, false, "lon", "degrees in [-180, 360)");
+  check_range(o.observer.h, bounds::kMinHeight, bounds::kMaxHeight, true, "h",
+    "a height in metres in [-12000, 100000]");
+  check_finite(o.attitude.heading, "heading", "finite degrees");
+  check_range(o.attitude.pitch, -90, 90, true, "pitch", "degrees in [-90, 90]");
+  check_finite(o.attitude.roll, "roll", "finite degrees");
+  check_positive(o.range, "range", "a distance in metres in (0, 1000000]");
+  check_range(o.range, 0, bounds::kMaxRange, true, "range", "a distance in metres in (0, 1000000]");
+}
+
+void validate_sighting(const Sighting& s)
+{
+  if (s.name.empty())
+  {
+    throw ParseError("name: the name is empty (expected the label of the target or reference point)");
+  }
+  validate_name(s.name, "name");
+  validate_observation(s.observation);
+}
+
+void validate_reference(const ReferencePoint& r)
+{
+  if (r.name.empty())
+  {
+    throw ParseError("name: the name is empty (expected the reference point's label)");
+  }
+  validate_name(r.name, "name");
+  check_range(r.position.lat, -90, 90, true, "lat", "degrees in [-90, 90]");
+  check_range(r.position.lon, -180, 360, false, "lon", "degrees in [-180, 360)");
+  check_range(r.position.h, bounds::kMinHeight, bounds::kMaxHeight, true, "h", "a height in metres in [-12000, 100000]");
+  check_positive(r.sigma, "sigma", "metres in (0, 10000]");
+  check_range(r.sigma, 0, bounds::kMaxReferenceSigma, true, "sigma", "metres in (0, 10000]");
 }
 
 } // namespace tnav

@@ -2,6 +2,7 @@
 
 #include <tnav/core/sighting.hpp>
 #include <tnav/core/time.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
@@ -21,7 +22,7 @@ namespace
 std::string json_string(std::string_view s)
 {
   std::string out = "\"";
-  for (const char c : s)
+  for (const char c : valid_utf8(s))
   {
     switch (c)
     {
@@ -47,7 +48,7 @@ std::string json_string(std::string_view s)
 std::string xml_text(std::string_view s)
 {
   std::string out;
-  for (const char c : s)
+  for (const char c : valid_utf8(s))
   {
     switch (c)
     {
@@ -67,11 +68,17 @@ std::string xml_text(std::string_view s)
   return out;
 }
 
-std::string csv_field(std::string_view s)
+std::string csv_field(std::string_view text, CsvCells cells = CsvCells::neutralised)
 {
-  if (s.find_first_of(",\"\r\n") == std::string_view::npos)
+  std::string s(text);
+  // What a spreadsheet would take for a formula is shown as text (CsvCells).
+  if (cells == CsvCells::neutralised && !s.empty() && std::string_view("=+-@\t\r").find(s.front()) != std::string_view::npos)
   {
-    return std::string(s);
+    s.insert(0, 1, '\'');
+  }
+  if (s.find_first_of(",\"\r\n") == std::string::npos)
+  {
+    return s;
   }
   std::string out = "\"";
   for (const char c : s)
@@ -113,9 +120,9 @@ std::string finite_or(double v, std::string_view none)
   return std::isfinite(v) ? number(v) : std::string(none);
 }
 
-std::string csv_line(const TargetRow& t)
+std::string csv_line(const TargetRow& t, CsvCells cells)
 {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(t.name), csv_field(t.session),
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(t.name, cells), csv_field(t.session, cells),
     format_time_iso8601(t.time), number(t.position.lat), number(t.position.lon), number(t.position.h),
     number(t.enu.x()), number(t.enu.y()), number(t.enu.z()), optional_number(t.ce90, ""), optional_number(t.le90, ""),
     optional_number(t.sep, ""), t.calibrated ? "true" : "false",
@@ -205,16 +212,16 @@ std::optional<ExportFormat> export_format(std::string_view name)
   return std::nullopt;
 }
 
-void write_csv(std::ostream& out, std::span<const TargetRow> targets)
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells cells)
 {
   out << kCsvHeader << '\n';
   for (const TargetRow& t : targets)
   {
-    out << csv_line(t) << '\n';
+    out << csv_line(t, cells) << '\n';
   }
 }
 
-void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, CsvCells cells)
 {
   std::map<std::tuple<std::string, std::string, double>, std::pair<const TrackRow*, const TrackEpochRow*>> epochs;
   for (const TrackRow& t : tracks)
@@ -227,7 +234,7 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<
   out << kCsvHeader << ",track,track_lat,track_lon,track_h,speed,speed_sigma,course,course_sigma,gated\n";
   for (const TargetRow& t : targets)
   {
-    out << csv_line(t);
+    out << csv_line(t, cells);
     const auto it = epochs.find(std::tuple(t.session, t.name, t.observation.time));
     if (it == epochs.end())
     {
@@ -235,7 +242,7 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<
       continue;
     }
     const TrackEpochRow& e = *it->second.second;
-    out << fmt::format(",{},{},{},{},{},{},{},{},{}\n", csv_field(it->second.first->name), number(e.position.lat),
+    out << fmt::format(",{},{},{},{},{},{},{},{},{}\n", csv_field(it->second.first->name, cells), number(e.position.lat),
       number(e.position.lon), number(e.position.h), finite_or(e.speed, ""), finite_or(e.speed_sigma, ""),
       finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false");
   }
@@ -382,22 +389,22 @@ void write_cot(std::ostream& out, std::span<const TargetRow> targets)
 }
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
-  std::span<const TrackRow> tracks)
+  std::span<const TrackRow> tracks, CsvCells cells)
 {
   switch (format)
   {
-  case ExportFormat::csv: write_csv(out, targets, tracks); break;
+  case ExportFormat::csv: write_csv(out, targets, tracks, cells); break;
   case ExportFormat::geojson: write_geojson(out, targets, tracks); break;
   case ExportFormat::kml: write_kml(out, targets, tracks); break;
   case ExportFormat::cot: write_cot(out, targets); break;
   }
 }
 
-void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets)
+void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets, CsvCells cells)
 {
   switch (format)
   {
-  case ExportFormat::csv: write_csv(out, targets); break;
+  case ExportFormat::csv: write_csv(out, targets, cells); break;
   case ExportFormat::geojson: write_geojson(out, targets); break;
   case ExportFormat::kml: write_kml(out, targets); break;
   case ExportFormat::cot: write_cot(out, targets); break;

@@ -14,6 +14,7 @@
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/io/nmea.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
@@ -118,6 +119,12 @@ ImportInput validate_import(
   {
     throw UsageError("the session name is empty (expected a name for the session)");
   }
+  if (const auto problem = name_problem(options.session))
+  {
+    throw UsageError(fmt::format("the session name {} is not a valid name ({}; expected printable UTF-8 text without "
+                                 "control characters)",
+      quoted_value(options.session), *problem));
+  }
   if (sightings.empty() && references.empty())
   {
     throw ParseError(fmt::format("{}: no observations (expected at least one row after the header)", in.source));
@@ -144,11 +151,22 @@ ImportInput validate_import(
   {
     try
     {
-      validate(s.observation);
+      validate_sighting(s);
     }
     catch (const ParseError& e)
     {
       throw ParseError(fmt::format("{}:{}: column {}", in.source, s.line, e.what()));
+    }
+  }
+  for (const ReferencePoint& r : references)
+  {
+    try
+    {
+      validate_reference(r);
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}: reference point {}: column {}", in.ref_source, quoted_value(r.name), e.what()));
     }
   }
   return in;
@@ -215,6 +233,26 @@ std::vector<const ReferencePoint*> check_names(
     earlier.emplace(r.name, &r);
     reference_names.insert(r.name);
     added.push_back(&r);
+  }
+  if (!added.empty())
+  {
+    // A new reference point may not take the name of a target of the session: shot under it
+    // (observations_target_name) or renamed to it.
+    Statement target_named = db.prepare(
+      "SELECT 1 FROM observations WHERE session_id = ?1 AND kind = 'target' AND name = ?2 "
+      "UNION ALL SELECT 1 FROM targets WHERE session_id = ?1 AND name = ?2 LIMIT 1");
+    for (const ReferencePoint* r : added)
+    {
+      target_named.bind(1, session.id).bind(2, r->name);
+      const bool taken = target_named.step();
+      target_named.reset();
+      if (taken)
+      {
+        throw ParseError(fmt::format("{}: reference point {} uses the name of a target of session '{}' (expected a "
+                                     "reference point name that no target uses)",
+          in.ref_source, quoted_value(r->name), session_name));
+      }
+    }
   }
   auto is_reference_point = [&, looked_up = std::map<std::string_view, bool>()](std::string_view name) mutable {
     if (reference_names.contains(name))

@@ -270,8 +270,8 @@ std::string object_list(const std::vector<ForeignObject>& objects)
   for (const ForeignObject& o : objects)
   {
     out += out.empty() ? "" : ", ";
-    out += o.type == "trigger" ? fmt::format("trigger {} on {}", tnav::quoted(o.name), tnav::quoted(o.table))
-                               : fmt::format("{} {}", o.type, tnav::quoted(o.name));
+    out += o.type == "trigger" ? fmt::format("trigger {} on {}", quoted_value(o.name), quoted_value(o.table))
+                               : fmt::format("{} {}", o.type, quoted_value(o.name));
   }
   return out;
 }

@@ -229,7 +229,142 @@ class Hostile(ProjectCase):
                 run("new", gpkg)
                 self.assertEqual(run("sessions", gpkg).stdout, "no sessions\n")
 
+    def import_bytes(self, text, *args, name="bad.csv"):
+        path = self.path(name)
+        with open(path, "wb") as f:
+            f.write(",".join(OBS_HEADER).encode() + b"\n" + text)
+        return subprocess.run([TNAV, "import", self.gpkg, path, "--session", "demo", *args], capture_output=True,
+                              timeout=60)
+
+    def refused_bytes(self, proc, *words, code=1):
+        err = proc.stderr.decode("utf-8")
+        self.assertEqual(proc.returncode, code, err)
+        self.assertTrue(err.startswith("tnav: error: "), err)
+        self.assertEqual(err.count("\n"), 1, err)
+        for w in words:
+            self.assertIn(w, err)
+        return err
+
+    # 5. Invalid UTF-8 in a name was accepted, then the JSON outputs failed.
+    def test_case05_invalid_utf8_names_refused_at_the_door(self):
+        row = b"1.8e9,target,T\xfe,45,126,200,30,2,0,100\n"
+        self.refused_bytes(self.import_bytes(row), "bad.csv:2", "column name", "not valid UTF-8")
+        proc = subprocess.run([TNAV, "import", self.gpkg, self.path("obs.csv"), "--session", b"S\xfe", "--json"],
+                              capture_output=True, timeout=60)
+        self.refused_bytes(proc, "session name", "not valid UTF-8", code=2)
+        self.assertEqual([s["name"] for s in json.loads(run("sessions", self.gpkg, "--json").stdout)], ["demo"])
+        # A name already in a file (from before the check) no longer breaks the JSON outputs.
+        db = sqlite3.connect(self.gpkg)
+        db.execute("UPDATE targets SET name = CAST(X'54FE' AS TEXT) WHERE name = 'T1'")
+        db.commit()
+        db.close()
+        names = [t["name"] for t in self.targets_json(self.gpkg)]
+        self.assertIn("T\ufffd", names)
+        out = self.path("t.geojson")
+        run("export", self.gpkg, "--format", "geojson", "-o", out)
+        with open(out, encoding="utf-8", errors="strict") as f:
+            self.assertIn("T\ufffd", [p["properties"]["name"] for p in json.load(f)["features"]])
+        run("export", self.gpkg, "--format", "kml", "-o", self.path("t.kml"))
+        import xml.etree.ElementTree as ET
+        ET.parse(self.path("t.kml"))
+
+    # 9. Ranges of 1e154 m, heights of -7e6 m and times of 1e300 s were accepted.
+    def test_case09_physical_bounds_at_the_door(self):
+        cases = [(b"1.8e9,target,X,45,126,200,30,2,0,1.3e154", "column range", "(0, 1000000]"),
+                 (b"1.8e9,target,X,45,126,200,30,2,0,1000001", "column range", "(0, 1000000]"),
+                 (b"1.8e9,target,X,45,126,-7e6,30,2,0,100", "column h", "[-12000, 100000]"),
+                 (b"1e300,target,X,45,126,200,30,2,0,100", "column time", "2200"),
+                 (b"1e15,target,X,45,126,200,30,2,0,100", "column time", "2200"),
+                 (b"-62167219201,target,X,45,126,200,30,2,0,100", "column time", "1900")]
+        for row, *words in cases:
+            self.refused_bytes(self.import_bytes(row + b"\n"), "bad.csv:2", *words)
+        # At the bounds, accepted.
+        self.assertEqual(self.import_bytes(b"1.8e9,target,far,45,126,-12000,30,2,0,1000000\n").returncode, 0)
+        ref = self.path("r.csv")
+        write_csv(ref, ["name", "lat", "lon", "h", "sigma"], [{"name": "R9", "lat": "45", "lon": "126",
+                                                                "h": "200", "sigma": "1e300"}])
+        proc = subprocess.run([TNAV, "import", self.gpkg, self.path("obs.csv"), "--references", ref, "--session",
+                               "x"], capture_output=True, timeout=60)
+        self.refused_bytes(proc, "r.csv:2", "column sigma", "(0, 10000]")
+
+    # 10. The survey shell validated less than import.
+    def test_case10_shell_validates_like_import(self):
+        gpkg = self.path("s.gpkg")
+        run("new", gpkg)
+        proc = shell(gpkg, ["observer 45,126,200", "attitude 30 2 0", "shoot 100 mast", "shoot 120 mast#2",
+                            "reference mast 45.001,126.001,200", "reference R0 45.001,126.001,200 0",
+                            "reference R9 45.001,126.001,200 1e300", "shoot 1e154 far", "reference ok 45,126.001,200",
+                            "shoot 100 ok"], "--session", "s")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        err = proc.stderr.splitlines()
+        self.assertEqual(len(err), 5, proc.stderr)
+        self.assertIn("reference point 'mast' uses the name of a target", err[0])
+        self.assertIn("sigma", err[1])
+        self.assertIn("sigma", err[2])
+        self.assertIn("range", err[3])
+        self.assertIn("'ok' is the name of a reference point", err[4])
+        names = sorted(t["name"] for t in self.targets_json(gpkg))
+        self.assertEqual(names, ["mast", "mast#2"])
+        self.assertEqual([r for r in run("export", gpkg, "--format", "csv", "-o", self.path("x.csv")).stderr], [])
+
+    # 13. Formulas written verbatim into CSV exports; NUL and control characters in names.
+    def test_case13_csv_formulas_neutralised_and_names_escaped(self):
+        gpkg = self.path("f.gpkg")
+        run("new", gpkg)
+        names = ['=HYPERLINK("http://x","y")', "+1+1", "@SUM(A1)", "-2", "plain"]
+        rows = [dict(observation_rows(1)[0], name=n.replace('"', '""'), time=str(1.8e9 + i)) for i, n in enumerate(names)]
+        rows = [dict(r, name=f'"{r["name"]}"') for r in rows]
+        write_csv(self.path("f.csv"), OBS_HEADER, rows)
+        run("import", gpkg, self.path("f.csv"), "--session", "f")
+        import csv as csvmod
+        out = self.path("f-out.csv")
+        run("export", gpkg, "--format", "csv", "-o", out)
+        with open(out, encoding="utf-8", newline="") as f:
+            cells = [r["name"] for r in csvmod.DictReader(f)]
+        self.assertEqual(cells, ["'" + n for n in names[:4]] + ["plain"])
+        run("export", gpkg, "--format", "csv", "-o", out, "--raw-csv")
+        with open(out, encoding="utf-8", newline="") as f:
+            self.assertEqual([r["name"] for r in csvmod.DictReader(f)], names)
+        for bad, why in ((b"A\x00B", "NUL"), (b"A\x1b[31mB", "control character"), (b"A\xc2\x9bB", "control character")):
+            err = self.refused_bytes(self.import_bytes(b"1.8e9,target," + bad + b",45,126,200,30,2,0,100\n"),
+                                     "bad.csv:2", why)
+            self.assertNotIn("\x1b", err)
+        # A control character already in a file is shown escaped on a terminal.
+        db = sqlite3.connect(self.gpkg)
+        db.execute("UPDATE targets SET name = 'T' || char(27) || '[2J' WHERE name = 'T1'")
+        db.commit()
+        db.close()
+        table = run("targets", self.gpkg).stdout
+        self.assertNotIn("\x1b", table)
+        self.assertIn("T\\x1B[2J", table)
+
     # 14. Messages.
+    def test_case14_long_values_cut_missing_tables_and_failed_migrations(self):
+        err = self.refused_bytes(self.import_bytes(b"1.8e9,target,X," + b"9" * 50 + b"x" * 10_000_000 +
+                                                   b",126,200,30,2,0,100\n"), "bad.csv:2", "column lat", "bytes)")
+        self.assertLess(len(err), 400)
+        # A table of tnav's gone: not a tnav project, not SQLite's "no such table".
+        db = sqlite3.connect(self.gpkg)
+        db.execute("DROP TABLE observer_positions")
+        db.commit()
+        db.close()
+        self.refused(["targets", self.gpkg], "not a tnav project", "'observer_positions'")
+        # A migration that fails says where the copy made before it is.
+        old = self.path("old.gpkg")
+        with open(os.path.join(HERE, "..", "storage", "fixtures", "schema-4.sql"), encoding="utf-8") as f:
+            sql = f.read()
+        db = sqlite3.connect(old)
+        db.executescript(sql)
+        db.execute("CREATE TABLE observations_target_name (x)")  # the name schema 5's index takes
+        db.commit()
+        db.close()
+        before = self.content(old)
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        proc = self.refused(["import", old, self.path("two.csv"), "--session", "s1"], "old.gpkg.schema4.bak")
+        self.assertIn("left as it was", proc.stderr)
+        self.assertEqual(self.content(old), before)
+
+    # 14. Messages (outputs).
     def test_case14_output_a_directory_or_empty_name(self):
         os.mkdir(self.path("DIR"))
         self.refused(["export", self.gpkg, "--format", "csv", "-o", self.path("DIR")], "is a directory")

@@ -41,7 +41,7 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
 }
 
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
-  storage::ExportFormat format, const std::filesystem::path& out)
+  storage::ExportFormat format, const std::filesystem::path& out, storage::CsvCells cells)
 {
   const KeptFile keep[] = {{project.file(), "the project file"}};
   check_output(out, keep);
@@ -51,7 +51,7 @@ ExportCounts export_project(const storage::Project& project, const std::optional
   }
   const std::vector<storage::TargetRow> targets = project.targets(session);
   const std::vector<storage::TrackRow> tracks = export_tracks(project, targets, session);
-  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks); }, keep);
+  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks, cells); }, keep);
   return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
 }
 
@@ -66,6 +66,9 @@ void define_export(CLI::App& cmd, ExportOptions& o, Front front)
   }
   CLI::Option* format = cmd.add_option("--format", o.format, "csv, geojson, kml or cot")->type_name("F");
   CLI::Option* out = cmd.add_option("-o,--output", o.out, "The file to write")->type_name("OUT");
+  cmd.add_flag("--raw-csv", o.raw_csv,
+    "CSV: write names as stored, even one a spreadsheet would take for a formula (=, +, -, @, tab or CR "
+    "first; by default such a name gets a leading ')");
   if (front == Front::subcommand)
   {
     format->required();
@@ -86,7 +89,8 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  const ExportCounts n = export_project(project, session, *format, out);
+  const ExportCounts n =
+    export_project(project, session, *format, out, o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised);
   std::cout << fmt::format("wrote {} targets{} to {} ({})\n", n.targets,
     n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
     format_name);

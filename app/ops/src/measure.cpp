@@ -86,7 +86,7 @@ void run_measure(const storage::Project& project, const std::string& session, co
     std::vector<std::string> names;
     for (const storage::TargetRow* t : order)
     {
-      names.push_back(nlohmann::json(t->name).dump());
+      names.push_back(nlohmann::json(t->name).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     }
     const auto number = [&out](double v) {
       if (std::isfinite(v))

@@ -15,7 +15,9 @@ nlohmann::ordered_json json_array(const Vector3& v)
 
 void print_json(const nlohmann::ordered_json& j)
 {
-  std::cout << j.dump() << '\n';
+  // A name that is not UTF-8 (from a file older than the checks at the door) is shown with U+FFFD
+  // instead of failing the whole output.
+  std::cout << j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n';
 }
 
 Table& Table::row(std::string label, std::string value)

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <map>
 
 namespace tnav::ops
@@ -16,7 +17,26 @@ namespace tnav::ops
 
 storage::Project open_project(const std::string& file, bool write)
 {
-  return storage::Project::open(file, write ? storage::OpenMode::read_write : storage::OpenMode::read_only);
+  try
+  {
+    return storage::Project::open(file, write ? storage::OpenMode::read_write : storage::OpenMode::read_only);
+  }
+  catch (const storage::StorageError& e)
+  {
+    // A migration that failed leaves the copy it made first (Project::open): say where it is.
+    for (int version = 1; write && version < storage::kSchemaVersion; ++version)
+    {
+      const std::string backup = fmt::format("{}.schema{}.bak", file, version);
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(backup, ec))
+      {
+        throw storage::StorageError(fmt::format("{}; the file is left as it was, and the copy made before migrating "
+                                                "it from schema {} is kept as {}",
+          e.what(), version, backup));
+      }
+    }
+    throw;
+  }
 }
 
 nlohmann::ordered_json target_json(const storage::TargetRow& t)

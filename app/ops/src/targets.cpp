@@ -9,6 +9,8 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/track.hpp>
 
+#include <tnav/core/validate.hpp>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -132,7 +134,7 @@ void run_targets(const storage::Project& project, const storage::SessionInfo& se
     "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "calibrated");
   for (const storage::TargetRow& t : targets)
   {
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10}\n", t.name, t.session,
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10}\n", escaped(t.name), escaped(t.session),
       t.position.lat, t.position.lon, t.position.h, figure(t.ce90), figure(t.le90), t.calibrated ? "yes" : "no");
   }
   std::cout << text;

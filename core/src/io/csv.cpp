@@ -4,6 +4,7 @@
 #include <tnav/core/parse.hpp>
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/time.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
@@ -167,6 +168,21 @@ public:
     }
   }
 
+  // Runs the one validation of input (validate.hpp) on the record read; its error gets the file
+  // and line.
+  template <typename Check>
+  void validated(Check&& check) const
+  {
+    try
+    {
+      check();
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{}:{}: column {}", source_, line_, e.what()));
+    }
+  }
+
   [[nodiscard]] std::string where(std::string_view column) const
   {
     return fmt::format("{}:{}: column {}", source_, line_, column);
@@ -233,7 +249,7 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
     }
     else
     {
-      throw ParseError(fmt::format("{}: '{}' is not a kind (expected target or reference)", csv.where("kind"), kind));
+      throw ParseError(fmt::format("{}: {} is not a kind (expected target or reference)", csv.where("kind"), quoted_value(kind)));
     }
     s.name = std::string(csv.text(f, "name"));
     if (s.name.empty())
@@ -261,6 +277,7 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
       o.attitude.roll = csv.number(f, "roll", any);
     }
     o.range = csv.number(f, "range", [](double x) { check_positive(x, "range", "a distance in metres > 0"); });
+    csv.validated([&] { validate_sighting(s); });
     out.push_back(std::move(s));
   }
   return out;
@@ -291,8 +308,8 @@ std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_vi
     }
     if (!names.insert(r.name).second)
     {
-      throw ParseError(fmt::format("{}: reference point '{}' is listed twice (expected unique names)",
-        csv.where("name"), r.name));
+      throw ParseError(fmt::format("{}: reference point {} is listed twice (expected unique names)",
+        csv.where("name"), quoted_value(r.name)));
     }
     r.position.lat =
       csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
@@ -303,6 +320,7 @@ std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_vi
     {
       r.sigma = csv.number(f, "sigma", [](double x) { check_positive(x, "sigma", "metres > 0"); });
     }
+    csv.validated([&] { validate_reference(r); });
     out.push_back(std::move(r));
   }
   return out;

@@ -3,6 +3,7 @@
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/io/nmea.hpp>
+#include <tnav/core/validate.hpp>
 #include <tnav/core/positioning.hpp>
 
 #include "nmea_fields.hpp"
@@ -652,9 +653,9 @@ struct NmeaReader::Impl
     {
       fail(fmt::format("PTNAV kind: {} (expected target, T, reference or R)", quote(k)));
     }
-    if (!std::all_of(n.begin(), n.end(), [](char c) { return c >= 0x20 && c < 0x7f; }))
+    if (const auto problem = name_problem(n))
     {
-      fail(fmt::format("PTNAV name: {} (expected printable ASCII)", quote(n)));
+      fail(fmt::format("PTNAV name: {} is not a valid name ({}; expected printable UTF-8 text)", quoted_value(n), *problem));
     }
     if (n.empty() && parsed == SightingKind::reference)
     {

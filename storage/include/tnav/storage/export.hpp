@@ -45,12 +45,22 @@ struct TrackRow
   std::vector<TrackEpochRow> epochs;
 };
 
+/// How a CSV export writes its text cells (names, sessions). `neutralised` (the default): a cell
+/// that starts with `=`, `+`, `-`, `@`, a tab or a carriage return gets a leading `'`, so that a
+/// spreadsheet shows it as text instead of evaluating it as a formula (`=HYPERLINK(...)`). `raw`:
+/// as stored (`tnav export --raw-csv`).
+enum class CsvCells
+{
+  neutralised,
+  raw,
+};
+
 /// `csv`, `geojson`, `kml` or `cot`; nullopt otherwise.
 [[nodiscard]] std::optional<ExportFormat> export_format(std::string_view name);
 
 /// CSV with a header row `name,session,time,lat,lon,h,e,n,u,ce90,le90,sep,calibrated,calibration_id`
 /// (RFC 4180 quoting; empty fields for unknown values; numbers round-trip).
-void write_csv(std::ostream& out, std::span<const TargetRow> targets);
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells cells = CsvCells::neutralised);
 /// RFC 7946 GeoJSON FeatureCollection: Point geometries `[lon, lat, h]` (WGS84, longitude in
 /// [-180, 180]), the target attributes as properties, no `crs` member.
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets);
@@ -63,7 +73,8 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets);
 /// "unknown", when the uncertainty is not known).
 void write_cot(std::ostream& out, std::span<const TargetRow> targets);
 
-void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets);
+void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
+  CsvCells cells = CsvCells::neutralised);
 
 /// With tracks (each of two or more epochs):
 /// - CSV: the same rows, with the columns `track,track_lat,track_lon,track_h,speed,speed_sigma,
@@ -80,8 +91,9 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
 ///   height, speed and course per epoch in `gx:SimpleArrayData` of the Schema `tnav_track`).
 /// - Cursor-on-Target: tracks add nothing (every shot already is an event).
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
-  std::span<const TrackRow> tracks);
-void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
+  std::span<const TrackRow> tracks, CsvCells cells = CsvCells::neutralised);
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
+  CsvCells cells = CsvCells::neutralised);
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
 void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
 

@@ -36,7 +36,8 @@ struct ExportCounts
 /// `write_file` (never over the project file itself). Throws storage::StorageError for an unknown
 /// session: it is an error, not an empty file.
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
-  storage::ExportFormat format, const std::filesystem::path& out);
+  storage::ExportFormat format, const std::filesystem::path& out,
+  storage::CsvCells cells = storage::CsvCells::neutralised);
 
 /// The options of `export`, as typed.
 struct ExportOptions
@@ -47,6 +48,7 @@ struct ExportOptions
   std::string out;        ///< -o, --output
   std::string format_word; ///< the shell: `export FORMAT OUT`
   std::string out_word;
+  bool raw_csv = false;    ///< --raw-csv: CSV text cells as stored (storage::CsvCells::raw)
 };
 
 /// The definition of `export`: --format and -o/--output; the subcommand adds FILE and --session,
