@@ -62,7 +62,7 @@ void run_calibrate(const ops::CalibrateOptions& o)
                                  "the reference points sighted",
       o.source));
   }
-  const std::vector<Sighting> sightings = read_observations_csv(source);
+  const std::vector<Sighting> sightings = ops::without_lines(read_observations_csv(source), ops::excluded_lines(o), o.source);
   const std::vector<ReferencePoint> references = read_references_csv(std::filesystem::path(o.references));
   const std::vector<ReferenceSighting> pairs = ops::pair_references(sightings, references, o.source);
   if (pairs.empty())

@@ -314,6 +314,27 @@ std::vector<const ReferencePoint*> check_names(
                                      "session '{}' (expected a reference point name that no target uses)",
           in.source, s.line, s.name, session_name));
       }
+      // A sighting from where the reference point is would stop every calibration of the session.
+      std::optional<Geodetic> point;
+      if (const auto it = earlier.find(s.name); it != earlier.end())
+      {
+        point = it->second->position;
+      }
+      else
+      {
+        existing.bind(1, session.id).bind(2, s.name);
+        if (existing.step())
+        {
+          point = Geodetic{existing.column_double(0), existing.column_double(1), existing.column_double(2)};
+        }
+        existing.reset();
+      }
+      if (point && LocalFrame(s.observation.observer).enu(*point).norm() < 1e-3)
+      {
+        throw ParseError(fmt::format("{}:{}: columns lat, lon, h: the observer is at reference point {} itself, "
+                                     "within 1 mm (expected a sighting of it from a distance)",
+          in.source, s.line, quoted_value(s.name)));
+      }
     }
   }
   return added;

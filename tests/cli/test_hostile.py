@@ -307,6 +307,32 @@ class Hostile(ProjectCase):
         self.assertEqual(names, ["mast", "mast#2"])
         self.assertEqual([r for r in run("export", gpkg, "--format", "csv", "-o", self.path("x.csv")).stderr], [])
 
+    # 11. One reference sighting taken at the observer's own position blocked calibrate for good.
+    def test_case11_sighting_at_the_reference_point_refused_and_excludable(self):
+        at_r1 = b"2026-12-14T10:02:00Z,reference,R1,44.9966,125.9984,203.5,10,0,0,400\n"
+        self.refused_bytes(self.import_bytes(at_r1), "bad.csv:2", "reference point 'R1' itself")
+        # One such sighting from before the check: calibrate names its line and can leave it out.
+        db = sqlite3.connect(self.gpkg)
+        db.execute("INSERT INTO observations (session_id, kind, name, time, lat, lon, h, heading, pitch, roll, range, "
+                   "source, line) SELECT session_id, kind, name, time + 100, 44.9966, 125.9984, 203.5, heading, pitch, "
+                   "roll, range, source, 99 FROM observations WHERE kind = 'reference'")
+        db.commit()
+        db.close()
+        self.refused(["calibrate", self.gpkg, "--method", "paper"], "where the observer is", "line 99")
+        self.refused(["calibrate", self.gpkg, "--method", "paper", "--exclude", "7"], "line 7", code=2)
+        self.refused(["calibrate", self.gpkg, "--method", "paper", "--exclude", "x"], "'x'", code=2)
+        result = json.loads(run("calibrate", self.gpkg, "--method", "paper", "--exclude", "99", "--json").stdout)
+        self.assertEqual(result["method"], "paper")
+        # The CSV form takes it too.
+        obs = self.path("obs2.csv")
+        with open(self.path("obs.csv"), "rb") as f:
+            text = f.read()
+        with open(obs, "wb") as f:
+            f.write(text + at_r1)
+        self.refused(["calibrate", obs, "--references", self.path("ref.csv"), "--method", "paper"],
+                     "where the observer is")
+        run("calibrate", obs, "--references", self.path("ref.csv"), "--method", "paper", "--exclude", "6")
+
     # 13. Formulas written verbatim into CSV exports; NUL and control characters in names.
     def test_case13_csv_formulas_neutralised_and_names_escaped(self):
         gpkg = self.path("f.gpkg")

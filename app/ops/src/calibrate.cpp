@@ -4,9 +4,12 @@
 #include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
 #include <iostream>
 #include <vector>
 
@@ -14,12 +17,13 @@ namespace tnav::ops
 {
 
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
-  const Unknowns& unknowns, const std::optional<SensorModel>& model)
+  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude)
 {
   const std::string file = project.file().string();
   SessionCalibration out;
   out.model = model.value_or(project.session(session).sensor_model);
-  const std::vector<Sighting> sightings = project.observations(session);
+  const std::vector<Sighting> sightings =
+    without_lines(project.observations(session), exclude, file + ", session " + session);
   std::vector<ReferencePoint> references;
   for (const storage::StoredReference& r : project.references(session))
   {
@@ -79,6 +83,9 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
   cmd.add_option("--estimate", o.estimate,
        "Unknowns beyond heading and pitch, with --method full: scale, offset (east, north), offset-up")
     ->type_name("LIST");
+  cmd.add_option("--exclude", o.exclude,
+       "Leave out the reference sightings of these lines of their source (as the messages name them), e.g. 12,40")
+    ->type_name("LINE,...");
   cmd.add_flag("--json", o.json,
     "Print one JSON object: method, heading_bias_deg, pitch_bias_deg, range_scale, observer_offset_enu_m, "
     "residual_rms_m, and the covariance, test and residuals");
@@ -110,6 +117,44 @@ Unknowns calibration_unknowns(const CalibrateOptions& o)
   }
 }
 
+std::vector<std::size_t> excluded_lines(const CalibrateOptions& o)
+{
+  std::vector<std::size_t> lines;
+  std::string_view rest = o.exclude;
+  while (!rest.empty())
+  {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    std::size_t line = 0;
+    const auto [p, e] = std::from_chars(item.data(), item.data() + item.size(), line);
+    if (e != std::errc{} || p != item.data() + item.size() || line == 0)
+    {
+      throw UsageError(fmt::format("--exclude: {} is not a line number (expected LINE,... of reference sightings, "
+                                   "numbers > 0)",
+        quoted_value(item)));
+    }
+    lines.push_back(line);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+  }
+  return lines;
+}
+
+std::vector<Sighting> without_lines(
+  std::vector<Sighting> sightings, std::span<const std::size_t> lines, const std::string& where)
+{
+  for (const std::size_t line : lines)
+  {
+    const auto is_it = [line](const Sighting& s) { return s.kind == SightingKind::reference && s.line == line; };
+    if (std::ranges::none_of(sightings, is_it))
+    {
+      throw UsageError(fmt::format("--exclude: line {} is not a reference sighting of {} (expected the line of one)",
+        line, where));
+    }
+    std::erase_if(sightings, is_it);
+  }
+  return sightings;
+}
+
 void run_calibrate(storage::Project& project, const std::string& session, const CalibrateOptions& o)
 {
   const CalibrationMethod method = calibration_method(o);
@@ -117,7 +162,7 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
   // The session's own model (imported with it), unless the options give another.
   const std::optional<SensorModel> model =
     given(o.sensor) ? std::optional(sensor_model_from(o.sensor)) : std::nullopt;
-  const SessionCalibration c = calibrate_session(project, session, method, unknowns, model);
+  const SessionCalibration c = calibrate_session(project, session, method, unknowns, model, excluded_lines(o));
   if (o.json)
   {
     print_json(calibration_json(c, session));

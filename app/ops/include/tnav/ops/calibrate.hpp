@@ -12,9 +12,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace tnav::ops
 {
@@ -33,8 +36,9 @@ struct SessionCalibration
 /// the calibrated model, and recomputes the session's targets. Throws tnav::Error naming the file
 /// and session when it has no sightings of a reference point; what `calibrate` throws when the
 /// sightings cannot determine an unknown.
+/// `exclude`: lines of reference sightings left out (`without_lines`).
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
-  const Unknowns& unknowns, const std::optional<SensorModel>& model);
+  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude = {});
 
 /// `calibrate --json`'s object: the estimator's report with `calibration_id` and `session`.
 [[nodiscard]] nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session);
@@ -48,6 +52,7 @@ struct CalibrateOptions
   std::string method;      ///< --method (empty: full)
   std::string method_word; ///< the shell: `calibrate METHOD`
   std::string estimate;
+  std::string exclude;     ///< --exclude LINE,...: reference sightings left out
   bool json = false;
   SensorOptions sensor;
 };
@@ -56,6 +61,14 @@ struct CalibrateOptions
 /// subcommand adds its source (a project file or an observation CSV), --session and --references,
 /// the shell the method as a word (`calibrate exact`).
 void define_calibrate(CLI::App& cmd, CalibrateOptions& options, Front front);
+
+/// The lines --exclude names (UsageError when it is not a list of line numbers > 0).
+[[nodiscard]] std::vector<std::size_t> excluded_lines(const CalibrateOptions& options);
+/// `sightings` without the reference sightings of the `lines` of their source (all of them when
+/// several sources share a line number). Throws UsageError naming a line that is no reference
+/// sighting's; `where` names the source in it.
+[[nodiscard]] std::vector<Sighting> without_lines(
+  std::vector<Sighting> sightings, std::span<const std::size_t> lines, const std::string& where);
 
 /// The method and unknowns the options name (UsageError naming the option when they are not valid).
 [[nodiscard]] CalibrationMethod calibration_method(const CalibrateOptions& options);
