@@ -192,6 +192,30 @@ class Hostile(ProjectCase):
                               text=True, timeout=60)
         self.assertEqual(proc.returncode, 0, proc.stderr)
 
+    # 6. A survey-shell shot cost time in proportion to the session.
+    def test_case06_shot_cost_does_not_grow_with_the_session(self):
+        import resource
+
+        def shots_cpu(gpkg, session):
+            lines = ["observer 45,126,200", "attitude 30 2 0"] + [f"shoot {100 + i} s{i}" for i in range(20)]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            proc = shell(gpkg, lines, "--session", session)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            self.assertEqual(proc.stdout.count(" stored (observation"), 20, proc.stdout)
+            return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+
+        big = self.path("big.gpkg")
+        run("new", big)
+        write_csv(self.path("big.csv"), OBS_HEADER, observation_rows(100_000))
+        run("import", big, self.path("big.csv"), "--session", "big")
+        small = self.path("small.gpkg")
+        run("new", small)
+        small_cpu = shots_cpu(small, "small")
+        big_cpu = shots_cpu(big, "big")
+        # Reading the session at each shot took about 0.3 s of CPU a shot at 1e5 observations.
+        self.assertLess(big_cpu - small_cpu, 1.5, f"20 shots: {small_cpu:.2f} s small, {big_cpu:.2f} s big")
+
     # 8. `ulimit -f` met by SIGXFSZ; `new` killed part way left a file nothing opens.
     def limited(self, blocks, *args):
         command = " ".join("'" + str(a).replace("'", "'\\''") + "'" for a in (TNAV, *args))
