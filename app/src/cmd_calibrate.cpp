@@ -70,6 +70,7 @@ void run_calibrate(const ops::CalibrateOptions& o)
     throw Error(fmt::format("{}: no rows of kind 'reference' (expected sightings of the points in {})", o.source,
       o.references));
   }
+  ops::check_reference_ranges(pairs, o.source);
   report(calibrate(pairs, method, unknowns, model), o.json);
 }
 

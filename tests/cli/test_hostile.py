@@ -357,6 +357,26 @@ class Hostile(ProjectCase):
                      "where the observer is")
         run("calibrate", obs, "--references", self.path("ref.csv"), "--method", "paper", "--exclude", "6")
 
+    # 12. A gross range error in a reference sighting was not detected.
+    def test_case12_gross_range_error_detected(self):
+        gpkg = self.path("g.gpkg")
+        run("new", gpkg)
+        rows = [dict(r) for r in __import__("projectdata").DEMO_OBS]
+        rows[2]["range"] = "4000"  # R1 is about 400 m away
+        write_csv(self.path("g.csv"), OBS_HEADER, rows)
+        run("import", gpkg, self.path("g.csv"), "--references", self.path("ref.csv"), "--session", "g")
+        for method in ("paper", "exact", "full"):
+            proc = self.refused(["calibrate", gpkg, "--method", method], "line 4", "reference point 'R1'",
+                                "gross range error", "--exclude 4")
+            self.assertIn("range of 4000.000 m", proc.stderr)
+        self.refused(["calibrate", self.path("g.csv"), "--references", self.path("ref.csv")], "gross range error")
+        # A range within the stated tolerance is a calibration's to estimate, not refused.
+        rows[2]["range"] = "420"
+        write_csv(self.path("h.csv"), OBS_HEADER, rows)
+        run("calibrate", self.path("h.csv"), "--references", self.path("ref.csv"), "--method", "exact")
+        # Left out, the session has no other reference sighting to calibrate with.
+        self.refused(["calibrate", gpkg, "--exclude", "4"], "no sightings of a reference point")
+
     # 13. Formulas written verbatim into CSV exports; NUL and control characters in names.
     def test_case13_csv_formulas_neutralised_and_names_escaped(self):
         gpkg = self.path("f.gpkg")

@@ -4,12 +4,14 @@
 #include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
 #include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <iostream>
 #include <vector>
 
@@ -36,6 +38,7 @@ SessionCalibration calibrate_session(storage::Project& project, const std::strin
                             "'reference' of its reference points to calibrate with)",
       file, session));
   }
+  check_reference_ranges(pairs, file + ", session " + session);
   out.result = calibrate(pairs, method, unknowns, out.model);
   nlohmann::ordered_json report = to_json(out.result);
   report["sensor_model"] = to_json(out.model);
@@ -153,6 +156,24 @@ std::vector<Sighting> without_lines(
     std::erase_if(sightings, is_it);
   }
   return sightings;
+}
+
+void check_reference_ranges(std::span<const ReferenceSighting> pairs, const std::string& where)
+{
+  for (const ReferenceSighting& p : pairs)
+  {
+    const double distance = LocalFrame(p.observation.observer).enu(p.reference).norm();
+    const double off = std::abs(p.observation.range - distance);
+    // A point at the observer itself is calibrate's to refuse, with its own words.
+    if (distance >= 1e-3 && off > kGrossRangeMetres && off > kGrossRangeFraction * distance)
+    {
+      throw Error(fmt::format("{}{}: the sighting of reference point {} measured a range of {:.3f} m where the point "
+                              "is {:.3f} m from the observer: a gross range error (expected within {:g} % or {:g} m; "
+                              "leave it out with --exclude {})",
+        where, p.line ? fmt::format(", line {}", p.line) : std::string(), quoted_value(p.name), p.observation.range,
+        distance, 100 * kGrossRangeFraction, kGrossRangeMetres, p.line ? std::to_string(p.line) : "LINE"));
+    }
+  }
 }
 
 void run_calibrate(storage::Project& project, const std::string& session, const CalibrateOptions& o)

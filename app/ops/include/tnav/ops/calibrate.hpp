@@ -70,6 +70,18 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& options, Front front);
 [[nodiscard]] std::vector<Sighting> without_lines(
   std::vector<Sighting> sightings, std::span<const std::size_t> lines, const std::string& where);
 
+/// The largest relative and absolute difference between a reference sighting's measured range and
+/// the distance from its observer to the known point that is not a gross error: a range finder
+/// off by more than both is not miscalibrated but wrong (another object in the beam, a typo).
+inline constexpr double kGrossRangeFraction = 0.1;
+inline constexpr double kGrossRangeMetres = 10.0;
+
+/// Throws tnav::Error naming `where`, the line, the point, the range and the distance for the first
+/// sighting whose range is a gross error (kGrossRange*), pointing at `--exclude LINE`: every
+/// estimator would otherwise fit it, and without the range scale among the unknowns none of them
+/// would even notice it.
+void check_reference_ranges(std::span<const ReferenceSighting> pairs, const std::string& where);
+
 /// The method and unknowns the options name (UsageError naming the option when they are not valid).
 [[nodiscard]] CalibrationMethod calibration_method(const CalibrateOptions& options);
 [[nodiscard]] Unknowns calibration_unknowns(const CalibrateOptions& options);
