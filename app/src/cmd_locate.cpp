@@ -10,6 +10,8 @@
 #include <tnav/core/positioning.hpp>
 #include <tnav/core/uncertainty.hpp>
 
+#include <tnav/core/validate.hpp>
+
 #include <fmt/format.h>
 
 #include <memory>
@@ -45,6 +47,19 @@ Observation observation_from(const LocateOptions& o)
   {
     throw UsageError(
       fmt::format("--range: '{}' is out of range (expected a distance in metres > 0)", o.range));
+  }
+  // The bounds every input meets (validate.hpp), named by the option that gave the value.
+  try
+  {
+    obs.time = 0; // no time is given: 1970, inside the bounds
+    validate_observation(obs);
+  }
+  catch (const ParseError& e)
+  {
+    const std::string what = e.what();
+    const std::string field = what.substr(0, what.find(':'));
+    throw UsageError("--" + (field == "lat" || field == "lon" || field == "h" ? std::string("observer ") + field : field) +
+                     what.substr(field.size()));
   }
   return obs;
 }

@@ -302,6 +302,11 @@ class Hostile(ProjectCase):
                  (b"-62167219201,target,X,45,126,200,30,2,0,100", "column time", "1900")]
         for row, *words in cases:
             self.refused_bytes(self.import_bytes(row + b"\n"), "bad.csv:2", *words)
+        # locate, with the same bounds, named by its options.
+        self.refused(["locate", "--observer", "45,126,200", "--heading", "30", "--pitch", "2", "--range", "1.3e154"],
+                     "--range", "(0, 1000000]", code=2)
+        self.refused(["locate", "--observer", "45,126,-7e6", "--heading", "30", "--pitch", "2", "--range", "100"],
+                     "--observer h", "[-12000, 100000]", code=2)
         # At the bounds, accepted.
         self.assertEqual(self.import_bytes(b"1.8e9,target,far,45,126,-12000,30,2,0,1000000\n").returncode, 0)
         ref = self.path("r.csv")
