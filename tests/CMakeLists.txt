@@ -29,6 +29,7 @@ add_executable(tnav_storage_tests
   storage/geometry_test.cpp
   storage/migration_test.cpp
   storage/project_test.cpp
+  storage/schema_guard_test.cpp
   storage/sqlite_test.cpp
   storage/survey_test.cpp
 )
