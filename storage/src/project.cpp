@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -332,7 +333,9 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
   const auto quick = db.query_text("PRAGMA quick_check");
   if (quick != "ok")
   {
-    throw StorageError(fmt::format("{}: the file is damaged (PRAGMA quick_check: {})", name, quick.value_or("?")));
+    std::string found = quick.value_or("?");
+    std::replace(found.begin(), found.end(), '\n', ' '); // one line, as every message
+    throw StorageError(fmt::format("{}: the file is damaged (PRAGMA quick_check: {}; expected 'ok')", name, found));
   }
   detail::guard_schema(db, name);
   if (!ro)

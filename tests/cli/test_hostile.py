@@ -418,6 +418,18 @@ class Hostile(ProjectCase):
         err = self.refused_bytes(self.import_bytes(b"1.8e9,target,X," + b"9" * 50 + b"x" * 10_000_000 +
                                                    b",126,200,30,2,0,100\n"), "bad.csv:2", "column lat", "bytes)")
         self.assertLess(len(err), 400)
+        # A damaged file: one line.
+        damaged = self.path("damaged.gpkg")
+        run("new", damaged)
+        write_csv(self.path("many.csv"), OBS_HEADER, observation_rows(2000))
+        run("import", damaged, self.path("many.csv"), "--session", "many")
+        with open(damaged, "rb") as f:
+            data = bytearray(f.read())
+        for at in range(len(data) - 4096 * 3 + 100, len(data) - 4096 * 3 + 300):
+            data[at] = 0xFF
+        with open(damaged, "wb") as f:
+            f.write(data)
+        self.refused(["targets", damaged], "damaged", "quick_check")
         # A table of tnav's gone: not a tnav project, not SQLite's "no such table".
         db = sqlite3.connect(self.gpkg)
         db.execute("DROP TABLE observer_positions")
