@@ -20,7 +20,11 @@ void fail(sqlite3* db, int rc, std::string_view file, std::string_view doing)
     why = "the disk is full or the file size limit is reached (expected room to write)";
     break;
   case SQLITE_READONLY:
-    why = extended == SQLITE_READONLY_ROLLBACK
+    why = extended == SQLITE_READONLY_DIRECTORY
+            ? fmt::format("the folder of the file is read-only, so the journal '{}-journal' cannot be created beside "
+                          "it (expected a folder tnav may write in)",
+                file)
+          : extended == SQLITE_READONLY_ROLLBACK
             ? "the file holds a transaction a crash left unfinished, and it is read-only, so it cannot be "
               "rolled back (expected write access to recover it)"
             : "the file is read-only (expected a writable project file)";
@@ -29,7 +33,12 @@ void fail(sqlite3* db, int rc, std::string_view file, std::string_view doing)
     why = "the file is not an SQLite database (expected a tnav project, *.gpkg)";
     break;
   case SQLITE_CANTOPEN:
-    why = "the file cannot be opened or created (expected a readable path in an existing directory)";
+    // Open already, a write that cannot open a file is one that cannot create the journal.
+    why = doing == "opening it"
+            ? "the file cannot be opened or created (expected a readable path in an existing directory)"
+            : fmt::format("the journal '{}-journal' cannot be created beside the file (expected a folder tnav may "
+                          "write in: every write keeps its rollback journal there until it commits)",
+                file);
     break;
   case SQLITE_BUSY:
   case SQLITE_LOCKED:

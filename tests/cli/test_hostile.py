@@ -451,6 +451,26 @@ class Hostile(ProjectCase):
         self.assertIn("left as it was", proc.stderr)
         self.assertEqual(self.content(old), before)
 
+    def test_case14_read_only_folder_blames_the_journal(self):
+        folder = self.path("ro")
+        os.mkdir(folder)
+        gpkg = os.path.join(folder, "p.gpkg")
+        with open(self.gpkg, "rb") as src, open(gpkg, "wb") as dst:
+            dst.write(src.read())
+        # An immutable folder refuses new files even to root; a plain chmod does for others.
+        if subprocess.run(["chattr", "+i", folder], capture_output=True).returncode == 0:
+            self.addCleanup(subprocess.run, ["chattr", "-i", folder], capture_output=True)
+        elif os.geteuid() != 0:
+            os.chmod(folder, 0o555)
+            self.addCleanup(os.chmod, folder, 0o755)
+        else:
+            self.skipTest("no way to make a folder read-only here (chattr failed, running as root)")
+        write_csv(self.path("two.csv"), OBS_HEADER, observation_rows(2, prefix="N"))
+        proc = self.refused(["import", gpkg, self.path("two.csv"), "--session", "demo"], "p.gpkg-journal",
+                            "cannot be created beside the file")
+        self.assertNotIn("cannot be opened or created", proc.stderr)
+        self.assertEqual(len(self.targets_json(gpkg)), 3)
+
     # 14. Messages (outputs).
     def test_case14_output_a_directory_or_empty_name(self):
         os.mkdir(self.path("DIR"))
