@@ -470,6 +470,10 @@ class Hostile(ProjectCase):
                             "cannot be created beside the file")
         self.assertNotIn("cannot be opened or created", proc.stderr)
         self.assertEqual(len(self.targets_json(gpkg)), 3)
+        # A snapshot there: tnav's one line, before VTK is asked to write anything.
+        proc = self.refused(["snapshot", self.gpkg, "-o", os.path.join(folder, "x.png")], "cannot create a file in")
+        self.assertNotIn("\x1b", proc.stderr)
+        self.assertNotIn("vtk", proc.stderr.lower())
 
     # 14. Messages (outputs).
     def test_case14_output_a_directory_or_empty_name(self):
