@@ -7,6 +7,7 @@ add_library(tnav_core
   src/calibrate.cpp
   src/calibrate_geometry.cpp
   src/calibration.cpp
+  src/command_line.cpp
   src/geodesy.cpp
   src/geoid.cpp
   src/grid.cpp
@@ -26,6 +27,7 @@ add_library(tnav_core
   src/time.cpp
   src/track.cpp
   src/uncertainty.cpp
+  src/validate.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
 # The geoid model (geoid.cpp) reads its grid through PROJ (Debian's libproj-dev, proj-data).

@@ -1,12 +1,14 @@
 find_package(SQLite3 3.35 REQUIRED)
 
 add_library(tnav_storage
+  src/create_beside.cpp
   src/derive.cpp
   src/export.cpp
   src/geometry.cpp
   src/import.cpp
   src/project.cpp
   src/schema.cpp
+  src/schema_guard.cpp
   src/sqlite.cpp
 )
 add_library(tnav::storage ALIAS tnav_storage)

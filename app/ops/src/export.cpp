@@ -42,7 +42,7 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
 }
 
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
-  storage::ExportFormat format, const std::filesystem::path& out, bool shots)
+  storage::ExportFormat format, const std::filesystem::path& out, bool shots, storage::CsvCells cells)
 {
   const KeptFile keep[] = {{project.file(), "the project file"}};
   check_output(out, keep);
@@ -55,7 +55,7 @@ ExportCounts export_project(const storage::Project& project, const std::optional
   // One feature per named target (its estimate, as `targets` lists it), or every shot.
   const LatestTargets named(shot_rows);
   const std::span<const storage::TargetRow> targets = shots ? std::span(shot_rows) : std::span(named.rows);
-  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks); }, keep);
+  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks, cells); }, keep);
   return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
 }
 
@@ -71,6 +71,9 @@ void define_export(CLI::App& cmd, ExportOptions& o, Front front)
   CLI::Option* format = cmd.add_option("--format", o.format, "csv, geojson, kml or cot")->type_name("F");
   CLI::Option* out = cmd.add_option("-o,--output", o.out, "The file to write")->type_name("OUT");
   cmd.add_flag("--shots", o.shots, "Every shot instead of one feature per named target (its estimate)");
+  cmd.add_flag("--raw-csv", o.raw_csv,
+    "CSV: write names as stored, even one a spreadsheet would take for a formula (=, +, -, @, tab or CR "
+    "first; by default such a name gets a leading ')");
   if (front == Front::subcommand)
   {
     format->required();
@@ -91,7 +94,8 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  const ExportCounts n = export_project(project, session, *format, out, o.shots);
+  const ExportCounts n = export_project(
+    project, session, *format, out, o.shots, o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised);
   std::cout << fmt::format("wrote {} {}{} to {} ({})\n", n.targets, o.shots ? "shots" : "targets",
     n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
     format_name);
