@@ -109,7 +109,8 @@ private:
   void set_observer(ObserverPose pose, std::string_view what = "observer");
   void add_reference(const std::string& name, const std::string& position, const std::string& sigma);
   void arm(const std::string& name);
-  void shoot(SightingKind kind, std::string name, std::vector<std::string> words);
+  void shoot(SightingKind kind, std::string name, std::vector<std::string> words,
+    std::optional<Motion> motion = std::nullopt);
   void name_last(const std::string& name);
   void undo();
   void cmd_uncertainty(const std::string& name);

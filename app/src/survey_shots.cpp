@@ -159,15 +159,29 @@ std::vector<SurveyShell::Command> SurveyShell::shot_commands(SurveyShell* shell)
                                      "(default names T1, T2, ...); stored at once");
                      app.add_option("WORDS", w->words, "The angles and range, then the target's name")
                        ->type_name("[HEADING PITCH] RANGE [NAME]");
+                     auto moving = std::make_shared<bool>(false);
+                     auto still = std::make_shared<bool>(false);
+                     app.add_flag("--moving", *moving, "The target moves: its shots are a track (else decided from them)");
+                     app.add_flag("--static", *still,
+                       "The target stands still: its shots are adjusted as one point (else decided from them)");
                      CLI::App* next = app.add_subcommand("next", "The next shot from the stream (--input) is target NAME");
                      next->add_option("NAME", *armed, "The target's name (default: the next T1, T2, ...)");
-                     app.callback([shell, w, armed, next] {
+                     app.callback([shell, w, armed, next, moving, still] {
+                       if (*moving && *still)
+                       {
+                         throw UsageError("--moving and --static contradict each other (expected one of them)");
+                       }
                        if (next->parsed())
                        {
                          shell->arm(*armed);
                          return;
                        }
-                       shell->shoot(SightingKind::target, "", w->words);
+                       std::optional<Motion> motion;
+                       if (*moving || *still)
+                       {
+                         motion = *moving ? Motion::moving : Motion::static_target;
+                       }
+                       shell->shoot(SightingKind::target, "", w->words, motion);
                      });
                    }});
   table.push_back({"name", {}, [shell](CLI::App& app) {
@@ -258,7 +272,7 @@ void SurveyShell::arm(const std::string& name)
   std::cout << fmt::format("the next shot from the stream will be target {}\n", *armed_name_);
 }
 
-void SurveyShell::shoot(SightingKind kind, std::string name, std::vector<std::string> rest)
+void SurveyShell::shoot(SightingKind kind, std::string name, std::vector<std::string> rest, std::optional<Motion> motion)
 {
   // shoot [HEADING PITCH] RANGE [NAME] / sight NAME [HEADING PITCH] RANGE
   const char* command = kind == SightingKind::reference ? "sight" : "shoot";
@@ -295,6 +309,7 @@ void SurveyShell::shoot(SightingKind kind, std::string name, std::vector<std::st
     s.observation.attitude.pitch = number(rest[1], "pitch");
   }
   s.observation.range = number(rest.back(), "range");
+  s.motion = motion;
   validate(s.observation);
   store(std::move(s), "survey", "");
 }

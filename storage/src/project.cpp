@@ -353,6 +353,9 @@ Project Project::open(const std::filesystem::path& file, OpenMode mode)
       const std::filesystem::path backup = file.string() + fmt::format(".schema{}.bak", version);
       std::filesystem::remove(backup, ec);
       db.prepare("VACUUM INTO ?").bind(1, backup.string()).run();
+      // The migration adds tnav's own R-tree indexes (schema 6), whose triggers this SQLite runs
+      // only with trusted_schema on; the guard above found nothing foreign in the file.
+      db.exec("PRAGMA trusted_schema = ON", "allowing the R-tree triggers a migration adds");
       Transaction tx(db);
       const int now = std::stoi(db.query_text("SELECT value FROM app_meta WHERE key = 'schema_version'").value_or("0"));
       if (now < kSchemaVersion)

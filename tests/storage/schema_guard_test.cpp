@@ -40,6 +40,18 @@ protected:
     return names;
   }
 
+  // tnav makes an R-tree on every feature layer: the tests that plant one of their own on
+  // `targets` take tnav's away first.
+  void without_tnavs_rtree()
+  {
+    for (const char* t : {"insert", "update1", "update2", "update3", "update4", "delete"})
+    {
+      db().exec(std::string("DROP TRIGGER \"rtree_targets_geom_") + t + "\"");
+    }
+    db().exec("DROP TABLE rtree_targets_geom; DELETE FROM gpkg_extensions WHERE table_name = 'targets' AND "
+              "extension_name = 'gpkg_rtree_index'");
+  }
+
   void rtree(const std::string& table = "targets")
   {
     db().exec("INSERT INTO gpkg_extensions VALUES ('" + table + "', 'geom', 'gpkg_rtree_index', "
@@ -58,6 +70,7 @@ TEST_F(SchemaGuard, AFreshProjectHasNothingForeign)
 // GDAL 3.6's triggers, as sqlite_master holds them after CreateSpatialIndex.
 TEST_F(SchemaGuard, AcceptsGdalsRtreeTriggers)
 {
+  without_tnavs_rtree();
   rtree();
   db().exec(R"(CREATE TRIGGER "rtree_targets_geom_insert" AFTER INSERT ON "targets" WHEN (new."geom" NOT NULL AND NOT ST_IsEmpty(NEW."geom")) BEGIN INSERT OR REPLACE INTO "rtree_targets_geom" VALUES (NEW."fid",ST_MinX(NEW."geom"), ST_MaxX(NEW."geom"),ST_MinY(NEW."geom"), ST_MaxY(NEW."geom")); END;
 CREATE TRIGGER "rtree_targets_geom_update2" AFTER UPDATE OF "geom" ON "targets" WHEN OLD."fid" = NEW."fid" AND (NEW."geom" ISNULL OR ST_IsEmpty(NEW."geom")) BEGIN DELETE FROM "rtree_targets_geom" WHERE id = OLD."fid"; END;
@@ -74,6 +87,7 @@ CREATE TRIGGER "rtree_targets_geom_delete" AFTER DELETE ON "targets" WHEN old."g
 
 TEST_F(SchemaGuard, RefusesTriggersDressedAsRtreeOnes)
 {
+  without_tnavs_rtree();
   // No gpkg_extensions row: the name alone is not enough.
   db().exec("CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
             "CREATE TRIGGER rtree_targets_geom_delete AFTER DELETE ON targets BEGIN "
