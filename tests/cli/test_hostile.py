@@ -93,6 +93,14 @@ class Hostile(ProjectCase):
         self.assertEqual(sorted(os.path.basename(p) for p in glob.glob(self.path("out.json*"))),
                          ["out.json", "out.json.tmp", "out.json.tmp.XXXXXX"])
 
+    def edit(self):
+        """A plain SQLite connection to the project, with the GeoPackage functions its R-tree triggers
+        name (they run only when a geometry changes, which these edits never do)."""
+        db = sqlite3.connect(self.gpkg)
+        for name in ("ST_IsEmpty", "ST_MinX", "ST_MaxX", "ST_MinY", "ST_MaxY"):
+            db.create_function(name, 1, lambda blob: None)
+        return db
+
     # 3. A project file can carry triggers that run on tnav's writes.
     def plant(self, sql):
         db = sqlite3.connect(self.gpkg)
@@ -120,6 +128,11 @@ class Hostile(ProjectCase):
 
     def test_case03_disguised_objects_refused(self):
         # Named like GDAL's R-tree trigger but doing something else; a view; a virtual table.
+        # (tnav's own R-tree on the layer taken away first.)
+        self.plant("".join(f"DROP TRIGGER rtree_targets_geom_{t};" for t in
+                           ("insert", "update1", "update2", "update3", "update4", "delete")) +
+                   "DROP TABLE rtree_targets_geom; DELETE FROM gpkg_extensions WHERE table_name = 'targets' AND "
+                   "extension_name = 'gpkg_rtree_index';")
         self.plant("INSERT INTO gpkg_extensions VALUES ('targets', 'geom', 'gpkg_rtree_index', "
                    "'http://www.geopackage.org/spec120/#extension_rtree', 'write-only');"
                    "CREATE VIRTUAL TABLE rtree_targets_geom USING rtree(id, minx, maxx, miny, maxy);"
@@ -278,8 +291,8 @@ class Hostile(ProjectCase):
         self.refused_bytes(proc, "session name", "not valid UTF-8", code=2)
         self.assertEqual([s["name"] for s in json.loads(run("sessions", self.gpkg, "--json").stdout)], ["demo"])
         # A name already in a file (from before the check) no longer breaks the JSON outputs.
-        db = sqlite3.connect(self.gpkg)
-        db.execute("UPDATE targets SET name = CAST(X'54FE' AS TEXT) WHERE name = 'T1'")
+        db = self.edit()
+        db.execute("UPDATE shots SET name = CAST(X'54FE' AS TEXT) WHERE name = 'T1'")
         db.commit()
         db.close()
         names = [t["name"] for t in self.targets_json(self.gpkg)]
@@ -405,8 +418,8 @@ class Hostile(ProjectCase):
                                      "bad.csv:2", why)
             self.assertNotIn("\x1b", err)
         # A control character already in a file is shown escaped on a terminal.
-        db = sqlite3.connect(self.gpkg)
-        db.execute("UPDATE targets SET name = 'T' || char(27) || '[2J' WHERE name = 'T1'")
+        db = self.edit()
+        db.execute("UPDATE shots SET name = 'T' || char(27) || '[2J' WHERE name = 'T1'")
         db.commit()
         db.close()
         table = run("targets", self.gpkg).stdout

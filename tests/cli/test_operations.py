@@ -28,10 +28,11 @@ class Rename(ProjectCase):
         self.assertEqual(after["smoothed"], before["smoothed"])
         self.assertNotIn("truck", [t["name"] for t in run_json("targets", gpkg)])
         out = self.path("t.csv")
-        run("export", gpkg, "--format", "csv", "-o", out)
+        run("export", gpkg, "--format", "csv", "--shots", "-o", out)
         with open(out, encoding="utf-8", newline="") as f:
             rows = [r for r in csv.DictReader(f) if r["name"] == "lorry"]
         self.assertEqual(len(rows), before["shots"])
+        self.assertEqual({r["track"] for r in rows}, {"lorry"})
         # Unknown names and taken names are usage errors; nothing changes.
         proc = run("rename", gpkg, "truck", "van", check=False)
         self.assertEqual(proc.returncode, 2)

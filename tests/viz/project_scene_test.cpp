@@ -14,6 +14,8 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <array>
 #include <set>
 
@@ -92,8 +94,17 @@ TEST_F(ProjectScene, HoldsTheSessionAsImported)
   {
     EXPECT_LT(s.tracks[0].points[i - 1].time, s.tracks[0].points[i].time);
   }
-  // The covariance is recomputed from the observation the way the import computed its CE90.
+  // A target shot once: its covariance recomputed from the observation the way the import
+  // computed its CE90. Every target at its estimate, as `tnav targets` lists it.
   const std::vector<storage::TargetRow> rows = p.targets("morning");
+  const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
+  ASSERT_EQ(named.size(), s.targets.size());
+  for (std::size_t k = 0; k < named.size(); ++k)
+  {
+    EXPECT_EQ(s.targets[k].name, named[k].name);
+    EXPECT_EQ(s.targets[k].position.lat, named[k].estimate.fix.geodetic.lat) << named[k].name;
+    EXPECT_EQ(s.targets[k].position.lon, named[k].estimate.fix.geodetic.lon) << named[k].name;
+  }
   for (const viz::SceneTarget& t : s.targets)
   {
     EXPECT_EQ(t.state, viz::TargetState::raw);
@@ -106,6 +117,10 @@ TEST_F(ProjectScene, HoldsTheSessionAsImported)
       last = r.name == t.name ? &r : last;
     }
     ASSERT_NE(last, nullptr);
+    if (std::count_if(rows.begin(), rows.end(), [&](const storage::TargetRow& r) { return r.name == t.name; }) > 1)
+    {
+      continue;
+    }
     EXPECT_EQ(t.position.lat, last->position.lat);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> h(t.covariance_enu->topLeftCorner<2, 2>());
     const std::array<double, 2> lh{h.eigenvalues()[0], h.eigenvalues()[1]};

@@ -161,8 +161,8 @@ std::string targets_table(std::span<const storage::NamedTarget> targets)
     const TargetEstimate& e = t.estimate;
     const auto fig = [&](double v) { return t.has_figures ? fmt::format("{:.3f}", v) : std::string("-"); };
     const std::string shots = e.used == e.shots ? fmt::format("{}", e.shots) : fmt::format("{}/{}", e.used, e.shots);
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}\n", t.name,
-      t.session, e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}\n", escaped(t.name),
+      escaped(t.session), e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
       to_string(e.motion), shots, t.calibrated ? "yes" : "no");
   }
   return text;
