@@ -202,6 +202,23 @@ TEST(Nmea, NamingAndReferenceShots)
   EXPECT_EQ(log.counts.malformed, 1U);
 }
 
+// PTNAV's optional motion field gives the motion of the shots it names; a bad one, or one for a
+// reference, is malformed.
+TEST(Nmea, PtnavGivesTheMotion)
+{
+  const std::string shot = nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M") + "\n";
+  const auto log = read(preamble() + nmea_sentence("PTNAV,TGT,truck,target,moving") + "\n" + shot + shot +
+                        nmea_sentence("PTNAV,TGT,mast,T,static") + "\n" + shot + nmea_sentence("PTNAV,TGT,pole,T") +
+                        "\n" + shot + nmea_sentence("PTNAV,TGT,x,T,parked") + "\n" +
+                        nmea_sentence("PTNAV,TGT,R1,R,moving") + "\n" + second_epoch());
+  ASSERT_EQ(log.shots.size(), 4U);
+  EXPECT_EQ(log.shots[0].sighting.motion, tnav::Motion::moving);
+  EXPECT_EQ(log.shots[1].sighting.motion, tnav::Motion::moving);
+  EXPECT_EQ(log.shots[2].sighting.motion, tnav::Motion::static_target);
+  EXPECT_FALSE(log.shots[3].sighting.motion.has_value());
+  EXPECT_EQ(log.counts.malformed, 2U);
+}
+
 TEST(Nmea, MidnightRollsTheDateOver)
 {
   const std::string text =

@@ -175,6 +175,7 @@ struct PendingShot
   std::size_t line = 0;
   std::string name;
   SightingKind kind = SightingKind::target;
+  std::optional<Motion> motion;
   double azimuth = kNaN;     ///< degrees, NaN when the laser gave none
   double inclination = kNaN; ///< degrees, NaN when the laser gave none
   double slope = kNaN;       ///< metres
@@ -222,6 +223,7 @@ struct NmeaReader::Impl
 
   std::string name;
   SightingKind kind = SightingKind::target;
+  std::optional<Motion> motion; ///< PTNAV's motion field, for the shots it names
   std::size_t numbered = 0;
 
   std::size_t line = 0;
@@ -389,6 +391,7 @@ struct NmeaReader::Impl
     shot.sighting.kind = s.kind;
     shot.sighting.name = s.name;
     shot.sighting.line = s.line;
+    shot.sighting.motion = s.motion;
     shot.fix_quality = fix->quality;
     shot.geoid_separation = fix->separation;
     shot.separation_from_geoid = fix->from_geoid;
@@ -897,6 +900,7 @@ struct NmeaReader::Impl
     {
       s.name = name;
       s.kind = kind;
+      s.motion = motion;
     }
     pending.push_back(std::move(s));
   }
@@ -904,9 +908,9 @@ struct NmeaReader::Impl
   void ptnav(const std::vector<std::string_view>& f)
   {
     need(f, 3, "PTNAV,TGT");
-    if (f.size() > 4)
+    if (f.size() > 5)
     {
-      fail(fmt::format("PTNAV,TGT has {} fields (expected NAME and KIND)", f.size() - 2));
+      fail(fmt::format("PTNAV,TGT has {} fields (expected NAME, KIND and optionally MOTION)", f.size() - 2));
     }
     const std::string_view n = trim(f[2]);
     const std::string_view k = f.size() > 3 ? f[3] : std::string_view{};
@@ -927,8 +931,22 @@ struct NmeaReader::Impl
     {
       fail("PTNAV name: empty for a reference (expected the reference point's name)");
     }
+    std::optional<Motion> given;
+    if (f.size() > 4 && !f[4].empty())
+    {
+      given = parse_motion(f[4]);
+      if (!given)
+      {
+        fail(fmt::format("PTNAV motion: {} (expected static, moving or empty)", quote(f[4])));
+      }
+      if (parsed == SightingKind::reference)
+      {
+        fail("PTNAV motion: given for a reference (expected it empty: a reference point does not move)");
+      }
+    }
     name = std::string(n);
     kind = parsed;
+    motion = given;
   }
 };
 

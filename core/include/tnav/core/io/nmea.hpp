@@ -15,7 +15,7 @@
 /// | `THS` | true heading (degrees), mode | the same, for the modes A (autonomous) and E (estimated) |
 /// | `PASHR` | time, true heading, roll, pitch (degrees), their 1-sigma (degrees) | an attitude sample |
 /// | `PLTIT,HV` | horizontal distance, azimuth, inclination, slope distance; units F, Y or M | a laser shot |
-/// | `PTNAV,TGT` | name, kind (`target` or `reference`) | the name and kind of the following shots |
+/// | `PTNAV,TGT` | name, kind (`target` or `reference`), optional motion (`static` or `moving`) | the name, kind and motion of the following shots |
 ///
 /// Framing: a line ends at LF, CR or CR LF. A sentence starts at `$` (or `!`, the encapsulation
 /// of AIS) followed by an address of capital letters and digits; anything before it on the line
