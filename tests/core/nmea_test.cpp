@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -229,6 +230,60 @@ TEST(Nmea, IncrementalReaderWaitsForTheNextSamples)
   ASSERT_EQ(shots.size(), 1U);
   EXPECT_NEAR(shots[0].sighting.observation.observer.h, 201.0, 1e-9);
   EXPECT_TRUE(reader.finish().empty());
+}
+
+TEST(Nmea, HealthFollowsTheLatestGgaFixAttitudeAndWaitingShots)
+{
+  tnav::NmeaReader reader("live");
+  tnav::NmeaHealth h = reader.health();
+  EXPECT_EQ(h.gga_quality, -1);
+  EXPECT_EQ(h.satellites, -1);
+  EXPECT_TRUE(std::isnan(h.hdop));
+  EXPECT_TRUE(std::isnan(h.fix_behind));
+  EXPECT_TRUE(std::isnan(h.attitude_behind));
+  EXPECT_FALSE(h.dated);
+  std::istringstream in(preamble());
+  std::string line;
+  while (std::getline(in, line))
+  {
+    (void)reader.feed(line);
+  }
+  (void)reader.feed(nmea_sentence("PASHR,100000.50,031.00,T,+0.50,-1.50,+0.00,0.050,0.100,0.200,2,1"));
+  (void)reader.feed(nmea_sentence("PLTIT,HV,99.98,M,45.00,D,1.00,D,100.00,M"));
+  h = reader.health();
+  EXPECT_EQ(h.gga_quality, 1);
+  EXPECT_EQ(h.satellites, 12);
+  EXPECT_DOUBLE_EQ(h.hdop, 0.9);
+  EXPECT_EQ(h.fixes, 1U);
+  EXPECT_EQ(h.attitude_samples, 2U);
+  EXPECT_DOUBLE_EQ(h.fix_behind, 0.5); // the clock is at the PASHR of 10:00:00.50
+  EXPECT_DOUBLE_EQ(h.attitude_behind, 0.0);
+  EXPECT_EQ(h.waiting, 1U); // the shot waits for the fix after it
+  EXPECT_TRUE(h.dated);
+  EXPECT_FALSE(h.date_given);
+  // A no-fix GGA is the latest GGA, with its empty fields unknown; the last usable fix stays.
+  ASSERT_EQ(reader.feed(nmea_sentence("GPGGA,100001.00,4500.0006000,N,12600.0000000,E,1,09,1.4,192.000,M,10.000,M,,")).size(), 1U);
+  (void)reader.feed(nmea_sentence("GPGGA,100002.00,,,,,0,,,,,,,,"));
+  h = reader.health();
+  EXPECT_EQ(h.gga_quality, 0);
+  EXPECT_EQ(h.satellites, -1);
+  EXPECT_TRUE(std::isnan(h.hdop));
+  EXPECT_EQ(h.fixes, 2U);
+  EXPECT_DOUBLE_EQ(h.fix_behind, 1.0);
+  EXPECT_EQ(h.waiting, 0U);
+  EXPECT_EQ(tnav::gga_quality_name(4), "RTK fixed");
+  EXPECT_EQ(tnav::gga_quality_name(6), "dead reckoning");
+}
+
+TEST(Nmea, HealthSaysWhenTheDateIsTheOneGiven)
+{
+  tnav::NmeaReader reader("live");
+  (void)reader.feed(nmea_sentence("GPGGA,100000.00,4500.0000000,N,12600.0000000,E,4,14,0.8,190.000,M,10.000,M,,"));
+  EXPECT_FALSE(reader.health().dated);
+  reader.set_date(std::chrono::year_month_day{std::chrono::year{2026}, std::chrono::month{12}, std::chrono::day{14}});
+  EXPECT_TRUE(reader.health().dated);
+  EXPECT_TRUE(reader.health().date_given);
+  EXPECT_EQ(reader.health().gga_quality, 4);
 }
 
 TEST(Nmea, DetectsTheFormatByContent)

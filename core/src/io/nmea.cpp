@@ -231,6 +231,14 @@ struct NmeaReader::Impl
   bool noted_dead_reckoning = false;
   bool noted_date = false;
 
+  int gga_quality = -1;
+  int satellites = -1;
+  double hdop = kNaN;
+  std::size_t fix_count = 0;
+  std::size_t attitude_count = 0;
+  double last_fix = kNaN;      ///< stream time of the latest usable fix
+  double last_attitude = kNaN; ///< ... of the latest attitude sample
+
   void set_date(std::chrono::year_month_day date)
   {
     epoch = static_cast<double>(std::chrono::sys_days{date}.time_since_epoch().count()) * 86400.0;
@@ -632,6 +640,20 @@ struct NmeaReader::Impl
       fail(fmt::format("GGA fix quality: {} (expected a digit, 0 to 9)", quote(q)));
     }
     const int quality = q[0] - '0';
+    gga_quality = quality;
+    satellites = -1;
+    hdop = kNaN;
+    // Shown as the stream's health only: a field that does not read is left unknown, not an error.
+    if (int n = 0; std::from_chars(f[7].data(), f[7].data() + f[7].size(), n).ptr == f[7].data() + f[7].size() &&
+                   !f[7].empty() && n >= 0)
+    {
+      satellites = n;
+    }
+    if (double d = 0; std::from_chars(f[8].data(), f[8].data() + f[8].size(), d).ptr == f[8].data() + f[8].size() &&
+                      !f[8].empty() && d >= 0)
+    {
+      hdop = d;
+    }
     if (quality == 0)
     {
       // No fix: nothing to position from, and nothing wrong with the sentence (its time may be empty).
@@ -707,6 +729,8 @@ struct NmeaReader::Impl
       }
     }
     insert_sorted(fixes, FixSample{t, Geodetic{lat, lon, altitude + separation}, quality, separation, from_geoid}, clock);
+    ++fix_count;
+    last_fix = std::isnan(last_fix) ? t : std::max(last_fix, t);
   }
 
   std::chrono::year_month_day rmc_date(std::string_view date) const
@@ -787,6 +811,13 @@ struct NmeaReader::Impl
       fail(fmt::format("{} before any time-stamped sentence: its time is unknown", sentence));
     }
     insert_sorted(headings, HeadingSample{clock, h}, clock);
+    attitude_sample(clock);
+  }
+
+  void attitude_sample(double t)
+  {
+    ++attitude_count;
+    last_attitude = std::isnan(last_attitude) ? t : std::max(last_attitude, t);
   }
 
   void hdt(const std::vector<std::string_view>& f)
@@ -849,6 +880,10 @@ struct NmeaReader::Impl
     if (!std::isnan(pitch))
     {
       insert_sorted(tilts, TiltSample{t, pitch, std::isnan(roll) ? 0.0 : roll}, clock);
+    }
+    if (!std::isnan(heading) || !std::isnan(pitch))
+    {
+      attitude_sample(t);
     }
     insert_sorted(attitude_sigmas, AttitudeSigmaSample{t, sigma_heading, sigma_pitch}, clock);
   }
@@ -977,6 +1012,50 @@ void NmeaReader::set_date(std::chrono::year_month_day date)
 const NmeaCounts& NmeaReader::counts() const noexcept
 {
   return impl_->counts;
+}
+
+NmeaHealth NmeaReader::health() const
+{
+  const Impl& m = *impl_;
+  NmeaHealth h;
+  h.gga_quality = m.gga_quality;
+  h.satellites = m.satellites;
+  h.hdop = m.hdop;
+  h.fixes = m.fix_count;
+  h.attitude_samples = m.attitude_count;
+  h.fix_behind = m.clock - m.last_fix;
+  h.attitude_behind = m.clock - m.last_attitude;
+  h.waiting = m.pending.size();
+  h.dated = m.epoch.has_value();
+  h.date_given = m.epoch_given;
+  return h;
+}
+
+std::string_view gga_quality_name(int quality)
+{
+  switch (quality)
+  {
+  case 0:
+    return "no fix";
+  case 1:
+    return "GPS";
+  case 2:
+    return "DGPS";
+  case 3:
+    return "PPS";
+  case 4:
+    return "RTK fixed";
+  case 5:
+    return "RTK float";
+  case 6:
+    return "dead reckoning";
+  case 7:
+    return "manual input";
+  case 8:
+    return "simulator";
+  default:
+    return "unknown";
+  }
 }
 
 const std::vector<NmeaIssue>& NmeaReader::issues() const noexcept

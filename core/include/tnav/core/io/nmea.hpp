@@ -66,6 +66,7 @@
 #include <filesystem>
 #include <chrono>
 #include <iosfwd>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -145,6 +146,26 @@ struct NmeaCounts
   std::map<std::string, std::size_t> unknown_types; ///< the unknown sentences by type: "GSV", "PASHR,POS", "AIVDM"
 };
 
+/// The state of a live stream, for its health display: the latest GGA as the receiver gave it and
+/// how far the latest usable fix and attitude sample are behind the stream clock.
+struct NmeaHealth
+{
+  int gga_quality = -1;         ///< the fix quality of the latest GGA read (0 no fix ... 8 simulator); -1: none yet
+  int satellites = -1;          ///< its satellites in use; -1: none yet or empty
+  double hdop = std::numeric_limits<double>::quiet_NaN(); ///< its HDOP; NaN: none yet or empty
+  std::size_t fixes = 0;             ///< GGA used as fixes
+  std::size_t attitude_samples = 0;  ///< heading or pitch samples (PASHR, HDT, THS)
+  /// Seconds the latest usable fix (attitude sample) is behind the stream clock; NaN: none yet.
+  double fix_behind = std::numeric_limits<double>::quiet_NaN();
+  double attitude_behind = std::numeric_limits<double>::quiet_NaN();
+  std::size_t waiting = 0;      ///< shots waiting for the fix and attitude after them
+  bool dated = false;           ///< the stream has a date (an RMC's or the one given)
+  bool date_given = false;      ///< ... and it is the date given, no RMC's yet
+};
+
+/// What a GGA fix quality means: "GPS", "DGPS", "RTK fixed", "dead reckoning", ...
+[[nodiscard]] std::string_view gga_quality_name(int quality);
+
 /// The lines that sum up what a stream's counts do not warn about line by line: one per type of
 /// unknown sentence, one for the noise; each starts with `source: `.
 [[nodiscard]] std::vector<std::string> nmea_summary(const NmeaCounts& counts, std::string_view source);
@@ -178,6 +199,9 @@ public:
   void set_date(std::chrono::year_month_day date);
 
   [[nodiscard]] const NmeaCounts& counts() const noexcept;
+  /// The stream's state now (the latest GGA, the age of the latest fix and attitude, the shots
+  /// waiting).
+  [[nodiscard]] NmeaHealth health() const;
   /// Bad checksums, malformed sentences and rejected shots, one per line concerned.
   [[nodiscard]] const std::vector<NmeaIssue>& issues() const noexcept;
   /// What the reader did that changes figures, said once per stream (`source:line: ...`): an
