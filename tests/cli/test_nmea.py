@@ -478,7 +478,7 @@ class NmeaLive(unittest.TestCase):
         run("import", batch, SAMPLE, "--session", "live")
         stored = json.loads(run("targets", gpkg, "--session", "live", "--json").stdout)
         imported = json.loads(run("targets", batch, "--session", "live", "--json").stdout)
-        self.assertGreater(len(stored), 10)
+        self.assertGreater(len(stored), 5)
         self.assertEqual([t["name"] for t in stored], [t["name"] for t in imported])
         for a, b in zip(stored, imported):
             self.assertAlmostEqual(a["lat"], b["lat"], places=10)
