@@ -52,6 +52,7 @@ struct SurveyOptions
   std::string file;
   std::string session;
   std::string input;
+  std::string date;
   int baud = 4800;
   bool no_window = false;
   std::string size = "1024x768";
@@ -142,8 +143,10 @@ private:
 
 // Reads the stream on its own thread: lines into the NMEA reader, its shots and issues onto the
 // main queue. Polls so that it can be told to stop while a FIFO or serial line is silent.
+// The date the shell gives (`date`, --date) reaches the reader through `link`, before the next
+// chunk; the reader's health goes back through it after each chunk.
 void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue, SurveyShell& shell,
-  const std::atomic<bool>& stop, StreamEnd& end)
+  const std::atomic<bool>& stop, StreamEnd& end, StreamLink& link)
 {
   NmeaOptions options;
   options.default_prefix = std::string(kUnnamedStreamPrefix);
@@ -161,8 +164,13 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
     }
   };
   char buffer[4096];
+  link.publish(reader);
   while (!stop.load())
   {
+    if (const auto date = link.take_date())
+    {
+      reader.set_date(*date);
+    }
     pollfd p{input.fd(), POLLIN, 0};
     const int ready = ::poll(&p, 1, 200);
     if (ready < 0 && errno == EINTR)
@@ -185,8 +193,10 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
     }
     // Lines end at LF, CR or CR LF (a TruPulse with its line feed off sends CR only).
     hand_over(reader.feed_data(std::string_view(buffer, static_cast<std::size_t>(n))));
+    link.publish(reader);
   }
   hand_over(reader.finish());
+  link.publish(reader);
   queue.post([&shell, &end, counts = reader.counts()] {
     shell.stream_ended(counts);
     end.set();
@@ -242,6 +252,26 @@ void run_survey(const SurveyOptions& o)
     }
   }
   SurveyShell shell(std::move(project), session, model, o.input);
+  StreamLink link;
+  if (!o.input.empty())
+  {
+    shell.set_stream_link(&link);
+  }
+  if (!o.date.empty())
+  {
+    if (o.input.empty())
+    {
+      throw UsageError("--date: there is no stream to date (expected --input SOURCE too)");
+    }
+    try
+    {
+      shell.give_date(parse_date(o.date, "--date"));
+    }
+    catch (const ParseError& e)
+    {
+      throw UsageError(e.what());
+    }
+  }
   LineReader reader(LineReader::default_history(o.file));
 
   // The window, when there is a display and it is wanted.
@@ -300,7 +330,7 @@ void run_survey(const SurveyOptions& o)
       {
         DeviceInput input(o.input, o.baud);
         input_open = true;
-        read_stream(input, o.input, queue, shell, stop_input, stream_end);
+        read_stream(input, o.input, queue, shell, stop_input, stream_end, link);
       }
       catch (const std::exception& e)
       {
@@ -395,6 +425,10 @@ void add_survey(CLI::App& app)
        "A device stream (NMEA 0183 + TruPulse, see tnav nmea2csv): a file, a FIFO, a serial device, "
        "tcp://HOST:PORT, udp://[HOST:]PORT or gpsd://[HOST[:PORT]]")
     ->type_name("SOURCE");
+  cmd->add_option("--date", opts->date,
+       "The UTC date of the stream's first day, for a log without RMC sentences (an RMC's date wins once it "
+       "comes; the shell's 'date' sets it too)")
+    ->type_name("YYYY-MM-DD");
   cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1024x768)")->type_name("WxH");

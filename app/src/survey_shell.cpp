@@ -17,12 +17,60 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <utility>
 
 namespace tnav::app
 {
+
+namespace
+{
+
+std::string iso_date(std::chrono::year_month_day d)
+{
+  return fmt::format("{:04}-{:02}-{:02}", static_cast<int>(d.year()), static_cast<unsigned>(d.month()),
+    static_cast<unsigned>(d.day()));
+}
+
+} // namespace
+
+void StreamLink::give_date(std::chrono::year_month_day date)
+{
+  const std::lock_guard lock(mutex_);
+  date_ = date;
+}
+
+std::optional<std::chrono::year_month_day> StreamLink::take_date()
+{
+  const std::lock_guard lock(mutex_);
+  return std::exchange(date_, std::nullopt);
+}
+
+void StreamLink::publish(const NmeaReader& reader)
+{
+  NmeaHealth now = reader.health();
+  const auto at = std::chrono::steady_clock::now();
+  const std::lock_guard lock(mutex_);
+  if (now.fixes > health_.reader.fixes)
+  {
+    health_.fix_read_at = at;
+  }
+  if (now.attitude_samples > health_.reader.attitude_samples)
+  {
+    health_.attitude_read_at = at;
+  }
+  health_.reader = now;
+  health_.counts = reader.counts();
+}
+
+StreamLink::Health StreamLink::health() const
+{
+  const std::lock_guard lock(mutex_);
+  return health_;
+}
 
 SurveyShell::SurveyShell(storage::Project project, std::string session, SensorModel model, std::string stream)
   : project_(std::move(project))
@@ -93,7 +141,7 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                      });
                    }});
   table.push_back({"status", {}, [shell](CLI::App& app) {
-                     app.description("The session, its counts, the stream and what the window shows");
+                     app.description("The session, its counts, the stream and its health, and what the window shows");
                      app.callback([shell] { shell->cmd_status(); });
                    }});
   table.push_back({"stream", {}, [shell](CLI::App& app) {
@@ -101,6 +149,13 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                      app.add_subcommand("wait", "Wait until the stream has ended and its shots are stored, then its "
                                                 "counts");
                      app.callback([shell] { shell->cmd_stream(); });
+                   }});
+  table.push_back({"date", {}, [shell](CLI::App& app) {
+                     auto text = std::make_shared<std::string>();
+                     app.description("Give the stream the UTC date of its first day, for a log without RMC (an RMC's "
+                                     "date wins once it comes)");
+                     app.add_option("DATE", *text, "The UTC date")->type_name("YYYY-MM-DD")->required();
+                     app.callback([shell, text] { shell->cmd_date(*text); });
                    }});
   table.push_back({"help", {"?"}, [shell](CLI::App& app) {
                      auto name = std::make_shared<std::string>();
@@ -325,6 +380,7 @@ void SurveyShell::cmd_status()
   {
     std::cout << fmt::format("stream: {} ({}; {} shots, {} issues)\n", stream_, stream_end_ ? "ended" : "live",
       stream_shots_, stream_issues_);
+    print_stream_health();
   }
   if (window_ != nullptr)
   {
@@ -350,6 +406,85 @@ void SurveyShell::cmd_stream()
     std::cout << fmt::format("; {} lines, {} sentences", stream_end_->lines, stream_end_->sentences);
   }
   std::cout << '\n';
+}
+
+void SurveyShell::print_stream_health() const
+{
+  if (link_ == nullptr)
+  {
+    return;
+  }
+  const StreamLink::Health h = link_->health();
+  const NmeaHealth& r = h.reader;
+  const auto now = std::chrono::steady_clock::now();
+  if (r.gga_quality < 0)
+  {
+    std::cout << "  fix: no GGA yet\n";
+  }
+  else
+  {
+    std::cout << fmt::format("  fix: quality {} ({}), {} satellites, HDOP {}\n", r.gga_quality,
+      gga_quality_name(r.gga_quality), r.satellites < 0 ? std::string("?") : std::to_string(r.satellites),
+      std::isnan(r.hdop) ? std::string("?") : fmt::format("{:.1f}", r.hdop));
+  }
+  const auto age = [&](const std::optional<std::chrono::steady_clock::time_point>& at, double behind) {
+    if (!at)
+    {
+      return std::string("none yet");
+    }
+    return fmt::format("{:.1f} s ago ({:.2f} s behind the stream clock)",
+      std::chrono::duration<double>(now - *at).count(), behind);
+  };
+  std::cout << fmt::format("  last fix: {}; last attitude: {}\n", age(h.fix_read_at, r.fix_behind),
+    age(h.attitude_read_at, r.attitude_behind));
+  std::cout << fmt::format("  shots: {} waiting, {} stored\n", r.waiting, stream_stored_);
+  const NmeaCounts& c = h.counts;
+  std::cout << fmt::format("  lines: {} read; bad: {} checksum, {} malformed, {} rejected shots, {} with noise; "
+                           "{} sentences not used\n",
+    c.lines, c.bad_checksum, c.malformed, c.rejected, c.noise, c.unknown);
+  std::string date = "none yet (for a log without RMC: 'date YYYY-MM-DD')";
+  if (r.dated && !r.date_given)
+  {
+    date = "from RMC";
+  }
+  else if (date_given_)
+  {
+    date = iso_date(*date_given_) + " (given)";
+  }
+  std::cout << fmt::format("  date: {}\n", date);
+}
+
+void SurveyShell::give_date(std::chrono::year_month_day date)
+{
+  date_given_ = date;
+  if (link_ != nullptr)
+  {
+    link_->give_date(date);
+  }
+}
+
+void SurveyShell::cmd_date(const std::string& text)
+{
+  if (stream_.empty())
+  {
+    throw UsageError("there is no stream to date (expected 'tnav survey FILE --input SOURCE')");
+  }
+  std::chrono::year_month_day date;
+  try
+  {
+    date = parse_date(text, "date");
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+  if (stream_end_)
+  {
+    throw UsageError("the stream has ended: a date changes none of its shots now");
+  }
+  give_date(date);
+  std::cout << fmt::format("stream date: {} (UTC, the stream's first day; an RMC's date wins once it comes)\n",
+    iso_date(date));
 }
 
 void SurveyShell::set_window(SurveyWindow* window)

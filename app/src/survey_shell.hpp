@@ -22,9 +22,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -45,6 +47,34 @@ public:
   [[nodiscard]] virtual std::size_t shown_targets() const = 0;
   /// Writes the window's picture to `png`.
   virtual void screenshot(const std::filesystem::path& png) = 0;
+};
+
+/// What the stream thread and the shell share, under one mutex: the date the shell gives the
+/// stream's reader (taken by the stream thread before its next line), and the stream's health as
+/// the reader last saw it (published by the stream thread after each chunk it reads).
+class StreamLink
+{
+public:
+  struct Health
+  {
+    NmeaHealth reader;
+    NmeaCounts counts;
+    /// When (on this machine's clock) the latest usable fix and attitude sample were read.
+    std::optional<std::chrono::steady_clock::time_point> fix_read_at;
+    std::optional<std::chrono::steady_clock::time_point> attitude_read_at;
+  };
+  /// From the shell's (main) thread.
+  void give_date(std::chrono::year_month_day date);
+  /// From the stream thread: the date given since the last call, if any.
+  [[nodiscard]] std::optional<std::chrono::year_month_day> take_date();
+  /// From the stream thread: the reader's state now.
+  void publish(const NmeaReader& reader);
+  [[nodiscard]] Health health() const;
+
+private:
+  mutable std::mutex mutex_;
+  std::optional<std::chrono::year_month_day> date_;
+  Health health_;
 };
 
 /// Where the observer is and how the boresight points.
@@ -70,6 +100,10 @@ public:
   void stream_issue(const NmeaIssue& issue);
   /// The stream reached its end.
   void stream_ended(const NmeaCounts& counts);
+  /// The link to the stream thread (its health, the date given), or none.
+  void set_stream_link(StreamLink* link) { link_ = link; }
+  /// Gives the stream the UTC date of its first day (the `date` command, `--date`).
+  void give_date(std::chrono::year_month_day date);
 
   /// The window to keep up to date, or none.
   void set_window(SurveyWindow* window);
@@ -104,6 +138,8 @@ private:
   void cmd_uncalibrate();
   void cmd_status();
   void cmd_stream();
+  void cmd_date(const std::string& text);
+  void print_stream_health() const;
   // The shell's own commands (survey_shots.cpp).
   void show_observer() const;
   void set_observer(ObserverPose pose, std::string_view what = "observer");
@@ -139,6 +175,9 @@ private:
   std::size_t line_ = 0;
   std::size_t stream_shots_ = 0;
   std::size_t stream_issues_ = 0;
+  std::size_t stream_stored_ = 0;
+  std::optional<std::chrono::year_month_day> date_given_;
+  StreamLink* link_ = nullptr;
   std::optional<NmeaCounts> stream_end_;
   SurveyWindow* window_ = nullptr;
   bool dirty_ = true;

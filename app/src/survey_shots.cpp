@@ -413,6 +413,7 @@ void SurveyShell::stream_shot(const NmeaShot& shot)
     observer_ = ObserverPose{s.observation.observer, s.observation.attitude,
       fmt::format("stream, shot at {}", format_time_iso8601(s.observation.time))};
     store(std::move(s), stream_, "stream: ", shot.sigma);
+    ++stream_stored_;
   }
   catch (const std::exception& e)
   {

@@ -16,6 +16,7 @@ from tnavcli import TNAV, run, run_json
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SAMPLE_LOG = os.path.join(HERE, "..", "..", "resources", "sample-survey.nmea")
+GGA_ONLY_LOG = os.path.join(HERE, "..", "data", "nmea", "gga_only_without_date.nmea")
 OBSERVER = "45,126,200"
 
 
@@ -220,6 +221,94 @@ class SurveyPipe(ProjectCase):
         self.assertEqual(child.returncode, 0, err)
         names = [t["name"] for t in json_lines(out)[0]]
         self.assertEqual(names[0], "chimney")
+
+    def test_date_command_lets_a_gga_only_log_give_shots(self):
+        # A log without RMC: without a date every shot is refused; `date` typed before the stream
+        # comes (through a FIFO) dates it, and `status` then shows the stream's health.
+        gpkg = self.new()
+        fifo = self.path("gga.fifo")
+        os.mkfifo(fifo)
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        env.pop("DISPLAY", None)
+        child = subprocess.Popen([TNAV, "survey", gpkg, "--no-window", "--input", fifo, "--session", "d"],
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                 env=env, bufsize=1)
+        try:
+            child.stdin.write("date 2026-12-14\n")
+            child.stdin.flush()
+            self.assertIn("stream date: 2026-12-14", child.stdout.readline())
+            with open(fifo, "w", encoding="ascii") as writer, open(GGA_ONLY_LOG, encoding="ascii") as log:
+                writer.write(log.read())
+            out, err = child.communicate("stream wait\nstatus\nlist --json\nquit\n", timeout=120)
+        finally:
+            if child.poll() is None:
+                child.kill()
+        self.assertEqual(child.returncode, 0, err)
+        self.assertNotIn("no date yet", err)
+        listed = json_lines(out)[0]
+        self.assertEqual([t["name"] for t in listed], ["T1", "T2", "T3"])
+        self.assertEqual(run_json("targets", gpkg, "--session", "d", "--shots")[0]["time"], "2026-12-14T10:00:00.000Z")
+        self.assertIn("  date: 2026-12-14 (given)", out)
+        self.assertIn("  shots: 0 waiting, 3 stored", out)
+
+        # The same log without a date: every shot refused, saying how to give one; --date does it too.
+        proc = survey(gpkg, ["stream wait", "status"], "--input", GGA_ONLY_LOG, "--session", "undated")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(proc.stderr.count("no date yet"), 3, proc.stderr)
+        self.assertIn("  date: none yet (for a log without RMC: 'date YYYY-MM-DD')", proc.stdout)
+        self.assertIn("  shots: 0 waiting, 0 stored", proc.stdout)
+        self.assertIn("3 rejected shots", proc.stdout)
+        proc = survey(gpkg, ["stream wait", "list --json"], "--input", GGA_ONLY_LOG, "--session", "opt",
+                      "--date", "2026-12-14")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(len(json_lines(proc.stdout)[0]), 3)
+
+    def test_status_shows_the_streams_health(self):
+        gpkg = self.new()
+        proc = survey(gpkg, ["stream wait", "status"], "--input", GGA_ONLY_LOG, "--date", "2026-12-14")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        out = proc.stdout
+        # The log's last GGA: quality 4 (RTK fixed), 14 satellites, HDOP 0.8.
+        self.assertIn("  fix: quality 4 (RTK fixed), 14 satellites, HDOP 0.8\n", out)
+        self.assertRegex(out, r"  last fix: \d+\.\d s ago \(0\.00 s behind the stream clock\); "
+                              r"last attitude: \d+\.\d s ago \(0\.00 s behind the stream clock\)\n")
+        self.assertIn("  shots: 0 waiting, 3 stored\n", out)
+        self.assertIn("  lines: 9 read; bad: 0 checksum, 0 malformed, 0 rejected shots, 0 with noise; "
+                      "0 sentences not used\n", out)
+        # The sample log: its corrupt lines counted, its last fix and the shots stored.
+        proc = survey(gpkg, ["stream wait", "status"], "--input", SAMPLE_LOG, "--session", "sample")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        sessions = {s["name"]: s for s in run_json("sessions", gpkg)}
+        stored = sessions["sample"]["observations"]  # its shots and its reference sighting
+        self.assertGreater(stored, 10)
+        self.assertIn(f"  shots: 0 waiting, {stored} stored\n", proc.stdout)
+        self.assertRegex(proc.stdout, r"  fix: quality \d \([A-Za-z ]+\), \d+ satellites, HDOP \d+\.\d\n")
+        self.assertRegex(proc.stdout, r"bad: [1-9]\d* checksum")
+        self.assertIn("  date: from RMC\n", proc.stdout)
+        # Before any line has come: nothing yet.
+        fifo = self.path("silent.fifo")
+        os.mkfifo(fifo)
+        proc = survey(gpkg, ["status"], "--input", fifo, "--session", "silent")
+        self.assertIn("  fix: no GGA yet\n", proc.stdout)
+        self.assertIn("  last fix: none yet; last attitude: none yet\n", proc.stdout)
+
+    def test_date_refusals(self):
+        gpkg = self.new()
+        proc = survey(gpkg, ["date 2026-12-14"])
+        self.assertIn("error: there is no stream to date", proc.stderr)
+        proc = survey(gpkg, ["date 14/12/2026", "date", "stream wait", "date 2026-12-14"], "--input", GGA_ONLY_LOG)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("error: date: '14/12/2026' is not a date (expected YYYY-MM-DD", proc.stderr)
+        self.assertIn("error: date: DATE is required", proc.stderr)
+        self.assertIn("error: the stream has ended", proc.stderr)
+        proc = subprocess.run([TNAV, "survey", gpkg, "--no-window", "--date", "2026-12-14"], input="",
+                              capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("--date: there is no stream to date", proc.stderr)
+        proc = subprocess.run([TNAV, "survey", gpkg, "--no-window", "--input", GGA_ONLY_LOG, "--date", "2026-13-01"],
+                              input="", capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("--date: '2026-13-01' is not a date", proc.stderr)
 
     def test_refusals(self):
         gpkg = self.new()
