@@ -94,20 +94,9 @@ Calibration bias_at(std::span<const BiasEstimate> track, double time)
   {
     return c;
   }
-  const auto after = std::lower_bound(
-    track.begin(), track.end(), time, [](const BiasEstimate& e, double t) { return e.time < t; });
-  if (after == track.begin() || after == track.end())
-  {
-    const BiasEstimate& e = after == track.begin() ? track.front() : track.back();
-    c.heading_bias = e.heading_bias_deg;
-    c.pitch_bias = e.pitch_bias_deg;
-    return c;
-  }
-  const BiasEstimate& b = *after;
-  const BiasEstimate& a = *(after - 1);
-  const double f = b.time > a.time ? (time - a.time) / (b.time - a.time) : 1.0;
-  c.heading_bias = a.heading_bias_deg + f * (b.heading_bias_deg - a.heading_bias_deg);
-  c.pitch_bias = a.pitch_bias_deg + f * (b.pitch_bias_deg - a.pitch_bias_deg);
+  const BiasEstimate e = bias_estimate_at(track, time);
+  c.heading_bias = e.heading_bias_deg;
+  c.pitch_bias = e.pitch_bias_deg;
   return c;
 }
 

@@ -488,6 +488,72 @@ Eigen::Matrix<double, kParams, 1> gauss_newton(const std::vector<Geometry>& g, c
   return x;
 }
 
+// `calibrate` with the track method: the smoothed bias track over the sightings in time order.
+CalibrationResult calibrate_track(std::span<const ReferenceSighting> sightings, Unknowns unknowns, const SensorModel& model)
+{
+  if (unknowns.scale || unknowns.offset || unknowns.offset_up)
+  {
+    throw ParseError("the track method follows heading and pitch bias only (use --method full or exact for the range "
+                     "scale and offsets)");
+  }
+  std::vector<ReferenceSighting> sorted(sightings.begin(), sightings.end());
+  std::ranges::stable_sort(sorted, {}, [](const ReferenceSighting& s) { return s.observation.time; });
+  std::size_t times = 1;
+  for (std::size_t i = 1; i < sorted.size(); ++i)
+  {
+    times += sorted[i].observation.time != sorted[i - 1].observation.time ? 1 : 0;
+  }
+  if (times < 2)
+  {
+    throw ParseError(fmt::format("the track method follows the bias over time and needs reference sightings at 2 "
+                                 "distinct times at least (got {} sighting{} at {} time; use --method exact or full "
+                                 "for a constant bias)",
+      sorted.size(), sorted.size() == 1 ? "" : "s", times));
+  }
+  CalibrationResult r;
+  r.method = CalibrationMethod::track;
+  r.calibration.track = track_bias(sorted, model);
+  const auto n = static_cast<double>(r.calibration.track.size());
+  double var_h = 0;
+  double var_p = 0;
+  for (const BiasEstimate& e : r.calibration.track)
+  {
+    r.calibration.heading_bias += e.heading_bias_deg / n;
+    r.calibration.pitch_bias += e.pitch_bias_deg / n;
+    var_h += e.heading_sigma_deg * e.heading_sigma_deg / n;
+    var_p += e.pitch_sigma_deg * e.pitch_sigma_deg / n;
+  }
+  r.parameters = {"heading_bias_deg", "pitch_bias_deg"};
+  r.covariance = Eigen::MatrixXd::Zero(2, 2);
+  r.covariance(0, 0) = var_h;
+  r.covariance(1, 1) = var_p;
+  double sum_sq = 0;
+  for (const ReferenceSighting& s : sorted)
+  {
+    // What is left of each sighting after the bias at its own time.
+    const Calibration at = r.calibration.at(s.observation.time);
+    const Vector3 v = LocalFrame(s.observation.observer).enu(s.reference);
+    SightingResidual sr;
+    sr.name = s.name;
+    sr.line = s.line;
+    sr.heading_deg = GeographicLib::Math::AngDiff(GeographicLib::Math::atan2d(v.x(), v.y()),
+                       s.observation.attitude.heading) - at.heading_bias;
+    sr.pitch_deg = s.observation.attitude.pitch - GeographicLib::Math::atan2d(v.z(), std::hypot(v.x(), v.y())) -
+                   at.pitch_bias;
+    sr.range_m = s.observation.range - v.norm();
+    const TargetFix fix = locate(apply(at, s.observation));
+    sr.position_enu = LocalFrame(s.observation.observer).rotate_to_enu(fix.ecef - to_ecef(s.reference));
+    sum_sq += sr.position_enu.squaredNorm();
+    r.residuals.push_back(std::move(sr));
+  }
+  r.residual_rms_m = std::sqrt(sum_sq / n);
+  r.variance_factor = std::nan("");
+  r.verdict = fmt::format("ok: bias followed over {} sightings in {:.0f} s (random walk, smoothed); no redundancy "
+                          "test for a drifting bias",
+    sorted.size(), sorted.back().observation.time - sorted.front().observation.time);
+  return r;
+}
+
 } // namespace
 
 std::string_view to_string(CalibrationMethod method)
@@ -498,6 +564,8 @@ std::string_view to_string(CalibrationMethod method)
       return "paper";
     case CalibrationMethod::exact:
       return "exact";
+    case CalibrationMethod::track:
+      return "track";
     case CalibrationMethod::full:
       break;
   }
@@ -518,7 +586,12 @@ CalibrationMethod parse_calibration_method(std::string_view text, std::string_vi
   {
     return CalibrationMethod::full;
   }
-  throw ParseError(fmt::format("{}: '{}' is not a calibration method (expected paper, exact or full)", field, text));
+  if (text == "track")
+  {
+    return CalibrationMethod::track;
+  }
+  throw ParseError(
+    fmt::format("{}: '{}' is not a calibration method (expected paper, exact, full or track)", field, text));
 }
 
 Unknowns Unknowns::parse(std::string_view text, std::string_view field)
@@ -571,6 +644,10 @@ CalibrationResult calibrate(
   {
     throw ParseError("no reference sightings to calibrate with (expected at least one shot of kind 'reference' at a "
                      "known reference point)");
+  }
+  if (method == CalibrationMethod::track)
+  {
+    return calibrate_track(sightings, unknowns, model);
   }
   const std::vector<Geometry> g = geometry_of(sightings);
 

@@ -15,15 +15,26 @@ Observation corrected_observation(const SessionModels& session, const Observatio
   return calibrated && session.calibration ? apply(*session.calibration, raw) : raw;
 }
 
-SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, bool calibrated)
+bool shot_model_varies(const SessionModels& session, bool calibrated)
 {
-  const SensorModel& base = calibrated && session.calibrated ? *session.calibrated : session.imported;
+  return calibrated && session.calibration && !session.calibration->track.empty();
+}
+
+SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, bool calibrated, double time)
+{
+  SensorModel base = calibrated && session.calibrated ? *session.calibrated : session.imported;
+  if (shot_model_varies(session, calibrated))
+  {
+    const BiasEstimate e = bias_estimate_at(session.calibration->track, time);
+    base.heading.bias = e.heading_sigma_deg;
+    base.pitch.bias = e.pitch_sigma_deg;
+  }
   return sensor_model_for(reported, base);
 }
 
 DerivedShot derive_shot(const Observation& raw, const ShotSigma& reported, const SessionModels& session, bool calibrated)
 {
-  return {corrected_observation(session, raw, calibrated), shot_model(session, reported, calibrated)};
+  return {corrected_observation(session, raw, calibrated), shot_model(session, reported, calibrated, raw.time)};
 }
 
 TargetFix shot_fix(const DerivedShot& shot)

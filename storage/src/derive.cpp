@@ -76,15 +76,20 @@ bool reported_anything(const ShotSigma& r)
 }
 
 // The figures of the shots whose stream reported 1-sigmas, each under its own model (core
-// `shot_model`: the session's, with those in place of its random parts), one at a time.
+// `shot_model`: the session's, with those in place of its random parts), one at a time; of every
+// shot when the model depends on the shot's time (a tracked calibration). `reported` may be
+// shorter than `corrected` (no sigmas for the rest).
 void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
   const SessionModels& models, bool calibrated, std::span<Figures> figures)
 {
-  for (std::size_t i = 0; i < reported.size() && i < corrected.size(); ++i)
+  const bool varies = shot_model_varies(models, calibrated);
+  const std::size_t n = varies ? corrected.size() : std::min(reported.size(), corrected.size());
+  for (std::size_t i = 0; i < n; ++i)
   {
-    if (reported_anything(reported[i]))
+    const ShotSigma sigma = i < reported.size() ? reported[i] : ShotSigma{};
+    if (varies || reported_anything(sigma))
     {
-      figures[i] = shot_figures({corrected[i], shot_model(models, reported[i], calibrated)});
+      figures[i] = shot_figures({corrected[i], shot_model(models, sigma, calibrated, corrected[i].time)});
     }
   }
 }
@@ -97,7 +102,10 @@ void position_all(std::span<const Observation> corrected, std::span<const ShotSi
   fixes.resize(corrected.size());
   locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
   figures.assign(corrected.size(), Figures{});
-  compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated));
+  if (!shot_model_varies(models, calibrated))
+  {
+    compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated, 0));
+  }
   apply_reported(corrected, reported, models, calibrated, figures);
 }
 
@@ -106,7 +114,7 @@ TargetChunks::TargetChunks(std::span<const Sighting> sightings, const SessionMod
   : sightings_(sightings)
   , models_(models)
   , calibrated_(shot_is_calibrated(models, false))
-  , model_(shot_model(models, ShotSigma{}, calibrated_))
+  , model_(shot_model(models, ShotSigma{}, calibrated_, 0))
   , reported_(reported)
   , uncertainty_(uncertainty)
   , chunks_((sightings.size() + kChunk - 1) / kChunk)
@@ -159,12 +167,14 @@ bool TargetChunks::claim()
     chunk.figures.resize(m);
     if (uncertainty_)
     {
-      compute_figures(in, chunk.figures, model_, 1);
-      if (begin < reported_.size())
+      if (!shot_model_varies(models_, calibrated_))
       {
-        apply_reported(
-          in, reported_.subspan(begin, std::min(m, reported_.size() - begin)), models_, calibrated_, chunk.figures);
+        compute_figures(in, chunk.figures, model_, 1);
       }
+      const std::span<const ShotSigma> reported =
+        begin < reported_.size() ? reported_.subspan(begin, std::min(m, reported_.size() - begin))
+                                 : std::span<const ShotSigma>{};
+      apply_reported(in, reported, models_, calibrated_, chunk.figures);
     }
   }
   catch (...)

@@ -72,7 +72,7 @@ private:
   std::span<const Sighting> sightings_;
   SessionModels models_;
   bool calibrated_;
-  SensorModel model_; // of a shot that reported nothing
+  SensorModel model_; // of a shot that reported nothing (unless the model varies with time)
   std::span<const ShotSigma> reported_;
   bool uncertainty_;
   std::size_t chunks_;

@@ -147,9 +147,55 @@ std::optional<ActiveCalibration> Project::Impl::active(std::int64_t session) con
   s.bind(1, session);
   if (s.step())
   {
-    return std::pair{s.column_int(0), read_calibration(s, 1)};
+    std::pair<std::int64_t, Calibration> out{s.column_int(0), read_calibration(s, 1)};
+    out.second.track = calibration_track(out.first);
+    return out;
   }
   return std::nullopt;
+}
+
+std::vector<BiasEstimate> Project::Impl::calibration_track(std::int64_t id) const
+{
+  // A tracked calibration keeps its epochs in its report (no column of its own): SQLite's JSON
+  // functions read them back.
+  Statement method = db.prepare("SELECT method FROM calibrations WHERE id = ?");
+  method.bind(1, id);
+  if (!method.step() || method.column_text(0) != "track")
+  {
+    return {};
+  }
+  Statement s = db.prepare("SELECT json_extract(e.value, '$.time'), json_extract(e.value, '$.heading_bias_deg'), "
+                           "json_extract(e.value, '$.pitch_bias_deg'), json_extract(e.value, '$.heading_sigma_deg'), "
+                           "json_extract(e.value, '$.pitch_sigma_deg') FROM calibrations c, "
+                           "json_each(c.report_json, '$.track') e WHERE c.id = ? AND json_valid(c.report_json) "
+                           "ORDER BY e.key");
+  s.bind(1, id);
+  std::vector<BiasEstimate> track;
+  while (s.step())
+  {
+    BiasEstimate e;
+    double* fields[] = {&e.time, &e.heading_bias_deg, &e.pitch_bias_deg, &e.heading_sigma_deg, &e.pitch_sigma_deg};
+    for (int k = 0; k < 5; ++k)
+    {
+      const std::optional<double> v = s.column_optional_double(k);
+      if (!v || !std::isfinite(*v) || (k >= 3 && *v < 0) || (k == 0 && !track.empty() && *v < track.back().time))
+      {
+        throw StorageError(fmt::format("{}: calibration {} (method track) has a bad bias epoch {} in its report "
+                                       "(expected time, heading_bias_deg, pitch_bias_deg, heading_sigma_deg, "
+                                       "pitch_sigma_deg, finite, sigmas >= 0, in time order)",
+          where(), id, track.size() + 1));
+      }
+      *fields[k] = *v;
+    }
+    track.push_back(e);
+  }
+  if (track.empty())
+  {
+    throw StorageError(fmt::format("{}: calibration {} (method track) has no bias epochs in its report (expected "
+                                   "a 'track' array; calibrate the session again)",
+      where(), id));
+  }
+  return track;
 }
 
 SensorModel Project::Impl::session_model(std::int64_t id) const
@@ -639,6 +685,7 @@ std::vector<StoredCalibration> Project::calibrations(const std::string& session)
     c.method = s.column_text(1);
     c.created = s.column_text(2);
     c.calibration = read_calibration(s, 3);
+    c.calibration.track = impl_->calibration_track(c.id);
     c.residual_rms_m = s.column_optional_double(9).value_or(0);
     c.report_json = s.column_text(10);
     c.active = s.column_int(11) != 0;

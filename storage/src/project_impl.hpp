@@ -109,6 +109,10 @@ struct Project::Impl
   [[nodiscard]] SensorModel session_model(std::int64_t id) const;
   /// The model after the calibration `id`, if it was stored with one.
   [[nodiscard]] std::optional<SensorModel> calibration_model(std::int64_t id) const;
+  /// The bias epochs of calibration `id` of method "track" (its report's `track` array, in time
+  /// order); empty for the other methods. Throws StorageError when a track calibration's report
+  /// has none.
+  [[nodiscard]] std::vector<BiasEstimate> calibration_track(std::int64_t id) const;
   /// What holds for the shots of a session: its model, its active calibration and the model after it.
   [[nodiscard]] SessionModels session_models(std::int64_t session, const std::optional<ActiveCalibration>& cal) const;
 

@@ -90,7 +90,7 @@ TEST(Derivation, ReportedSigmasReplaceTheRandomPartsOnly)
   tnav::ShotSigma reported;
   reported.east = 0.7;
   reported.heading = 0.05;
-  const SensorModel m = tnav::shot_model(s, reported, true);
+  const SensorModel m = tnav::shot_model(s, reported, true, kShot.time);
   EXPECT_EQ(m.east.sigma, 0.7);
   EXPECT_EQ(m.north.sigma, 0.05); // not reported: the model's
   EXPECT_EQ(m.heading.sigma, 0.05);

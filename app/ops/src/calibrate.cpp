@@ -77,12 +77,13 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
   }
   else
   {
-    cmd.add_option("METHOD", o.method_word, "The method, as --method gives it")->type_name("paper|exact|full");
+    cmd.add_option("METHOD", o.method_word, "The method, as --method gives it")->type_name("paper|exact|full|track");
   }
   cmd.add_option("--method", o.method,
        "paper: the paper's eq. 38 (heading, pitch); exact: closed form per sighting, averaged (heading, pitch, "
-       "scale); full: weighted Gauss-Newton with blunder detection (default)")
-    ->type_name("paper|exact|full");
+       "scale); full: weighted Gauss-Newton with blunder detection (default); track: a heading and pitch bias "
+       "drifting over the session, followed over the sightings in time order, each shot corrected at its time")
+    ->type_name("paper|exact|full|track");
   cmd.add_option("--estimate", o.estimate,
        "Unknowns beyond heading and pitch, with --method full: scale, offset (east, north), offset-up")
     ->type_name("LIST");
@@ -91,7 +92,7 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
     ->type_name("LINE,...");
   cmd.add_flag("--json", o.json,
     "Print one JSON object: method, heading_bias_deg, pitch_bias_deg, range_scale, observer_offset_enu_m, "
-    "residual_rms_m, and the covariance, test and residuals");
+    "residual_rms_m, and the covariance, test and residuals (track: the mean bias, and the epochs in 'track')");
   add_sensor_options(cmd, o.sensor);
 }
 

@@ -3,6 +3,7 @@
 #include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/time.hpp>
 
 #include <fmt/format.h>
 
@@ -84,6 +85,19 @@ nlohmann::ordered_json to_json(const CalibrationResult& r)
       {"range_m", s.range_m}, {"position_enu_m", json_array(s.position_enu)}, {"w", s.w_max}, {"blunder", s.blunder}});
   }
   j["residuals"] = residuals;
+  if (!r.calibration.track.empty())
+  {
+    // The tracked bias, one epoch per reference sighting; storage reads it back from the stored
+    // report to correct each shot at its own time.
+    nlohmann::ordered_json track = nlohmann::ordered_json::array();
+    for (const BiasEstimate& e : r.calibration.track)
+    {
+      track.push_back({{"time", e.time}, {"time_utc", format_time_iso8601(e.time)},
+        {"heading_bias_deg", e.heading_bias_deg}, {"pitch_bias_deg", e.pitch_bias_deg},
+        {"heading_sigma_deg", e.heading_sigma_deg}, {"pitch_sigma_deg", e.pitch_sigma_deg}});
+    }
+    j["track"] = track;
+  }
   return j;
 }
 
@@ -108,6 +122,19 @@ void print_report(const CalibrationResult& r)
                                           : std::string("no redundancy"))
     .row("verdict", r.verdict)
     .print();
+  if (!r.calibration.track.empty())
+  {
+    std::string table = fmt::format("\n  bias against time (smoothed; a shot takes the bias interpolated at its time)\n"
+                                    "  {:<24} {:>9} {:>16} {:>16}\n",
+      "time (UTC)", "t s", "heading bias deg", "pitch bias deg");
+    const double t0 = r.calibration.track.front().time;
+    for (const BiasEstimate& e : r.calibration.track)
+    {
+      table += fmt::format("  {:<24} {:>9.1f} {:>7.5f} +- {:.5f} {:>7.5f} +- {:.5f}\n", format_time_iso8601(e.time),
+        e.time - t0, e.heading_bias_deg, e.heading_sigma_deg, e.pitch_bias_deg, e.pitch_sigma_deg);
+    }
+    std::cout << table;
+  }
   std::string text = fmt::format("\n  {:<16} {:>6} {:>11} {:>11} {:>9} {:>9} {:>7}\n", "sighting", "line", "heading deg",
     "pitch deg", "range m", "|pos| m", "w");
   for (const SightingResidual& s : r.residuals)

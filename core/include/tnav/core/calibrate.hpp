@@ -7,7 +7,9 @@
 ///   reference, range scale from its length), averaged over the sightings given;
 /// - `full`: weighted Gauss-Newton over any sightings of any reference points, for heading and
 ///   pitch bias and, when asked and observable, range scale and horizontal and vertical observer
-///   offset, with a rank check, a chi-square test and Baarda's w-test for blunders.
+///   offset, with a rank check, a chi-square test and Baarda's w-test for blunders;
+/// - `track`: a heading and pitch bias that drifts over the session, followed over the sightings
+///   in time order (`track_bias`, smoothed); the calibration carries the bias epochs.
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -36,9 +38,10 @@ enum class CalibrationMethod
   paper,
   exact,
   full,
+  track,
 };
 
-/// `"paper"`, `"exact"` or `"full"`.
+/// `"paper"`, `"exact"`, `"full"` or `"track"`.
 [[nodiscard]] std::string_view to_string(CalibrationMethod method);
 /// Parses a method name; throws ParseError naming `field` otherwise.
 [[nodiscard]] CalibrationMethod parse_calibration_method(std::string_view text, std::string_view field);
@@ -96,11 +99,16 @@ struct CalibrationResult
 /// systematic parts count as noise where they are not estimated). Throws ParseError with a
 /// message saying why when the sightings are too few, when `unknowns` ask for what `method` does
 /// not estimate, or when a requested unknown is not observable from the sightings' geometry.
+/// `track` sorts the sightings by time and needs them at two distinct times at least; its
+/// calibration's `track` holds the smoothed bias at each sighting's time, its `heading_bias` and
+/// `pitch_bias` their mean, its covariance the mean variance of the epochs.
 [[nodiscard]] CalibrationResult calibrate(std::span<const ReferenceSighting> sightings, CalibrationMethod method,
   Unknowns unknowns, const SensorModel& model);
 
 /// The sensor model after a calibration: the estimated systematic parts are replaced by the
 /// calibration's 1-sigma uncertainty, so that targets corrected by it get the right covariance.
+/// For a tracked calibration that is the epochs' mean 1-sigma; a shot's own time gives its own
+/// (shot.hpp `shot_model`).
 [[nodiscard]] SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& result);
 
 /// Tracking a time-varying attitude error (the paper's conditions 4-6): a Kalman filter with a
@@ -113,15 +121,7 @@ struct BiasTrackOptions
   bool smooth = true;                      ///< run the RTS smoother after the filter
 };
 
-/// The bias estimate at one reference sighting's time.
-struct BiasEstimate
-{
-  double time = 0;
-  double heading_bias_deg = 0;
-  double pitch_bias_deg = 0;
-  double heading_sigma_deg = 0;
-  double pitch_sigma_deg = 0;
-};
+/// The bias estimate at one reference sighting's time: `BiasEstimate` of calibration.hpp.
 
 /// The filtered (or smoothed) biases at each sighting's time; sightings must be in time order.
 [[nodiscard]] std::vector<BiasEstimate> track_bias(

@@ -6,10 +6,28 @@
 
 #include <tnav/core/types.hpp>
 
+#include <span>
 #include <string>
+#include <vector>
 
 namespace tnav
 {
+
+/// The heading and pitch bias at one time of a session, with their 1-sigma (a tracked calibration's
+/// epoch, calibrate.hpp `track_bias`).
+struct BiasEstimate
+{
+  double time = 0; ///< seconds since the epoch (UTC), as Observation::time
+  double heading_bias_deg = 0;
+  double pitch_bias_deg = 0;
+  double heading_sigma_deg = 0;
+  double pitch_sigma_deg = 0;
+};
+
+/// The estimate at `time`: every field linearly interpolated between the two epochs around it,
+/// held at the first before it and at the last after it. `track` must be in time order and not
+/// empty.
+[[nodiscard]] BiasEstimate bias_estimate_at(std::span<const BiasEstimate> track, double time);
 
 /// Systematic errors of one observer set-up. Biases are measured minus true, so the corrected
 /// value is measured minus bias; the range scale is measured / true; the observer offset is the
@@ -20,15 +38,23 @@ struct Calibration
   double pitch_bias = 0;   ///< degrees, measured - true
   double range_scale = 1;  ///< measured / true
   Vector3 observer_offset_enu = Vector3::Zero(); ///< true observer = measured observer + this (metres, ENU)
+  /// A time-varying attitude error (`calibrate --method track`): the bias epochs in time order.
+  /// When not empty, a shot's heading and pitch bias are those of `bias_estimate_at` its time
+  /// (`at`), and `heading_bias` and `pitch_bias` are only the session's mean, for reports.
+  std::vector<BiasEstimate> track;
+
+  /// The constant calibration that holds at `time`: this one without its track, with the
+  /// track's heading and pitch bias at `time` when it has one.
+  [[nodiscard]] Calibration at(double time) const;
 
   /// True when the calibration changes nothing.
   [[nodiscard]] bool is_identity() const
   {
-    return heading_bias == 0 && pitch_bias == 0 && range_scale == 1 && observer_offset_enu.isZero(0);
+    return heading_bias == 0 && pitch_bias == 0 && range_scale == 1 && observer_offset_enu.isZero(0) && track.empty();
   }
 };
 
-/// The observation with the calibration's corrections applied: heading - heading_bias,
+/// The observation with the calibration's corrections (`calibration.at(raw.time)`) applied: heading - heading_bias,
 /// pitch - pitch_bias (clamped to [-90, 90]), range / range_scale, observer moved by the offset.
 [[nodiscard]] Observation apply(const Calibration& calibration, const Observation& raw);
 

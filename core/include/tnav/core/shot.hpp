@@ -13,6 +13,9 @@
 ///   after the calibration removed the biases it estimated); a shot of an uncalibrated session, or
 ///   a raw view of a calibrated one, keeps its raw observation and the session's model as
 ///   imported.
+/// - A tracked calibration (`Calibration::track`, `calibrate --method track`) holds at the shot's
+///   time: its heading and pitch bias there correct the shot, and their 1-sigma there are the
+///   heading and pitch bias of the shot's model.
 /// - The 1-sigmas a device stream reported for the shot (GST position, PASHR attitude) replace
 ///   the random parts of that model for that shot (`sensor_model_for`).
 /// - Two shots of one session (one observer set-up) share the systematic parts of the model; two
@@ -58,9 +61,15 @@ struct DerivedShot
 /// `calibrated`, the raw one otherwise.
 [[nodiscard]] Observation corrected_observation(const SessionModels& session, const Observation& raw, bool calibrated);
 
-/// The model a shot's figures are under: the calibrated model when `calibrated` (the imported one
-/// without), with the reported 1-sigmas in place of its random parts.
-[[nodiscard]] SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, bool calibrated);
+/// The model a shot taken at `time` has its figures under: the calibrated model when `calibrated`
+/// (the imported one without; with a tracked calibration, its heading and pitch bias the track's
+/// 1-sigma at `time`), with the reported 1-sigmas in place of its random parts.
+[[nodiscard]] SensorModel shot_model(
+  const SessionModels& session, const ShotSigma& reported, bool calibrated, double time);
+
+/// True when the model of `shot_model` depends on the shot's time: `calibrated` with a tracked
+/// calibration.
+[[nodiscard]] bool shot_model_varies(const SessionModels& session, bool calibrated);
 
 /// Both of the above.
 [[nodiscard]] DerivedShot derive_shot(
