@@ -335,3 +335,39 @@ TEST(Calibrate, NoiseFreeModelOnNoisyDataSaysTheModelDoesNotFit)
 }
 
 } // namespace
+
+namespace
+{
+
+TEST(Calibrate, TrackNeedsTwoDistinctTimesAndSortsTheSightings)
+{
+  Truth t;
+  t.scale = 1;
+  std::vector<ReferenceSighting> s = {sight(t, 105, 400, 8), sight(t, 250, 500, 5)};
+  s[0].observation.time = 60;
+  s[1].observation.time = 60;
+  tnav::SensorModel model;
+  try
+  {
+    (void)tnav::calibrate(s, tnav::CalibrationMethod::track, {}, model);
+    ADD_FAILURE() << "expected a refusal";
+  }
+  catch (const tnav::ParseError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("2 distinct times"), std::string::npos) << e.what();
+  }
+  // Out of time order: sorted, the epochs in time order, the mean bias the track's mean.
+  s[0].observation.time = 120;
+  const tnav::CalibrationResult r = tnav::calibrate(s, tnav::CalibrationMethod::track, {}, model);
+  ASSERT_EQ(r.calibration.track.size(), 2U);
+  EXPECT_EQ(r.calibration.track[0].time, 60);
+  EXPECT_EQ(r.calibration.track[1].time, 120);
+  EXPECT_NEAR(r.calibration.heading_bias,
+    0.5 * (r.calibration.track[0].heading_bias_deg + r.calibration.track[1].heading_bias_deg), 1e-12);
+  EXPECT_NEAR(r.calibration.heading_bias, t.heading_bias, 0.01);
+  EXPECT_EQ(tnav::to_string(r.method), "track");
+  EXPECT_THROW((void)tnav::calibrate(s, tnav::CalibrationMethod::track, tnav::Unknowns{.scale = true}, model),
+    tnav::ParseError);
+}
+
+} // namespace

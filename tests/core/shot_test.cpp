@@ -181,3 +181,29 @@ TEST(Difference, MeasureUncertaintyIsThatOfTheDifference)
 }
 
 } // namespace
+
+TEST(Derivation, ATrackedCalibrationHoldsAtTheShotsTime)
+{
+  tnav::SessionModels s = calibrated_session();
+  s.calibration->track = {{0, 0.1, 0.05, 0.01, 0.02}, {100, 0.3, 0.05, 0.03, 0.02}};
+  // Halfway between the epochs: the bias and its 1-sigma halfway too.
+  const Observation mid{50, {45, 126, 200}, {30, 2, 0}, 1000};
+  const tnav::DerivedShot d = tnav::derive_shot(mid, {}, s, true);
+  EXPECT_NEAR(d.corrected.attitude.heading, 30 - 0.2, 1e-12);
+  EXPECT_NEAR(d.corrected.attitude.pitch, 2 - 0.05, 1e-12);
+  EXPECT_NEAR(d.model.heading.bias, 0.02, 1e-12);
+  EXPECT_NEAR(d.model.pitch.bias, 0.02, 1e-12);
+  EXPECT_TRUE(tnav::shot_model_varies(s, true));
+  EXPECT_FALSE(tnav::shot_model_varies(s, false));
+  // Outside the epochs: held at the nearest.
+  const Observation late{500, {45, 126, 200}, {30, 2, 0}, 1000};
+  const tnav::DerivedShot l = tnav::derive_shot(late, {}, s, true);
+  EXPECT_NEAR(l.corrected.attitude.heading, 30 - 0.3, 1e-12);
+  EXPECT_NEAR(l.model.heading.bias, 0.03, 1e-12);
+  // The range scale and offset of the calibration still apply.
+  EXPECT_NEAR(l.corrected.range, 1000 / 1.0015, 1e-9);
+  // Raw: untouched, under the imported model.
+  const tnav::DerivedShot r = tnav::derive_shot(late, {}, s, false);
+  EXPECT_EQ(r.corrected.attitude.heading, 30);
+  EXPECT_EQ(r.model.heading.bias, imported().heading.bias);
+}
