@@ -556,3 +556,54 @@ TEST_F(ProjectTest, ReadOnlyOpenCannotWrite)
 }
 
 } // namespace
+
+namespace
+{
+
+TEST_F(ProjectTest, ATrackedCalibrationIsReadBackFromItsReportAndHoldsAtEachShotsTime)
+{
+  Project p = Project::create(path("p.gpkg"));
+  const auto rows = survey(); // T1 at t0 + 2 s, T2 at t0 + 3 s
+  p.import(rows, references(), options());
+  const double t0 = 1.8e9;
+  tnav::Calibration cal;
+  cal.heading_bias = 0.2;
+  cal.track = {{t0 + 2, 0.1, 0.05, 0.01, 0.004}, {t0 + 4, 0.3, 0.05, 0.03, 0.004}};
+  const auto epoch = [](double time, double heading, double sigma) {
+    return R"({"time":)" + std::to_string(time) + R"(,"heading_bias_deg":)" + std::to_string(heading) +
+           R"(,"pitch_bias_deg":0.05,"heading_sigma_deg":)" + std::to_string(sigma) + R"(,"pitch_sigma_deg":0.004})";
+  };
+  const std::string report =
+    R"({"method":"track","track":[)" + epoch(t0 + 2, 0.1, 0.01) + "," + epoch(t0 + 4, 0.3, 0.03) + "]}";
+  tnav::SensorModel after = tnav::SensorModel::paper();
+  (void)p.store_calibration("s1", "track", cal, 0.0, report, after);
+  const auto stored = p.active_calibration("s1");
+  ASSERT_TRUE(stored);
+  ASSERT_EQ(stored->calibration.track.size(), 2U);
+  EXPECT_EQ(stored->calibration.track[1].time, t0 + 4);
+  EXPECT_EQ(stored->calibration.track[1].heading_sigma_deg, 0.03);
+
+  const auto targets = p.targets(std::string("s1"));
+  ASSERT_EQ(targets.size(), 2U);
+  for (std::size_t i = 0; i < 2; ++i)
+  {
+    // T1 at the first epoch (0.1 deg, 1-sigma 0.01), T2 halfway to the second (0.2, 0.02).
+    const double bias = i == 0 ? 0.1 : 0.2;
+    const double sigma = i == 0 ? 0.01 : 0.02;
+    tnav::Observation corrected = rows[i].observation;
+    corrected.attitude.heading -= bias;
+    corrected.attitude.pitch -= 0.05;
+    expect_same_position(targets[i].position, tnav::locate(corrected).geodetic);
+    tnav::SensorModel m = after;
+    m.heading.bias = sigma;
+    m.pitch.bias = 0.004;
+    EXPECT_NEAR(*targets[i].ce90, tnav::target_figures(tnav::target_covariance(corrected, m)).ce90, 1e-9);
+  }
+
+  // A track calibration whose report lost its epochs is refused, and nothing is stored.
+  EXPECT_NE(error_of([&] { (void)p.store_calibration("s1", "track", cal, 0.0, "{}", after); }).find("no bias epochs"),
+    std::string::npos);
+  EXPECT_EQ(p.calibrations("s1").size(), 1U);
+}
+
+} // namespace
