@@ -807,6 +807,13 @@ ImportResult Project::import(
   {
     find_duplicates(p.db, session, in, look_up);
   }
+  // A bulk import indexes its rows in the R-trees at the end, one statement a layer.
+  constexpr std::size_t kBulk = 256;
+  static constexpr std::string_view kLayers[] = {"shots", "observer_positions", "targets", "stations", "tracks",
+    "reference_points"};
+  const std::vector<detail::DeferredRtree> deferred =
+    sightings.size() + references.size() >= kBulk ? detail::defer_rtree_inserts(p.db, kLayers)
+                                                  : std::vector<detail::DeferredRtree>{};
   const ImportResult result = write_import(p.db, session, in, new_references, derived);
   // The named targets the import touched, from all their shots.
   std::vector<std::string> names;
@@ -820,6 +827,7 @@ ImportResult Project::import(
   std::sort(names.begin(), names.end());
   names.erase(std::unique(names.begin(), names.end()), names.end());
   p.refresh_named(session.id, names);
+  detail::resume_rtree_inserts(p.db, deferred);
   tx.commit();
   p.counted(session.id, {result.observations, result.targets, result.references});
   return result;

@@ -456,20 +456,76 @@ void migrate_to_6(Connection& db)
 
 } // namespace
 
+namespace
+{
+
+constexpr std::string_view kRtreeRow =
+  "VALUES (NEW.fid, ST_MinX(NEW.geom), ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom))";
+constexpr std::string_view kRtreePresent = "NEW.geom NOT NULL AND NOT ST_IsEmpty(NEW.geom)";
+
+// The R-tree's insert trigger (create_rtree, resume_rtree_inserts).
+std::string rtree_insert_trigger(std::string_view table)
+{
+  return fmt::format(R"sql(CREATE TRIGGER "rtree_{0}_geom_insert" AFTER INSERT ON "{0}" WHEN ({2})
+  BEGIN INSERT OR REPLACE INTO "rtree_{0}_geom" {1}; END;)sql",
+    table, kRtreeRow, kRtreePresent);
+}
+
+// Index the rows of `table` from fid `after` on (all: 0).
+void fill_rtree(Connection& db, std::string_view table, std::int64_t after)
+{
+  db.prepare(fmt::format("INSERT OR REPLACE INTO \"rtree_{0}_geom\" SELECT fid, ST_MinX(geom), ST_MaxX(geom), "
+                         "ST_MinY(geom), ST_MaxY(geom) FROM \"{0}\" WHERE fid > ? AND geom NOT NULL AND NOT "
+                         "ST_IsEmpty(geom)",
+               table))
+    .bind(1, after)
+    .run();
+}
+
+} // namespace
+
+std::vector<DeferredRtree> defer_rtree_inserts(Connection& db, std::span<const std::string_view> tables)
+{
+  std::vector<DeferredRtree> out;
+  for (const std::string_view table : tables)
+  {
+    const std::string trigger = fmt::format("rtree_{}_geom_insert", table);
+    Statement has = db.prepare("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND name = ? AND tbl_name = ?");
+    has.bind(1, trigger).bind(2, table);
+    if (!has.step() || has.column_int(0) == 0)
+    {
+      continue;
+    }
+    const std::int64_t after =
+      db.query_int(fmt::format("SELECT coalesce(max(fid), 0) FROM \"{}\"", table)).value_or(0);
+    db.exec(fmt::format("DROP TRIGGER \"{}\"", trigger), "deferring an R-tree's inserts");
+    out.push_back({std::string(table), after});
+  }
+  return out;
+}
+
+void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferred)
+{
+  for (const DeferredRtree& d : deferred)
+  {
+    fill_rtree(db, d.table, d.after);
+    db.exec(rtree_insert_trigger(d.table), "restoring an R-tree's insert trigger");
+  }
+}
+
 void create_rtree(Connection& db, std::string_view table)
 {
   // The GeoPackage R-tree spatial index extension (GeoPackage 1.3, annex F.3): the virtual table
   // and the triggers that keep it, named as the standard names them, so GDAL and QGIS use it.
   const std::string rtree = fmt::format("rtree_{}_geom", table);
-  const std::string row = R"(VALUES (NEW.fid, ST_MinX(NEW.geom), ST_MaxX(NEW.geom), ST_MinY(NEW.geom), ST_MaxY(NEW.geom)))";
-  const std::string present = "NEW.geom NOT NULL AND NOT ST_IsEmpty(NEW.geom)";
+  const std::string_view row = kRtreeRow;
+  const std::string_view present = kRtreePresent;
   const std::string absent = "NEW.geom ISNULL OR ST_IsEmpty(NEW.geom)";
+  db.exec(fmt::format(R"sql(CREATE VIRTUAL TABLE "{}" USING rtree(id, minx, maxx, miny, maxy))sql", rtree),
+    fmt::format("creating the R-tree index of {}", table));
+  fill_rtree(db, table, 0);
+  db.exec(rtree_insert_trigger(table), fmt::format("creating the R-tree index of {}", table));
   db.exec(fmt::format(R"sql(
-CREATE VIRTUAL TABLE "{0}" USING rtree(id, minx, maxx, miny, maxy);
-INSERT OR REPLACE INTO "{0}" SELECT fid, ST_MinX(geom), ST_MaxX(geom), ST_MinY(geom), ST_MaxY(geom) FROM "{1}"
-  WHERE geom NOT NULL AND NOT ST_IsEmpty(geom);
-CREATE TRIGGER "{0}_insert" AFTER INSERT ON "{1}" WHEN ({3})
-  BEGIN INSERT OR REPLACE INTO "{0}" {2}; END;
 CREATE TRIGGER "{0}_update1" AFTER UPDATE OF geom ON "{1}" WHEN OLD.fid = NEW.fid AND ({3})
   BEGIN INSERT OR REPLACE INTO "{0}" {2}; END;
 CREATE TRIGGER "{0}_update2" AFTER UPDATE OF geom ON "{1}" WHEN OLD.fid = NEW.fid AND ({4})

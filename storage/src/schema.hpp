@@ -8,6 +8,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 #include <string_view>
 
 namespace tnav::storage::detail
@@ -46,6 +47,18 @@ void migrate(Connection& db, int from);
 /// The GeoPackage R-tree index of `table`'s `geom` (virtual table, filled, and its triggers),
 /// registered in gpkg_extensions.
 void create_rtree(Connection& db, std::string_view table);
+
+/// An R-tree whose insert trigger a bulk write took away: its table and the last fid before.
+struct DeferredRtree
+{
+  std::string table;
+  std::int64_t after = 0;
+};
+/// For a bulk write inside the caller's transaction: drops the R-tree insert trigger of each of
+/// `tables` that has one (one trigger a row costs five times what one INSERT ... SELECT does).
+[[nodiscard]] std::vector<DeferredRtree> defer_rtree_inserts(Connection& db, std::span<const std::string_view> tables);
+/// Indexes the rows written since and puts each trigger back, as create_rtree made it.
+void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferred);
 
 /// Registers ST_IsEmpty, ST_MinX, ST_MaxX, ST_MinY, ST_MaxY, ST_MinZ, ST_MaxZ, ST_SRID and
 /// ST_GeometryType on the connection (GDAL's R-tree triggers call the first five).
