@@ -438,8 +438,11 @@ class Hostile(ProjectCase):
         run("import", damaged, self.path("many.csv"), "--session", "many")
         with open(damaged, "rb") as f:
             data = bytearray(f.read())
-        for at in range(len(data) - 4096 * 3 + 100, len(data) - 4096 * 3 + 300):
-            data[at] = 0xFF
+        # The headers of a run of pages in the file's middle (b-tree pages: their type byte is checked).
+        pages = len(data) // 4096
+        for page in range(pages // 2, pages // 2 + 8):
+            for at in range(page * 4096, page * 4096 + 8):
+                data[at] = 0xFF
         with open(damaged, "wb") as f:
             f.write(data)
         self.refused(["targets", damaged], "damaged", "quick_check")
