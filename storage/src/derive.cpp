@@ -414,16 +414,34 @@ std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
 void Project::Impl::refresh_named(std::int64_t session, const std::optional<std::vector<std::string>>& names)
 {
   constexpr std::size_t kByName = 256; // more names than this: the whole session at once
-  std::vector<TargetRow> rows;
   const bool whole = !names || names->size() > kByName;
+  std::vector<std::string> estimated; // the names estimated here, from their rows
   if (whole)
   {
-    rows = target_rows("WHERE t.session_id = ?", session, false);
     db.prepare("DELETE FROM targets WHERE session_id = ?").bind(1, session).run();
     db.prepare("DELETE FROM tracks WHERE session_id = ?").bind(1, session).run();
     db.prepare("UPDATE shots SET residual_m = NULL, test = NULL, flag = NULL WHERE session_id = ? AND flag NOT NULL")
       .bind(1, session)
       .run();
+    // A name shot once is its shot, with the numbers stored for it (name_targets does the same):
+    // one statement for all of them.
+    db.prepare(
+        "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, "
+        "last_time, lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, "
+        "chi_square_limit) "
+        "SELECT s.geom, s.session_id, s.session, s.name, coalesce(o.motion, 'static'), o.motion IS NOT NULL, 1, 1, "
+        "s.time, s.time, s.lat, s.lon, s.h, s.e, s.n, s.u, s.ce90, s.le90, s.sep, s.calibrated, s.calibration_id, "
+        "0, 0, 0 FROM shots s JOIN observations o ON o.id = s.observation_id WHERE s.session_id = ?1 AND s.name IN "
+        "(SELECT name FROM shots WHERE session_id = ?1 GROUP BY name HAVING count(*) = 1) ORDER BY s.observation_id")
+      .bind(1, session)
+      .run();
+    Statement several =
+      db.prepare("SELECT name FROM shots WHERE session_id = ? GROUP BY name HAVING count(*) > 1 ORDER BY min(observation_id)");
+    several.bind(1, session);
+    while (several.step())
+    {
+      estimated.push_back(several.column_text(0));
+    }
   }
   else
   {
@@ -433,12 +451,17 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
       "UPDATE shots SET residual_m = NULL, test = NULL, flag = NULL WHERE session_id = ? AND name = ? AND flag NOT NULL");
     for (const std::string& name : *names)
     {
-      std::vector<TargetRow> some = target_rows("WHERE t.session_id = ? AND t.name = ?", session, false, name);
-      std::move(some.begin(), some.end(), std::back_inserter(rows));
       drop_target.bind(1, session).bind(2, name).run();
       drop_track.bind(1, session).bind(2, name).run();
       clear.bind(1, session).bind(2, name).run();
+      estimated.push_back(name);
     }
+  }
+  std::vector<TargetRow> rows;
+  for (const std::string& name : estimated)
+  {
+    std::vector<TargetRow> some = target_rows("WHERE t.session_id = ? AND t.name = ?", session, false, name);
+    std::move(some.begin(), some.end(), std::back_inserter(rows));
   }
   const std::vector<NamedTarget> named = name_targets(rows);
   Statement insert = db.prepare(

@@ -827,7 +827,15 @@ ImportResult Project::import(
   std::sort(names.begin(), names.end());
   names.erase(std::unique(names.begin(), names.end()), names.end());
   p.refresh_named(session.id, names);
-  detail::resume_rtree_inserts(p.db, deferred);
+  if (!deferred.empty())
+  {
+    // The R-trees' nodes are touched again and again while they are filled: a larger page cache
+    // for that (64 MiB; the rows themselves are written once and gain nothing from it).
+    const std::int64_t cache = p.db.query_int("PRAGMA cache_size").value_or(-2000);
+    p.db.exec("PRAGMA cache_size = -65536", "growing the page cache");
+    detail::resume_rtree_inserts(p.db, deferred);
+    p.db.exec(fmt::format("PRAGMA cache_size = {}", cache), "restoring the page cache");
+  }
   tx.commit();
   p.counted(session.id, {result.observations, result.targets, result.references});
   return result;
