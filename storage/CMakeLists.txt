@@ -7,6 +7,7 @@ add_library(tnav_storage
   src/geometry.cpp
   src/import.cpp
   src/project.cpp
+  src/rtree_pack.cpp
   src/schema.cpp
   src/schema_guard.cpp
   src/sqlite.cpp

@@ -508,7 +508,20 @@ void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferre
 {
   for (const DeferredRtree& d : deferred)
   {
-    fill_rtree(db, d.table, d.after);
+    // Packing the whole tree costs about a microsecond an entry, inserting into it ten or more:
+    // a tree is packed anew when the rows written since are more than a tenth of what it holds.
+    const std::int64_t held =
+      db.query_int(fmt::format("SELECT count(*) FROM \"rtree_{}_geom_rowid\"", d.table)).value_or(0);
+    const std::int64_t written =
+      db.query_int(fmt::format("SELECT count(*) FROM \"{}\" WHERE fid > {}", d.table, d.after)).value_or(0);
+    if (written * 10 > held)
+    {
+      pack_rtree(db, d.table);
+    }
+    else
+    {
+      fill_rtree(db, d.table, d.after);
+    }
     db.exec(rtree_insert_trigger(d.table), "restoring an R-tree's insert trigger");
   }
 }
@@ -523,7 +536,7 @@ void create_rtree(Connection& db, std::string_view table)
   const std::string absent = "NEW.geom ISNULL OR ST_IsEmpty(NEW.geom)";
   db.exec(fmt::format(R"sql(CREATE VIRTUAL TABLE "{}" USING rtree(id, minx, maxx, miny, maxy))sql", rtree),
     fmt::format("creating the R-tree index of {}", table));
-  fill_rtree(db, table, 0);
+  pack_rtree(db, table);
   db.exec(rtree_insert_trigger(table), fmt::format("creating the R-tree index of {}", table));
   db.exec(fmt::format(R"sql(
 CREATE TRIGGER "{0}_update1" AFTER UPDATE OF geom ON "{1}" WHEN OLD.fid = NEW.fid AND ({3})

@@ -59,6 +59,9 @@ struct DeferredRtree
 [[nodiscard]] std::vector<DeferredRtree> defer_rtree_inserts(Connection& db, std::span<const std::string_view> tables);
 /// Indexes the rows written since and puts each trigger back, as create_rtree made it.
 void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferred);
+/// Rebuilds the R-tree index of `table`'s `geom` from all its rows in one pass (sort-tile-recursive
+/// packing, written straight into the tables behind SQLite's rtree module; rtree_pack.cpp).
+void pack_rtree(Connection& db, std::string_view table);
 
 /// Registers ST_IsEmpty, ST_MinX, ST_MaxX, ST_MinY, ST_MaxY, ST_MinZ, ST_MaxZ, ST_SRID and
 /// ST_GeometryType on the connection (GDAL's R-tree triggers call the first five).

@@ -515,6 +515,56 @@ TEST_F(ProjectTest, WritesThroughGdalStyleRtreeTriggers)
   EXPECT_EQ(db.integer("SELECT count(*) FROM rtree_targets_geom"), db.integer("SELECT count(*) FROM targets"));
 }
 
+// A bulk import packs each R-tree whole (rtree_pack.cpp writes SQLite's node format itself), a
+// small one goes through the triggers, and a mid-sized one into a large tree inserts: after each,
+// SQLite's own rtreecheck() passes, every row has one entry whose box holds its point, and a query
+// through the tree (the module walking the packed nodes) finds every shot at its point.
+TEST_F(ProjectTest, BulkImportPacksTheRtreesSqliteChecks)
+{
+  Project p = Project::create(path("p.gpkg"));
+  std::size_t line = 2;
+  const auto batch = [&](std::size_t n, const std::string& prefix) {
+    std::vector<tnav::Sighting> out;
+    for (std::size_t i = 0; i < n; ++i, ++line)
+    {
+      const double heading = std::fmod(static_cast<double>(line) * 37.7, 360.0);
+      const double range = 50.0 + std::fmod(static_cast<double>(line) * 911.3, 4000.0);
+      out.push_back(sighting(prefix + std::to_string(i), heading, range, line));
+    }
+    return out;
+  };
+  const auto check = [&](const std::string& when) {
+    RawDb db(path("p.gpkg"));
+    for (const std::string table : {"shots", "targets", "observer_positions", "stations"})
+    {
+      const std::string rtree = "rtree_" + table + "_geom";
+      EXPECT_EQ(db.text("SELECT rtreecheck('" + rtree + "')"), "ok") << table << " " << when;
+      EXPECT_EQ(db.integer("SELECT count(*) FROM " + rtree), db.integer("SELECT count(*) FROM " + table))
+        << table << " " << when;
+    }
+    EXPECT_EQ(db.integer("SELECT count(*) FROM shots s JOIN rtree_shots_geom r ON r.id = s.fid WHERE r.minx <= s.lon "
+                         "AND s.lon <= r.maxx AND r.miny <= s.lat AND s.lat <= r.maxy"),
+      db.integer("SELECT count(*) FROM shots"))
+      << when;
+    EXPECT_EQ(db.integer("SELECT count(*) FROM shots s WHERE s.fid % 7 = 0 AND s.fid IN (SELECT id FROM "
+                         "rtree_shots_geom WHERE minx <= s.lon + 1e-6 AND maxx >= s.lon - 1e-6 AND miny <= s.lat + "
+                         "1e-6 AND maxy >= s.lat - 1e-6)"),
+      db.integer("SELECT count(*) FROM shots WHERE fid % 7 = 0"))
+      << when;
+  };
+  p.import(batch(3000, "A"), {}, options("s1"));
+  check("after the first bulk import (packed)");
+  p.import(batch(5, "B"), {}, options("s1"));
+  check("after a small import (the triggers)");
+  p.import(batch(280, "C"), {}, options("s2"));
+  check("after a bulk import of a few rows into a large tree (inserted)");
+  p.import(batch(4000, "D"), {}, options("s3"));
+  check("after a second bulk import (packed again over the old entries)");
+  const auto t = p.targets(std::string("s1")).front();
+  ASSERT_TRUE(p.remove_observation(t.observation_id));
+  check("after a removal");
+}
+
 // The real client: GDAL adds its R-tree, then tnav imports and calibrates through GDAL's triggers,
 // and GDAL's validator passes the file after each step.
 TEST_F(ProjectTest, GdalEditedFileImportsAndCalibrates)
