@@ -424,15 +424,17 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
       .bind(1, session)
       .run();
     // A name shot once is its shot, with the numbers stored for it (name_targets does the same):
-    // one statement for all of them.
+    // one statement for all of them, in observation order (the unique index on observation_id),
+    // each probing the session-and-name index for a second shot.
     db.prepare(
         "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, "
         "last_time, lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, "
         "chi_square_limit) "
         "SELECT s.geom, s.session_id, s.session, s.name, coalesce(o.motion, 'static'), o.motion IS NOT NULL, 1, 1, "
         "s.time, s.time, s.lat, s.lon, s.h, s.e, s.n, s.u, s.ce90, s.le90, s.sep, s.calibrated, s.calibration_id, "
-        "0, 0, 0 FROM shots s JOIN observations o ON o.id = s.observation_id WHERE s.session_id = ?1 AND s.name IN "
-        "(SELECT name FROM shots WHERE session_id = ?1 GROUP BY name HAVING count(*) = 1) ORDER BY s.observation_id")
+        "0, 0, 0 FROM shots s JOIN observations o ON o.id = s.observation_id WHERE +s.session_id = ?1 AND NOT EXISTS "
+        "(SELECT 1 FROM shots x WHERE x.session_id = ?1 AND x.name = s.name AND x.fid != s.fid) "
+        "ORDER BY s.observation_id")
       .bind(1, session)
       .run();
     Statement several =

@@ -105,7 +105,6 @@ public:
   Writer(Connection& db, const std::string& rtree, std::size_t node_size)
     : node_size_(node_size),
       node_(db.prepare(fmt::format("INSERT INTO \"{}_node\" (nodeno, data) VALUES (?, ?)", rtree))),
-      rowid_(db.prepare(fmt::format("INSERT INTO \"{}_rowid\" (rowid, nodeno) VALUES (?, ?)", rtree))),
       parent_(db.prepare(fmt::format("INSERT INTO \"{}_parent\" (nodeno, parentnode) VALUES (?, ?)", rtree)))
   {
   }
@@ -128,16 +127,28 @@ public:
     node_.bind(1, number).bind_blob(2, blob.data(), static_cast<int>(blob.size())).run();
   }
 
-  void leaf_entry(std::int64_t rowid, std::int64_t leaf) { rowid_.bind(1, rowid).bind(2, leaf).run(); }
+  void leaf_entry(std::int64_t rowid, std::int64_t leaf) { leaves_.emplace_back(rowid, leaf); }
   void parent(std::int64_t node, std::int64_t parent) { parent_.bind(1, node).bind(2, parent).run(); }
+
+  /// Writes the entries' leaves, in rowid order: appended to the table's b-tree, not scattered.
+  void finish(Connection& db, const std::string& rtree)
+  {
+    std::sort(leaves_.begin(), leaves_.end());
+    BatchInsert rowid(db, fmt::format("INSERT INTO \"{}_rowid\" (rowid, nodeno)", rtree), 2, leaves_.size());
+    for (const auto& [entry, leaf] : leaves_)
+    {
+      rowid.bind(1, entry).bind(2, leaf);
+      rowid.next();
+    }
+  }
 
   static constexpr std::size_t kCellBytes = 8 + 4 * 4;
 
 private:
   std::size_t node_size_;
   Statement node_;
-  Statement rowid_;
   Statement parent_;
+  std::vector<std::pair<std::int64_t, std::int64_t>> leaves_;
 };
 
 } // namespace
@@ -227,6 +238,7 @@ void pack_rtree(Connection& db, std::string_view table)
     }
   }
   out.node(1, depth, level);
+  out.finish(db, rtree);
 }
 
 } // namespace tnav::storage::detail
