@@ -110,6 +110,7 @@ StaticAdjustment adjust_static(
   std::vector<bool> used(n, true);
   const Vector3 origin = target_ecef[0];
 
+  Matrix3 q_used = Matrix3::Zero(); // the estimate's covariance (ECEF) over the shots used last
   std::size_t left_out = 0;
   const auto max_left_out = static_cast<std::size_t>(std::floor(options.max_blunder_fraction * static_cast<double>(n)));
   while (true)
@@ -154,6 +155,7 @@ StaticAdjustment adjust_static(
     }
     const Matrix3 q = inverse3(normal);
     const Vector3 x = q * rhs;
+    q_used = q;
 
     // The residuals and the global statistic r^T C^-1 r, under the tests' noise.
     double chi_square = 0;
@@ -226,6 +228,63 @@ StaticAdjustment adjust_static(
     }
     used[worst] = false;
     ++left_out;
+  }
+
+  // What the estimate shares with others, over the shots it used.
+  out.errors.covariance_ecef = q_used;
+  for (auto& [key, setup] : setups)
+  {
+    const auto k = static_cast<Eigen::Index>(setup.parameters.size());
+    MatrixX g = MatrixX::Zero(k, 3);
+    MatrixX kk = MatrixX::Zero(k, k);
+    bool any = false;
+    for (const std::size_t i : setup.shots)
+    {
+      if (used[i])
+      {
+        any = true;
+        g += model[i].shared.transpose() * model[i].weight;
+        kk += model[i].shared.transpose() * model[i].weight * model[i].shared;
+      }
+    }
+    if (!any)
+    {
+      continue;
+    }
+    kk.diagonal() += setup.prior.cwiseInverse();
+    const Eigen::LDLT<MatrixX> solve(kk);
+    const MatrixX kinv_g = solve.solve(g); // K^-1 g (k x 3)
+    if (k > 0)
+    {
+      const MatrixX gain = q_used * kinv_g.transpose() * setup.prior.cwiseInverse().asDiagonal();
+      SharedError systematic;
+      systematic.setup = key;
+      for (Eigen::Index c = 0; c < k; ++c)
+      {
+        systematic.gain.col(setup.parameters[static_cast<std::size_t>(c)]) = gain.col(c);
+        systematic.variance[setup.parameters[static_cast<std::size_t>(c)]] = setup.prior[c];
+      }
+      out.errors.shared.push_back(systematic);
+    }
+    for (const std::size_t i : setup.shots)
+    {
+      const ShotTerms& t = terms[i];
+      if (!used[i] || !(t.random.head<3>().sum() > 0))
+      {
+        continue;
+      }
+      // D_i^-1 - g^T K^-1 M_i^T D_i^-1 = (I - (K^-1 g)^T M_i^T) D_i^-1
+      const Matrix3 through = q_used * (Matrix3::Identity() - kinv_g.transpose() * model[i].shared.transpose()) *
+                              model[i].weight;
+      const Matrix3 r = enu_to_ecef_rotation(to_geodetic(t.observer_ecef));
+      SharedError fix;
+      fix.setup = key;
+      fix.fix = true;
+      fix.observer_ecef = t.observer_ecef;
+      fix.gain.leftCols<3>() = through * r * t.jacobian.leftCols<3>();
+      fix.variance.head<3>() = t.random.head<3>();
+      out.errors.shared.push_back(fix);
+    }
   }
   return out;
 }

@@ -33,6 +33,7 @@ void take_static(TargetEstimate& out, const StaticAdjustment& adj)
   out.fix.ecef = adj.ecef;
   out.covariance = adj.covariance;
   out.figures = adj.figures;
+  out.errors = adj.errors;
   for (std::size_t i = 0; i < adj.shots.size(); ++i)
   {
     out.outcomes[i] = {adj.shots[i].residual_enu, adj.shots[i].test,
@@ -85,6 +86,12 @@ bool take_track(TargetEstimate& out, std::span<const TargetShot> shots, std::spa
                    observer_to_at * systematic * observer_to_at.transpose();
   out.covariance = (0.5 * (out.covariance + out.covariance.transpose())).eval();
   out.figures = target_figures(out.covariance);
+  out.errors.covariance_ecef = at.rotation() * out.covariance * at.rotation().transpose();
+  SharedError shared;
+  shared.setup = latest.setup;
+  shared.gain = enu_to_ecef_rotation(latest.shot.corrected.observer) * terms.jacobian;
+  shared.variance = terms.systematic;
+  out.errors.shared = {shared};
   out.track = std::move(track);
   return true;
 }
@@ -119,6 +126,7 @@ TargetEstimate estimate_target(
     out.fix = shot_fix(shot);
     out.covariance = shot_covariance(shot);
     out.figures = shot_figures(shot);
+    out.errors = shot_errors(shot_terms(shot, shots[0].setup));
     return out;
   }
 

@@ -30,7 +30,7 @@ std::pair<std::size_t, std::size_t> pair_at(std::size_t k, std::size_t n)
 } // namespace
 
 std::vector<PairMeasure> measure_all_pairs(
-  std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options)
+  std::span<const Geodetic> positions, std::span<const EstimateErrors> shots, BatchOptions options)
 {
   if (positions.size() != shots.size())
   {
@@ -70,8 +70,8 @@ std::vector<PairMeasure> measure_all_pairs(
       const AzimuthElevation ae = azimuth_elevation(enu);
       m.inverse.azimuth = ae.azimuth;
       m.inverse.elevation = ae.elevation;
-      // shot.hpp measure_uncertainty(), with each shot's terms computed once.
-      const Covariance3 cov = difference_covariance(shots[i], shots[j]);
+      // shot.hpp measure_uncertainty(), with each target's errors computed once.
+      const Covariance3 cov = difference_covariance(shots[i], shots[j], a);
       m.sigma = inverse_uncertainty(enu, cov);
       if (++j == n)
       {

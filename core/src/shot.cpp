@@ -70,36 +70,64 @@ ShotTerms shot_terms(const DerivedShot& shot, std::int64_t setup)
 
 bool same_fix(const ShotTerms& a, const ShotTerms& b)
 {
-  constexpr double kSameFix = 1e-3; // metres
-  return a.setup == b.setup && (a.observer_ecef - b.observer_ecef).norm() < kSameFix;
+  return a.setup == b.setup && (a.observer_ecef - b.observer_ecef).norm() < kSameFixMetres;
 }
 
-Covariance3 difference_covariance(const ShotTerms& a, const ShotTerms& b)
+EstimateErrors shot_errors(const ShotTerms& t)
 {
-  if (a.setup != b.setup)
+  const Matrix3 r = enu_to_ecef_rotation(to_geodetic(t.observer_ecef));
+  EstimateErrors e;
+  e.covariance_ecef = r * t.total * r.transpose();
+  SharedError systematic;
+  systematic.setup = t.setup;
+  systematic.gain = r * t.jacobian;
+  systematic.variance = t.systematic;
+  e.shared.push_back(systematic);
+  if (t.random.head<3>().sum() > 0)
   {
-    return a.total + b.total;
+    SharedError fix;
+    fix.setup = t.setup;
+    fix.fix = true;
+    fix.observer_ecef = t.observer_ecef;
+    fix.gain.leftCols<3>() = systematic.gain.leftCols<3>();
+    fix.variance.head<3>() = t.random.head<3>();
+    e.shared.push_back(fix);
   }
-  const TargetJacobian dj = b.jacobian - a.jacobian;
-  if (same_fix(a, b))
-  {
-    // One observer position for both shots: its random error is common to the two as well.
-    ErrorVector shared = a.systematic;
-    shared.head<3>() += a.random.head<3>();
-    return dj * shared.asDiagonal() * dj.transpose() + a.own_attitude + b.own_attitude;
-  }
-  return dj * a.systematic.asDiagonal() * dj.transpose() + a.own + b.own;
+  return e;
 }
 
-InverseUncertainty measure_uncertainty(const Geodetic& from, const ShotTerms& a, const Geodetic& to, const ShotTerms& b)
+Covariance3 difference_covariance(const EstimateErrors& a, const EstimateErrors& b, const LocalFrame& at)
 {
-  return inverse_uncertainty(LocalFrame(from).enu(to), difference_covariance(a, b));
+  Matrix3 cross = Matrix3::Zero(); // E[e_a e_b^T]
+  Matrix3 as_a = Matrix3::Zero();  // b's part of an error it shares with a, under a's variances rather than its own
+  for (const SharedError& x : a.shared)
+  {
+    for (const SharedError& y : b.shared)
+    {
+      if (x.setup == y.setup && x.fix == y.fix && (!x.fix || (x.observer_ecef - y.observer_ecef).norm() < kSameFixMetres))
+      {
+        cross += x.gain * x.variance.asDiagonal() * y.gain.transpose();
+        as_a += y.gain * (x.variance - y.variance).asDiagonal() * y.gain.transpose();
+      }
+    }
+  }
+  const Matrix3& r = at.rotation();
+  const Matrix3 ecef = a.covariance_ecef + b.covariance_ecef + as_a - cross - cross.transpose();
+  Covariance3 out = r.transpose() * ecef * r;
+  return 0.5 * (out + out.transpose());
+}
+
+InverseUncertainty measure_uncertainty(
+  const Geodetic& from, const EstimateErrors& a, const Geodetic& to, const EstimateErrors& b)
+{
+  const LocalFrame frame(from);
+  return inverse_uncertainty(frame.enu(to), difference_covariance(a, b, frame));
 }
 
 InverseUncertainty measure_uncertainty(const Geodetic& from, const DerivedShot& a, std::int64_t setup_a,
   const Geodetic& to, const DerivedShot& b, std::int64_t setup_b)
 {
-  return measure_uncertainty(from, shot_terms(a, setup_a), to, shot_terms(b, setup_b));
+  return measure_uncertainty(from, shot_errors(shot_terms(a, setup_a)), to, shot_errors(shot_terms(b, setup_b)));
 }
 
 } // namespace tnav

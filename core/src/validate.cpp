@@ -195,6 +195,10 @@ void validate_sighting(const Sighting& s)
     throw ParseError("name: the name is empty (expected the label of the target or reference point)");
   }
   validate_name(s.name, "name");
+  if (!s.station.empty())
+  {
+    validate_name(s.station, "station");
+  }
   validate_observation(s.observation);
 }
 

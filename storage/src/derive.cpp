@@ -357,6 +357,11 @@ std::vector<TargetRow> Project::Impl::target_rows(
   return out;
 }
 
+EstimateErrors row_errors(const TargetRow& row)
+{
+  return row.errors ? *row.errors : shot_errors(shot_terms(row.shot, row.setup));
+}
+
 std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
 {
   std::map<std::pair<std::int64_t, std::string_view>, std::size_t> index;
@@ -392,6 +397,7 @@ std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
       e.fix.geodetic = r.position;
       e.fix.ecef = to_ecef(r.position);
       e.covariance = shot_covariance(r.shot);
+      e.errors = shot_errors(shot_terms(r.shot, r.setup));
       e.figures = {r.ce90.value_or(0), r.le90.value_or(0), r.sep.value_or(0)};
       e.outcomes.assign(1, ShotOutcome{});
       t.enu = r.enu;

@@ -469,81 +469,127 @@ void find_duplicates(const Connection& db, const ImportSession& session, const I
 }
 
 // The station (observer set-up) of each sighting, in the order given, continuing the session's
-// last one: a sighting belongs to the station of the one before it while the observer stays
-// within kStationRadius of where that station began and no more than kStationGap passes between
-// them; otherwise it begins a new station. The session's `stations` rows are written here.
+// last one. A sighting with a station label (the `station` column) belongs to the session's
+// station of that label, a new one if there is none yet. One without belongs to the station of the
+// sighting before it while the observer stays within kStationRadius of where that station began
+// and no more than kStationGap passes between them; otherwise it begins a new station. The
+// session's `stations` rows are written here.
 std::vector<std::int64_t> assign_stations(
   Connection& db, const ImportSession& session, std::span<const Sighting> sightings)
 {
-  struct Current
+  struct Station
   {
-    std::int64_t station = 0;
     Vector3 ecef = Vector3::Zero();
     Geodetic position;
     double first = 0;
     double last = 0;
     std::int64_t observations = 0;
+    std::string label;
     bool stored = false;
+    bool touched = false;
   };
-  Current cur;
+  std::map<std::int64_t, Station> stations;
+  std::map<std::string, std::int64_t, std::less<>> labelled;
+  std::int64_t current = 0; // the station of the sighting before (0: none)
   {
-    Statement last = db.prepare("SELECT station, lat, lon, h, first_seconds, last_seconds, observations FROM stations "
-                                "WHERE session_id = ? ORDER BY station DESC LIMIT 1");
-    last.bind(1, session.id);
-    if (last.step())
+    Statement all = db.prepare("SELECT station, lat, lon, h, first_seconds, last_seconds, observations, label "
+                               "FROM stations WHERE session_id = ? ORDER BY station");
+    all.bind(1, session.id);
+    while (all.step())
     {
-      cur.station = last.column_int(0);
-      cur.position = {last.column_double(1), last.column_double(2), last.column_double(3)};
-      cur.ecef = to_ecef(cur.position);
-      cur.first = last.column_double(4);
-      cur.last = last.column_double(5);
-      cur.observations = last.column_int(6);
-      cur.stored = true;
+      Station st;
+      st.position = {all.column_double(1), all.column_double(2), all.column_double(3)};
+      st.ecef = to_ecef(st.position);
+      st.first = all.column_double(4);
+      st.last = all.column_double(5);
+      st.observations = all.column_int(6);
+      st.label = all.column_optional_text(7).value_or("");
+      st.stored = true;
+      current = all.column_int(0);
+      if (!st.label.empty())
+      {
+        labelled.emplace(st.label, current);
+      }
+      stations.emplace(current, std::move(st));
     }
   }
-  Statement insert = db.prepare("INSERT INTO stations (geom, session_id, session, station, first_time, last_time, "
-                                "first_seconds, last_seconds, seconds, observations, lat, lon, h) "
-                                "VALUES (?, ?, (SELECT name FROM sessions WHERE id = ?2), ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  Statement update = db.prepare("UPDATE stations SET first_time = ?, last_time = ?, first_seconds = ?, last_seconds = ?, "
-                                "seconds = ?, observations = ? WHERE session_id = ? AND station = ?");
-  detail::Bounds bounds;
-  const auto flush = [&] {
-    if (cur.station == 0)
+  std::int64_t next = stations.empty() ? 1 : stations.rbegin()->first + 1;
+  const auto begin = [&](const Observation& o, std::string label) {
+    Station st;
+    st.ecef = to_ecef(o.observer);
+    st.position = o.observer;
+    st.first = st.last = o.time;
+    st.label = std::move(label);
+    if (!st.label.empty())
     {
-      return;
+      labelled.emplace(st.label, next);
     }
-    if (cur.stored)
-    {
-      update.bind(1, format_time_iso8601(cur.first)).bind(2, format_time_iso8601(cur.last));
-      update.bind(3, cur.first).bind(4, cur.last).bind(5, cur.last - cur.first).bind(6, cur.observations);
-      update.bind(7, session.id).bind(8, cur.station).run();
-      return;
-    }
-    bind_point(insert, 1, cur.position);
-    insert.bind(2, session.id).bind(3, cur.station);
-    insert.bind(4, format_time_iso8601(cur.first)).bind(5, format_time_iso8601(cur.last));
-    insert.bind(6, cur.first).bind(7, cur.last).bind(8, cur.last - cur.first).bind(9, cur.observations);
-    insert.bind(10, cur.position.lat).bind(11, cur.position.lon).bind(12, cur.position.h).run();
-    bounds.add(cur.position.lon, cur.position.lat);
+    stations.emplace(next, std::move(st));
+    return next++;
   };
   std::vector<std::int64_t> out(sightings.size());
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
-    const Observation& o = sightings[i].observation;
-    const Vector3 ecef = to_ecef(o.observer);
-    const bool same = cur.station != 0 && (ecef - cur.ecef).norm() <= kStationRadius &&
-                      std::abs(o.time - cur.last) <= kStationGap;
-    if (!same)
+    const Sighting& s = sightings[i];
+    const Observation& o = s.observation;
+    if (!s.station.empty())
     {
-      flush();
-      cur = Current{cur.station + 1, ecef, o.observer, o.time, o.time, 0, false};
+      const auto it = labelled.find(s.station);
+      current = it != labelled.end() ? it->second : begin(o, s.station);
     }
-    cur.first = std::min(cur.first, o.time);
-    cur.last = std::max(cur.last, o.time);
-    ++cur.observations;
-    out[i] = cur.station;
+    else
+    {
+      const auto it = stations.find(current);
+      const bool same = it != stations.end() && (to_ecef(o.observer) - it->second.ecef).norm() <= kStationRadius &&
+                        std::abs(o.time - it->second.last) <= kStationGap;
+      if (!same)
+      {
+        current = begin(o, {});
+      }
+    }
+    Station& st = stations.at(current);
+    st.first = std::min(st.first, o.time);
+    st.last = std::max(st.last, o.time);
+    ++st.observations;
+    st.touched = true;
+    out[i] = current;
   }
-  flush();
+
+  Statement insert = db.prepare("INSERT INTO stations (geom, session_id, session, station, first_time, last_time, "
+                                "first_seconds, last_seconds, seconds, observations, lat, lon, h, label) "
+                                "VALUES (?, ?, (SELECT name FROM sessions WHERE id = ?2), ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement update = db.prepare("UPDATE stations SET first_time = ?, last_time = ?, first_seconds = ?, last_seconds = ?, "
+                                "seconds = ?, observations = ? WHERE session_id = ? AND station = ?");
+  detail::Bounds bounds;
+  for (const auto& [number, st] : stations)
+  {
+    if (!st.touched)
+    {
+      continue;
+    }
+    if (st.stored)
+    {
+      update.bind(1, format_time_iso8601(st.first)).bind(2, format_time_iso8601(st.last));
+      update.bind(3, st.first).bind(4, st.last).bind(5, st.last - st.first).bind(6, st.observations);
+      update.bind(7, session.id).bind(8, number).run();
+      continue;
+    }
+    bind_point(insert, 1, st.position);
+    insert.bind(2, session.id).bind(3, number);
+    insert.bind(4, format_time_iso8601(st.first)).bind(5, format_time_iso8601(st.last));
+    insert.bind(6, st.first).bind(7, st.last).bind(8, st.last - st.first).bind(9, st.observations);
+    insert.bind(10, st.position.lat).bind(11, st.position.lon).bind(12, st.position.h);
+    if (st.label.empty())
+    {
+      insert.bind_null(13);
+    }
+    else
+    {
+      insert.bind(13, st.label);
+    }
+    insert.run();
+    bounds.add(st.position.lon, st.position.lat);
+  }
   detail::touch_contents_added(db, "stations", bounds);
   return out;
 }
@@ -581,9 +627,9 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
   BatchInsert obs(db,
     fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, roll, "
-                "range, source, line, {}, motion)",
+                "range, source, line, {}, motion, station)",
       reported_column_list()),
-    20, sightings.size());
+    21, sightings.size());
   BatchInsert observer(db,
     "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
     "pitch)",
@@ -622,6 +668,14 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     else
     {
       obs.bind_null(20);
+    }
+    if (s.station.empty())
+    {
+      obs.bind_null(21);
+    }
+    else
+    {
+      obs.bind_static(21, s.station);
     }
     obs.next();
 
@@ -699,7 +753,7 @@ void Project::Impl::find_stations(std::int64_t session)
   std::vector<std::int64_t> ids;
   {
     Statement s = db.prepare(fmt::format(
-      "SELECT id, kind, {} FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
+      "SELECT id, kind, {}, station FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
     s.bind(1, session);
     while (s.step())
     {
@@ -707,6 +761,7 @@ void Project::Impl::find_stations(std::int64_t session)
       Sighting sg;
       sg.kind = s.column_text(1) == "reference" ? SightingKind::reference : SightingKind::target;
       sg.observation = read_observation(s, 2);
+      sg.station = s.column_optional_text(10).value_or("");
       sightings.push_back(std::move(sg));
     }
   }

@@ -456,6 +456,16 @@ void migrate_to_6(Connection& db)
 
 } // namespace
 
+// Schema 7: the station (observer set-up) a user gave with an observation (the `station` column),
+// and each station's label; NULL where the station was found from the observer positions.
+void migrate_to_7(Connection& db)
+{
+  db.exec("ALTER TABLE observations ADD COLUMN station TEXT; ALTER TABLE stations ADD COLUMN label TEXT",
+    "migrating to schema 7");
+  touch_contents(db, "observations");
+  touch_contents(db, "stations");
+}
+
 namespace
 {
 
@@ -590,7 +600,7 @@ std::string sensor_column_list(std::string_view prefix)
 
 void migrate(Connection& db, int from)
 {
-  static_assert(kSchemaVersion == 6, "a new schema version needs its step here");
+  static_assert(kSchemaVersion == 7, "a new schema version needs its step here");
   if (from < 1)
   {
     db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
@@ -617,6 +627,10 @@ void migrate(Connection& db, int from)
   if (from < 6)
   {
     migrate_to_6(db);
+  }
+  if (from < 7)
+  {
+    migrate_to_7(db);
   }
   set_version(db, kSchemaVersion);
 }

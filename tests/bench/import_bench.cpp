@@ -373,11 +373,11 @@ void BM_MeasureAll1000(benchmark::State& state)
     const tnav::storage::Project project = tnav::storage::Project::open(file, tnav::storage::OpenMode::read_only);
     const auto targets = project.targets(std::nullopt);
     std::vector<tnav::Geodetic> positions;
-    std::vector<tnav::ShotTerms> shots;
+    std::vector<tnav::EstimateErrors> shots;
     for (const auto& t : targets)
     {
       positions.push_back(t.position);
-      shots.push_back(tnav::shot_terms(t.shot, t.session_id));
+      shots.push_back(tnav::storage::row_errors(t));
     }
     const auto table = tnav::measure_all_pairs(positions, shots, {.threads = static_cast<unsigned>(state.range(0))});
     benchmark::DoNotOptimize(table.data());

@@ -111,6 +111,14 @@ def jacobian(heading, pitch, d):
     return j
 
 
+def enu_to_ecef(lat, lon):
+    """The rotation from the ENU frame at (lat, lon) to ECEF (columns: east, north, up)."""
+    la, lo = math.radians(lat), math.radians(lon)
+    return np.array([[-math.sin(lo), -math.sin(la) * math.cos(lo), math.cos(la) * math.cos(lo)],
+                     [math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la) * math.sin(lo)],
+                     [0, math.cos(la), math.sin(la)]])
+
+
 def measure_sigmas(delta, cov):
     e, n, u = delta
     hz = math.hypot(e, n)
@@ -279,9 +287,11 @@ class OneTruth(unittest.TestCase):
             self.assertEqual(float(ev.find("point").get("le")), t["le90"], name)
         self.assertEqual(count, len(rows))
 
-    def pair_truth(self, session, a, b):
+    def pair_truth(self, session, a, b, b_random=True):
         """The measure sigmas from a to b by the method: systematic parts shared within the session,
-        each shot its own random parts, the observer's random error shared from one fix."""
+        each shot its own random parts, the observer's random error shared from one fix. Without
+        `b_random`, b's random parts are left out (what remains of a moving b, whose track holds
+        them with less than its latest shot's)."""
         model = self.model(session)
         shots = []
         for t in (a, b):
@@ -290,6 +300,12 @@ class OneTruth(unittest.TestCase):
             shots.append((observer, jacobian(heading, pitch, rng), variances(model, "sigma", self.reported(session, raw))))
         sys = variances(model, "bias")
         (oa, ja, rnd_a), (ob, jb, rnd_b) = shots
+        if not b_random:
+            rnd_b = np.zeros(7)
+        # Each Jacobian from its observer's ENU frame into the one at target a, where the measure is.
+        at = enu_to_ecef(a["lat"], a["lon"]).T
+        ja = at @ enu_to_ecef(oa[0], oa[1]) @ ja
+        jb = at @ enu_to_ecef(ob[0], ob[1]) @ jb
         dj = jb - ja
         same_fix = np.linalg.norm(np.array(pymap3d.geodetic2ecef(*oa)) - np.array(pymap3d.geodetic2ecef(*ob))) < 1e-3
         if same_fix:
@@ -324,6 +340,14 @@ class OneTruth(unittest.TestCase):
                 if session == "field":
                     self.assertEqual(shell[(a, b)], one)
                 truth = self.pair_truth(session, latest[a], latest[b])
+                if b in ("lorry", "truck"):
+                    # A moving b is its smoothed track (its error independent of a's) plus its latest
+                    # shot's systematic errors (shared with a): at least what b without its random
+                    # parts gives (the track's own error comes on top; its size is the tracker's).
+                    low = self.pair_truth(session, latest[a], latest[b], b_random=False)
+                    for k, v in low.items():
+                        self.assertGreater(one["sigma"][k], v * (1 - 1e-9), msg=f"{session} {a} {b} {k}")
+                    continue
                 for k, v in truth.items():
                     self.assertAlmostEqual(one["sigma"][k], v, delta=1e-6 * v + 1e-9, msg=f"{session} {a} {b} {k}")
 

@@ -150,6 +150,49 @@ class NamedTargets(unittest.TestCase):
         self.assertIn("motion", proc.stderr)
         self.assertIn("parked", proc.stderr)
 
+    def test_a_station_column_names_the_setups(self):
+        """Two set-ups 2 m apart a few seconds apart (re-levelled on one spot: position and time alone
+        would call them one) are two stations when the rows say so; a later import continues a
+        station by its label; a row without one follows the station before it."""
+        rng = random.Random(7)
+        a = Station(rng, 0, -300, -20)
+        b = Station(rng, 2, -300, -20)
+        rows = [dict(a.shoot(rng, TRUTH, k, "mast"), station="S1") for k in range(4)]
+        rows += [dict(b.shoot(rng, TRUTH, 5 + k, "mast"), station="S2") for k in range(4)]
+        rows.append(dict(b.shoot(rng, TRUTH, 10, "mast"), station=""))
+        header = HEADER + ["station"]
+
+        def write(name, rows):
+            path = os.path.join(self.dir, name)
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=header)
+                w.writeheader()
+                w.writerows(rows)
+            return path
+
+        run("import", self.gpkg, write("s.csv", rows), "--session", "s", *SENSOR)
+        run("import", self.gpkg, write("more.csv", [dict(a.shoot(rng, TRUTH, 30, "mast"), station="S1")]),
+            "--session", "s", *SENSOR)
+        db = sqlite3.connect(self.gpkg)
+        stations = db.execute("SELECT station, label, observations FROM stations ORDER BY station").fetchall()
+        self.assertEqual(stations, [(1, "S1", 5), (2, "S2", 5)])
+        shots = [r[0] for r in db.execute("SELECT station FROM shots ORDER BY observation_id")]
+        self.assertEqual(shots, [1, 1, 1, 1, 2, 2, 2, 2, 2, 1])
+        given = [r[0] for r in db.execute("SELECT station FROM observations ORDER BY id")]
+        self.assertEqual(given, ["S1"] * 4 + ["S2"] * 4 + [None, "S1"])
+        db.close()
+        # Without the column the same rows are one station: the labels are what split them.
+        run("import", self.gpkg, write("auto.csv", [dict(r, station="") for r in rows]), "--session", "auto",
+            *SENSOR)
+        db = sqlite3.connect(self.gpkg)
+        self.assertEqual(db.execute("SELECT count(*) FROM stations s JOIN sessions n ON n.id = s.session_id "
+                                    "WHERE n.name = 'auto'").fetchone()[0], 1)
+        db.close()
+        bad = write("bad.csv", [dict(rows[0], station="S\x01")])
+        r = run("import", self.gpkg, bad, "--session", "bad", check=False)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("bad.csv:2: column station", r.stderr)
+
     def test_an_aircraft_at_150_metres_a_second_through_a_2g_turn(self):
         rng = random.Random(11)
         station = Station(rng, -2000, -1500, 0)

@@ -420,7 +420,8 @@ class SensorModelPerSession(ProjectCase):
         self.assertEqual(m_zero["sigma"]["slant_range"], 0)
         self.assertGreater(m_paper["sigma"]["slant_range"], 0.1)
         all_zero = json.loads(run("measure", zero, "--all", "--json").stdout)
-        self.assertTrue(all(p["sigma"]["slant_range"] == 0 for p in all_zero))
+        # Zero but for the tracker's floor under a moving target's noise (M1): below a nanometre.
+        self.assertTrue(all(p["sigma"]["slant_range"] < 1e-9 for p in all_zero))
 
     def test_calibrate_without_options_starts_from_the_sessions_model(self):
         obs, ref = self.simulated()

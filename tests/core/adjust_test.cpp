@@ -318,6 +318,55 @@ tnav::TargetShot target_shot(const Observation& o, const SensorModel& m, std::in
 }
 
 // One shot: the named target is that shot, to the last digit.
+// Two static targets 134 m apart, each shot five times from each of the same two stations: their
+// estimates share both set-ups' systematic errors, so the difference between them is far better
+// known than either. The covariance of (B - A) from the estimates' errors (shot.hpp
+// `difference_covariance`) against the scatter of the difference over 1500 simulated surveys, and
+// against the sum of their covariances that independent estimates would have.
+TEST(Adjust, PairOfAdjustedTargetsAgainstMonteCarlo)
+{
+  const SensorModel m = survey_model();
+  const Geodetic target_b = offset(kTruth, 120, 60, 5);
+  const tnav::LocalFrame frame(kTruth);
+  const Vector3 truth = frame.rotate_to_enu(tnav::to_ecef(target_b) - tnav::to_ecef(kTruth));
+  constexpr int kRuns = 1500;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  tnav::Covariance3 predicted = tnav::Covariance3::Zero();
+  tnav::Covariance3 independent = tnav::Covariance3::Zero();
+  for (int run = 0; run < kRuns; ++run)
+  {
+    tnav::NormalGenerator g(9000 + static_cast<std::uint64_t>(run));
+    const Station a = draw_station(offset(kTruth, 0, -300, -20), m, g);
+    const Station b = draw_station(offset(kTruth, -300, 0, -10), m, g);
+    Shots shots_a;
+    Shots shots_b;
+    for (int k = 0; k < 5; ++k)
+    {
+      add(shots_a, shoot(a, kTruth, m, g, k), m, 1);
+      add(shots_a, shoot(b, kTruth, m, g, 100 + k), m, 2);
+      add(shots_b, shoot(a, target_b, m, g, 10 + k), m, 1);
+      add(shots_b, shoot(b, target_b, m, g, 110 + k), m, 2);
+    }
+    const tnav::StaticAdjustment adj_a = tnav::adjust_static(shots_a.ecef, shots_a.terms, {}, false);
+    const tnav::StaticAdjustment adj_b = tnav::adjust_static(shots_b.ecef, shots_b.terms, {}, false);
+    const Vector3 error = frame.rotate_to_enu(adj_b.ecef - adj_a.ecef) - truth;
+    scatter += error * error.transpose() / kRuns;
+    predicted += tnav::difference_covariance(adj_a.errors, adj_b.errors, frame) / kRuns;
+    independent += (frame.rotation().transpose() * (adj_a.errors.covariance_ecef + adj_b.errors.covariance_ecef) *
+                     frame.rotation()) /
+                   kRuns;
+  }
+  // The variance of a sample variance of 1500 normal draws is within 2 sqrt(2 / 1500) = 7 % at 2 sigma.
+  for (int k = 0; k < 3; ++k)
+  {
+    EXPECT_NEAR(scatter(k, k) / predicted(k, k), 1.0, 0.1) << "axis " << k << "\nscatter\n" << scatter
+                                                           << "\npredicted\n" << predicted;
+  }
+  const double horizontal = predicted(0, 0) + predicted(1, 1);
+  EXPECT_LT(horizontal, 0.5 * (independent(0, 0) + independent(1, 1)))
+    << "predicted\n" << predicted << "\nindependent\n" << independent;
+}
+
 TEST(NamedTarget, OneShotGivesTheShotsOwnNumbers)
 {
   const SensorModel m = survey_model();

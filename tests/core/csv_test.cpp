@@ -68,7 +68,7 @@ TEST(ObservationsCsv, ErrorsNameFileLineColumnValue)
     "obs.csv:2: 9 fields, but the header has 10 columns");
   EXPECT_EQ(error_of([&] { (void)read("time,kind,name,lat,lon,h,heading,pitch\n"); }),
     "obs.csv:1: missing column 'range' (expected a header row with time, kind, name, lat, lon, h, heading, "
-    "pitch, range and optionally roll, motion)");
+    "pitch, range and optionally roll, motion, station)");
   EXPECT_EQ(error_of([&] { (void)read(""); }),
     "obs.csv: the file is empty (expected a header row: time, kind, name, lat, lon, h, heading, pitch, range)");
   EXPECT_EQ(error_of([] { (void)tnav::read_observations_csv(std::filesystem::path("/nonexistent/obs.csv")); }),

@@ -34,7 +34,7 @@ TEST(MeasureAllPairs, AgreesWithThePairByPairComputation)
   // Every fifth shot reported its own attitude sigma; the last 20 shots are another set-up.
   std::vector<tnav::DerivedShot> shots;
   std::vector<std::int64_t> setups;
-  std::vector<tnav::ShotTerms> terms;
+  std::vector<tnav::EstimateErrors> terms;
   for (std::size_t i = 0; i < obs.size(); ++i)
   {
     tnav::ShotSigma reported;
@@ -44,7 +44,7 @@ TEST(MeasureAllPairs, AgreesWithThePairByPairComputation)
     }
     shots.push_back({obs[i], tnav::sensor_model_for(reported, model)});
     setups.push_back(i < 40 ? 1 : 2);
-    terms.push_back(tnav::shot_terms(shots.back(), setups.back()));
+    terms.push_back(tnav::shot_errors(tnav::shot_terms(shots.back(), setups.back())));
   }
   for (const unsigned threads : {1U, 2U, 3U})
   {

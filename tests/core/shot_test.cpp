@@ -109,8 +109,10 @@ TEST(Derivation, ReportedSigmasReplaceTheRandomPartsOnly)
 // The covariance of b - a built independently: the joint error vector of the two shots is
 // [systematic of set-up A (7), systematic of set-up B (7), random of a (7), random of b (7)];
 // target a's error is J_a (s_A + r_a) and b's J_b (s_A or s_B + r_b), where one fix gives b a's
-// random position error instead of its own.
-tnav::Covariance3 joint(const tnav::DerivedShot& a, const tnav::DerivedShot& b, bool same_setup, bool same_fix)
+// random position error instead of its own; each Jacobian in its own observer's ENU frame, taken
+// to ECEF and from there to the frame `at`.
+tnav::Covariance3 joint(
+  const tnav::DerivedShot& a, const tnav::DerivedShot& b, bool same_setup, bool same_fix, const tnav::LocalFrame& at)
 {
   using Matrix28 = Eigen::Matrix<double, 28, 28>;
   using Map = Eigen::Matrix<double, 7, 28>;
@@ -130,8 +132,17 @@ tnav::Covariance3 joint(const tnav::DerivedShot& a, const tnav::DerivedShot& b, 
     mb.block<3, 3>(0, 21).setZero();
     mb.block<3, 3>(0, 14).setIdentity();
   }
-  const Eigen::Matrix<double, 3, 28> d = tnav::target_jacobian(b.corrected) * mb - tnav::target_jacobian(a.corrected) * ma;
+  const Eigen::Matrix<double, 3, 28> d =
+    at.rotation().transpose() * (tnav::enu_to_ecef_rotation(b.corrected.observer) * tnav::target_jacobian(b.corrected) * mb -
+                                  tnav::enu_to_ecef_rotation(a.corrected.observer) * tnav::target_jacobian(a.corrected) * ma);
   return d * sigma * d.transpose();
+}
+
+tnav::Covariance3 difference(const tnav::DerivedShot& a, std::int64_t setup_a, const tnav::DerivedShot& b,
+  std::int64_t setup_b, const tnav::LocalFrame& at)
+{
+  return tnav::difference_covariance(
+    tnav::shot_errors(tnav::shot_terms(a, setup_a)), tnav::shot_errors(tnav::shot_terms(b, setup_b)), at);
 }
 
 TEST(Difference, AgreesWithTheJointErrorVector)
@@ -150,12 +161,11 @@ TEST(Difference, AgreesWithTheJointErrorVector)
   const auto check = [](const tnav::Covariance3& got, const tnav::Covariance3& want) {
     EXPECT_LT((got - want).norm(), 1e-12 * (1 + want.norm())) << got << "\nexpected\n" << want;
   };
-  check(tnav::difference_covariance(tnav::shot_terms(a, 1), tnav::shot_terms(b_one_fix, 1)), joint(a, b_one_fix, true, true));
-  check(tnav::difference_covariance(tnav::shot_terms(a, 1), tnav::shot_terms(b_elsewhere, 1)),
-    joint(a, b_elsewhere, true, false));
+  const tnav::LocalFrame at(tnav::shot_fix(a).geodetic);
+  check(difference(a, 1, b_one_fix, 1, at), joint(a, b_one_fix, true, true, at));
+  check(difference(a, 1, b_elsewhere, 1, at), joint(a, b_elsewhere, true, false, at));
   // Two set-ups share nothing, even from one spot.
-  check(tnav::difference_covariance(tnav::shot_terms(a, 1), tnav::shot_terms(b_one_fix, 2)),
-    joint(a, b_one_fix, false, false));
+  check(difference(a, 1, b_one_fix, 2, at), joint(a, b_one_fix, false, false, at));
   EXPECT_TRUE(tnav::same_fix(tnav::shot_terms(a, 1), tnav::shot_terms(b_one_fix, 1)));
   EXPECT_FALSE(tnav::same_fix(tnav::shot_terms(a, 1), tnav::shot_terms(b_one_fix, 2)));
   EXPECT_FALSE(tnav::same_fix(tnav::shot_terms(a, 1), tnav::shot_terms(b_elsewhere, 1)));
@@ -172,7 +182,8 @@ TEST(Difference, MeasureUncertaintyIsThatOfTheDifference)
   const tnav::Geodetic pa = tnav::shot_fix(a).geodetic;
   const tnav::Geodetic pb = tnav::shot_fix(b).geodetic;
   const tnav::InverseUncertainty u = tnav::measure_uncertainty(pa, a, 1, pb, b, 1);
-  const tnav::InverseUncertainty v = tnav::inverse_uncertainty(tnav::LocalFrame(pa).enu(pb), joint(a, b, true, true));
+  const tnav::InverseUncertainty v =
+    tnav::inverse_uncertainty(tnav::LocalFrame(pa).enu(pb), joint(a, b, true, true, tnav::LocalFrame(pa)));
   EXPECT_NEAR(u.slant_range, v.slant_range, 1e-12);
   EXPECT_NEAR(u.horizontal_range, v.horizontal_range, 1e-12);
   EXPECT_NEAR(u.height_difference, v.height_difference, 1e-12);

@@ -523,7 +523,8 @@ TEST(Propagation, AgreesWithMonteCarlo)
 // The covariance of a difference of two shots of one set-up (shot.hpp).
 tnav::Covariance3 difference(const Observation& a, const Observation& b, const tnav::SensorModel& model)
 {
-  return tnav::difference_covariance(tnav::shot_terms({a, model}, 1), tnav::shot_terms({b, model}, 1));
+  return tnav::difference_covariance(tnav::shot_errors(tnav::shot_terms({a, model}, 1)),
+    tnav::shot_errors(tnav::shot_terms({b, model}, 1)), tnav::LocalFrame(a.observer));
 }
 
 TEST(Propagation, DifferenceFromOneSpotDoesNotCarryThePositionTwice)

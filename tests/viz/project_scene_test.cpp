@@ -74,7 +74,7 @@ TEST_F(ProjectScene, HoldsTheSessionAsImported)
   EXPECT_EQ(s.session, "morning");
   EXPECT_EQ(s.calibration, "uncalibrated");
   ASSERT_EQ(s.targets.size(), names.size());
-  EXPECT_EQ(loaded.target_shots.size(), s.targets.size());
+  EXPECT_EQ(loaded.target_errors.size(), s.targets.size());
   EXPECT_EQ(s.references.size(), survey_.references.size());
   ASSERT_FALSE(s.observers.empty());
   const storage::Project p = storage::Project::open(file_, storage::OpenMode::read_only);

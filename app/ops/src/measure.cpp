@@ -64,11 +64,11 @@ void run_measure(const storage::Project& project, const std::string& session, co
   // written as text, one object a pair, with the keys and numbers measure_json gives (shortest
   // round-trip digits, NaN as null).
   std::vector<Geodetic> positions;
-  std::vector<ShotTerms> shots;
+  std::vector<EstimateErrors> shots;
   for (const storage::TargetRow* t : order)
   {
     positions.push_back(t->position);
-    shots.push_back(shot_terms(t->shot, t->setup));
+    shots.push_back(storage::row_errors(*t));
   }
   const std::vector<PairMeasure> pairs = measure_all_pairs(positions, shots, BatchOptions{.threads = 0});
   fmt::memory_buffer buffer;

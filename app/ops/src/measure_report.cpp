@@ -38,6 +38,7 @@ LatestTargets::LatestTargets(const std::vector<storage::TargetRow>& shots)
     storage::TargetRow r = shots[last];
     r.position = t.estimate.fix.geodetic;
     r.enu = t.enu;
+    r.errors = t.estimate.errors;
     if (t.has_figures)
     {
       r.ce90 = t.estimate.figures.ce90;
@@ -72,7 +73,7 @@ const storage::TargetRow& LatestTargets::find(
 
 InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b)
 {
-  return tnav::measure_uncertainty(a.position, a.shot, a.setup, b.position, b.shot, b.setup);
+  return tnav::measure_uncertainty(a.position, storage::row_errors(a), b.position, storage::row_errors(b));
 }
 
 nlohmann::ordered_json measure_json(

@@ -65,12 +65,11 @@ std::vector<std::size_t> add_stations(std::span<const Observation> observations,
 
 std::optional<Covariance3> LoadedScene::difference(std::size_t from, std::size_t to) const
 {
-  if (from >= target_shots.size() || to >= target_shots.size())
+  if (from >= target_errors.size() || to >= target_errors.size() || from >= scene.targets.size())
   {
     return std::nullopt;
   }
-  return difference_covariance(
-    shot_terms(target_shots[from], target_setups[from]), shot_terms(target_shots[to], target_setups[to]));
+  return difference_covariance(target_errors[from], target_errors[to], LocalFrame(scene.targets[from].position));
 }
 
 LoadedScene load_scene(const SceneRequest& request)
@@ -147,8 +146,7 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
     if (inserted)
     {
       scene.targets.push_back({});
-      out.target_shots.push_back({});
-      out.target_setups.push_back(0);
+      out.target_errors.push_back({});
     }
     viz::SceneTarget& t = scene.targets[it->second];
     t.name = s.name;
@@ -162,7 +160,7 @@ LoadedScene scene_from_observations_csv(const SceneRequest& request)
     {
       t.covariance_enu = shot_covariance(shot);
     }
-    out.target_shots[it->second] = shot;
+    out.target_errors[it->second] = shot_errors(shot_terms(shot, 0));
   }
   for (const auto& [name, position] : known)
   {
@@ -262,8 +260,7 @@ LoadedScene scene_of_session(
     if (inserted)
     {
       scene.targets.push_back({});
-      out.target_shots.push_back({});
-      out.target_setups.push_back(row.setup);
+      out.target_errors.push_back({});
     }
     viz::SceneTarget& t = scene.targets[it->second];
     t.name = row.name;
@@ -281,7 +278,6 @@ LoadedScene scene_of_session(
     {
       t.covariance_enu = shot_covariance(shot);
     }
-    out.target_shots[it->second] = shot;
   }
 
   // Each name at its estimate (storage name_targets: adjusted if static, latest smoothed fix if
@@ -291,6 +287,7 @@ LoadedScene scene_of_session(
   for (std::size_t k = 0; k < named.size() && k < scene.targets.size(); ++k)
   {
     scene.targets[k].position = named[k].estimate.fix.geodetic;
+    out.target_errors[k] = (raw ? named_shown[k] : named[k]).estimate.errors;
     if (covariances)
     {
       scene.targets[k].covariance_enu = (raw ? named_shown[k] : named[k]).estimate.covariance;

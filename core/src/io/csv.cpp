@@ -229,7 +229,7 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
 {
   static constexpr std::array<std::string_view, 9> required{
     "time", "kind", "name", "lat", "lon", "h", "heading", "pitch", "range"};
-  static constexpr std::array<std::string_view, 2> optional{"roll", "motion"};
+  static constexpr std::array<std::string_view, 3> optional{"roll", "motion", "station"};
   CsvReader csv(in, source);
   csv.read_header(required, optional);
   std::vector<Sighting> out;
@@ -286,6 +286,10 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
         throw ParseError(fmt::format("{}: '{}' is not a motion (expected static, moving or empty{})",
           csv.where("motion"), motion.substr(0, 40), s.kind == SightingKind::target ? "" : "; a reference point does not move"));
       }
+    }
+    if (csv.has("station"))
+    {
+      s.station = std::string(csv.text(f, "station"));
     }
     csv.validated([&] { validate_sighting(s); });
     out.push_back(std::move(s));

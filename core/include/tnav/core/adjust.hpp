@@ -74,6 +74,11 @@ struct StaticAdjustment
   double chi_square_limit = 0;     ///< its quantile at `motion_probability` (0 for one shot)
   /// The used shots agree with one point: the global test passed (always, for one shot).
   [[nodiscard]] bool consistent() const { return chi_square <= chi_square_limit || dof == 0; }
+  /// The estimate's errors that another estimate may share (shot.hpp): set-up s's systematic
+  /// errors through `Q A^T C_s^-1 M_s = Q g_s^T K_s^-1 P_s^-1` (g_s = sum M_i^T D_i^-1, K_s =
+  /// P_s^-1 + sum M_i^T D_i^-1 M_i), each used shot's observer fix through `Q (D_i^-1 - g_s^T
+  /// K_s^-1 M_i^T D_i^-1)`.
+  EstimateErrors errors;
 };
 
 /// Adjusts one point from its shots: `target_ecef[i]` is shot i's target (shot.hpp `shot_fix`),

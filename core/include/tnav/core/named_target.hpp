@@ -62,6 +62,9 @@ struct TargetEstimate
   double chi_square_limit = 0;
   std::vector<ShotOutcome> outcomes; ///< one per shot, in the order given
   std::optional<Track> track;        ///< a moving target's track (in the frame given)
+  /// What a measure to another target needs (shot.hpp `difference_covariance`): its covariance and
+  /// the set-ups' (and fixes') errors it shares.
+  EstimateErrors errors;
 };
 
 /// The estimate of one named target from its shots (any order; at least one). One shot: that

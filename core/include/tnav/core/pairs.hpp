@@ -32,9 +32,10 @@ struct PairMeasure
 };
 
 /// Every pair (i, j), i < j, in the order i then j, of the targets at `positions` (WGS84), each
-/// with the terms of its shot (shot.hpp `shot_terms`: its model and set-up), the sigmas those of
-/// shot.hpp's `measure_uncertainty`. Throws std::invalid_argument when the sizes differ.
+/// with the errors of its estimate (shot.hpp `EstimateErrors`: `shot_errors` of a shot, or a named
+/// target's), the sigmas those of shot.hpp's `measure_uncertainty`. Throws std::invalid_argument
+/// when the sizes differ.
 [[nodiscard]] std::vector<PairMeasure> measure_all_pairs(
-  std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options = {});
+  std::span<const Geodetic> positions, std::span<const EstimateErrors> targets, BatchOptions options = {});
 
 } // namespace tnav

@@ -23,6 +23,7 @@
 ///   shots of two sessions share nothing.
 
 #include <tnav/core/calibration.hpp>
+#include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
 #include <tnav/core/shot_sigma.hpp>
 #include <tnav/core/positioning.hpp>
@@ -30,6 +31,7 @@
 #include <tnav/core/uncertainty.hpp>
 
 #include <optional>
+#include <vector>
 
 namespace tnav
 {
@@ -98,20 +100,50 @@ struct ShotTerms
 
 [[nodiscard]] ShotTerms shot_terms(const DerivedShot& shot, std::int64_t setup);
 
-/// Both shot from one observer fix: their corrected observers within 1 mm.
+/// Two observers closer than this are one fix (metres).
+inline constexpr double kSameFixMetres = 1e-3;
+
+/// Both shot from one observer fix: their corrected observers within kSameFixMetres.
 [[nodiscard]] bool same_fix(const ShotTerms& a, const ShotTerms& b);
 
-/// Covariance of the difference (b - a) of two shots' targets, in the ENU frame at a's observer
-/// (the two frames differ by less than a microradian per 6 m of separation): shots of one set-up
-/// share the systematic parts of a's model, and from one fix the observer's random position error;
-/// shots of two set-ups are independent.
-[[nodiscard]] Covariance3 difference_covariance(const ShotTerms& a, const ShotTerms& b);
 
-/// 1-sigma of the measures from the target at `from` (shot `a`) to the one at `to` (shot `b`).
+/// An error that a target's estimate may share with another's: the systematic errors of one
+/// observer set-up, or the random position error of one observer fix, and the gain that carries it
+/// into the estimate's error (ECEF metres per unit of each error parameter of uncertainty.hpp).
+struct SharedError
+{
+  std::int64_t setup = 0;
+  bool fix = false;                        ///< one fix's random position error; else the set-up's systematic errors
+  Vector3 observer_ecef = Vector3::Zero(); ///< fix: where the observer stood (two within 1 mm are one fix)
+  TargetJacobian gain = TargetJacobian::Zero();
+  ErrorVector variance = ErrorVector::Zero();
+};
+
+/// A target's estimate as the covariance of a pair needs it: its own covariance and the errors in
+/// it that another estimate may share. One shot: its Jacobian carries its set-up's systematic
+/// errors and its fix's random position error. An adjusted static target (adjust.hpp): each set-up's
+/// systematic errors and each used shot's fix, through the adjustment's gain. A moving one: its
+/// latest shot's systematic errors, which move the whole track.
+struct EstimateErrors
+{
+  Covariance3 covariance_ecef = Covariance3::Zero();
+  std::vector<SharedError> shared;
+};
+
+/// The errors of one shot's target.
+[[nodiscard]] EstimateErrors shot_errors(const ShotTerms& shot);
+
+/// Covariance of the difference (b - a) of two estimates, in the ENU frame `at` (at a's
+/// position): their covariances less what they share, an error of one set-up (or one fix) taken
+/// with a's variances in both (one error has one variance; a's model says it).
+[[nodiscard]] Covariance3 difference_covariance(const EstimateErrors& a, const EstimateErrors& b, const LocalFrame& at);
+
+/// 1-sigma of the measures from the estimate at `from` (`a`) to the one at `to` (`b`).
 [[nodiscard]] InverseUncertainty measure_uncertainty(
-  const Geodetic& from, const ShotTerms& a, const Geodetic& to, const ShotTerms& b);
+  const Geodetic& from, const EstimateErrors& a, const Geodetic& to, const EstimateErrors& b);
 
-/// The same, from the two shots (their terms computed here).
+/// The same for two shots' targets (shots of one set-up share the systematic parts of a's model,
+/// and from one fix the observer's random position error; shots of two set-ups are independent).
 [[nodiscard]] InverseUncertainty measure_uncertainty(const Geodetic& from, const DerivedShot& a, std::int64_t setup_a,
   const Geodetic& to, const DerivedShot& b, std::int64_t setup_b);
 

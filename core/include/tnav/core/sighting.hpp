@@ -46,6 +46,9 @@ struct Sighting
   /// The target's motion as the user gave it (the `motion` column, PTNAV's motion field, `shoot
   /// --moving`); nothing: decided from its shots (named_target.hpp).
   std::optional<Motion> motion = std::nullopt;
+  /// The observer set-up as the user labelled it (the `station` column); empty: found from the
+  /// observer positions (a move of more than 5 m or a gap of more than 600 s begins a new one).
+  std::string station = {};
 };
 
 /// A point whose WGS84 position is known in advance (surveyed).

@@ -67,7 +67,8 @@ void validate_name(std::string_view name, std::string_view field);
 /// `range`), its value and the bound, for a value outside `bounds` or not finite.
 void validate_observation(const Observation& observation);
 
-/// A sighting: its name (not empty, `validate_name`) and its observation.
+/// A sighting: its name (not empty, `validate_name`), its station label when it has one (the same
+/// rules) and its observation.
 void validate_sighting(const Sighting& sighting);
 
 /// A reference point: its name (not empty), position (`lat`, `lon`, `h` within bounds) and

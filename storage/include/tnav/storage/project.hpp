@@ -50,7 +50,7 @@ namespace tnav::storage
 /// all their shots, moving ones at their latest smoothed fix), `shots` (what `targets` was, with
 /// the station, residual and flag of each shot), `tracks`, `stations`, the motion given with each
 /// observation, R-tree indexes on every feature layer and QGIS's default styles.
-inline constexpr int kSchemaVersion = 6;
+inline constexpr int kSchemaVersion = 7;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
@@ -107,7 +107,15 @@ struct TargetRow
   /// The motion given with the shot (none: decided from the target's shots).
   std::optional<Motion> motion;
   Geodetic session_origin; ///< the session frame's origin (`enu` is in it)
+  /// A row that stands for a named target (ops LatestTargets): the errors of its estimate, which
+  /// a measure from or to it takes (core shot.hpp `difference_covariance`). None: the shot's own
+  /// (`row_errors`).
+  std::optional<EstimateErrors> errors;
 };
+
+/// The errors a measure takes for `row`: its estimate's when it stands for a named target, else
+/// its shot's (core `shot_errors`).
+[[nodiscard]] EstimateErrors row_errors(const TargetRow& row);
 
 /// A session's observer set-ups (stations) are found from the observer positions in the order the
 /// sightings came: a sighting begins a new station when the observer is more than kStationRadius

@@ -17,11 +17,11 @@ namespace tnav::ops
 {
 
 /// Each named target (storage `name_targets`) as a row to measure from, in order of first
-/// appearance: its latest shot with the position, ENU and figures of the target's estimate (a
-/// static target's adjusted position, a moving one's latest smoothed fix). A measure's uncertainty
-/// is that of the latest shots (core `measure_uncertainty` of their derived shots, which share the
-/// systematic errors of one set-up): exact for a target shot once, an upper bound for one adjusted
-/// from several shots.
+/// appearance: its latest shot with the position, ENU, figures and errors of the target's estimate
+/// (a static target's adjusted position, a moving one's latest smoothed fix). A measure's
+/// uncertainty is that of the two estimates (core `measure_uncertainty`), less what they share: the
+/// systematic errors of a set-up both were shot from, the random error of a fix both were shot
+/// from.
 struct LatestTargets
 {
   explicit LatestTargets(const std::vector<storage::TargetRow>& rows);
@@ -38,8 +38,9 @@ struct LatestTargets
   std::vector<const storage::TargetRow*> order;
 };
 
-/// 1-sigma of the measures from `a` to `b`: core `measure_uncertainty` of their derived shots
-/// (each under its own model; shots of one session share its systematic errors).
+/// 1-sigma of the measures from `a` to `b`: core `measure_uncertainty` of their estimates' errors
+/// (storage `row_errors`; each shot under its own model, shots of one set-up sharing its
+/// systematic errors).
 [[nodiscard]] InverseUncertainty measure_uncertainty(const storage::TargetRow& a, const storage::TargetRow& b);
 
 /// `{"from", "to", "slant_range", "horizontal_range", "height_difference", "azimuth", "elevation",

@@ -33,14 +33,13 @@ struct SceneRequest
   bool raw = false;
 };
 
-/// A scene and the derived shot behind each of its targets (same order: core shot.hpp, the
-/// corrected observation and its model, with the shot's set-up), which the viewer's balloon and
-/// measurement use.
+/// A scene and the errors of each of its targets' estimates (same order: core shot.hpp
+/// `EstimateErrors`, the shot's for a CSV, the named target's for a project), which the viewer's
+/// measurement uses.
 struct LoadedScene
 {
   viz::SceneData scene;
-  std::vector<DerivedShot> target_shots;
-  std::vector<std::int64_t> target_setups;
+  std::vector<EstimateErrors> target_errors;
 
   /// The covariance of (to - from) of two of its targets (core `difference_covariance`), as the
   /// viewer's `difference_covariance` option takes it.
