@@ -2,6 +2,7 @@ find_package(SQLite3 3.35 REQUIRED)
 
 add_library(tnav_storage
   src/create_beside.cpp
+  src/deletions.cpp
   src/derive.cpp
   src/export.cpp
   src/geometry.cpp

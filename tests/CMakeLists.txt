@@ -32,6 +32,7 @@ gtest_discover_tests(tnav_core_tests TEST_PREFIX "core." DISCOVERY_TIMEOUT 60)
 
 find_package(SQLite3 REQUIRED)
 add_executable(tnav_storage_tests
+  storage/deletion_test.cpp
   storage/geometry_test.cpp
   storage/migration_test.cpp
   storage/project_test.cpp

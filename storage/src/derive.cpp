@@ -256,9 +256,10 @@ std::vector<TargetRow> Project::Impl::target_rows(
   const int extra = 16 + 8 + (with_reported ? 5 : 0);
   Statement s = db.prepare(fmt::format(
     "SELECT t.fid, t.observation_id, t.name, t.session, t.lat, t.lon, t.h, t.e, t.n, t.u, {}, t.calibrated, "
-    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{}, {} "
+    "t.calibration_id, t.session_id, o.time, o.lat, o.lon, o.h, o.heading, o.pitch, o.roll, o.range{}, {}, {} "
     "FROM {} t JOIN observations o ON o.id = t.observation_id {} ORDER BY t.observation_id",
-    uncertainty, reported_columns, p.schema >= 6 ? "t.station, o.motion" : "0, NULL", shot_table(), where));
+    uncertainty, reported_columns, p.schema >= 6 ? "t.station, o.motion" : "0, NULL", deleted_sql("t.observation_id"),
+    shot_table(), where));
   if (key)
   {
     s.bind(1, *key);
@@ -302,6 +303,7 @@ std::vector<TargetRow> Project::Impl::target_rows(
     {
       t.motion = parse_motion(*motion);
     }
+    t.deleted = s.column_int(extra + 2) != 0;
     auto state = states.find(t.session_id);
     if (state == states.end())
     {
@@ -364,6 +366,10 @@ std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
   for (std::size_t i = 0; i < rows.size(); ++i)
   {
     const TargetRow& r = rows[i];
+    if (r.deleted)
+    {
+      continue; // a deleted shot is in no target's estimate
+    }
     const auto [it, added] = index.try_emplace({r.session_id, r.name}, out.size());
     if (added)
     {
@@ -432,7 +438,8 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
         "SELECT s.geom, s.session_id, s.session, s.name, coalesce(o.motion, 'static'), o.motion IS NOT NULL, 1, 1, "
         "s.time, s.time, s.lat, s.lon, s.h, s.e, s.n, s.u, s.ce90, s.le90, s.sep, s.calibrated, s.calibration_id, "
         "0, 0, 0 FROM shots s JOIN observations o ON o.id = s.observation_id WHERE s.session_id = ?1 AND s.name IN "
-        "(SELECT name FROM shots WHERE session_id = ?1 GROUP BY name HAVING count(*) = 1) ORDER BY s.observation_id")
+        "(SELECT name FROM shots WHERE session_id = ?1 GROUP BY name HAVING count(*) = 1) AND NOT " +
+        deleted_sql("s.observation_id") + " ORDER BY s.observation_id")
       .bind(1, session)
       .run();
     Statement several =
@@ -548,6 +555,19 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
       }
       track.run();
     }
+  }
+  // The deleted shots keep their rows in `shots`, flagged (no residual: they are in no estimate).
+  Statement deleted = db.prepare(fmt::format(
+    "UPDATE shots SET flag = 'deleted' WHERE session_id = ?1 AND {} AND {}", whole ? "1" : "name = ?2",
+    deleted_sql("shots.observation_id")));
+  for (std::size_t i = 0; i < (whole ? 1 : estimated.size()); ++i)
+  {
+    deleted.bind(1, session);
+    if (!whole)
+    {
+      deleted.bind(2, estimated[i]);
+    }
+    deleted.run();
   }
   if (whole)
   {

@@ -537,12 +537,16 @@ SessionInfo Project::session(const std::string& name) const
   throw StorageError(fmt::format("{}: session '{}' vanished while it was read", impl_->where(), name));
 }
 
-std::vector<TargetRow> Project::targets(const std::optional<std::string>& session, bool raw) const
+std::vector<TargetRow> Project::targets(const std::optional<std::string>& session, bool raw, bool with_deleted) const
 {
   Transaction tx(impl_->db, Transaction::Kind::deferred);
   const std::optional<std::int64_t> id = session ? std::optional(impl_->session_id(*session)) : std::nullopt;
   std::vector<TargetRow> out = impl_->target_rows(id ? "WHERE t.session_id = ?" : "", id, raw);
   tx.commit();
+  if (!with_deleted)
+  {
+    std::erase_if(out, [](const TargetRow& t) { return t.deleted; });
+  }
   return out;
 }
 
@@ -554,13 +558,13 @@ std::optional<TargetRow> Project::target(std::int64_t observation_id) const
   return out.empty() ? std::nullopt : std::optional(std::move(out.front()));
 }
 
-std::vector<Sighting> Project::observations(const std::string& session) const
+std::vector<Sighting> Project::observations(const std::string& session, bool with_deleted) const
 {
   Connection& db = impl_->db;
   Transaction tx(db, Transaction::Kind::deferred);
   const std::int64_t id = impl_->session_id(session);
-  Statement s = db.prepare(
-    fmt::format("SELECT kind, name, line, {} FROM observations WHERE session_id = ? ORDER BY id", kObservationColumns));
+  Statement s = db.prepare(fmt::format("SELECT kind, name, line, {} FROM observations WHERE session_id = ? {} ORDER BY id",
+    kObservationColumns, with_deleted ? std::string() : "AND NOT " + impl_->deleted_sql("observations.id")));
   s.bind(1, id);
   std::vector<Sighting> out;
   while (s.step())
@@ -781,6 +785,8 @@ bool Project::remove_observation(std::int64_t observation_id)
   }
   db.prepare("DELETE FROM shots WHERE observation_id = ?").bind(1, observation_id).run();
   const std::int64_t targets = sqlite3_changes64(db.handle());
+  // Its deletions and restores go with it (undo removes the observation itself).
+  db.prepare("DELETE FROM deletions WHERE observation_id = ?").bind(1, observation_id).run();
   db.prepare("DELETE FROM observer_positions WHERE observation_id = ?").bind(1, observation_id).run();
   db.prepare("DELETE FROM observations WHERE id = ?").bind(1, observation_id).run();
   if (name)
@@ -792,6 +798,7 @@ bool Project::remove_observation(std::int64_t observation_id)
     detail::touch_contents(db, table);
   }
   detail::touch_contents(db, "observations");
+  detail::touch_contents(db, "deletions");
   tx.commit();
   p.counted(session, {-1, -targets, 0});
   return true;

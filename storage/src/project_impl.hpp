@@ -4,6 +4,7 @@
 /// and the row readers the Project's files share. Where the Project's members live:
 ///
 /// - project.cpp: create, open (checks, migrations), the queries, calibrations, undo and rename;
+/// - deletions.cpp: deleting and restoring a shot or sighting (the `deletions` log, schema 7);
 /// - import.cpp: `Project::import` and its stages (validate, session, names, duplicates, write);
 /// - derive.cpp: the targets and their figures (core shot.hpp through the batch path, the
 ///   `TargetChunks` worker of an import), the recompute, and the target rows handed out.
@@ -144,6 +145,13 @@ struct Project::Impl
   void find_stations(std::int64_t session);
   /// The per-shot table: `shots` from schema 6 on, `targets` before.
   [[nodiscard]] std::string_view shot_table() const { return schema >= 6 ? "shots" : "targets"; }
+  /// An SQL expression, 1 when the observation whose id is the expression `observation_id` is
+  /// deleted now (the latest entry of the `deletions` log, schema 7), else 0.
+  [[nodiscard]] std::string deleted_sql(std::string_view observation_id) const;
+  /// The sightings `where` selects (a condition on `observations o` and its shot `t`, with the
+  /// parameters ?1 = `key` and ?2 = `name`), in observation order (deletions.cpp).
+  [[nodiscard]] std::vector<SightingState> sightings(
+    std::string_view where, std::int64_t key, const std::optional<std::string>& name = std::nullopt) const;
 };
 
 } // namespace tnav::storage

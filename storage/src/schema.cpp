@@ -454,6 +454,29 @@ void migrate_to_6(Connection& db)
   touch_contents(db, "observations");
 }
 
+// Schema 7: a shot or sighting can be deleted and restored while its observation stays as it was
+// measured. `deletions` is an append-only log, one row per delete or restore of an observation
+// (its UTC time, an optional note); the latest row of an observation (the largest id) decides
+// whether it is deleted now. A plain attribute table, registered in gpkg_contents as the others.
+// Nothing is recomputed: a file of an older schema has no deletion.
+constexpr std::string_view kSchema7 = R"sql(
+CREATE TABLE deletions (id INTEGER PRIMARY KEY AUTOINCREMENT,
+  observation_id INTEGER NOT NULL REFERENCES observations(id),
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  action TEXT NOT NULL CHECK (action IN ('delete', 'restore')),
+  time DATETIME NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')),
+  note TEXT);
+CREATE INDEX deletions_observation ON deletions(observation_id, id);
+INSERT INTO gpkg_contents (table_name, data_type, identifier, description) VALUES
+  ('deletions', 'attributes', 'deletions', 'Deletions and restores of observations (the latest of each decides)');
+)sql";
+
+void migrate_to_7(Connection& db)
+{
+  db.exec(std::string(kSchema7), "migrating to schema 7");
+  touch_contents(db, "deletions");
+}
+
 } // namespace
 
 namespace
@@ -577,7 +600,7 @@ std::string sensor_column_list(std::string_view prefix)
 
 void migrate(Connection& db, int from)
 {
-  static_assert(kSchemaVersion == 6, "a new schema version needs its step here");
+  static_assert(kSchemaVersion == 7, "a new schema version needs its step here");
   if (from < 1)
   {
     db.exec(std::string(kSchema1), "creating the GeoPackage tables (schema 1)");
@@ -604,6 +627,10 @@ void migrate(Connection& db, int from)
   if (from < 6)
   {
     migrate_to_6(db);
+  }
+  if (from < 7)
+  {
+    migrate_to_7(db);
   }
   set_version(db, kSchemaVersion);
 }

@@ -17,7 +17,8 @@ namespace tnav::storage::detail
 /// The feature tables (PointZ, EPSG:4979) and the attribute tables tnav writes.
 inline constexpr std::string_view kFeatureTables[] = {
   "targets", "shots", "tracks", "stations", "reference_points", "observer_positions"};
-inline constexpr std::string_view kAttributeTables[] = {"sessions", "observations", "calibrations", "app_meta", "layer_styles"};
+inline constexpr std::string_view kAttributeTables[] = {
+  "sessions", "observations", "calibrations", "app_meta", "layer_styles", "deletions"};
 
 /// The sensor model's columns (schema 3), on `sessions` (the model the session was imported with)
 /// and on `calibrations` (the model after that calibration, `calibrated_model`; NULL for

@@ -43,8 +43,8 @@ TEST_F(ProjectTest, NewFileIsAGeoPackage13)
   EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_geometry_columns WHERE table_name = 'tracks' AND "
                        "geometry_type_name = 'LINESTRING' AND srs_id = 4979 AND z = 1 AND m = 0"),
     1);
-  // sessions, observations, calibrations, app_meta, layer_styles
-  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_contents WHERE data_type = 'attributes' AND srs_id IS NULL"), 5);
+  // sessions, observations, calibrations, app_meta, layer_styles, deletions
+  EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_contents WHERE data_type = 'attributes' AND srs_id IS NULL"), 6);
   // An R-tree on every feature layer, as GDAL makes them.
   EXPECT_EQ(db.integer("SELECT count(*) FROM gpkg_extensions WHERE extension_name = 'gpkg_rtree_index'"), 6);
   EXPECT_EQ(db.integer("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND name LIKE 'rtree%'"), 36);

@@ -6,8 +6,9 @@
 ///
 /// Layout (see storage/README.md): PointZ feature layers in EPSG:4979 `targets`,
 /// `reference_points` and `observer_positions`; attribute tables `sessions`, `observations`,
-/// `calibrations` and `app_meta` (tnav's schema version). Raw observations are immutable (a trigger
-/// refuses UPDATE); targets are derived and recomputed when a calibration is stored or removed.
+/// `calibrations`, `deletions` (schema 7) and `app_meta` (tnav's schema version). Raw observations
+/// are immutable (a trigger refuses UPDATE; a deletion is an entry of `deletions`); targets are
+/// derived and recomputed when a calibration is stored or removed.
 ///
 /// Every connection runs with foreign keys on, `journal_mode=DELETE`, `synchronous=FULL` and a
 /// busy timeout, and registers the SQL functions GDAL's R-tree triggers call (`ST_IsEmpty`,
@@ -50,7 +51,9 @@ namespace tnav::storage
 /// all their shots, moving ones at their latest smoothed fix), `shots` (what `targets` was, with
 /// the station, residual and flag of each shot), `tracks`, `stations`, the motion given with each
 /// observation, R-tree indexes on every feature layer and QGIS's default styles.
-inline constexpr int kSchemaVersion = 6;
+/// 7: `deletions`, the append-only log of the shots and sightings deleted and restored (the
+/// observations stay as they were measured; the latest entry of an observation decides).
+inline constexpr int kSchemaVersion = 7;
 
 /// A failure of the project file: it cannot be opened, is not a tnav project, is from a newer
 /// tnav, is read-only, the disk is full, SQLite reported an error. The message names the file.
@@ -107,6 +110,10 @@ struct TargetRow
   /// The motion given with the shot (none: decided from the target's shots).
   std::optional<Motion> motion;
   Geodetic session_origin; ///< the session frame's origin (`enu` is in it)
+  /// The shot is deleted (schema 7: the latest entry of its observation in `deletions`): it is
+  /// left out of its named target (`name_targets`), and `Project::targets` hands it out only when
+  /// asked to.
+  bool deleted = false;
 };
 
 /// A session's observer set-ups (stations) are found from the observer positions in the order the
@@ -139,9 +146,33 @@ struct NamedTarget
 
 /// The named targets of `rows` (shots of any sessions), in the order of their first shot: a name
 /// shot once is that shot, its numbers taken from the row as stored; a name shot more often goes
-/// through `estimate_target`. The one function that makes the `targets` layer and every
-/// front-end's named targets.
+/// through `estimate_target`. A deleted row is left out (a name whose shots are all deleted has no
+/// target). The one function that makes the `targets` layer and every front-end's named targets.
 [[nodiscard]] std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows);
+
+/// A sighting of a session (a target shot or a reference sighting) and whether it is deleted now,
+/// for `Project::set_deleted`.
+struct SightingState
+{
+  std::int64_t observation_id = 0;
+  std::int64_t session_id = 0;
+  std::string session;
+  std::string name; ///< a target shot's current name (a rename follows it), a reference sighting's name
+  SightingKind kind = SightingKind::target;
+  double time = 0;
+  bool deleted = false;
+};
+
+/// One entry of the `deletions` log (schema 7): an observation deleted or restored.
+struct DeletionEntry
+{
+  std::int64_t id = 0;
+  std::int64_t observation_id = 0;
+  std::string session;
+  bool deleted = true;  ///< a deletion (false: a restore)
+  std::string time;     ///< ISO 8601 UTC
+  std::string note;
+};
 
 /// A reference point of a session.
 struct StoredReference
@@ -254,14 +285,17 @@ public:
   /// The target features, in observation order, of one session or all, each with its derived shot
   /// (core `derive_shot`). With `raw`, the positions and figures are recomputed from the raw
   /// observations under the session's model as imported (and `calibrated` is false).
-  [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
+  /// Deleted shots are left out unless `with_deleted` (then they come with `deleted` set).
+  [[nodiscard]] std::vector<TargetRow> targets(
+    const std::optional<std::string>& session, bool raw = false, bool with_deleted = false) const;
   /// The named targets of one session or all (`name_targets` of `targets(session, raw)`).
   [[nodiscard]] std::vector<NamedTarget> named_targets(const std::optional<std::string>& session, bool raw = false) const;
   /// The target feature of one observation, as `targets` gives it, or nothing when that observation
   /// has none (a reference sighting, or no such observation). Costs the same in a session of any size.
   [[nodiscard]] std::optional<TargetRow> target(std::int64_t observation_id) const;
-  /// The raw observations of a session, as imported (for calibration).
-  [[nodiscard]] std::vector<Sighting> observations(const std::string& session) const;
+  /// The raw observations of a session, as imported (for calibration); the deleted ones are left
+  /// out unless `with_deleted`.
+  [[nodiscard]] std::vector<Sighting> observations(const std::string& session, bool with_deleted = false) const;
   [[nodiscard]] std::vector<StoredReference> references(const std::optional<std::string>& session) const;
 
   /// Stores a calibration of `session` with its method, estimator report (JSON text) and the time
@@ -298,6 +332,25 @@ public:
   /// Throws UsageError when `to` is empty, names a reference point of the session or another
   /// target of it.
   std::int64_t rename_target(const std::string& session, const std::string& from, const std::string& to);
+
+  // Deleting and restoring a shot or sighting of any run (schema 7, deletions.cpp). The
+  // observation is never changed or removed: each delete or restore appends an entry to the
+  // `deletions` log, and the latest entry of an observation decides.
+
+  /// The sightings of `session` named `name` (target shots by their current name, reference
+  /// sightings by theirs), in observation order, deleted or not.
+  [[nodiscard]] std::vector<SightingState> sightings_named(const std::string& session, const std::string& name) const;
+  /// The sighting of one observation, or nothing when there is no such observation.
+  [[nodiscard]] std::optional<SightingState> sighting(std::int64_t observation_id) const;
+  /// Deletes (`deleted`) or restores one observation's shot or sighting: appends an entry (now,
+  /// `note`) to the log and rewrites its named target, track and shot flags (`refresh_named`),
+  /// one transaction. A deleted shot stays in the `shots` layer with the flag `deleted` and is left
+  /// out of its named target; a deleted reference sighting is left out of `observations`, so of the
+  /// next calibration (a stored calibration stays as it was). Returns false, writing nothing, when
+  /// the observation already is in that state; throws StorageError when there is no such observation.
+  bool set_deleted(std::int64_t observation_id, bool deleted, const std::string& note = {});
+  /// The log of deletions and restores of one session or all, oldest first (empty before schema 7).
+  [[nodiscard]] std::vector<DeletionEntry> deletions(const std::optional<std::string>& session) const;
 
 private:
   struct Impl;
