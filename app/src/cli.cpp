@@ -56,6 +56,8 @@ int run(int argc, char** argv)
   add_measure(app);
   add_export(app);
   add_rename(app);
+  add_delete(app);
+  add_restore(app);
   add_snapshot(app);
   add_view(app);
   add_nmea(app);

@@ -31,6 +31,8 @@ void add_targets(CLI::App& app);
 void add_measure(CLI::App& app);
 void add_export(CLI::App& app);
 void add_rename(CLI::App& app);
+void add_delete(CLI::App& app);
+void add_restore(CLI::App& app);
 void add_snapshot(CLI::App& app);
 void add_view(CLI::App& app);
 void add_nmea(CLI::App& app);

@@ -92,6 +92,17 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                        shell->renamed(o->from, o->to);
                      });
                    }});
+  for (const bool restore : {false, true})
+  {
+    table.push_back({restore ? "restore" : "delete", {}, [shell, front, restore](CLI::App& app) {
+                       auto o = std::make_shared<ops::DeleteOptions>();
+                       ops::define_delete(app, *o, front, restore);
+                       app.callback([shell, o, restore] {
+                         shell->dirty_ = true;
+                         ops::run_delete(shell->project_, shell->session_, *o, restore);
+                       });
+                     }});
+  }
   table.push_back({"measure", {}, [shell, front](CLI::App& app) {
                      auto o = std::make_shared<ops::MeasureOptions>();
                      ops::define_measure(app, *o, front);
@@ -290,12 +301,15 @@ void SurveyShell::cmd_list(const ops::TargetsOptions& o)
     ops::print_track(project_, project_.session(session_), o.track, o.raw, o.json);
     return;
   }
-  const std::vector<storage::TargetRow> rows = targets(o.raw);
   if (o.shots)
   {
-    ops::print_json(ops::targets_json(rows));
+    // Every shot, the deleted ones with their flag.
+    const std::vector<storage::TargetRow> all =
+      session_exists() ? project_.targets(session_, o.raw, true) : std::vector<storage::TargetRow>{};
+    ops::print_json(ops::targets_json(all));
     return;
   }
+  const std::vector<storage::TargetRow> rows = targets(o.raw);
   const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
   if (o.json)
   {

@@ -364,11 +364,12 @@ std::string SurveyShell::next_target_name()
     used_names_.emplace();
     if (session_exists())
     {
-      for (const storage::TargetRow& t : project_.targets(session_))
+      // Deleted shots keep their names: a restore brings them back.
+      for (const storage::TargetRow& t : project_.targets(session_, false, true))
       {
         used_names_->insert(t.name);
       }
-      for (const Sighting& s : project_.observations(session_))
+      for (const Sighting& s : project_.observations(session_, true))
       {
         used_names_->insert(s.name);
       }

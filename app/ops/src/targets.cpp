@@ -32,8 +32,8 @@ void define_targets(CLI::App& cmd, TargetsOptions& o, Front front)
     "calibrated, calibration_id, motion, motion_given, shots, used, first_time, last_time, chi_square, dof, "
     "chi_square_limit");
   cmd.add_flag("--shots", o.shots,
-    "List every shot instead of one row per named target (JSON: the keys of a target, with station, residual_m, "
-    "test and flag)");
+    "List every shot instead of one row per named target, the deleted ones too (JSON: the keys of a target, with "
+    "station, observation_id, residual_m, test and flag)");
   cmd.add_option("--track", o.track,
        "List the track of target NAME: its shots through a constant-velocity Kalman filter and smoother, with speed "
        "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
@@ -132,6 +132,15 @@ nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows)
   {
     nlohmann::ordered_json j = target_json(rows[i]);
     j["station"] = rows[i].station;
+    j["observation_id"] = rows[i].observation_id;
+    if (outcome[i] == nullptr) // a deleted shot: in no target's estimate
+    {
+      j["residual_m"] = nullptr;
+      j["test"] = nullptr;
+      j["flag"] = "deleted";
+      out.push_back(std::move(j));
+      continue;
+    }
     const ShotOutcome& o = *outcome[i];
     const bool alone = of[i]->rows.size() == 1;
     j["residual_m"] = alone ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.residual_enu.norm());
@@ -175,7 +184,8 @@ void run_targets(const storage::Project& project, const storage::SessionInfo& se
     print_track(project, session, o.track, o.raw, o.json);
     return;
   }
-  const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw);
+  // --shots lists the deleted shots too, flagged; the named targets leave them out.
+  const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw, o.shots);
   if (!o.shots)
   {
     const std::vector<storage::NamedTarget> named = storage::name_targets(targets);
@@ -192,12 +202,13 @@ void run_targets(const storage::Project& project, const storage::SessionInfo& se
     print_json(targets_json(targets));
     return;
   }
-  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10}\n", "name", "session",
-    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "calibrated");
+  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10} {:>11}\n", "name", "session",
+    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "calibrated", "observation");
   for (const storage::TargetRow& t : targets)
   {
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10}\n", escaped(t.name), escaped(t.session),
-      t.position.lat, t.position.lon, t.position.h, figure(t.ce90), figure(t.le90), t.calibrated ? "yes" : "no");
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10} {:>11}{}\n", escaped(t.name),
+      escaped(t.session), t.position.lat, t.position.lon, t.position.h, figure(t.ce90), figure(t.le90),
+      t.calibrated ? "yes" : "no", t.observation_id, t.deleted ? "  deleted" : "");
   }
   std::cout << text;
 }

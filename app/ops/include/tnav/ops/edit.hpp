@@ -1,8 +1,10 @@
 #pragma once
 /// @file
 /// Changes to the shots of a session: renaming a target (the one CLI11 definition of `tnav rename`
-/// and the survey shell's `rename`, command.hpp) and removing a stored shot (the shell's `undo`).
-/// Each is one operation on the project that every later query, track and export sees.
+/// and the survey shell's `rename`, command.hpp), deleting and restoring a shot or sighting of any
+/// run (`tnav delete` / `tnav restore` and the shell's `delete` / `restore`: a recorded, reversible
+/// flag, the observation stays as measured) and removing a shot stored by this run (the shell's
+/// `undo`). Each is one operation on the project that every later query, track and export sees.
 
 #include <tnav/ops/command.hpp>
 
@@ -35,6 +37,33 @@ std::int64_t rename_target(
 
 /// Renames as the options say and prints "target OLD is now NEW".
 void run_rename(storage::Project& project, const std::string& session, const RenameOptions& options);
+
+/// The options of `delete` and `restore`, as typed: the shot or sighting by the name of its target
+/// or reference point (when that name has one shot that can be deleted, or restored), or by its
+/// observation id (`--observation`, as `list --shots --json` / `targets --shots` show it).
+struct DeleteOptions
+{
+  std::string file;    ///< subcommand
+  std::string session; ///< subcommand
+  std::string name;
+  std::int64_t observation = 0; ///< 0: none given
+  std::string note;
+};
+
+/// The definition of `delete` (`restore` false) or `restore` (true): [NAME] [--observation ID]
+/// [--note TEXT]; the subcommand adds FILE and --session.
+void define_delete(CLI::App& cmd, DeleteOptions& options, Front front, bool restore);
+
+/// Deletes (or, with `restore`, restores) the shot or sighting the options name in `session`
+/// (storage's `set_deleted`: one entry of the deletions log, the named target rewritten) and
+/// returns it as it was before. Throws UsageError when the options name none, or more than one, or
+/// one that already is deleted (restored).
+storage::SightingState delete_shot(
+  storage::Project& project, const std::string& session, const DeleteOptions& options, bool restore);
+
+/// Deletes or restores as the options say and prints what it did, e.g. "deleted the shot of T1
+/// (observation 4, 2026-12-14T10:00:00Z); 'restore --observation 4' brings it back".
+void run_delete(storage::Project& project, const std::string& session, const DeleteOptions& options, bool restore);
 
 /// A shot or reference sighting stored by this run, which `undo` may remove.
 struct StoredShot
