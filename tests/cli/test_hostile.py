@@ -375,6 +375,50 @@ class Hostile(ProjectCase):
                      "where the observer is")
         run("calibrate", obs, "--references", self.path("ref.csv"), "--method", "paper", "--exclude", "6")
 
+    # 11. Observations are immutable: a shot of an earlier run could not be taken out of the figures
+    # without changing the file's record of what was measured.
+    def test_case11_observations_immutable_a_deletion_is_a_recorded_reversible_flag(self):
+        def observations():
+            db = sqlite3.connect(self.gpkg)
+            try:
+                return db.execute("SELECT * FROM observations ORDER BY id").fetchall()
+            finally:
+                db.close()
+
+        measured = observations()
+        before = self.targets_json(self.gpkg)
+        run("delete", self.gpkg, "T1", "--note", "wrong mast")
+        proc = shell(self.gpkg, ["delete T3", "list --json"], "--session", "demo")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(proc.stderr, "")
+        self.assertIn("deleted the shot of T3", proc.stdout)
+        self.assertEqual([t["name"] for t in self.targets_json(self.gpkg)], ["T2"])
+        self.assertEqual(observations(), measured, "a deletion changes no observation")
+        db = sqlite3.connect(self.gpkg)
+        try:
+            with self.assertRaises(sqlite3.DatabaseError):
+                db.execute("UPDATE observations SET range = 1 WHERE name = 'T1'")
+            log = db.execute("SELECT o.name, d.action, d.note, d.time FROM deletions d "
+                             "JOIN observations o ON o.id = d.observation_id ORDER BY d.id").fetchall()
+        finally:
+            db.close()
+        self.assertEqual([row[:3] for row in log], [("T1", "delete", "wrong mast"), ("T3", "delete", None)])
+        self.assertTrue(all(row[3].endswith("Z") for row in log))
+        run("restore", self.gpkg, "T1")
+        proc = shell(self.gpkg, ["restore T3"], "--session", "demo")
+        self.assertIn("restored the shot of T3", proc.stdout)
+        self.assertEqual(self.targets_json(self.gpkg), before)
+        self.assertEqual(observations(), measured)
+        db = sqlite3.connect(self.gpkg)
+        try:
+            actions = [r[0] for r in db.execute("SELECT action FROM deletions ORDER BY id")]
+        finally:
+            db.close()
+        self.assertEqual(actions, ["delete", "delete", "restore", "restore"], "the log keeps every change")
+        self.validate(self.gpkg)
+        if HAVE_GDAL:
+            self.assertIn("deletions", gdal("ogrinfo", "-ro", "-q", self.gpkg).stdout)
+
     # 12. A gross range error in a reference sighting was not detected.
     def test_case12_gross_range_error_detected(self):
         gpkg = self.path("g.gpkg")

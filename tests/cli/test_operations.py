@@ -1,5 +1,5 @@
-"""The operations both front-ends share, through the subcommands: tnav rename (one operation that
-every later query, track and export sees) and writing an output file safely (never over the
+"""The operations both front-ends share, through the subcommands: tnav rename and tnav delete /
+tnav restore (each one operation that every later query, track and export sees) and writing an output file safely (never over the
 project or an input, nor over what is not a regular file; nothing half-written left behind)."""
 
 import csv
@@ -41,6 +41,63 @@ class Rename(ProjectCase):
         proc = run("rename", gpkg, "lorry", other, check=False)
         self.assertEqual(proc.returncode, 2)
         self.assertIn(f"already has a target named '{other}'", proc.stderr)
+
+
+class DeleteAndRestore(ProjectCase):
+    def test_a_deleted_shot_is_left_out_everywhere_and_a_restore_brings_it_back(self):
+        gpkg = self.demo()
+        before = run_json("targets", gpkg)
+        measured = run_json("measure", gpkg, "T1", "T3")
+        proc = run("delete", gpkg, "T2", "--note", "beam on the fence")
+        self.assertRegex(proc.stdout, r"^deleted the shot of T2 \(observation (\d+), 2026-12-14T10:00:05")
+        t2 = next(s for s in run_json("targets", gpkg, "--shots") if s["name"] == "T2")
+        self.assertEqual(t2["flag"], "deleted")
+        self.assertIsNone(t2["residual_m"])
+        self.assertIn("deleted", run("targets", gpkg, "--shots").stdout)
+        self.assertEqual([t["name"] for t in run_json("targets", gpkg)], ["T1", "T3"])
+        proc = run("measure", gpkg, "T1", "T2", check=False)
+        self.assertNotEqual(proc.returncode, 0)
+        self.assertIn("T2", proc.stderr)
+        for shots in ((), ("--shots",)):
+            out = self.path("t.geojson")
+            run("export", gpkg, "--format", "geojson", *shots, "-o", out)
+            with open(out, encoding="utf-8") as f:
+                names = [feature["properties"]["name"] for feature in json.load(f)["features"]]
+            self.assertEqual(sorted(names), ["T1", "T3"])
+            out = self.path("t.csv")
+            run("export", gpkg, "--format", "csv", *shots, "-o", out)
+            with open(out, encoding="utf-8", newline="") as f:
+                self.assertEqual(sorted(r["name"] for r in csv.DictReader(f)), ["T1", "T3"])
+        # Twice, neither a name nor an id, an unknown one, an id of no sighting: usage errors.
+        for args, words in ((["T2"], "deleted already"), ([], "NAME or --observation ID"),
+                            (["nobody"], "no target or reference point named 'nobody'"),
+                            (["--observation", "999"], "observation 999 is not a shot or sighting")):
+            proc = run("delete", gpkg, *args, check=False)
+            self.assertEqual(proc.returncode, 2, proc.stderr)
+            self.assertTrue(proc.stderr.startswith("tnav: error: "), proc.stderr)
+            self.assertIn(words, proc.stderr)
+        proc = run("restore", gpkg, "--observation", str(t2["observation_id"]))
+        self.assertIn("restored the shot of T2", proc.stdout)
+        self.assertEqual(run_json("targets", gpkg), before)
+        self.assertEqual(run_json("measure", gpkg, "T1", "T3"), measured)
+        proc = run("restore", gpkg, "T2", check=False)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("nothing to restore", proc.stderr)
+
+    def test_a_deleted_reference_sighting_is_left_out_of_calibrate(self):
+        gpkg = self.demo()
+        self.assertIn("deleted the sighting of R1", run("delete", gpkg, "R1").stdout)
+        proc = run("calibrate", gpkg, "--method", "exact", check=False)
+        self.assertEqual(proc.returncode, 1)
+        self.assertIn("no sightings of a reference point", proc.stderr)
+        run("restore", gpkg, "R1")
+        self.assertEqual(run_json("calibrate", gpkg, "--method", "exact")["method"], "exact")
+
+    def test_help(self):
+        for command in ("delete", "restore"):
+            proc = run(command, "--help")
+            for option in ("NAME", "--observation", "--note", "--session"):
+                self.assertIn(option, proc.stdout)
 
 
 class SafeOutput(ProjectCase):

@@ -103,7 +103,7 @@ class Gdal(ProjectCase):
             layers[name] = block
         self.assertEqual(set(layers), {"targets", "shots", "tracks", "stations", "reference_points",
                                        "observer_positions", "sessions", "observations", "calibrations", "app_meta",
-                                       "layer_styles"})
+                                       "layer_styles", "deletions"})
         self.assertIn("Geometry: 3D Line String", layers["tracks"])
         for name, count in (("targets", 3), ("shots", 3), ("stations", 2), ("reference_points", 1),
                             ("observer_positions", 4)):
@@ -235,6 +235,20 @@ class Gdal(ProjectCase):
         db = sqlite3.connect(gpkg)
         self.assertEqual(db.execute("SELECT count(*) FROM observations WHERE reported_sigma_up_m = 0.9").fetchone()[0], 1)
         db.close()
+
+    def test_a_sixth_schema_file_opens_and_migrates(self):
+        gpkg = self.schema_file(6)
+        self.validate(gpkg)
+        before = self.shot_figures(self.targets_json(gpkg, "--shots"))
+        after = self.import_more_and_check_migrated(gpkg)
+        self.assertEqual(self.shot_figures(after)[:len(before)], before)
+        # Schema 7's deletions: the migrated file takes one, stays valid, and gives it back.
+        named = self.targets_json(gpkg)
+        run("delete", gpkg, "--session", "s1", "--observation", str(after[0]["observation_id"]))
+        self.assertEqual(self.targets_json(gpkg, "--shots")[0]["flag"], "deleted")
+        self.validate(gpkg)
+        run("restore", gpkg, "--session", "s1", "--observation", str(after[0]["observation_id"]))
+        self.assertEqual(self.targets_json(gpkg), named)
 
     def test_stays_valid_after_gdal_edits_it(self):
         gpkg = self.demo()

@@ -18,8 +18,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 USER_GUIDE = os.path.join(HERE, "..", "..", "docs", "user-guide.md")
 
 # shell command -> subcommand
-SHARED = {"calibrate": "calibrate", "export": "export", "list": "targets", "measure": "measure",
-          "rename": "rename", "snapshot": "snapshot"}
+SHARED = {"calibrate": "calibrate", "delete": "delete", "export": "export", "list": "targets", "measure": "measure",
+          "rename": "rename", "restore": "restore", "snapshot": "snapshot"}
 # What only the subcommand has: the shell supplies the project and the session, and reads no CSV.
 SUBCOMMAND_ONLY = {"--session", "--references"}
 COLUMN = 30  # CLI11's default column width: descriptions start there
@@ -70,7 +70,8 @@ class SharedHelp(ProjectCase):
             with self.subTest(command=command):
                 sub_what, sub = parse_help(run(subcommand, "--help").stdout)
                 shell_what, shl = parse_help(shell(self.gpkg, f"help {command}"))
-                self.assertIn("--json" if command not in ("export", "rename", "snapshot") else "--help", sub)
+                self.assertIn("--json" if command not in ("delete", "export", "rename", "restore", "snapshot") else "--help",
+                              sub)
                 expected = {k: v for k, v in sub.items() if k not in SUBCOMMAND_ONLY}
                 self.assertEqual(shl, expected)
                 if command != "list":  # the shell's list also shows the reference points

@@ -412,6 +412,63 @@ class SurveyPipe(ProjectCase):
         proc = survey(gpkg, [f"observer {OBSERVER} 0 1", "shoot 160"])
         self.assertIn("shot T4 stored", proc.stdout)
 
+    def test_delete_and_restore_a_shot_of_an_earlier_run(self):
+        # A first run shoots; a later run deletes one of its shots and restores it. The figures
+        # follow in every command, and come back exactly.
+        gpkg = self.new()
+        ref = run_json("locate", "--observer", OBSERVER, "--heading", "200", "--pitch", "2", "--range", "400")
+        proc = survey(gpkg, [f"observer {OBSERVER} 30 2", 'shoot 1000 "water tower"', 'shoot 30.02 2 1000.5 "water tower"',
+                             "shoot 120 -1 850 mast", f"reference REF1 {ref['lat']!r},{ref['lon']!r},{ref['h']!r}",
+                             "sight REF1 200 2 400"])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        before = run_json("targets", gpkg)
+        self.assertEqual([(t["name"], t["shots"]) for t in before], [("water tower", 2), ("mast", 1)])
+        shots = run_json("targets", gpkg, "--shots")
+        first = shots[0]["observation_id"]
+        proc = survey(gpkg, [
+            'delete "water tower"',                              # two shots: which one?
+            f'delete --observation {first} --note "beam on the fence"',
+            f"delete --observation {first}",                     # already deleted
+            "list --json",
+            'measure "water tower" mast --json',
+            "list --shots --json",
+            "delete mast",
+            "list --json",
+            "delete REF1",
+            "calibrate exact",                                   # no reference sighting left
+            "restore REF1",
+            "restore mast",
+            'restore "water tower"',
+            "list --json",
+        ])
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        err = proc.stderr.splitlines()
+        self.assertEqual(len(err), 3, proc.stderr)
+        self.assertIn(f"'water tower' has 2 shots or sightings (observations {first}, {first + 1}", err[0])
+        self.assertIn(f"observation {first}) is already deleted", err[1])
+        self.assertIn("no sightings of a reference point", err[2])
+        out = proc.stdout
+        self.assertIn(f"deleted the shot of water tower (observation {first}, ", out)
+        self.assertIn(f"'restore --observation {first}' brings it back", out)
+        self.assertIn("deleted the shot of mast", out)
+        self.assertIn("deleted the sighting of REF1", out)
+        self.assertIn("restored the sighting of REF1", out)
+        self.assertIn("restored the shot of mast", out)
+        self.assertIn(f"restored the shot of water tower (observation {first}, ", out)
+        one_left, measured, listed_shots, no_mast, restored = json_lines(out)
+        self.assertEqual([(t["name"], t["shots"]) for t in one_left], [("water tower", 1), ("mast", 1)])
+        # The shell's figures are the subcommands' (the one shot left is the target).
+        self.assertEqual(one_left[0]["lat"], shots[1]["lat"])
+        self.assertEqual([s["flag"] for s in listed_shots], ["deleted", "used", "used"])
+        self.assertEqual([t["name"] for t in no_mast], ["water tower"])
+        self.assertEqual(restored, before)
+        self.assertEqual(run_json("targets", gpkg), before)
+        # What the shell measured with one shot deleted, tnav measure gives with it deleted too.
+        run("delete", gpkg, "--observation", str(first))
+        self.assertEqual(run_json("measure", gpkg, "water tower", "mast"), measured)
+        run("restore", gpkg, "water tower")
+        self.assertEqual(run_json("targets", gpkg), before)
+
 
 class NoProgressInPipes(ProjectCase):
     def test_no_progress_output_when_stderr_is_not_a_terminal(self):
