@@ -454,17 +454,36 @@ void migrate_to_6(Connection& db)
   touch_contents(db, "observations");
 }
 
-} // namespace
+// Schema 7: a shot or sighting can be deleted and restored while its observation stays as it was
+// measured. `deletions` is an append-only log, one row per delete or restore of an observation
+// (its UTC time, an optional note); the latest row of an observation (the largest id) decides
+// whether it is deleted now. A plain attribute table, registered in gpkg_contents as the others.
+// Also the station (observer set-up) a user gave with an observation (the `station` column), and
+// each station's label; NULL where the station was found from the observer positions.
+// Nothing is recomputed: a file of an older schema has no deletion and no station label.
+constexpr std::string_view kSchema7 = R"sql(
+CREATE TABLE deletions (id INTEGER PRIMARY KEY AUTOINCREMENT,
+  observation_id INTEGER NOT NULL REFERENCES observations(id),
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  action TEXT NOT NULL CHECK (action IN ('delete', 'restore')),
+  time DATETIME NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now')),
+  note TEXT);
+CREATE INDEX deletions_observation ON deletions(observation_id, id);
+INSERT INTO gpkg_contents (table_name, data_type, identifier, description) VALUES
+  ('deletions', 'attributes', 'deletions', 'Deletions and restores of observations (the latest of each decides)');
+ALTER TABLE observations ADD COLUMN station TEXT;
+ALTER TABLE stations ADD COLUMN label TEXT;
+)sql";
 
-// Schema 7: the station (observer set-up) a user gave with an observation (the `station` column),
-// and each station's label; NULL where the station was found from the observer positions.
 void migrate_to_7(Connection& db)
 {
-  db.exec("ALTER TABLE observations ADD COLUMN station TEXT; ALTER TABLE stations ADD COLUMN label TEXT",
-    "migrating to schema 7");
+  db.exec(std::string(kSchema7), "migrating to schema 7");
+  touch_contents(db, "deletions");
   touch_contents(db, "observations");
   touch_contents(db, "stations");
 }
+
+} // namespace
 
 namespace
 {
