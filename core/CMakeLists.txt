@@ -14,6 +14,7 @@ add_library(tnav_core
   src/inverse.cpp
   src/named_target.cpp
   src/io/csv.cpp
+  src/io/gpsd.cpp
   src/io/nmea.cpp
   src/io/nmea_fields.cpp
   src/io/nmea_framing.cpp
@@ -37,7 +38,7 @@ target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(tnav_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tnav_core
   PUBLIC Eigen3::Eigen
-  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt hwy::hwy PROJ::proj)
+  PRIVATE tnav::options GeographicLib::GeographicLib fmt::fmt hwy::hwy PROJ::proj nlohmann_json::nlohmann_json)
 # batch_simd.cpp is compiled once per instruction set by Highway's foreach_target.h (target
 # attributes per pass, so the default build stays portable: no -march flag). It needs no
 # -ffast-math: Highway's Sin, Cos and Atan are accurate to 3 ulp with strict IEEE arithmetic.

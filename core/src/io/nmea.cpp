@@ -3,6 +3,7 @@
 // nmea_fields.cpp, the framing of sentences in a line in nmea_framing.cpp.
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/gpsd.hpp>
 #include <tnav/core/io/nmea.hpp>
 #include <tnav/core/validate.hpp>
 #include <tnav/core/positioning.hpp>
@@ -34,6 +35,9 @@ namespace
 /// Samples older than this behind the clock are dropped: a waiting shot is settled once the clock
 /// is past it by the largest gap (seconds), so a minute is ample.
 constexpr double kKeepSeconds = 60;
+
+/// The longest line kept whole by feed_data (bytes).
+constexpr std::size_t kMaxLine = 1 << 20;
 
 struct FixSample
 {
@@ -354,8 +358,9 @@ struct NmeaReader::Impl
     };
     if (!epoch)
     {
-      return reject("no date yet (the date comes from an RMC sentence with status A; for a log without RMC give "
-                    "its date with --date YYYY-MM-DD)");
+      return reject("no date yet (the date comes from an RMC sentence with status A, or from gpsd's TPV reports; "
+                    "for a log without RMC give its date with --date YYYY-MM-DD to import or nmea2csv, or with "
+                    "the survey shell's 'date YYYY-MM-DD' command)");
     }
     std::string why;
     const auto fix = sample_at(fixes, s.t, options.max_fix_gap, options.max_fix_age, "GNSS fix (GGA)", why);
@@ -467,7 +472,7 @@ struct NmeaReader::Impl
         start = i + 1;
         continue;
       }
-      partial.append(bytes.substr(start, i - start));
+      append_capped(bytes.substr(start, i - start));
       append(out, physical(partial));
       partial.clear();
       after_cr = c == '\r';
@@ -475,10 +480,20 @@ struct NmeaReader::Impl
     }
     if (start < bytes.size())
     {
-      partial.append(bytes.substr(start));
+      append_capped(bytes.substr(start));
       after_cr = false;
     }
     return out;
+  }
+
+  /// A line longer than kMaxLine is cut there (what follows, to its end, is dropped): a stream
+  /// without ends of line cannot make the reader hold it all.
+  void append_capped(std::string_view bytes)
+  {
+    if (partial.size() < kMaxLine)
+    {
+      partial.append(bytes.substr(0, kMaxLine - partial.size()));
+    }
   }
 
   static void append(std::vector<NmeaShot>& out, std::vector<NmeaShot> more)
@@ -501,6 +516,11 @@ struct NmeaReader::Impl
     if (text.empty() || text.front() == '#')
     {
       return {};
+    }
+    if (options.gpsd && text.front() == '{')
+    {
+      report(text);
+      return settle(false);
     }
     const Framing framing = frame_line(text);
     if (framing.noise)
@@ -564,6 +584,11 @@ struct NmeaReader::Impl
       return c >= 'A' && c <= 'Z';
     }) && address[0] != 'P';
     const std::string_view type = talker ? address.substr(2) : address;
+    if (options.gpsd && talker && (type == "GGA" || type == "RMC" || type == "GST" || type == "HDT" || type == "THS"))
+    {
+      ++counts.gpsd_carried; // gpsd's TPV, GST and ATT reports carry them
+      return false;
+    }
     const auto letter = [&](std::size_t i) { return f.size() > i && !f[i].empty() && f[i][0] >= 'A' && f[i][0] <= 'Z'; };
     if (type == "GGA")
     {
@@ -686,14 +711,21 @@ struct NmeaReader::Impl
       return refuse_fix(t, "fix quality 7 (manual input): not a measured position");
     case 8:
       return refuse_fix(t, "fix quality 8 (simulator): not a measured position");
-    case 6:
-      if (options.refuse_dead_reckoning)
-      {
-        return refuse_fix(t, "fix quality 6 (dead reckoning), refused as asked");
-      }
-      break;
     default:
       break;
+    }
+    add_fix(t, lat, lon, altitude, separation, quality, "GGA", "GGA geoid separation empty");
+  }
+
+  /// A fix of quality 1 to 6 at stream time `t` from `from` (GGA or gpsd TPV): `separation` NaN
+  /// means the altitude is above mean sea level with no separation given (`empty` says so in the
+  /// note).
+  void add_fix(double t, double lat, double lon, double altitude, double separation, int quality,
+    std::string_view from, std::string_view empty)
+  {
+    if (quality == 6 && options.refuse_dead_reckoning)
+    {
+      return refuse_fix(t, "fix quality 6 (dead reckoning), refused as asked");
     }
     const bool from_geoid = std::isnan(separation);
     if (from_geoid)
@@ -710,9 +742,9 @@ struct NmeaReader::Impl
         if (!noted_geoid)
         {
           noted_geoid = true;
-          note(fmt::format("GGA geoid separation empty: the altitude is taken as above mean sea level and the "
-                           "separation of {} added ({:.3f} m here), for every such GGA of the stream",
-            geoid.name(), separation));
+          note(fmt::format("{}: the altitude is taken as above mean sea level and the separation of {} added "
+                           "({:.3f} m here), for every such fix of the stream",
+            empty, geoid.name(), separation));
         }
       }
       catch (const Error& e)
@@ -727,13 +759,148 @@ struct NmeaReader::Impl
       if (!noted_dead_reckoning)
       {
         noted_dead_reckoning = true;
-        note("GGA fix quality 6 (dead reckoning) used as survey fixes (counted as dead_reckoning; "
-             "--refuse-dead-reckoning refuses them)");
+        note(fmt::format("{} fix quality 6 (dead reckoning) used as survey fixes (counted as dead_reckoning; "
+                         "--refuse-dead-reckoning refuses them)",
+          from));
       }
     }
     insert_sorted(fixes, FixSample{t, Geodetic{lat, lon, altitude + separation}, quality, separation, from_geoid}, clock);
     ++fix_count;
     last_fix = std::isnan(last_fix) ? t : std::max(last_fix, t);
+  }
+
+  /// One of gpsd's JSON reports (NmeaOptions::gpsd).
+  void report(std::string_view text)
+  {
+    GpsdReport r;
+    try
+    {
+      r = decode_gpsd_report(text);
+      switch (r.kind)
+      {
+      case GpsdReport::Kind::tpv:
+        tpv(r);
+        break;
+      case GpsdReport::Kind::att:
+        att(r);
+        break;
+      case GpsdReport::Kind::sky:
+        satellites = r.satellites_used;
+        hdop = r.hdop;
+        break;
+      case GpsdReport::Kind::gst:
+        if (r.time)
+        {
+          const double t = report_time(*r.time, false);
+          insert_sorted(position_sigmas, SigmaSample{t, r.sigma_lon, r.sigma_lat, r.sigma_alt}, clock);
+        }
+        break;
+      case GpsdReport::Kind::other:
+        ++counts.gpsd_unused[r.class_name];
+        return;
+      }
+      ++counts.gpsd_reports;
+    }
+    catch (const ParseError& e)
+    {
+      issue(NmeaIssueKind::malformed, line, e.what());
+    }
+    catch (const FieldError& e)
+    {
+      issue(e.kind, line, e.message);
+    }
+  }
+
+  /// The stream time of a report's UTC time (seconds since 1970); with `dates`, the stream's
+  /// date is taken from it as from an RMC.
+  double report_time(double utc, bool dates)
+  {
+    const double days = std::floor(utc / 86400.0);
+    const double tod = utc - days * 86400.0;
+    const double t = stream_time(tod);
+    if (dates)
+    {
+      const double from_report = days * 86400.0 + tod - t;
+      if (epoch_given && !noted_date && std::abs(from_report - *epoch) > 1)
+      {
+        noted_date = true;
+        const auto ymd = std::chrono::year_month_day{std::chrono::sys_days{std::chrono::days{static_cast<int>(days)}}};
+        note(fmt::format("the date {:04}-{:02}-{:02} of gpsd's TPV is not the date given: gpsd's is used from here",
+          static_cast<int>(ymd.year()), static_cast<unsigned>(ymd.month()), static_cast<unsigned>(ymd.day())));
+      }
+      epoch = from_report;
+      epoch_given = false;
+    }
+    return t;
+  }
+
+  void tpv(const GpsdReport& r)
+  {
+    const int quality = gpsd_fix_quality(r.mode, r.status);
+    gga_quality = quality;
+    if (!r.time)
+    {
+      return; // gpsd reports before it knows the time (e.g. a GGA before the cycle's RMC): nothing to place
+    }
+    const double t = report_time(*r.time, r.mode >= 2);
+    if (r.mode < 2)
+    {
+      return refuse_fix(t, fmt::format("gpsd TPV mode {} (no fix)", r.mode));
+    }
+    if (r.mode == 2)
+    {
+      return refuse_fix(t, "gpsd TPV mode 2 (a 2D fix: its height is not measured)");
+    }
+    if (std::isnan(r.lat) || std::isnan(r.lon))
+    {
+      fail("gpsd TPV of mode 3 without lat and lon (expected both, in degrees)");
+    }
+    switch (quality)
+    {
+    case 7:
+      return refuse_fix(t, fmt::format("gpsd TPV status {} (time only, a surveyed position): not a measured position", r.status));
+    case 8:
+      return refuse_fix(t, "gpsd TPV status 8 (simulated): not a measured position");
+    default:
+      break;
+    }
+    // The ellipsoidal height: altHAE; else altMSL + geoidSep; else altMSL + the geoid model's.
+    if (!std::isnan(r.alt_hae))
+    {
+      const double sep = !std::isnan(r.geoid_sep) ? r.geoid_sep : (!std::isnan(r.alt_msl) ? r.alt_hae - r.alt_msl : 0.0);
+      return add_fix(t, r.lat, r.lon, r.alt_hae - sep, sep, quality, "gpsd TPV", "");
+    }
+    if (std::isnan(r.alt_msl))
+    {
+      return refuse_fix(t, "gpsd TPV of mode 3 without a height (expected altHAE, or altMSL)");
+    }
+    add_fix(t, r.lat, r.lon, r.alt_msl, r.geoid_sep, quality, "gpsd TPV",
+      "gpsd TPV without altHAE or geoidSep");
+  }
+
+  void att(const GpsdReport& r)
+  {
+    double t = clock;
+    if (r.time)
+    {
+      t = report_time(*r.time, false);
+    }
+    else if (std::isnan(clock))
+    {
+      fail("gpsd ATT before any time-stamped report: its time is unknown");
+    }
+    if (!std::isnan(r.heading))
+    {
+      insert_sorted(headings, HeadingSample{t, normalize_heading(r.heading)}, clock);
+    }
+    if (!std::isnan(r.pitch))
+    {
+      insert_sorted(tilts, TiltSample{t, r.pitch, std::isnan(r.roll) ? 0.0 : r.roll}, clock);
+    }
+    if (!std::isnan(r.heading) || !std::isnan(r.pitch))
+    {
+      attitude_sample(t);
+    }
   }
 
   std::chrono::year_month_day rmc_date(std::string_view date) const
@@ -1100,6 +1267,21 @@ std::vector<std::string> nmea_summary(const NmeaCounts& counts, std::string_view
     out.push_back(fmt::format("{}: {} line{} held bytes outside any sentence (binary data or text), skipped; the "
                               "first is line {}",
       source, counts.noise, counts.noise == 1 ? "" : "s", counts.first_noise_line));
+  }
+  if (!counts.gpsd_unused.empty())
+  {
+    std::string classes;
+    for (const auto& [cls, n] : counts.gpsd_unused)
+    {
+      classes += fmt::format("{}{} {}", classes.empty() ? "" : ", ", n, cls);
+    }
+    out.push_back(fmt::format("{}: gpsd reports not used: {} (tnav reads TPV, ATT, SKY and GST)", source, classes));
+  }
+  if (counts.gpsd_carried > 0)
+  {
+    out.push_back(fmt::format("{}: {} GGA, RMC, GST, HDT or THS sentence{} passed through by gpsd not read again "
+                              "(its TPV, GST and ATT reports carry them)",
+      source, counts.gpsd_carried, counts.gpsd_carried == 1 ? "" : "s"));
   }
   if (counts.refused_fixes > 0)
   {

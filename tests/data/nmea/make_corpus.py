@@ -285,8 +285,10 @@ def corpus():
     for k in range(3):
         log.gga(36000.0 + k, 48.8566, 2.3522, 35.0, sep=44.6)
         log.pashr(36000.0 + k, 90.0, 0.0)
-        log.pltit(91.0, 0.5, 300.0, rejected="no date yet (the date comes from an RMC sentence with status A; for a "
-                                             "log without RMC give its date with --date YYYY-MM-DD)")
+        log.pltit(91.0, 0.5, 300.0, rejected="no date yet (the date comes from an RMC sentence with status A, or "
+                                             "from gpsd's TPV reports; for a log without RMC give its date with "
+                                             "--date YYYY-MM-DD to import or nmea2csv, or with the survey shell's "
+                                             "'date YYYY-MM-DD' command)")
     logs.append(log)
 
     log = Log("date_given_then_rmc", "--date given, then an RMC with another date wins from where it comes",

@@ -98,6 +98,12 @@ struct NmeaOptions
   bool refuse_dead_reckoning = false;
   /// Fill an empty GGA geoid separation from EGM96 (tnav::Geoid); otherwise such fixes are refused.
   bool fill_geoid = true;
+  /// The stream is gpsd's (`gpsd://`): its JSON reports (gpsd.hpp: TPV, ATT, SKY, GST) give the
+  /// fixes, the date, the attitude, the position 1-sigma and the health, and the sentences of its
+  /// devices that those reports carry (GGA, RMC, GST, HDT, THS) are counted (`gpsd_carried`), not
+  /// read a second time; the laser's and tnav's sentences (PLTIT, PTNAV), and PASHR, which gpsd
+  /// does not report, are read as in any stream. Off: a line starting with `{` is noise.
+  bool gpsd = false;
 };
 
 /// What went wrong with one line of a stream.
@@ -144,13 +150,17 @@ struct NmeaCounts
   std::size_t dead_reckoning = 0;   ///< GGA of quality 6 used as fixes
   std::size_t geoid_filled = 0;     ///< GGA whose empty separation was filled from the geoid model
   std::map<std::string, std::size_t> unknown_types; ///< the unknown sentences by type: "GSV", "PASHR,POS", "AIVDM"
+  // gpsd streams only (NmeaOptions::gpsd); a malformed report counts as `malformed`.
+  std::size_t gpsd_reports = 0; ///< TPV, ATT, SKY and GST reports read without an issue
+  std::size_t gpsd_carried = 0; ///< device sentences passed through whose content the reports carry
+  std::map<std::string, std::size_t> gpsd_unused; ///< other reports by class: "VERSION", "DEVICE", "WATCH"
 };
 
 /// The state of a live stream, for its health display: the latest GGA as the receiver gave it and
 /// how far the latest usable fix and attitude sample are behind the stream clock.
 struct NmeaHealth
 {
-  int gga_quality = -1;         ///< the fix quality of the latest GGA read (0 no fix ... 8 simulator); -1: none yet
+  int gga_quality = -1;         ///< the fix quality of the latest GGA (or gpsd TPV) read (0 no fix ... 8 simulator); -1: none yet
   int satellites = -1;          ///< its satellites in use; -1: none yet or empty
   double hdop = std::numeric_limits<double>::quiet_NaN(); ///< its HDOP; NaN: none yet or empty
   std::size_t fixes = 0;             ///< GGA used as fixes
