@@ -52,10 +52,16 @@ nlohmann::ordered_json counts_json(const NmeaCounts& c)
   {
     types[type] = n;
   }
+  nlohmann::ordered_json gpsd_unused = nlohmann::ordered_json::object();
+  for (const auto& [cls, n] : c.gpsd_unused)
+  {
+    gpsd_unused[cls] = n;
+  }
   return {{"lines", c.lines}, {"sentences", c.sentences}, {"shots", c.shots}, {"bad_checksum", c.bad_checksum},
     {"malformed", c.malformed}, {"unknown", c.unknown}, {"rejected", c.rejected}, {"noise", c.noise},
     {"refused_fixes", c.refused_fixes}, {"dead_reckoning", c.dead_reckoning}, {"geoid_filled", c.geoid_filled},
-    {"unknown_types", types}};
+    {"unknown_types", types}, {"gpsd_reports", c.gpsd_reports}, {"gpsd_carried", c.gpsd_carried},
+    {"gpsd_unused", gpsd_unused}};
 }
 
 void run_nmea2csv(const Nmea2CsvOptions& o)
@@ -65,6 +71,7 @@ void run_nmea2csv(const Nmea2CsvOptions& o)
   options.max_fix_age = o.max_fix_age;
   options.max_attitude_age = o.max_attitude_age;
   options.refuse_dead_reckoning = o.refuse_dead_reckoning;
+  options.gpsd = is_gpsd_url(o.log);
   if (!o.date.empty())
   {
     try
@@ -232,7 +239,8 @@ void add_nmea(CLI::App& app)
     "observation CSV");
   cmd->add_option("LOG", opts->log,
        "The stream: a file, a FIFO, '-' for standard input, a serial device, tcp://HOST:PORT (a device's NMEA "
-       "server), udp://[HOST:]PORT (datagrams sent to this port) or gpsd://[HOST[:PORT]] (gpsd's raw NMEA)")
+       "server), udp://[HOST:]PORT (datagrams sent to this port) or gpsd://[HOST[:PORT]] (gpsd's TPV, ATT, SKY "
+       "and GST reports and its devices' NMEA)")
     ->required();
   cmd->add_option("-o,--output", opts->output, "The observation CSV to write ('-' for standard output, row by row)")
     ->type_name("OBS.csv")

@@ -136,6 +136,7 @@ public:
   }
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
   void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }
+  void show_stream_health(const std::string& text) override { viewer_.set_stream_health(text); }
 
 private:
   viz::Viewer& viewer_;
@@ -150,6 +151,7 @@ void read_stream(DeviceInput& input, const std::string& source, MainQueue& queue
 {
   NmeaOptions options;
   options.default_prefix = std::string(kUnnamedStreamPrefix);
+  options.gpsd = is_gpsd_url(source);
   NmeaReader reader(source, options);
   std::size_t issues = 0;
   const auto hand_over = [&](std::vector<NmeaShot> shots) {

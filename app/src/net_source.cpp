@@ -20,7 +20,12 @@ namespace tnav::app
 
 bool is_net_url(std::string_view path)
 {
-  return path.starts_with("tcp://") || path.starts_with("udp://") || path.starts_with("gpsd://");
+  return path.starts_with("tcp://") || path.starts_with("udp://") || is_gpsd_url(path);
+}
+
+bool is_gpsd_url(std::string_view path)
+{
+  return path.starts_with("gpsd://");
 }
 
 NetSource::NetSource(std::string url, NetOptions options) : url_(std::move(url)), options_(options)
@@ -68,7 +73,7 @@ NetSource::NetSource(std::string url, NetOptions options) : url_(std::move(url))
     }
     if (gpsd_)
     {
-      note("watching gpsd's devices (their raw NMEA)");
+      note("watching gpsd (its TPV, ATT, SKY and GST reports, and its devices' NMEA for the laser)");
     }
   }
   else
@@ -150,7 +155,8 @@ int NetSource::connect_tcp(std::string& why) const
     if (::connect(s, a->ai_addr, a->ai_addrlen) == 0)
     {
       fd = s;
-      // gpsd: its devices' sentences as they come, verbatim (its JSON reports come too).
+      // gpsd: its JSON reports, and its devices' sentences as they come, verbatim, between them
+      // (docs/user-guide.md, "gpsd"); the reader (NmeaOptions::gpsd) reads both.
       static constexpr std::string_view kWatch = "?WATCH={\"enable\":true,\"json\":true,\"nmea\":true};\n";
       if (gpsd_ && ::send(s, kWatch.data(), kWatch.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(kWatch.size()))
       {
@@ -187,8 +193,6 @@ bool NetSource::reconnect()
       // The same descriptor number, so that a caller polling it goes on with the new connection.
       ::dup2(s, fd_);
       ::close(s);
-      line_start_ = true;
-      in_json_ = false;
       note("connected again");
       last_data_ = std::chrono::steady_clock::now();
       return true;
@@ -200,30 +204,6 @@ bool NetSource::reconnect()
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-}
-
-std::size_t NetSource::drop_json(char* data, std::size_t n)
-{
-  std::size_t out = 0;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const char c = data[i];
-    if (line_start_ && c == '{')
-    {
-      in_json_ = true;
-    }
-    const bool end = c == '\n' || c == '\r';
-    if (!in_json_)
-    {
-      data[out++] = c;
-    }
-    if (c == '\n')
-    {
-      in_json_ = false; // gpsd ends its reports with CR LF: the CR is left out with them
-    }
-    line_start_ = end && !in_json_;
-  }
-  return out;
 }
 
 ssize_t NetSource::read(char* data, std::size_t size)
@@ -265,11 +245,7 @@ ssize_t NetSource::read(char* data, std::size_t size)
     if (n > 0)
     {
       last_data_ = std::chrono::steady_clock::now();
-      const std::size_t kept = gpsd_ ? drop_json(data, static_cast<std::size_t>(n)) : static_cast<std::size_t>(n);
-      if (kept == 0)
-      {
-        continue;
-      }
+      const auto kept = static_cast<std::size_t>(n);
       line_open_ = data[kept - 1] != '\n' && data[kept - 1] != '\r';
       return static_cast<ssize_t>(kept);
     }

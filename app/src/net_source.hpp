@@ -3,9 +3,10 @@
 /// A device stream over the network, as GNSS receivers and INS units serve it: `tcp://HOST:PORT`
 /// (tnav connects to the device's NMEA server, and connects again when the connection drops) or
 /// `udp://[HOST:]PORT` (tnav binds the port, default all addresses, and reads the datagrams sent
-/// to it), or `gpsd://[HOST[:PORT]]` (default 127.0.0.1:2947: tnav connects to gpsd, asks it with
-/// `?WATCH` for the raw NMEA of its devices, and reads those sentences; gpsd's own JSON reports are
-/// left out, since the sentences carry what tnav reads). Linux sockets; used through DeviceInput.
+/// to it), or `gpsd://[HOST[:PORT]]` (default 127.0.0.1:2947: tnav connects to gpsd and asks it
+/// with `?WATCH` for its JSON reports and its devices' raw NMEA, one line each, interleaved; the
+/// reader takes the fixes and attitude from the reports and the laser's shots from the sentences:
+/// NmeaOptions::gpsd). Linux sockets; used through DeviceInput.
 
 #include <chrono>
 #include <cstddef>
@@ -26,6 +27,8 @@ struct NetOptions
 
 /// `tcp://...`, `udp://...` or `gpsd://...`.
 [[nodiscard]] bool is_net_url(std::string_view path);
+/// `gpsd://...`: a stream of gpsd's JSON reports and raw NMEA (read with NmeaOptions::gpsd).
+[[nodiscard]] bool is_gpsd_url(std::string_view path);
 
 class NetSource
 {
@@ -48,8 +51,6 @@ public:
 
 private:
   int connect_tcp(std::string& why) const;
-  /// Leaves out the lines of gpsd's JSON reports (those starting with `{`); the bytes kept.
-  std::size_t drop_json(char* data, std::size_t n);
   bool reconnect();
   void note(const std::string& text) const;
 
@@ -57,8 +58,6 @@ private:
   NetOptions options_;
   bool tcp_ = true;
   bool gpsd_ = false;
-  bool line_start_ = true; ///< gpsd: the next byte starts a line
-  bool in_json_ = false;   ///< gpsd: inside a JSON report's line
   std::string host_;
   std::string port_;
   int fd_ = -1;

@@ -303,7 +303,8 @@ class NmeaCorpus(unittest.TestCase):
         out = os.path.join(self.dir, "obs.csv")
         proc = run("nmea2csv", log, "-o", out, "--json")
         self.assertEqual(json.loads(proc.stdout)["rejected"], 3)
-        self.assertIn("give its date with --date YYYY-MM-DD", proc.stderr)
+        self.assertIn("give its date with --date YYYY-MM-DD to import or nmea2csv, or with the survey shell's "
+                      "'date YYYY-MM-DD' command", proc.stderr)
         proc = run("nmea2csv", log, "-o", out, "--json", "--date", "2026-12-14")
         self.assertEqual(json.loads(proc.stdout)["shots"], 3)
         self.assertEqual(read_csv(out)[0]["time"], "2026-12-14T10:00:00.000Z")
@@ -484,60 +485,6 @@ class NmeaLive(unittest.TestCase):
             self.assertAlmostEqual(a["lat"], b["lat"], places=10)
             self.assertAlmostEqual(a["lon"], b["lon"], places=10)
             self.assertAlmostEqual(a["h"], b["h"], places=6)
-
-    @unittest.skipUnless(shutil.which("gpsd", path=os.environ.get("PATH", "") + ":/usr/sbin") and shutil.which("socat"),
-                         "gpsd or socat missing (Debian: gpsd, socat)")
-    def test_gpsd_passes_the_devices_sentences_through(self):
-        # A fake device on a pseudo-terminal pair (socat), read by Debian's gpsd at 4800 8N1; tnav
-        # watches gpsd and reads its raw NMEA, leaving its JSON reports out.
-        import socket
-        import subprocess as sp
-        gpsd = shutil.which("gpsd", path=os.environ.get("PATH", "") + ":/usr/sbin")
-        log = os.path.join(CORPUS, "quality_kept_with_the_shot.nmea")
-        with open(log, "rb") as f:
-            data = f.read()
-        feed, dev = os.path.join(self.dir, "feed"), os.path.join(self.dir, "dev")
-        probe = socket.socket()
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-        probe.close()
-        children = []
-        try:
-            children.append(sp.Popen(["socat", f"pty,raw,echo=0,link={feed},b4800", f"pty,raw,echo=0,link={dev},b4800"],
-                                     stdout=sp.DEVNULL, stderr=sp.DEVNULL))
-            for _ in range(100):
-                if os.path.exists(feed) and os.path.exists(dev):
-                    break
-                time.sleep(0.05)
-            children.append(sp.Popen([gpsd, "-N", "-n", "-b", "-s", "4800", "-f", "8N1", "-S", str(port), dev],
-                                     stdout=sp.DEVNULL, stderr=sp.DEVNULL))
-            for _ in range(100):
-                try:
-                    socket.create_connection(("127.0.0.1", port), timeout=1).close()
-                    break
-                except OSError:
-                    time.sleep(0.05)
-            out = os.path.join(self.dir, "gpsd.csv")
-            child = sp.Popen([TNAV, "nmea2csv", f"gpsd://127.0.0.1:{port}", "-o", out, "--json", "--idle", "3"],
-                             stdout=sp.PIPE, stderr=sp.PIPE, text=True)
-            children.append(child)
-            self.assertIn(f"gpsd://127.0.0.1:{port}: watching gpsd's devices", child.stderr.readline())
-            time.sleep(0.5)
-            with open(feed, "wb", buffering=0) as f:
-                for line in data.split(b"\r\n")[:-1]:
-                    f.write(line + b"\r\n")
-                    time.sleep(len(line) * 10 / 4800)  # the device's pace at 4800 baud
-            stdout, stderr = child.communicate(timeout=60)
-        finally:
-            for c in reversed(children):
-                if c.poll() is None:
-                    c.terminate()
-                    c.wait(timeout=10)
-        self.assertEqual(child.returncode, 0, stderr)
-        text, counts = self.from_file(log)
-        with open(out) as f:
-            self.assertEqual(f.read(), text)
-        self.assertEqual(json.loads(stdout.splitlines()[-1]), counts)  # no line of gpsd's JSON among them
 
     def test_bad_urls(self):
         for url, message in [("tcp://127.0.0.1", "not a network source (expected tcp://HOST:PORT"),

@@ -255,6 +255,7 @@ class SurveyPipe(ProjectCase):
         proc = survey(gpkg, ["stream wait", "status"], "--input", GGA_ONLY_LOG, "--session", "undated")
         self.assertEqual(proc.returncode, 0, proc.stderr)
         self.assertEqual(proc.stderr.count("no date yet"), 3, proc.stderr)
+        self.assertIn("with the survey shell's 'date YYYY-MM-DD' command", proc.stderr)
         self.assertIn("  date: none yet (for a log without RMC: 'date YYYY-MM-DD')", proc.stdout)
         self.assertIn("  shots: 0 waiting, 0 stored", proc.stdout)
         self.assertIn("3 rejected shots", proc.stdout)
