@@ -137,6 +137,7 @@ public:
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
   void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }
   void show_stream_health(const std::string& text) override { viewer_.set_stream_health(text); }
+  [[nodiscard]] std::string shown_stream_health() const override { return viewer_.stream_health_text(); }
 
 private:
   viz::Viewer& viewer_;

@@ -3,6 +3,8 @@
 
 #include "survey_shell.hpp"
 
+#include "net_source.hpp"
+
 #include <tnav/ops/calibrate.hpp>
 #include <tnav/ops/command.hpp>
 #include <tnav/ops/export.hpp>
@@ -384,8 +386,12 @@ void SurveyShell::cmd_status()
   }
   if (window_ != nullptr)
   {
+    health_shown_ = {}; // the overlay's health as of now
     refresh_window();
-    std::cout << fmt::format("window: {} targets shown\n", window_->shown_targets());
+    const std::string health = window_->shown_stream_health();
+    std::cout << fmt::format("window: {} targets shown{}\n", window_->shown_targets(),
+      health.empty() ? "" : fmt::format("; the stream's health in its overlay ({} lines)",
+                                          std::count(health.begin(), health.end(), '\n') + 1));
   }
   else
   {
@@ -410,22 +416,32 @@ void SurveyShell::cmd_stream()
 
 void SurveyShell::print_stream_health() const
 {
+  for (const std::string& line : stream_health())
+  {
+    std::cout << "  " << line << '\n';
+  }
+}
+
+std::vector<std::string> SurveyShell::stream_health() const
+{
+  std::vector<std::string> out;
   if (link_ == nullptr)
   {
-    return;
+    return out;
   }
+  const bool gpsd = is_gpsd_url(stream_);
   const StreamLink::Health h = link_->health();
   const NmeaHealth& r = h.reader;
   const auto now = std::chrono::steady_clock::now();
   if (r.gga_quality < 0)
   {
-    std::cout << "  fix: no GGA yet\n";
+    out.push_back(gpsd ? "fix: no TPV report yet" : "fix: no GGA yet");
   }
   else
   {
-    std::cout << fmt::format("  fix: quality {} ({}), {} satellites, HDOP {}\n", r.gga_quality,
+    out.push_back(fmt::format("fix: quality {} ({}), {} satellites, HDOP {}", r.gga_quality,
       gga_quality_name(r.gga_quality), r.satellites < 0 ? std::string("?") : std::to_string(r.satellites),
-      std::isnan(r.hdop) ? std::string("?") : fmt::format("{:.1f}", r.hdop));
+      std::isnan(r.hdop) ? std::string("?") : fmt::format("{:.1f}", r.hdop)));
   }
   const auto age = [&](const std::optional<std::chrono::steady_clock::time_point>& at, double behind) {
     if (!at)
@@ -435,23 +451,29 @@ void SurveyShell::print_stream_health() const
     return fmt::format("{:.1f} s ago ({:.2f} s behind the stream clock)",
       std::chrono::duration<double>(now - *at).count(), behind);
   };
-  std::cout << fmt::format("  last fix: {}; last attitude: {}\n", age(h.fix_read_at, r.fix_behind),
-    age(h.attitude_read_at, r.attitude_behind));
-  std::cout << fmt::format("  shots: {} waiting, {} stored\n", r.waiting, stream_stored_);
+  out.push_back(fmt::format("last fix: {}", age(h.fix_read_at, r.fix_behind)));
+  out.push_back(fmt::format("last attitude: {}", age(h.attitude_read_at, r.attitude_behind)));
+  out.push_back(fmt::format("shots: {} waiting, {} stored", r.waiting, stream_stored_));
   const NmeaCounts& c = h.counts;
-  std::cout << fmt::format("  lines: {} read; bad: {} checksum, {} malformed, {} rejected shots, {} with noise; "
-                           "{} sentences not used\n",
-    c.lines, c.bad_checksum, c.malformed, c.rejected, c.noise, c.unknown);
+  out.push_back(fmt::format("lines: {} read, {} sentences not used", c.lines, c.unknown));
+  out.push_back(fmt::format("bad: {} checksum, {} malformed, {} rejected shots, {} with noise", c.bad_checksum,
+    c.malformed, c.rejected, c.noise));
+  if (gpsd)
+  {
+    out.push_back(fmt::format("gpsd: {} reports read, {} device sentences they carry", c.gpsd_reports,
+      c.gpsd_carried));
+  }
   std::string date = "none yet (for a log without RMC: 'date YYYY-MM-DD')";
   if (r.dated && !r.date_given)
   {
-    date = "from RMC";
+    date = gpsd ? "from gpsd's TPV" : "from RMC";
   }
   else if (date_given_)
   {
     date = iso_date(*date_given_) + " (given)";
   }
-  std::cout << fmt::format("  date: {}\n", date);
+  out.push_back(fmt::format("date: {}", date));
+  return out;
 }
 
 void SurveyShell::give_date(std::chrono::year_month_day date)
@@ -495,6 +517,17 @@ void SurveyShell::set_window(SurveyWindow* window)
 
 void SurveyShell::refresh_window()
 {
+  if (window_ != nullptr && link_ != nullptr &&
+      std::chrono::steady_clock::now() - health_shown_ >= std::chrono::milliseconds(500))
+  {
+    health_shown_ = std::chrono::steady_clock::now();
+    std::string text = fmt::format("stream: {} ({})", stream_, stream_end_ ? "ended" : "live");
+    for (const std::string& line : stream_health())
+    {
+      text += '\n' + line;
+    }
+    window_->show_stream_health(text);
+  }
   if (window_ == nullptr || !dirty_)
   {
     return;

@@ -47,6 +47,11 @@ public:
   [[nodiscard]] virtual std::size_t shown_targets() const = 0;
   /// Writes the window's picture to `png`.
   virtual void screenshot(const std::filesystem::path& png) = 0;
+  /// Shows the stream's health (SurveyShell::stream_health, one line each) in the window's
+  /// overlay; empty hides it.
+  virtual void show_stream_health(const std::string& text) = 0;
+  /// The stream's health the overlay shows now (empty when hidden).
+  [[nodiscard]] virtual std::string shown_stream_health() const = 0;
 };
 
 /// What the stream thread and the shell share, under one mutex: the date the shell gives the
@@ -107,8 +112,13 @@ public:
 
   /// The window to keep up to date, or none.
   void set_window(SurveyWindow* window);
-  /// Shows the current state in the window if something changed since it was last shown.
+  /// Shows the current state in the window if something changed since it was last shown, and
+  /// the stream's health in its overlay (at most twice a second).
   void refresh_window();
+  /// The stream's health, one line each, as `status` prints them and the window's overlay shows
+  /// them: the fix quality, satellites and HDOP, the age of the last fix and attitude, the shots
+  /// waiting and stored, the lines read and bad, the date. Empty without a stream.
+  [[nodiscard]] std::vector<std::string> stream_health() const;
 
   /// Every command with its syntax and what it does, one per line (generated from the commands'
   /// CLI11 definitions).
@@ -181,6 +191,7 @@ private:
   StreamLink* link_ = nullptr;
   std::optional<NmeaCounts> stream_end_;
   SurveyWindow* window_ = nullptr;
+  std::chrono::steady_clock::time_point health_shown_{}; ///< when the overlay's health was last updated
   bool dirty_ = true;
   bool quit_ = false;
 };

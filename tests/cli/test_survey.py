@@ -271,11 +271,11 @@ class SurveyPipe(ProjectCase):
         out = proc.stdout
         # The log's last GGA: quality 4 (RTK fixed), 14 satellites, HDOP 0.8.
         self.assertIn("  fix: quality 4 (RTK fixed), 14 satellites, HDOP 0.8\n", out)
-        self.assertRegex(out, r"  last fix: \d+\.\d s ago \(0\.00 s behind the stream clock\); "
-                              r"last attitude: \d+\.\d s ago \(0\.00 s behind the stream clock\)\n")
+        self.assertRegex(out, r"  last fix: \d+\.\d s ago \(0\.00 s behind the stream clock\)\n"
+                              r"  last attitude: \d+\.\d s ago \(0\.00 s behind the stream clock\)\n")
         self.assertIn("  shots: 0 waiting, 3 stored\n", out)
-        self.assertIn("  lines: 9 read; bad: 0 checksum, 0 malformed, 0 rejected shots, 0 with noise; "
-                      "0 sentences not used\n", out)
+        self.assertIn("  lines: 9 read, 0 sentences not used\n"
+                      "  bad: 0 checksum, 0 malformed, 0 rejected shots, 0 with noise\n", out)
         # The sample log: its corrupt lines counted, its last fix and the shots stored.
         proc = survey(gpkg, ["stream wait", "status"], "--input", SAMPLE_LOG, "--session", "sample")
         self.assertEqual(proc.returncode, 0, proc.stderr)
@@ -291,7 +291,7 @@ class SurveyPipe(ProjectCase):
         os.mkfifo(fifo)
         proc = survey(gpkg, ["status"], "--input", fifo, "--session", "silent")
         self.assertIn("  fix: no GGA yet\n", proc.stdout)
-        self.assertIn("  last fix: none yet; last attitude: none yet\n", proc.stdout)
+        self.assertIn("  last fix: none yet\n  last attitude: none yet\n", proc.stdout)
 
     def test_date_refusals(self):
         gpkg = self.new()

@@ -65,6 +65,25 @@ class SurveyWindow(unittest.TestCase):
         self.assertEqual(header[:8], b"\x89PNG\r\n\x1a\n")
         self.assertEqual(struct.unpack(">II", header[16:24]), (640, 480))
 
+    def test_the_streams_health_shows_in_the_overlay(self):
+        # The health `status` prints is the overlay's too (one function); the snapshot shows it.
+        self.assertTrue(os.environ.get("DISPLAY"), "run under xvfb-run")
+        here = os.path.dirname(os.path.abspath(__file__))
+        log = os.path.join(here, "..", "..", "resources", "sample-survey.nmea")
+        gpkg = os.path.join(self.dir, "h.gpkg")
+        png = os.path.join(self.dir, "h.png")
+        subprocess.run([TNAV, "new", gpkg], check=True, capture_output=True, timeout=60)
+        env = dict(os.environ, TNAV_HISTORY=os.devnull)
+        proc = subprocess.run([TNAV, "survey", gpkg, "--size", "1024x768", "--input", log],
+                              input=f"stream wait\nstatus\nsnapshot {png}\nquit\n", capture_output=True,
+                              text=True, env=env, timeout=120)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIn("  fix: quality 4 (RTK fixed), 14 satellites, HDOP 0.8\n", proc.stdout)
+        self.assertIn("window: 8 targets shown; the stream's health in its overlay (8 lines)", proc.stdout)
+        self.assertIn("wrote", proc.stdout)
+        with open(png, "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -103,6 +103,8 @@ struct Viewer::Impl
   vtkSmartPointer<vtkTextActor> help_actor;
   vtkSmartPointer<vtkTextActor> measure_actor;
   vtkSmartPointer<vtkTextActor> status_actor;
+  std::string stream_health;
+  vtkSmartPointer<vtkTextActor> stream_actor; ///< the live stream's health (tnav survey --input)
 };
 
 namespace detail
@@ -217,6 +219,23 @@ Viewer::Impl::Impl(SceneData scene, ViewerOptions opts)
   status_actor->GetPositionCoordinate()->SetValue(0.5, 0.02);
   view->renderer()->AddActor2D(status_actor);
   set_status("h: help");
+
+  // Below the north arrow, at the upper right, its lines right-aligned.
+  stream_actor = vtkSmartPointer<vtkTextActor>::New();
+  vtkTextProperty* tp = stream_actor->GetTextProperty();
+  tp->SetFontSize(12);
+  tp->SetFontFamilyToCourier();
+  tp->SetColor(0.85, 0.95, 0.85);
+  tp->SetBackgroundColor(0.02, 0.03, 0.05);
+  tp->SetBackgroundOpacity(0.75);
+  tp->SetFrame(1);
+  tp->SetFrameColor(0.35, 0.45, 0.38);
+  tp->SetVerticalJustificationToTop();
+  stream_actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  stream_actor->GetPositionCoordinate()->SetValue(0.99, 1.0 - 150.0 / std::max(1, options.size.height));
+  tp->SetJustificationToRight();
+  stream_actor->VisibilityOff();
+  view->renderer()->AddActor2D(stream_actor);
 
   style = vtkSmartPointer<detail::ViewerStyle>::New();
   style->on_key = [this](const std::string& k) { key(k); };
@@ -585,6 +604,24 @@ std::string Viewer::status_text() const
   return impl_->status;
 }
 
+void Viewer::set_stream_health(std::string text)
+{
+  Impl& p = *impl_;
+  if (text == p.stream_health)
+  {
+    return;
+  }
+  p.stream_health = std::move(text);
+  p.stream_actor->SetInput(p.stream_health.c_str());
+  p.stream_actor->SetVisibility(p.stream_health.empty() ? 0 : 1);
+  p.window->Render();
+}
+
+std::string Viewer::stream_health_text() const
+{
+  return impl_->stream_health;
+}
+
 const SceneOptions& Viewer::scene_options() const
 {
   return impl_->view->options();
@@ -655,7 +692,7 @@ void Viewer::set_scene(SceneData scene,
   {
     camera->DeepCopy(framed);
   }
-  for (vtkTextActor* actor : {p.help_actor.Get(), p.measure_actor.Get(), p.status_actor.Get()})
+  for (vtkTextActor* actor : {p.help_actor.Get(), p.measure_actor.Get(), p.status_actor.Get(), p.stream_actor.Get()})
   {
     p.view->renderer()->RemoveActor2D(actor);
     next->renderer()->AddActor2D(actor);

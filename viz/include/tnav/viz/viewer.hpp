@@ -108,6 +108,11 @@ public:
     std::function<std::optional<Covariance3>(std::size_t from, std::size_t to)> difference_covariance = {});
   /// The scene shown now.
   [[nodiscard]] const SceneData& scene() const;
+  /// Shows a live stream's health (lines of text) at the upper right, below the north arrow, and
+  /// renders; empty hides it. It stays across set_scene and is in the screenshots.
+  void set_stream_health(std::string text);
+  /// The stream's health shown now (empty when hidden).
+  [[nodiscard]] std::string stream_health_text() const;
   /// Writes the window's picture as it is now to `png` (the status line left out). Throws
   /// RenderError when the file cannot be written.
   void save_screenshot(const std::filesystem::path& png);
