@@ -13,6 +13,7 @@ add_executable(tnav_core_tests
   core/grid_test.cpp
   core/inverse_test.cpp
   core/nmea_test.cpp
+  core/gpsd_test.cpp
   core/pairs_test.cpp
   core/parse_test.cpp
   core/positioning_test.cpp

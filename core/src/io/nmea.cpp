@@ -54,6 +54,7 @@ struct RefusedFix
   double t;
   std::size_t line;
   std::string reason;
+  std::string_view from; ///< "GGA" or "gpsd TPV"
 };
 
 struct SigmaSample
@@ -233,6 +234,7 @@ struct NmeaReader::Impl
   std::size_t line = 0;
   std::string partial;    ///< feed_data: the start of a line whose end has not come
   bool after_cr = false;  ///< feed_data: the last byte was a CR (a LF next ends no line)
+  std::string_view fix_from = "GGA"; ///< what the fix being read comes from, for refusals
   bool noted_geoid = false;
   bool noted_dead_reckoning = false;
   bool noted_date = false;
@@ -346,8 +348,8 @@ struct NmeaReader::Impl
     {
       return {};
     }
-    return fmt::format("no usable GNSS fix near the shot: the GGA at line {} ({:.2f} s from it) was refused: {}",
-      best->line, std::abs(best->t - t), best->reason);
+    return fmt::format("no usable GNSS fix near the shot: the {} at line {} ({:.2f} s from it) was refused: {}",
+      best->from, best->line, std::abs(best->t - t), best->reason);
   }
 
   std::optional<NmeaShot> resolve(const PendingShot& s)
@@ -652,7 +654,7 @@ struct NmeaReader::Impl
   void refuse_fix(double t, std::string reason)
   {
     ++counts.refused_fixes;
-    refused.push_back({t, line, std::move(reason)});
+    refused.push_back({t, line, std::move(reason), fix_from});
     while (refused.size() > 2 && refused.front().t < clock - kKeepSeconds)
     {
       refused.pop_front();
@@ -662,6 +664,7 @@ struct NmeaReader::Impl
   void gga(const std::vector<std::string_view>& f)
   {
     need(f, 13, "GGA");
+    fix_from = "GGA";
     const std::string_view q = f[6];
     if (q.size() != 1 || q[0] < '0' || q[0] > '9')
     {
@@ -838,6 +841,7 @@ struct NmeaReader::Impl
   {
     const int quality = gpsd_fix_quality(r.mode, r.status);
     gga_quality = quality;
+    fix_from = "gpsd TPV";
     if (!r.time)
     {
       return; // gpsd reports before it knows the time (e.g. a GGA before the cycle's RMC): nothing to place
