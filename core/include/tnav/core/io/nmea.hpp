@@ -2,7 +2,8 @@
 /// @file
 /// Device input: a reader of the NMEA 0183 sentences of a GNSS/INS and of a Laser Technology
 /// TruPulse range finder, interleaved in one stream (a log file, a FIFO, standard input or a serial
-/// line), that turns each laser shot into a tnav::Sighting.
+/// line), that turns each laser shot into a tnav::Sighting. With NmeaOptions::gpsd it reads
+/// gpsd's JSON reports (gpsd.hpp) between the sentences, into the same fixes and samples.
 ///
 /// Sentences read (any talker for the standard ones: `GP`, `GN`, `GL`, `GA`, `GB`, `IN`, `HE`...):
 ///
