@@ -10,6 +10,7 @@ import os
 import shutil
 import socket
 import subprocess as sp
+import sys
 import tempfile
 import time
 import unittest
@@ -107,6 +108,7 @@ class Gpsd(unittest.TestCase):
         got = {t["name"]: t for t in json.loads(run("targets", live, "--json").stdout)}
         self.assertGreaterEqual(len(want), 8)
         self.assertEqual(sorted(got), sorted(want))
+        largest = 0.0
         for name, t in want.items():
             g = got[name]
             with self.subTest(target=name):
@@ -114,6 +116,9 @@ class Gpsd(unittest.TestCase):
                 east = (g["lon"] - t["lon"]) * 111_320.0 * math.cos(math.radians(t["lat"]))
                 self.assertLess(math.hypot(north, east), 1e-3)
                 self.assertLess(abs(g["h"] - t["h"]), 1e-3)
+                largest = max(largest, math.hypot(north, east), abs(g["h"] - t["h"]))
+        print(f"\n{len(want)} targets through gpsd against import: largest difference {largest * 1000:.3f} mm "
+              f"(horizontal or vertical), {elapsed:.1f} s", file=sys.stderr)
         self.assertLess(elapsed, 30)
 
     def test_nmea2csv_through_gpsd_writes_what_the_log_gives(self):
