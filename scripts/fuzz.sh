@@ -10,7 +10,7 @@ build=build/fuzz
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DTNAV_FUZZ=ON -DBUILD_TESTING=OFF -DTNAV_BUILD_BENCHMARKS=OFF -DTNAV_WARNINGS_AS_ERRORS=ON >/dev/null
-targets=(nmea observations_csv references_csv shell_words)
+targets=(nmea gpsd observations_csv references_csv shell_words)
 cmake --build "$build" -j 2 --target "${targets[@]/#/tnav_fuzz_}"
 mkdir -p "$build/artifacts"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
