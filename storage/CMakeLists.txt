@@ -6,6 +6,7 @@ add_library(tnav_storage
   src/export.cpp
   src/geometry.cpp
   src/import.cpp
+  src/named_stream.cpp
   src/project.cpp
   src/schema.cpp
   src/schema_guard.cpp

@@ -30,6 +30,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -257,6 +258,17 @@ public:
   [[nodiscard]] std::vector<TargetRow> targets(const std::optional<std::string>& session, bool raw = false) const;
   /// The named targets of one session or all (`name_targets` of `targets(session, raw)`).
   [[nodiscard]] std::vector<NamedTarget> named_targets(const std::optional<std::string>& session, bool raw = false) const;
+  /// What `for_each_named_chunk` hands out: a chunk's shots and the named targets made of them
+  /// (`name_targets` of the shots: each target's `rows` are indices into them). Returns false to stop.
+  using NamedChunk = std::function<bool(std::span<const TargetRow> shots, std::span<const NamedTarget> targets)>;
+  /// The named targets of `session`, the same ones in the same order as `named_targets(session,
+  /// raw)` gives them, a chunk at a time so that the memory does not grow with the session: the
+  /// shots are read in observation order a range of ids at a time, and a target comes in the chunk
+  /// of its first shot with all its shots (a name shot again later is read by name). In one read
+  /// transaction. A file older than schema 6 (no index of the shots by name) is one chunk.
+  void for_each_named_chunk(const std::string& session, bool raw, const NamedChunk& each) const;
+  /// How many named targets `session` has: its distinct target names (one index scan).
+  [[nodiscard]] std::int64_t named_target_count(const std::string& session) const;
   /// The target feature of one observation, as `targets` gives it, or nothing when that observation
   /// has none (a reference sighting, or no such observation). Costs the same in a session of any size.
   [[nodiscard]] std::optional<TargetRow> target(std::int64_t observation_id) const;
