@@ -32,6 +32,13 @@ std::pair<std::size_t, std::size_t> pair_at(std::size_t k, std::size_t n)
 std::vector<PairMeasure> measure_all_pairs(
   std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options)
 {
+  const std::size_t n = positions.size();
+  return measure_pairs(positions, shots, 0, n < 2 ? 0 : n * (n - 1) / 2, options);
+}
+
+std::vector<PairMeasure> measure_pairs(std::span<const Geodetic> positions, std::span<const ShotTerms> shots,
+  std::size_t first, std::size_t count, BatchOptions options)
+{
   if (positions.size() != shots.size())
   {
     throw std::invalid_argument("tnav::measure_all_pairs: positions and shots differ in size");
@@ -43,7 +50,9 @@ std::vector<PairMeasure> measure_all_pairs(
   {
     frames.emplace_back(p);
   }
-  const std::size_t pairs = n < 2 ? 0 : n * (n - 1) / 2;
+  const std::size_t total = n < 2 ? 0 : n * (n - 1) / 2;
+  first = std::min(first, total);
+  const std::size_t pairs = std::min(count, total - first);
   std::vector<PairMeasure> out(pairs);
   const GeographicLib::Geodesic& geodesic = GeographicLib::Geodesic::WGS84();
   const auto work = [&](std::size_t begin, std::size_t end) {
@@ -51,7 +60,7 @@ std::vector<PairMeasure> measure_all_pairs(
     {
       return;
     }
-    auto [i, j] = pair_at(begin, n);
+    auto [i, j] = pair_at(first + begin, n);
     for (std::size_t k = begin; k < end; ++k)
     {
       const LocalFrame& a = frames[i];

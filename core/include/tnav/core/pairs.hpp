@@ -37,4 +37,10 @@ struct PairMeasure
 [[nodiscard]] std::vector<PairMeasure> measure_all_pairs(
   std::span<const Geodetic> positions, std::span<const ShotTerms> shots, BatchOptions options = {});
 
+/// The pairs at positions [first, first + count) of that order (fewer at its end), each computed
+/// as measure_all_pairs computes it: a table written a block at a time. Throws
+/// std::invalid_argument when the sizes differ.
+[[nodiscard]] std::vector<PairMeasure> measure_pairs(std::span<const Geodetic> positions,
+  std::span<const ShotTerms> shots, std::size_t first, std::size_t count, BatchOptions options = {});
+
 } // namespace tnav
