@@ -152,10 +152,17 @@ nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> target
   return out;
 }
 
-std::string targets_table(std::span<const storage::NamedTarget> targets)
+namespace
 {
-  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}\n", "name",
-    "session", "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots", "calibrated");
+
+std::string targets_table_header()
+{
+  return fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}\n", "name", "session",
+    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots", "calibrated");
+}
+
+void append_targets_table_rows(std::string& text, std::span<const storage::NamedTarget> targets)
+{
   for (const storage::NamedTarget& t : targets)
   {
     const TargetEstimate& e = t.estimate;
@@ -165,6 +172,52 @@ std::string targets_table(std::span<const storage::NamedTarget> targets)
       escaped(t.session), e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
       to_string(e.motion), shots, t.calibrated ? "yes" : "no");
   }
+}
+
+// `targets` and `targets --json` a chunk of named targets at a time (Project::for_each_named_chunk):
+// the same text as targets_table and print_json(targets_json(...)) of all of them, in bounded memory.
+void stream_named_targets(const storage::Project& project, const storage::SessionInfo& session, bool raw, bool json)
+{
+  std::string text = json ? std::string("[") : targets_table_header();
+  bool first = true;
+  const auto flush = [&text](bool force) {
+    if (force || text.size() > (std::size_t{1} << 20))
+    {
+      std::cout.write(text.data(), static_cast<std::streamsize>(text.size()));
+      text.clear();
+    }
+  };
+  project.for_each_named_chunk(session.name, raw,
+    [&](std::span<const storage::TargetRow>, std::span<const storage::NamedTarget> targets) {
+      if (!json)
+      {
+        append_targets_table_rows(text, targets);
+        flush(false);
+        return true;
+      }
+      for (const storage::NamedTarget& t : targets)
+      {
+        // As print_json writes each element of the array (nlohmann's compact dump).
+        text += first ? "" : ",";
+        text += named_target_json(t).dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+        first = false;
+        flush(false);
+      }
+      return true;
+    });
+  if (json)
+  {
+    text += "]\n";
+  }
+  flush(true);
+}
+
+} // namespace
+
+std::string targets_table(std::span<const storage::NamedTarget> targets)
+{
+  std::string text = targets_table_header();
+  append_targets_table_rows(text, targets);
   return text;
 }
 
@@ -175,18 +228,12 @@ void run_targets(const storage::Project& project, const storage::SessionInfo& se
     print_track(project, session, o.track, o.raw, o.json);
     return;
   }
-  const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw);
   if (!o.shots)
   {
-    const std::vector<storage::NamedTarget> named = storage::name_targets(targets);
-    if (o.json)
-    {
-      print_json(targets_json(std::span<const storage::NamedTarget>(named)));
-      return;
-    }
-    std::cout << targets_table(named);
+    stream_named_targets(project, session, o.raw, o.json);
     return;
   }
+  const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw);
   if (o.json)
   {
     print_json(targets_json(targets));
