@@ -23,28 +23,33 @@ std::string plus_minus(double value, double sigma, int decimals, std::string_vie
 
 } // namespace
 
+storage::TargetRow latest_row(std::span<const storage::TargetRow> shots, const storage::NamedTarget& t)
+{
+  // Its latest shot in time.
+  std::size_t last = t.rows.front();
+  for (const std::size_t i : t.rows)
+  {
+    last = shots[i].time >= shots[last].time ? i : last;
+  }
+  storage::TargetRow r = shots[last];
+  r.position = t.estimate.fix.geodetic;
+  r.enu = t.enu;
+  if (t.has_figures)
+  {
+    r.ce90 = t.estimate.figures.ce90;
+    r.le90 = t.estimate.figures.le90;
+    r.sep = t.estimate.figures.sep50;
+  }
+  return r;
+}
+
 LatestTargets::LatestTargets(const std::vector<storage::TargetRow>& shots)
 {
   const std::vector<storage::NamedTarget> named = storage::name_targets(shots);
   rows.reserve(named.size());
   for (const storage::NamedTarget& t : named)
   {
-    // Its latest shot in time.
-    std::size_t last = t.rows.front();
-    for (const std::size_t i : t.rows)
-    {
-      last = shots[i].time >= shots[last].time ? i : last;
-    }
-    storage::TargetRow r = shots[last];
-    r.position = t.estimate.fix.geodetic;
-    r.enu = t.enu;
-    if (t.has_figures)
-    {
-      r.ce90 = t.estimate.figures.ce90;
-      r.le90 = t.estimate.figures.le90;
-      r.sep = t.estimate.figures.sep50;
-    }
-    rows.push_back(std::move(r));
+    rows.push_back(latest_row(shots, t));
   }
   for (const storage::TargetRow& r : rows)
   {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ namespace tnav::ops
 /// is that of the latest shots (core `measure_uncertainty` of their derived shots, which share the
 /// systematic errors of one set-up): exact for a target shot once, an upper bound for one adjusted
 /// from several shots.
+/// The row to measure named target `t` from (as LatestTargets holds it): its latest shot among
+/// `shots` (the rows `t` was made from) with the position, ENU and figures of its estimate.
+[[nodiscard]] storage::TargetRow latest_row(std::span<const storage::TargetRow> shots, const storage::NamedTarget& t);
+
 struct LatestTargets
 {
   explicit LatestTargets(const std::vector<storage::TargetRow>& rows);
