@@ -321,11 +321,20 @@ std::string SceneView::info_text() const
   const Geodetic o = frame_.origin();
   std::string counts = fmt::format("{} target{} ({} calibrated, {} raw)", data_.targets.size(),
     data_.targets.size() == 1 ? "" : "s", calibrated, data_.targets.size() - calibrated);
+  if (data_.targets_in_session > data_.targets.size())
+  {
+    counts = fmt::format("{} of {} targets drawn ({} calibrated, {} raw)", data_.targets.size(),
+      data_.targets_in_session, calibrated, data_.targets.size() - calibrated);
+  }
   counts += fmt::format(", {} reference point{}, {} station{}", data_.references.size(),
     data_.references.size() == 1 ? "" : "s", data_.observers.size(), data_.observers.size() == 1 ? "" : "s");
   if (!data_.tracks.empty())
   {
     counts += fmt::format(", {} track{}", data_.tracks.size(), data_.tracks.size() == 1 ? "" : "s");
+  }
+  if (data_.targets_in_session > data_.targets.size())
+  {
+    counts += fmt::format("\ndrawn  {}", data_.thinned);
   }
   return fmt::format("session  {}\n{}\ncalibration  {}{}\nENU origin  {:.7f}°{} {:.7f}°{} h {:.2f} m\ngrid {}   "
                      "view {}{}",

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <span>
 
 namespace tnav::ops
@@ -59,6 +60,91 @@ std::vector<std::size_t> add_stations(std::span<const Observation> observations,
     station_of[i] = scene.observers.size() - 1;
   }
   return station_of;
+}
+
+// A large session's targets, thinned (kSceneTargetLimit), read a chunk at a time: each named
+// target as scene_of_session draws it (its estimate; its last shot's state, raw position, station
+// and derived shot; its track), for those kept. The calibrated rows only: with --raw the raw
+// positions are drawn, but the shots, covariances and tracks are the calibrated ones.
+template <typename StationNear>
+void add_thinned_targets(const storage::Project& project, const storage::SessionInfo& session, bool covariances,
+  std::size_t in_session, LoadedScene& out, StationNear&& station_near)
+{
+  viz::SceneData& scene = out.scene;
+  constexpr std::size_t kNearKept = kSceneTargetLimit / 2;
+  const std::size_t stride = (in_session + kNearKept - 1) / kNearKept;
+  std::vector<LocalFrame> places;
+  for (const viz::ObserverStation& o : scene.observers)
+  {
+    places.emplace_back(o.position);
+  }
+  const std::size_t references_from = places.size();
+  for (const viz::ScenePoint& r : scene.references)
+  {
+    places.emplace_back(r.position);
+  }
+  const auto near = [&](const Geodetic& p, std::size_t station) {
+    if (station < references_from && places[station].enu(p).head<2>().norm() <= kSceneNearRadius)
+    {
+      return true;
+    }
+    for (std::size_t k = references_from; k < places.size(); ++k)
+    {
+      if (places[k].enu(p).head<2>().norm() <= kSceneNearRadius)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  std::size_t index = 0;
+  std::size_t near_kept = 0;
+  std::size_t station = 0;
+  std::set<std::string> kept;
+  project.for_each_named_chunk(session.name, false,
+    [&](std::span<const storage::TargetRow> rows, std::span<const storage::NamedTarget> named) {
+      kept.clear();
+      for (const storage::NamedTarget& n : named)
+      {
+        const storage::TargetRow& row = rows[n.rows.back()];
+        const Geodetic& position = n.estimate.fix.geodetic;
+        station = station_near(row.shot.corrected.observer, station);
+        const bool close = near_kept < kNearKept && near(position, station);
+        if (!close && index++ % stride != 0)
+        {
+          continue;
+        }
+        near_kept += close ? 1 : 0;
+        viz::SceneTarget t;
+        t.name = row.name;
+        t.position = position;
+        t.state = row.calibrated ? viz::TargetState::calibrated : viz::TargetState::raw;
+        if (row.calibrated)
+        {
+          t.raw_position = locate(row.observation).geodetic;
+        }
+        t.station = station;
+        if (covariances)
+        {
+          t.covariance_enu = n.estimate.covariance;
+        }
+        scene.targets.push_back(std::move(t));
+        out.target_shots.push_back(row.shot);
+        out.target_setups.push_back(row.setup);
+        kept.insert(row.name);
+      }
+      for (const NamedTrack& t : session_tracks(rows, session))
+      {
+        if (kept.contains(t.name))
+        {
+          scene.tracks.push_back(scene_track(t));
+        }
+      }
+      return true;
+    });
+  scene.targets_in_session = in_session;
+  scene.thinned = fmt::format(
+    "all within {:.0f} m of a station or reference point, up to {}; 1 in {} beyond", kSceneNearRadius, kNearKept, stride);
 }
 
 } // namespace
@@ -244,6 +330,13 @@ LoadedScene scene_of_session(
   for (const storage::StoredReference& r : project.references(session.name))
   {
     scene.references.push_back({r.point.name, r.point.position});
+  }
+
+  const auto in_session = static_cast<std::size_t>(project.named_target_count(session.name));
+  if (in_session > kSceneTargetLimit)
+  {
+    add_thinned_targets(project, session, covariances, in_session, out, station_near);
+    return out;
   }
 
   // Targets by name, in order of first appearance; the last fix of a name is its target, with its

@@ -102,6 +102,12 @@ viz::SnapshotOptions write_snapshot(
   const std::filesystem::path out = snapshot_output(o);
   viz::SnapshotStats stats;
   write_file(out, [&](PendingFile& f) { stats = viz::write_snapshot(loaded.scene, options, f.path()); }, keep);
+  const viz::SceneData& scene = loaded.scene;
+  if (scene.targets_in_session > scene.targets.size())
+  {
+    std::cout << fmt::format("{}: drew {} of the session's {} targets ({})\n", out.string(), scene.targets.size(),
+      scene.targets_in_session, scene.thinned);
+  }
   if (o.verbose)
   {
     std::cout << fmt::format("{}: {}x{}, {} targets; scene {:.3f} s, render {:.3f} s, write {:.3f} s; {}, {}\n",

@@ -79,6 +79,11 @@ struct SceneData
   std::vector<ScenePoint> references;
   std::vector<SceneTarget> targets;
   std::vector<SceneTrack> tracks;
+  /// The session's targets when the scene holds only some of them (more than `targets.size()`:
+  /// a large session thinned to what can be drawn; the info panel says so), else 0.
+  std::size_t targets_in_session = 0;
+  /// How they were thinned, for the info panel (e.g. "all within 100 m of a station, every 20th beyond").
+  std::string thinned;
 
   /// The origin of the ENU frame the scene is drawn in (see `origin`).
   [[nodiscard]] Geodetic frame_origin() const;

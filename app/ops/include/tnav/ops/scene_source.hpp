@@ -17,6 +17,14 @@
 namespace tnav::ops
 {
 
+/// Above this many named targets the scene of a session is thinned to what can be drawn in
+/// seconds (snapshot, view): every target within kSceneNearRadius metres (horizontally) of its
+/// station or of a reference point, up to half this many, and an even sample of the others
+/// (every k-th in the order of their first shots), so that at most this many are drawn. The
+/// scene says how many it holds of how many (`SceneData::targets_in_session`, `thinned`).
+inline constexpr std::size_t kSceneTargetLimit = 100000;
+inline constexpr double kSceneNearRadius = 100.0;
+
 /// What to load and how.
 struct SceneRequest
 {
