@@ -229,6 +229,52 @@ class Hostile(ProjectCase):
         # Reading the session at each shot took about 0.3 s of CPU a shot at 1e5 observations.
         self.assertLess(big_cpu - small_cpu, 1.5, f"20 shots: {small_cpu:.2f} s small, {big_cpu:.2f} s big")
 
+    # 7. `measure --all` on many targets ran out of memory, `targets --json` held every shot, a
+    # snapshot of many targets took minutes.
+    def test_case07_large_sessions_stream_in_bounded_memory_and_measure_all_asks_for_a_limit(self):
+        import resource
+
+        n = 30_000
+        big = self.path("big.gpkg")
+        run("new", big)
+        write_csv(self.path("big.csv"), OBS_HEADER, observation_rows(n))
+        run("import", big, self.path("big.csv"), "--session", "big")
+
+        def limited(*args):
+            # 80 MiB of data: reading the whole session took about 150 MB at 3e4 targets.
+            def limit():
+                resource.setrlimit(resource.RLIMIT_DATA, (80 << 20, 80 << 20))
+            return subprocess.run([TNAV, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                  timeout=120, preexec_fn=limit)
+
+        # Above 1e6 pairs, --all asks for --limit N (a usage error, before measuring anything).
+        proc = subprocess.run([TNAV, "measure", big, "--all", "--json"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+        self.assertEqual(proc.returncode, 2, proc.stderr)
+        self.assertTrue(proc.stderr.startswith("tnav: error: "), proc.stderr)
+        self.assertEqual(proc.stderr.count("\n"), 1, proc.stderr)
+        for w in ("30000 targets", "449985000 pairs", "at most 1000000 pairs", "--limit N"):
+            self.assertIn(w, proc.stderr)
+        # --limit N: the first N pairs, in the order 1-2, 1-3, ..., 2-3, ..., streamed in bounded memory.
+        names = [t["name"] for t in json.loads(limited("targets", big, "--json").stdout)]
+        self.assertEqual(len(names), n)
+        proc = limited("measure", big, "--all", "--limit", 40_000, "--json")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        pairs = json.loads(proc.stdout)
+        expected = [(names[0], b) for b in names[1:]] + [(names[1], b) for b in names[2:10_003]]
+        self.assertEqual([(p["from"], p["to"]) for p in pairs], expected)
+        self.assertEqual(set(pairs[0]), {"from", "to", "slant_range", "horizontal_range", "height_difference",
+                                         "azimuth", "elevation", "sigma"})
+        # targets --json is the same array, read in bounded memory.
+        proc = limited("targets", big, "--json")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(proc.stdout, run("targets", big, "--json").stdout)
+        # A limit above the pair count prints every pair, as --all does.
+        every = run("measure", self.gpkg, "--all", "--json").stdout
+        self.assertEqual(run("measure", self.gpkg, "--all", "--json", "--limit", 10**12).stdout, every)
+        self.assertEqual(len(json.loads(run("measure", self.gpkg, "--all", "--json", "--limit", 3).stdout)), 3)
+        self.refused(["measure", self.gpkg, "T01", "T02", "--limit", 3], "--limit is for --all", code=2)
+
     # 8. `ulimit -f` met by SIGXFSZ; `new` killed part way left a file nothing opens.
     def limited(self, blocks, *args):
         command = " ".join("'" + str(a).replace("'", "'\\''") + "'" for a in (TNAV, *args))
