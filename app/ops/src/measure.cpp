@@ -32,7 +32,13 @@ void define_measure(CLI::App& cmd, MeasureOptions& o, Front front)
       kMeasureAllPairLimit));
   cmd.add_option("--limit", o.limit, "With --all: only the first N pairs (all of them when there are fewer)")
     ->type_name("N")
-    ->check(CLI::NonNegativeNumber);
+    ->check(CLI::Validator(
+      [](std::string& v) {
+        return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
+          ? std::string()
+          : fmt::format("'{}' is not a count (expected a whole number N >= 0)", v);
+      },
+      ""));
   cmd.add_flag("--json", o.json,
     "Print one JSON object (an array with --all): from, to, slant_range, horizontal_range, height_difference, "
     "azimuth, elevation, sigma (their 1-sigma uncertainty)");
