@@ -192,9 +192,10 @@ private:
 
 // Pairs computed a block at a time (core pairs.hpp `measure_pairs`).
 constexpr std::size_t kPairBlock = std::size_t{1} << 16;
-// Up to this many targets are held at once (a few kilobytes each); with more (only with --limit:
-// kMeasureAllPairLimit pairs need 1415), each first target of a pair is a pass over the session.
-constexpr std::size_t kTargetsHeld = 16384;
+// Up to this many targets are held at once (under a kilobyte each: name, position, shot terms);
+// with more (only with --limit: kMeasureAllPairLimit pairs need 1415 targets), each first target
+// of the pairs is a pass over the session, so --limit N costs about N / n passes.
+constexpr std::size_t kTargetsHeld = 65536;
 
 void measure_all(const storage::Project& project, const std::string& session, const MeasureOptions& o)
 {
