@@ -34,6 +34,7 @@ find_package(SQLite3 REQUIRED)
 add_executable(tnav_storage_tests
   storage/geometry_test.cpp
   storage/migration_test.cpp
+  storage/named_stream_test.cpp
   storage/project_test.cpp
   storage/schema_guard_test.cpp
   storage/sqlite_test.cpp
