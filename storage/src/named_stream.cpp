@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <limits>
 #include <unordered_map>
 #include <utility>
 
@@ -88,6 +89,39 @@ void Project::for_each_named_chunk(const std::string& session, bool raw, const N
     }
     const std::vector<NamedTarget> named = name_targets(rows);
     if (!each(rows, named))
+    {
+      break;
+    }
+  }
+  tx.commit();
+}
+
+void Project::for_each_observation_chunk(
+  const std::string& session, const std::function<bool(std::span<const Sighting>)>& each) const
+{
+  detail::Transaction tx(impl_->db, detail::Transaction::Kind::deferred);
+  const std::int64_t id = impl_->session_id(session);
+  // As Project::observations reads them, from the id after the last one read (observations_session).
+  detail::Statement s = impl_->db.prepare(fmt::format(
+    "SELECT id, kind, name, line, {} FROM observations WHERE session_id = ? AND id > ? ORDER BY id LIMIT {}",
+    detail::kObservationColumns, kChunkIds));
+  std::vector<Sighting> chunk;
+  for (std::int64_t after = std::numeric_limits<std::int64_t>::min();;)
+  {
+    chunk.clear();
+    s.bind(1, id).bind(2, after);
+    while (s.step())
+    {
+      after = s.column_int(0);
+      Sighting sg;
+      sg.kind = s.column_text(1) == "reference" ? SightingKind::reference : SightingKind::target;
+      sg.name = s.column_text(2);
+      sg.line = static_cast<std::size_t>(s.column_optional_int(3).value_or(0));
+      sg.observation = detail::read_observation(s, 4);
+      chunk.push_back(std::move(sg));
+    }
+    s.reset();
+    if (chunk.empty() || !each(chunk))
     {
       break;
     }

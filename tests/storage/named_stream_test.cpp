@@ -1,6 +1,6 @@
 // Project::for_each_named_chunk: a session's named targets a chunk at a time are the targets
 // named_targets gives, in its order, when names are shot again chunks later and another session's
-// shots lie between; named_target_count counts them.
+// shots lie between; named_target_count counts them; the observations a chunk at a time.
 
 #include "project_testing.hpp"
 
@@ -91,6 +91,24 @@ TEST_F(ProjectTest, NamedTargetsAChunkAtATimeAreTheNamedTargets)
         EXPECT_EQ(got[i].position.h, expected[i].position.h) << got[i].name;
       }
       EXPECT_EQ(p.named_target_count(session), static_cast<std::int64_t>(expected.size()));
+    }
+  }
+  // The observations a chunk at a time are the session's observations.
+  for (const std::string session : {"s1", "s2"})
+  {
+    const std::vector<tnav::Sighting> all = p.observations(session);
+    std::vector<tnav::Sighting> got;
+    p.for_each_observation_chunk(session, [&](std::span<const tnav::Sighting> chunk) {
+      got.insert(got.end(), chunk.begin(), chunk.end());
+      return true;
+    });
+    ASSERT_EQ(got.size(), all.size()) << session;
+    for (std::size_t i = 0; i < got.size(); ++i)
+    {
+      ASSERT_EQ(got[i].name, all[i].name) << i;
+      EXPECT_EQ(got[i].line, all[i].line) << i;
+      EXPECT_EQ(got[i].observation.time, all[i].observation.time) << i;
+      EXPECT_EQ(got[i].observation.range, all[i].observation.range) << i;
     }
   }
   // Stopping after the first chunk.

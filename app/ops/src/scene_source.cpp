@@ -43,21 +43,36 @@ viz::SceneTrack scene_track(const NamedTrack& t)
 }
 
 // One station per place the observer stood: a new one whenever the observer moved more than
-// 0.5 m from the last one. Returns the station of each observation.
+// 0.5 m from the last one, observation after observation.
+class StationFinder
+{
+public:
+  explicit StationFinder(viz::SceneData& scene) : scene_(scene) {}
+  // The station of `o`, the next observation.
+  std::size_t add(const Observation& o)
+  {
+    constexpr double kSameStation = 0.5;
+    if (!last_ || last_->enu(o.observer).norm() > kSameStation)
+    {
+      scene_.observers.push_back({o.observer, o.attitude.heading});
+      last_.emplace(o.observer);
+    }
+    return scene_.observers.size() - 1;
+  }
+
+private:
+  viz::SceneData& scene_;
+  std::optional<LocalFrame> last_;
+};
+
+// The stations of `observations` (StationFinder). Returns the station of each observation.
 std::vector<std::size_t> add_stations(std::span<const Observation> observations, viz::SceneData& scene)
 {
-  constexpr double kSameStation = 0.5;
+  StationFinder stations(scene);
   std::vector<std::size_t> station_of(observations.size());
-  std::optional<LocalFrame> last;
   for (std::size_t i = 0; i < observations.size(); ++i)
   {
-    const Observation& o = observations[i];
-    if (!last || last->enu(o.observer).norm() > kSameStation)
-    {
-      scene.observers.push_back({o.observer, o.attitude.heading});
-      last.emplace(o.observer);
-    }
-    station_of[i] = scene.observers.size() - 1;
+    station_of[i] = stations.add(observations[i]);
   }
   return station_of;
 }
@@ -301,14 +316,15 @@ LoadedScene scene_of_session(
 
   // Stations from every observation of the session (targets and references), where the observer
   // stood after the calibration's position offset (unless raw).
-  std::vector<Sighting> sightings = project.observations(session.name);
-  std::vector<Observation> observers;
-  observers.reserve(sightings.size());
-  for (const Sighting& s : sightings)
-  {
-    observers.push_back(corrected ? apply(calibration->calibration, s.observation) : s.observation);
-  }
-  (void)add_stations(observers, scene);
+  // Read a chunk at a time: a large session's observations are not held.
+  StationFinder stations(scene);
+  project.for_each_observation_chunk(session.name, [&](std::span<const Sighting> sightings) {
+    for (const Sighting& s : sightings)
+    {
+      (void)stations.add(corrected ? apply(calibration->calibration, s.observation) : s.observation);
+    }
+    return true;
+  });
   const auto station_near = [&scene](const Geodetic& observer, std::size_t hint) {
     // The station within 0.5 m of the observer (the one of the previous target first: most
     // targets of a station are consecutive).

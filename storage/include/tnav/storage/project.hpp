@@ -267,6 +267,10 @@ public:
   /// of its first shot with all its shots (a name shot again later is read by name). In one read
   /// transaction. A file older than schema 6 (no index of the shots by name) is one chunk.
   void for_each_named_chunk(const std::string& session, bool raw, const NamedChunk& each) const;
+  /// The raw observations of `session` as `observations` gives them, in their order, a few
+  /// thousand at a time (`each` returns false to stop), in one read transaction.
+  void for_each_observation_chunk(
+    const std::string& session, const std::function<bool(std::span<const Sighting>)>& each) const;
   /// How many named targets `session` has: its distinct target names (one index scan).
   [[nodiscard]] std::int64_t named_target_count(const std::string& session) const;
   /// The target feature of one observation, as `targets` gives it, or nothing when that observation
