@@ -36,6 +36,7 @@ add_executable(tnav_storage_tests
   storage/deletion_test.cpp
   storage/geometry_test.cpp
   storage/migration_test.cpp
+  storage/named_stream_test.cpp
   storage/project_test.cpp
   storage/schema_guard_test.cpp
   storage/sqlite_test.cpp

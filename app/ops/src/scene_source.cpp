@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <span>
 
 namespace tnav::ops
@@ -42,23 +43,122 @@ viz::SceneTrack scene_track(const NamedTrack& t)
 }
 
 // One station per place the observer stood: a new one whenever the observer moved more than
-// 0.5 m from the last one. Returns the station of each observation.
+// 0.5 m from the last one, observation after observation.
+class StationFinder
+{
+public:
+  explicit StationFinder(viz::SceneData& scene) : scene_(scene) {}
+  // The station of `o`, the next observation.
+  std::size_t add(const Observation& o)
+  {
+    constexpr double kSameStation = 0.5;
+    if (!last_ || last_->enu(o.observer).norm() > kSameStation)
+    {
+      scene_.observers.push_back({o.observer, o.attitude.heading});
+      last_.emplace(o.observer);
+    }
+    return scene_.observers.size() - 1;
+  }
+
+private:
+  viz::SceneData& scene_;
+  std::optional<LocalFrame> last_;
+};
+
+// The stations of `observations` (StationFinder). Returns the station of each observation.
 std::vector<std::size_t> add_stations(std::span<const Observation> observations, viz::SceneData& scene)
 {
-  constexpr double kSameStation = 0.5;
+  StationFinder stations(scene);
   std::vector<std::size_t> station_of(observations.size());
-  std::optional<LocalFrame> last;
   for (std::size_t i = 0; i < observations.size(); ++i)
   {
-    const Observation& o = observations[i];
-    if (!last || last->enu(o.observer).norm() > kSameStation)
-    {
-      scene.observers.push_back({o.observer, o.attitude.heading});
-      last.emplace(o.observer);
-    }
-    station_of[i] = scene.observers.size() - 1;
+    station_of[i] = stations.add(observations[i]);
   }
   return station_of;
+}
+
+// A large session's targets, thinned (kSceneTargetLimit), read a chunk at a time: each named
+// target as scene_of_session draws it (its estimate; its last shot's state, raw position, station
+// and derived shot; its track), for those kept. The calibrated rows only: with --raw the raw
+// positions are drawn, but the shots, covariances and tracks are the calibrated ones.
+template <typename StationNear>
+void add_thinned_targets(const storage::Project& project, const storage::SessionInfo& session, bool covariances,
+  std::size_t in_session, LoadedScene& out, StationNear&& station_near)
+{
+  viz::SceneData& scene = out.scene;
+  constexpr std::size_t kNearKept = kSceneTargetLimit / 2;
+  const std::size_t stride = (in_session + kNearKept - 1) / kNearKept;
+  std::vector<LocalFrame> places;
+  for (const viz::ObserverStation& o : scene.observers)
+  {
+    places.emplace_back(o.position);
+  }
+  const std::size_t references_from = places.size();
+  for (const viz::ScenePoint& r : scene.references)
+  {
+    places.emplace_back(r.position);
+  }
+  const auto near = [&](const Geodetic& p, std::size_t station) {
+    if (station < references_from && places[station].enu(p).head<2>().norm() <= kSceneNearRadius)
+    {
+      return true;
+    }
+    for (std::size_t k = references_from; k < places.size(); ++k)
+    {
+      if (places[k].enu(p).head<2>().norm() <= kSceneNearRadius)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  std::size_t index = 0;
+  std::size_t near_kept = 0;
+  std::size_t station = 0;
+  std::set<std::string> kept;
+  project.for_each_named_chunk(session.name, false,
+    [&](std::span<const storage::TargetRow> rows, std::span<const storage::NamedTarget> named) {
+      kept.clear();
+      for (const storage::NamedTarget& n : named)
+      {
+        const storage::TargetRow& row = rows[n.rows.back()];
+        const Geodetic& position = n.estimate.fix.geodetic;
+        station = station_near(row.shot.corrected.observer, station);
+        const bool close = near_kept < kNearKept && near(position, station);
+        if (!close && index++ % stride != 0)
+        {
+          continue;
+        }
+        near_kept += close ? 1 : 0;
+        viz::SceneTarget t;
+        t.name = row.name;
+        t.position = position;
+        t.state = row.calibrated ? viz::TargetState::calibrated : viz::TargetState::raw;
+        if (row.calibrated)
+        {
+          t.raw_position = locate(row.observation).geodetic;
+        }
+        t.station = station;
+        if (covariances)
+        {
+          t.covariance_enu = n.estimate.covariance;
+        }
+        scene.targets.push_back(std::move(t));
+        out.target_errors.push_back(n.estimate.errors);
+        kept.insert(row.name);
+      }
+      for (const NamedTrack& t : session_tracks(rows, session))
+      {
+        if (kept.contains(t.name))
+        {
+          scene.tracks.push_back(scene_track(t));
+        }
+      }
+      return true;
+    });
+  scene.targets_in_session = in_session;
+  scene.thinned = fmt::format(
+    "all within {:.0f} m of a station or reference point, up to {}; 1 in {} beyond", kSceneNearRadius, kNearKept, stride);
 }
 
 } // namespace
@@ -213,14 +313,15 @@ LoadedScene scene_of_session(
 
   // Stations from every observation of the session (targets and references), where the observer
   // stood after the calibration's position offset (unless raw).
-  std::vector<Sighting> sightings = project.observations(session.name);
-  std::vector<Observation> observers;
-  observers.reserve(sightings.size());
-  for (const Sighting& s : sightings)
-  {
-    observers.push_back(corrected ? apply(calibration->calibration, s.observation) : s.observation);
-  }
-  (void)add_stations(observers, scene);
+  // Read a chunk at a time: a large session's observations are not held.
+  StationFinder stations(scene);
+  project.for_each_observation_chunk(session.name, [&](std::span<const Sighting> sightings) {
+    for (const Sighting& s : sightings)
+    {
+      (void)stations.add(corrected ? apply(calibration->calibration, s.observation) : s.observation);
+    }
+    return true;
+  });
   const auto station_near = [&scene](const Geodetic& observer, std::size_t hint) {
     // The station within 0.5 m of the observer (the one of the previous target first: most
     // targets of a station are consecutive).
@@ -242,6 +343,13 @@ LoadedScene scene_of_session(
   for (const storage::StoredReference& r : project.references(session.name))
   {
     scene.references.push_back({r.point.name, r.point.position});
+  }
+
+  const auto in_session = static_cast<std::size_t>(project.named_target_count(session.name));
+  if (in_session > kSceneTargetLimit)
+  {
+    add_thinned_targets(project, session, covariances, in_session, out, station_near);
+    return out;
   }
 
   // Targets by name, in order of first appearance; the last fix of a name is its target, with its

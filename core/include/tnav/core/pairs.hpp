@@ -3,8 +3,8 @@
 /// The all-pairs measure table (`tnav measure --all`) as one batch: for every pair i < j of a set
 /// of targets, the inverse of inverse.hpp from i to j and its 1-sigma uncertainty from the
 /// covariance of the difference (shot.hpp `difference_covariance`, uncertainty.hpp `inverse_uncertainty`),
-/// split across threads. Per target, its ECEF position, its ENU frame, its Jacobian and its own
-/// covariances (`ShotTerms`) are computed once instead of once per pair; the geodesic (GeographicLib
+/// split across threads. Per target, its ECEF position, its ENU frame and its errors
+/// (`EstimateErrors`) are computed once instead of once per pair; the geodesic (GeographicLib
 /// `Geodesic::Inverse`) is the per-pair cost that remains. Agrees with the pair-by-pair
 /// computation to rounding (tests/core/pairs_test.cpp).
 ///
@@ -37,5 +37,11 @@ struct PairMeasure
 /// when the sizes differ.
 [[nodiscard]] std::vector<PairMeasure> measure_all_pairs(
   std::span<const Geodetic> positions, std::span<const EstimateErrors> targets, BatchOptions options = {});
+
+/// The pairs at positions [first, first + count) of that order (fewer at its end), each computed
+/// as measure_all_pairs computes it: a table written a block at a time. Throws
+/// std::invalid_argument when the sizes differ.
+[[nodiscard]] std::vector<PairMeasure> measure_pairs(std::span<const Geodetic> positions,
+  std::span<const EstimateErrors> targets, std::size_t first, std::size_t count, BatchOptions options = {});
 
 } // namespace tnav
