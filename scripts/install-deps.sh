@@ -19,6 +19,8 @@ packages=(
   gpsd socat
   # GeoPackage clients the storage tests check the project file with (ogrinfo, ogr2ogr, validate_gpkg)
   gdal-bin python3-gdal sqlite3
+  # QGIS (its Python API, headless): the test that the layers open with their default styles
+  python3-qgis qgis-providers
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
