@@ -241,9 +241,11 @@ class Hostile(ProjectCase):
         run("import", big, self.path("big.csv"), "--session", "big")
 
         def limited(*args):
-            # 80 MiB of data: reading the whole session took about 150 MB at 3e4 targets.
+            # 80 MiB of data: reading the whole session took about 150 MB at 3e4 targets. Not under
+            # AddressSanitizer, whose shadow memory alone is far more (the release suite bounds it).
             def limit():
-                resource.setrlimit(resource.RLIMIT_DATA, (80 << 20, 80 << 20))
+                if "ASAN_OPTIONS" not in os.environ:
+                    resource.setrlimit(resource.RLIMIT_DATA, (80 << 20, 80 << 20))
             return subprocess.run([TNAV, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                   timeout=120, preexec_fn=limit)
 
