@@ -3,12 +3,12 @@
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/io/gpsd.hpp>
+#include <tnav/core/time.hpp>
 #include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 
@@ -92,62 +92,20 @@ constexpr double kHeightLimit = 1e6; // metres: far outside any survey, inside w
 
 std::optional<double> parse_gpsd_time(std::string_view s)
 {
-  // YYYY-MM-DDTHH:MM:SS[.f...]Z
-  if (s.size() < 20 || s.size() > 40 || s[4] != '-' || s[7] != '-' || s[10] != 'T' || s[13] != ':' || s[16] != ':' ||
-      s.back() != 'Z')
+  // gpsd's form, YYYY-MM-DDTHH:MM:SS[.f...]Z, and nothing looser (no space for the T, no offset);
+  // the date and time themselves are read by core's one parser of ISO 8601 (time.hpp).
+  if (s.size() < 20 || s.size() > 40 || s[10] != 'T' || s.back() != 'Z' || s.front() == ' ')
   {
     return std::nullopt;
   }
-  const auto digits = [&](std::size_t from, std::size_t n) {
-    int v = 0;
-    for (std::size_t i = from; i < from + n; ++i)
-    {
-      if (s[i] < '0' || s[i] > '9')
-      {
-        return -1;
-      }
-      v = v * 10 + (s[i] - '0');
-    }
-    return v;
-  };
-  const int year = digits(0, 4);
-  const int month = digits(5, 2);
-  const int day = digits(8, 2);
-  const int hour = digits(11, 2);
-  const int minute = digits(14, 2);
-  const int second = digits(17, 2);
-  if (year < 0 || month < 0 || day < 0 || hour < 0 || hour > 23 || minute < 0 || minute > 59 || second < 0 ||
-      second > 60)
+  try
+  {
+    return parse_time(s, "time");
+  }
+  catch (const ParseError&)
   {
     return std::nullopt;
   }
-  double fraction = 0;
-  const std::string_view rest = s.substr(19, s.size() - 20);
-  if (!rest.empty())
-  {
-    if (rest[0] != '.' || rest.size() < 2)
-    {
-      return std::nullopt;
-    }
-    double scale = 0.1;
-    for (std::size_t i = 1; i < rest.size(); ++i)
-    {
-      if (rest[i] < '0' || rest[i] > '9')
-      {
-        return std::nullopt;
-      }
-      fraction += (rest[i] - '0') * scale;
-      scale /= 10;
-    }
-  }
-  const std::chrono::year_month_day ymd{
-    std::chrono::year{year}, std::chrono::month{static_cast<unsigned>(month)}, std::chrono::day{static_cast<unsigned>(day)}};
-  if (!ymd.ok())
-  {
-    return std::nullopt;
-  }
-  const double days = static_cast<double>(std::chrono::sys_days{ymd}.time_since_epoch().count());
-  return days * 86400.0 + hour * 3600.0 + minute * 60.0 + second + fraction;
 }
 
 int gpsd_fix_quality(int mode, int status)
