@@ -19,6 +19,7 @@ add_executable(tnav
   src/cmd_new.cpp
   src/cmd_rename.cpp
   src/cmd_repair.cpp
+  src/cmd_report.cpp
   src/cmd_sessions.cpp
   src/cmd_simulate.cpp
   src/cmd_survey.cpp

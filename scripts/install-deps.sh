@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history
   libedit-dev
+  # the report's SHA-256 and base64 (OpenSSL's libcrypto)
+  libssl-dev
   # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
   libproj-dev proj-data
   # tests and benchmarks
@@ -21,6 +23,8 @@ packages=(
   gdal-bin python3-gdal sqlite3
   # QGIS (its Python API, headless): the test that the layers open with their default styles
   python3-qgis qgis-providers
+  # the report opened, printed to PDF and read back as a client would (headless Chromium, pdftotext)
+  chromium poppler-utils
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb

@@ -11,14 +11,18 @@ add_library(tnav_ops STATIC
   src/measure.cpp
   src/output.cpp
   src/project_io.cpp
+  src/report.cpp
   src/scene_source.cpp
   src/sensor_options.cpp
   src/snapshot.cpp
+  src/svg_plot.cpp
   src/targets.cpp
   src/write_file.cpp
 )
 add_library(tnav::ops ALIAS tnav_ops)
+# OpenSSL's libcrypto: the report's SHA-256 of the project file and its base64 images.
+find_package(OpenSSL REQUIRED)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnav_ops
   PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE tnav::options fmt::fmt)
+  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto)

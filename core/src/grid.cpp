@@ -40,4 +40,31 @@ GridReference grid_reference(const Geodetic& position)
   return ref;
 }
 
+GridReference grid_reference(const Geodetic& position, int zone, bool north)
+{
+  check_range(position.lat, -90, 90, true, "lat", "degrees in [-90, 90]");
+  check_finite(position.lon, "lon", "finite degrees");
+  GridReference ref;
+  try
+  {
+    bool point_north = true;
+    GeographicLib::UTMUPS::Forward(position.lat, position.lon, ref.zone, point_north, ref.easting, ref.northing,
+      ref.convergence, ref.scale, zone);
+    ref.north = north;
+    if (point_north != north)
+    {
+      int same_zone = 0;
+      GeographicLib::UTMUPS::Transfer(ref.zone, point_north, ref.easting, ref.northing, ref.zone, north, ref.easting,
+        ref.northing, same_zone);
+    }
+  }
+  catch (const GeographicLib::GeographicErr& e)
+  {
+    throw Error(fmt::format("no grid reference in zone {}{} for lat {}, lon {}: {}", zone, north ? 'N' : 'S',
+      position.lat, position.lon, e.what()));
+  }
+  ref.mgrs = grid_reference(position).mgrs; // an MGRS reference is always in the standard zone
+  return ref;
+}
+
 } // namespace tnav

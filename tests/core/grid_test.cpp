@@ -50,3 +50,34 @@ TEST(Grid, RefusesBadLatitude)
 }
 
 } // namespace
+
+namespace
+{
+
+TEST(Grid, ForcedZoneKeepsOneGridAcrossAZoneBoundary)
+{
+  // 126 E is the boundary of zones 51 and 52. In its own zone a point's grid is the standard one.
+  const tnav::GridReference standard = tnav::grid_reference({45, 126.01, 0});
+  const tnav::GridReference own = tnav::grid_reference({45, 126.01, 0}, standard.zone, true);
+  EXPECT_EQ(standard.zone, 52);
+  EXPECT_NEAR(own.easting, standard.easting, 1e-9);
+  EXPECT_NEAR(own.northing, standard.northing, 1e-9);
+  // West of the boundary, in zone 52's grid: transverse Mercator is symmetric about the central
+  // meridian (129 E), so 3.01 deg west and east of it mirror each other's easting about 500 km.
+  const tnav::GridReference west = tnav::grid_reference({45, 125.99, 0}, 52, true);
+  const tnav::GridReference east = tnav::grid_reference({45, 132.01, 0}, 52, true);
+  EXPECT_EQ(west.zone, 52);
+  EXPECT_NEAR(west.easting + east.easting, 1.0e6, 1e-6);
+  EXPECT_NEAR(west.northing, east.northing, 1e-6);
+  EXPECT_NEAR(west.convergence, -east.convergence, 1e-9);
+  EXPECT_EQ(west.mgrs.substr(0, 2), "51"); // MGRS stays in the standard zone
+  // A point just south of the equator in the northern grid: northing below zero, 10 000 km less.
+  const tnav::GridReference south = tnav::grid_reference({-0.001, 129.5, 0});
+  const tnav::GridReference north = tnav::grid_reference({-0.001, 129.5, 0}, 52, true);
+  EXPECT_FALSE(south.north);
+  EXPECT_TRUE(north.north);
+  EXPECT_NEAR(north.northing, south.northing - 1.0e7, 1e-6);
+  EXPECT_THROW((void)tnav::grid_reference({45, 150, 0}, 52, true), tnav::Error);
+}
+
+} // namespace

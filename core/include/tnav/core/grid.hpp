@@ -29,4 +29,10 @@ struct GridReference
 /// Throws ParseError when the latitude is outside [-90, 90] or not finite.
 [[nodiscard]] GridReference grid_reference(const Geodetic& position);
 
+/// The same in the grid of `zone` and hemisphere (a UTM zone 1..60, or 0 for UPS), even outside
+/// that zone's standard band (the MGRS reference stays the standard one): one grid for a whole session, that of its origin, so that eastings of
+/// a survey across a zone boundary stay comparable. Throws Error when the point is too far from
+/// the zone for its projection (GeographicLib allows some 9 degrees of longitude beyond it).
+[[nodiscard]] GridReference grid_reference(const Geodetic& position, int zone, bool north);
+
 } // namespace tnav
