@@ -218,8 +218,10 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
   by_range.title = "tnav demo: static targets, error against the simulated truth";
   by_range.x_title = "slant range (m)";
   by_range.y_title = "3D position error (m)";
-  by_range.series = {{"before calibration (paper's unit errors)", r.range_before_x, r.range_before_y},
-    {"after calibration (full, scale and offset)", r.range_before_x, r.range_after_y}};
+  // One mark a target: the targets are separate things, so nothing joins them.
+  by_range.series = {
+    {"before calibration (paper's unit errors)", r.range_before_x, r.range_before_y, viz::PlotStyle::points},
+    {"after calibration (full, scale and offset)", r.range_before_x, r.range_after_y, viz::PlotStyle::points}};
   const fs::path errors_png = dir / "demo-errors.png";
   ops::write_file(errors_png, [&](ops::PendingFile& f) { viz::write_line_plot(by_range, f.path()); });
   written.push_back(errors_png);

@@ -43,6 +43,32 @@ TEST(Plot, WritesALinePlotThatMatchesItsBaseline)
   std::filesystem::remove_all(dir);
 }
 
+TEST(Plot, WritesAScatterThatMatchesItsBaseline)
+{
+  // Separate targets' errors against range: marks only, none joined (a line would invent an order).
+  LinePlot plot;
+  plot.title = "Targets: error against range";
+  plot.x_title = "slant range (m)";
+  plot.y_title = "3D position error (m)";
+  PlotSeries before{"before calibration", {}, {}, PlotStyle::points};
+  PlotSeries after{"after calibration", {}, {}, PlotStyle::points};
+  for (int k = 0; k < 12; ++k)
+  {
+    const double r = 150 + 73.0 * ((k * 7) % 12);
+    before.x.push_back(r);
+    before.y.push_back(0.3 + r * 0.2 * 3.14159265 / 180 * (0.8 + 0.04 * (k % 5)));
+    after.x.push_back(r);
+    after.y.push_back(0.05 + r * 1.5e-4 * (1 + 0.1 * (k % 3)));
+  }
+  plot.series = {before, after};
+  const auto dir = test::temp_dir("plot-scatter");
+  const auto png = dir / "scatter.png";
+  write_line_plot(plot, png, {800, 500});
+  const std::string failure = test::compare_to_baseline(png, "plot_scatter_800.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Plot, BadSeriesAreRefused)
 {
   const auto dir = test::temp_dir("plot-bad");

@@ -5,6 +5,7 @@
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
+#include <vtkPlotPoints.h>
 #include <vtkContextScene.h>
 #include <vtkContextView.h>
 #include <vtkDoubleArray.h>
@@ -113,11 +114,17 @@ void write_line_plot(const LinePlot& plot, const std::filesystem::path& png, Ima
       table->SetValue(static_cast<vtkIdType>(i), 0, s.x[i]);
       table->SetValue(static_cast<vtkIdType>(i), 1, s.y[i]);
     }
-    vtkPlot* line = chart->AddPlot(vtkChart::LINE);
+    const bool points = s.style == PlotStyle::points;
+    vtkPlot* line = chart->AddPlot(points ? vtkChart::POINTS : vtkChart::LINE);
     line->SetInputData(table, 0, 1);
     const auto& c = kSeriesColours[k % kSeriesColours.size()];
     line->SetColor(c[0], c[1], c[2], 255);
-    line->SetWidth(2.5);
+    line->SetWidth(points ? 1.0F : 2.5F);
+    if (auto* marks = vtkPlotPoints::SafeDownCast(line); marks != nullptr && points)
+    {
+      marks->SetMarkerStyle(k % 2 == 0 ? vtkPlotPoints::CIRCLE : vtkPlotPoints::DIAMOND);
+      marks->SetMarkerSize(9.0F);
+    }
     tables.push_back(table);
   }
   window->SetSize(size.width, size.height);

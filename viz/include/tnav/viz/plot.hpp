@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Line plots written to PNG with VTK's charts, off-screen (for `tnav simulate paper`'s figures).
+/// Line plots and scatters written to PNG with VTK's charts, off-screen (for `tnav simulate paper`'s figures).
 /// No VTK here.
 
 #include <tnav/viz/render.hpp>
@@ -14,12 +14,20 @@
 namespace tnav::viz
 {
 
-/// One named curve: points (x[i], y[i]) joined in order.
+/// How a series is drawn.
+enum class PlotStyle
+{
+  line,   ///< the points joined in order: a quantity along x (a curve, a time series)
+  points, ///< a scatter: one mark a point, nothing joined (values of separate things, e.g. targets)
+};
+
+/// One named series of points (x[i], y[i]).
 struct PlotSeries
 {
   std::string name; ///< the legend entry, e.g. "paper's conditions, heading 0.2 deg"
   std::vector<double> x;
   std::vector<double> y;
+  PlotStyle style = PlotStyle::line;
 };
 
 /// A figure: axis titles carry their units, e.g. "range (m)".
