@@ -33,7 +33,7 @@ find_package(hwy 1.0 REQUIRED)
 # viz: the VTK components the scene, charts, picking and the rendering tests use,
 # EGL for off-screen rendering without an X server, X11 to probe for a display before VTK would.
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel FiltersSources RenderingCore RenderingUI RenderingOpenGL2
+  CommonCore CommonDataModel FiltersCore FiltersSources RenderingCore RenderingUI RenderingOpenGL2
   RenderingFreeType RenderingAnnotation RenderingLabel RenderingContext2D RenderingContextOpenGL2
   ChartsCore ViewsContext2D InteractionStyle InteractionWidgets IOImage ImagingCore)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)

@@ -13,6 +13,8 @@ packages=(
   libedit-dev
   # the report's SHA-256 and base64 (OpenSSL's libcrypto)
   libssl-dev
+  # terrain and imagery under the scene (any raster GDAL reads)
+  libgdal-dev
   # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
   libproj-dev proj-data
   # tests and benchmarks

@@ -51,9 +51,11 @@ gtest_discover_tests(tnav_storage_tests TEST_PREFIX "storage." DISCOVERY_TIMEOUT
 
 add_executable(tnav_ops_tests
   ops/command_test.cpp
+  ops/ground_test.cpp
   ops/write_file_test.cpp
 )
-target_link_libraries(tnav_ops_tests PRIVATE tnav::options tnav::ops GTest::gtest_main)
+find_package(GDAL CONFIG REQUIRED)
+target_link_libraries(tnav_ops_tests PRIVATE tnav::options tnav::ops GDAL::GDAL GTest::gtest_main)
 gtest_discover_tests(tnav_ops_tests TEST_PREFIX "ops." DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(cli)

@@ -8,6 +8,7 @@ add_library(tnav_viz
   src/render_window.cpp
   src/scene_actors.cpp
   src/scene_camera.cpp
+  src/scene_ground.cpp
   src/scene_overlays.cpp
   src/scene_tracks.cpp
   src/scene_view.cpp

@@ -8,6 +8,7 @@ add_library(tnav_ops STATIC
   src/command.cpp
   src/edit.cpp
   src/export.cpp
+  src/ground.cpp
   src/measure.cpp
   src/output.cpp
   src/project_io.cpp
@@ -22,7 +23,9 @@ add_library(tnav_ops STATIC
 add_library(tnav::ops ALIAS tnav_ops)
 # OpenSSL's libcrypto: the report's SHA-256 of the project file and its base64 images.
 find_package(OpenSSL REQUIRED)
+# GDAL: the terrain and imagery under a scene (ground.cpp), any raster format it reads.
+find_package(GDAL CONFIG REQUIRED)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnav_ops
   PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto)
+  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto GDAL::GDAL)

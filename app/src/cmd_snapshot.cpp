@@ -3,6 +3,7 @@
 
 #include "cli.hpp"
 
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/sensor_options.hpp>
 #include <tnav/ops/snapshot.hpp>
@@ -31,7 +32,10 @@ void add_snapshot(CLI::App& app)
     }
     const ops::KeptFile keep[] = {{o.source, "the source file"}};
     ops::check_output(o.out, keep);
-    (void)ops::write_snapshot(ops::load_scene(request), o, keep);
+    const ops::GroundRequest ground = ops::ground_request(o.ground);
+    ops::LoadedScene loaded = ops::load_scene(request);
+    ops::add_ground(loaded.scene, ground);
+    (void)ops::write_snapshot(loaded, o, keep);
   });
 }
 

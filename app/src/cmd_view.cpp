@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -25,6 +26,7 @@ struct ViewCommandOptions
   std::string size = "1280x800";
   std::string view = "iso";
   ops::SensorOptions sensor;
+  ops::GroundOptions ground;
 };
 
 void run_view(const ViewCommandOptions& o)
@@ -44,7 +46,9 @@ void run_view(const ViewCommandOptions& o)
   request.session = o.session;
   request.references = o.references;
   request.model = ops::sensor_model_from(o.sensor);
+  const ops::GroundRequest ground = ops::ground_request(o.ground);
   auto loaded = std::make_shared<ops::LoadedScene>(ops::load_scene(request));
+  ops::add_ground(loaded->scene, ground);
 
   const std::filesystem::path source(o.source);
   options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");
@@ -70,6 +74,7 @@ void add_view(CLI::App& app)
     ->type_name("REF.csv");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");
   cmd->add_option("--view", opts->view, "Initial camera: top, iso (default), side or observer")->type_name("VIEW");
+  ops::add_ground_options(*cmd, opts->ground);
   ops::add_sensor_options(*cmd, opts->sensor);
   cmd->footer("\n" + viz::viewer_help() + "\n");
   cmd->callback([opts] { run_view(*opts); });

@@ -50,6 +50,14 @@ add_test(NAME viz.cli_snapshot_demo
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot.cmake)
 set_tests_properties(viz.cli_snapshot_demo PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)
 
+# tnav snapshot over terrain and imagery (GDAL rasters made by make_ground.py), against baselines.
+find_program(TNAV_GDAL_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME viz.cli_snapshot_ground
+  COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
+    -DPYTHON=${TNAV_GDAL_PYTHON3} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_ground.cmake)
+set_tests_properties(viz.cli_snapshot_ground PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)
+
 # tnav survey with its live window under Xvfb: a shot typed in the shell shows in the window.
 if(TNAV_XVFB_RUN)
   add_test(NAME viz.survey_window_xvfb

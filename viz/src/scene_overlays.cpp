@@ -275,6 +275,13 @@ void SceneView::build_legend()
   {
     entries.push_back({line_symbol(), "track (violet early, yellow late)", Colour{0.129, 0.569, 0.549}});
   }
+  if (data_.ground)
+  {
+    const bool image = !data_.ground->rgb.empty();
+    entries.push_back({polygon_symbol(4, true),
+      data_.ground->terrain ? (image ? "ground: terrain, imagery" : "ground: terrain") : "ground: imagery (flat)",
+      Colour{0.45, 0.62, 0.35}});
+  }
   legend_ = vtkSmartPointer<vtkLegendBoxActor>::New();
   legend_->SetNumberOfEntries(static_cast<int>(entries.size()));
   for (std::size_t i = 0; i < entries.size(); ++i)

@@ -114,6 +114,7 @@ SceneView::SceneView(SceneData data, SceneOptions options, ImageSize size)
   renderer_->UseFXAAOff();
 
   build_frame_and_extent();
+  build_ground();
   build_grid();
   build_axes();
   build_observers();

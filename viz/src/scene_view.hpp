@@ -111,6 +111,7 @@ public:
 
 private:
   void build_frame_and_extent();
+  void build_ground();
   void build_grid();
   void build_axes();
   void build_observers();
@@ -148,6 +149,7 @@ private:
 
   vtkNew<vtkRenderer> renderer_;
   vtkSmartPointer<vtkCallbackCommand> on_start_;
+  vtkSmartPointer<vtkActor> ground_actor_;
   vtkSmartPointer<vtkActor> grid_actor_;
   vtkSmartPointer<vtkActor2D> grid_labels_;
   vtkSmartPointer<vtkAxesActor> axes_;

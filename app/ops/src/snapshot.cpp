@@ -60,6 +60,10 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& o, Front front)
   cmd.add_flag("--raw", o.raw, "Draw raw (uncalibrated) positions (and track the raw shots)");
   cmd.add_flag("--no-labels", o.no_labels, "Leave out the name labels");
   cmd.add_flag("-v,--verbose", o.verbose, "Print the timings and the renderer");
+  if (front == Front::subcommand)
+  {
+    add_ground_options(cmd, o.ground);
+  }
   add_sensor_options(cmd, o.sensor);
 }
 

@@ -7,7 +7,9 @@
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -66,6 +68,31 @@ struct SceneTrack
   std::vector<TrackPoint> points; ///< in time order
 };
 
+/// The ground under the survey (`--terrain`, `--imagery`): a regular grid of surface points in the
+/// scene's ENU frame, and optionally an image draped over it. The app reads the rasters (GDAL) and
+/// puts the points in the frame (heights above the ellipsoid, the earth's curvature included); viz
+/// only draws them.
+struct SceneGround
+{
+  int columns = 0; ///< grid points west to east
+  int rows = 0;    ///< grid points south to north
+  /// columns * rows points, row-major from the south-west corner: [row * columns + column]. A point
+  /// with a NaN coordinate has no ground (outside the height model or its no-data): the cells around
+  /// it are left out.
+  std::vector<Vector3> enu;
+  /// Texture coordinates of each point in the image, (0, 0) its south-west corner, (1, 1) the
+  /// north-east one; same order as `enu`. Empty when there is no image.
+  std::vector<std::array<float, 2>> texture;
+  int image_width = 0;
+  int image_height = 0;
+  /// RGB, 3 bytes a pixel, row 0 the southern one; image_width * image_height * 3 bytes.
+  std::vector<std::uint8_t> rgb;
+  /// The heights come from a height model (else the ground is flat, under an image).
+  bool terrain = false;
+  /// What it was made of, e.g. "terrain dem.tif (EGM96 heights), imagery ortho.tif".
+  std::string description;
+};
+
 /// Everything one view of a session shows.
 struct SceneData
 {
@@ -82,6 +109,8 @@ struct SceneData
   /// The session's targets when the scene holds only some of them (more than `targets.size()`:
   /// a large session thinned to what can be drawn; the info panel says so), else 0.
   std::size_t targets_in_session = 0;
+  /// The ground surface (terrain and/or imagery), when one was asked for.
+  std::optional<SceneGround> ground;
   /// How they were thinned, for the info panel (e.g. "all within 100 m of a station, every 20th beyond").
   std::string thinned;
 

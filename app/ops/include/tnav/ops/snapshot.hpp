@@ -4,6 +4,7 @@
 /// survey shell's `snapshot` (command.hpp), and the writing of the PNG (through `write_file`).
 
 #include <tnav/ops/command.hpp>
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/sensor_options.hpp>
 #include <tnav/ops/write_file.hpp>
@@ -34,6 +35,7 @@ struct SnapshotCommandOptions
   bool no_labels = false;
   bool verbose = false;
   SensorOptions sensor;
+  GroundOptions ground;
 };
 
 /// The definition of `snapshot`: -o/--out, --size, --view, --ellipsoids, --one-sigma, --raw,
