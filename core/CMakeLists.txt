@@ -6,6 +6,7 @@ add_library(tnav_core
   src/bias_track.cpp
   src/calibrate.cpp
   src/calibrate_geometry.cpp
+  src/self_calibrate.cpp
   src/calibration.cpp
   src/command_line.cpp
   src/geodesy.cpp

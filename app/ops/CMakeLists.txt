@@ -5,6 +5,7 @@ add_library(tnav_ops STATIC
   src/calibration_report.cpp
   src/measure_report.cpp
   src/calibrate.cpp
+  src/self_calibrate.cpp
   src/command.cpp
   src/edit.cpp
   src/export.cpp

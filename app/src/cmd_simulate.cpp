@@ -35,6 +35,8 @@ struct SimulateOptions
   bool no_plots = false;
   double reference_bearing = 10;
   bool json = false;
+  int stations = 1;
+  bool no_references = false;
 };
 
 // Writes `text` to `dir/name` through ops::write_file: an interrupted run never leaves a
@@ -243,6 +245,12 @@ void run_survey(const SimulateOptions& o)
   const std::filesystem::path dir = output_directory(o.out);
   SurveySimulationOptions options;
   options.seed = o.seed;
+  options.stations = o.stations;
+  options.references = !o.no_references;
+  if (o.stations > 1)
+  {
+    options.static_targets = 6; // common targets, each shot three times from every station
+  }
   Progress progress("simulate survey");
   const SimulatedSurvey survey = simulate_survey(options);
   progress.done();
@@ -252,6 +260,7 @@ void run_survey(const SimulateOptions& o)
   const Calibration& e = survey.true_errors;
   const nlohmann::ordered_json j{{"observations", (dir / "obs.csv").string()}, {"references", (dir / "ref.csv").string()},
     {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},
+    {"stations", survey.true_stations.size()}, {"reference_points", survey.references.size()},
     {"true_errors", {{"heading_bias_deg", e.heading_bias}, {"pitch_bias_deg", e.pitch_bias}, {"range_scale", e.range_scale},
                       {"observer_offset_enu_m", ops::json_array(e.observer_offset_enu)}}}};
   if (o.json)
@@ -259,10 +268,10 @@ void run_survey(const SimulateOptions& o)
     ops::print_json(j);
     return;
   }
-  std::cout << fmt::format("wrote {} sightings to {}, the reference points to {} and the truth to {}\n"
+  std::cout << fmt::format("wrote {} sightings from {} station(s) to {}, the reference points to {} and the truth to {}\n"
                            "the unit's true errors: heading {:+.3f} deg, pitch {:+.3f} deg, range scale {:.4f}, "
                            "observer offset E {:+.2f} N {:+.2f} m\n",
-    survey.sightings.size(), (dir / "obs.csv").string(), (dir / "ref.csv").string(), (dir / "truth.csv").string(),
+    survey.sightings.size(), survey.true_stations.size(), (dir / "obs.csv").string(), (dir / "ref.csv").string(), (dir / "truth.csv").string(),
     e.heading_bias, e.pitch_bias, e.range_scale, e.observer_offset_enu.x(), e.observer_offset_enu.y());
 }
 
@@ -348,6 +357,13 @@ void add_simulate(CLI::App& app)
     ->type_name("WxH");
   cmd->add_flag("--no-plots", opts->no_plots, "paper: leave out the PNGs (they need an off-screen OpenGL context)");
   cmd->add_flag("--json", opts->json, "Print summary.json instead of the table");
+  cmd->add_option("--stations", opts->stations,
+       "survey: observer stations, about 500 m apart; with more than one, six static targets are each shot three "
+       "times from every station (obs.csv gets a station column): a survey to calibrate with --method self")
+    ->type_name("N")
+    ->check(CLI::Range(1, 12));
+  cmd->add_flag("--no-references", opts->no_references,
+    "survey: no reference points and no reference sightings (ref.csv has the header only)");
   cmd->callback([opts] { run_simulate(*opts); });
 }
 

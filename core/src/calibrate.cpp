@@ -566,6 +566,8 @@ std::string_view to_string(CalibrationMethod method)
       return "exact";
     case CalibrationMethod::track:
       return "track";
+    case CalibrationMethod::self:
+      return "self";
     case CalibrationMethod::full:
       break;
   }
@@ -590,8 +592,12 @@ CalibrationMethod parse_calibration_method(std::string_view text, std::string_vi
   {
     return CalibrationMethod::track;
   }
+  if (text == "self")
+  {
+    return CalibrationMethod::self;
+  }
   throw ParseError(
-    fmt::format("{}: '{}' is not a calibration method (expected paper, exact, full or track)", field, text));
+    fmt::format("{}: '{}' is not a calibration method (expected paper, exact, full, track or self)", field, text));
 }
 
 Unknowns Unknowns::parse(std::string_view text, std::string_view field)
@@ -648,6 +654,11 @@ CalibrationResult calibrate(
   if (method == CalibrationMethod::track)
   {
     return calibrate_track(sightings, unknowns, model);
+  }
+  if (method == CalibrationMethod::self)
+  {
+    throw ParseError("the self method calibrates from static targets shot from several stations of a stored session "
+                     "(tnav calibrate FILE.gpkg --session S --method self), not from reference sightings alone");
   }
   const std::vector<Geometry> g = geometry_of(sightings);
 

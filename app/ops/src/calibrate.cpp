@@ -21,6 +21,10 @@ namespace tnav::ops
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
   const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude)
 {
+  if (method == CalibrationMethod::self)
+  {
+    return self_calibrate_session(project, session, unknowns, model, exclude);
+  }
   const std::string file = project.file().string();
   SessionCalibration out;
   out.model = model.value_or(project.session(session).sensor_model);
@@ -53,6 +57,10 @@ SessionCalibration calibrate_session(storage::Project& project, const std::strin
 nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session)
 {
   nlohmann::ordered_json j = to_json(c.result);
+  for (const auto& [k, v] : c.extra.items())
+  {
+    j[k] = v;
+  }
   j["calibration_id"] = c.id;
   j["session"] = session;
   return j;
@@ -77,15 +85,17 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
   }
   else
   {
-    cmd.add_option("METHOD", o.method_word, "The method, as --method gives it")->type_name("paper|exact|full|track");
+    cmd.add_option("METHOD", o.method_word, "The method, as --method gives it")->type_name("paper|exact|full|track|self");
   }
   cmd.add_option("--method", o.method,
        "paper: the paper's eq. 38 (heading, pitch); exact: closed form per sighting, averaged (heading, pitch, "
        "scale); full: weighted Gauss-Newton with blunder detection (default); track: a heading and pitch bias "
-       "drifting over the session, followed over the sightings in time order, each shot corrected at its time")
-    ->type_name("paper|exact|full|track");
+       "drifting over the session, followed over the sightings in time order, each shot corrected at its time; self: "
+       "without known points, from the static targets shot from two or more stations (a project file)")
+    ->type_name("paper|exact|full|track|self");
   cmd.add_option("--estimate", o.estimate,
-       "Unknowns beyond heading and pitch, with --method full: scale, offset (east, north), offset-up")
+       "Unknowns beyond heading and pitch, with --method full (self: scale; offset only with reference points): "
+       "scale, offset (east, north), offset-up")
     ->type_name("LIST");
   cmd.add_option("--exclude", o.exclude,
        "Leave out the reference sightings of these lines of their source (as the messages name them), e.g. 12,40")
@@ -191,6 +201,11 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
     return;
   }
   print_report(c.result);
+  if (c.extra.contains("unobservable"))
+  {
+    std::cout << fmt::format("\n  {} station(s), {} common target(s); not seen: {}\n", c.extra["stations"].get<std::size_t>(),
+      c.extra["common_targets"].get<std::size_t>(), c.extra["unobservable"].get<std::string>());
+  }
   std::cout << fmt::format("\nstored as calibration {} of session '{}' in {}; its targets were recomputed from "
                            "the raw observations\n",
     c.id, session, project.file().string());

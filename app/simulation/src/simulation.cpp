@@ -425,7 +425,6 @@ Matrix3 monte_carlo_covariance(const Observation& truth, std::span<const double,
 SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
 {
   SimulatedSurvey out;
-  out.true_observer = kObserver;
   out.true_errors.heading_bias = kHeadingError;
   out.true_errors.pitch_bias = kPitchError;
   out.true_errors.range_scale = 1 + kRangeScaleError;
@@ -446,14 +445,27 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
   out.model.range.constant.sigma = kRangeNoise;
   out.model.east.sigma = out.model.north.sigma = out.model.up.sigma = kGnssNoise;
   double t = options.start_time;
+  // The stations: the paper's observer alone, or a circle about it with neighbours about 500 m
+  // apart.
+  const int n_stations = std::max(1, options.stations);
+  const double radius = n_stations == 1 ? 0.0 : 250.0 / std::sin(kPi / n_stations);
+  for (int k = 0; k < n_stations; ++k)
+  {
+    const double b = 2 * kPi * k / n_stations;
+    out.true_stations.push_back(
+      n_stations == 1 ? kObserver : frame.geodetic(Vector3(radius * std::sin(b), radius * std::cos(b), 3.0 * k)));
+  }
+  out.true_observer = out.true_stations.front();
 
-  const auto shoot = [&](const Geodetic& point, SightingKind kind, const std::string& name, double time) {
-    const Inverse truth = inverse(kObserver, point);
+  const auto shoot = [&](const Geodetic& point, SightingKind kind, const std::string& name, double time, int station) {
+    const Geodetic& at = out.true_stations[static_cast<std::size_t>(station)];
+    const LocalFrame here(at);
+    const Inverse truth = inverse(at, point);
     Sighting s;
     s.kind = kind;
     s.name = name;
     s.observation.time = time;
-    s.observation.observer = frame.geodetic(gnss_bias + kGnssNoise * Vector3(z(rng), z(rng), z(rng)));
+    s.observation.observer = here.geodetic(gnss_bias + kGnssNoise * Vector3(z(rng), z(rng), z(rng)));
     s.observation.attitude = {GeographicLib::Math::AngNormalize(truth.azimuth + kHeadingError + kHeadingNoise * z(rng)) + 0.0,
       truth.elevation + kPitchError + kPitchNoise * z(rng), 0.5 * z(rng)};
     if (s.observation.attitude.heading < 0)
@@ -462,15 +474,26 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
     }
     s.observation.range = truth.slant_range * (1 + kRangeScaleError) + kRangeNoise * z(rng);
     s.line = out.sightings.size() + 2; // its line in observations_csv(), after the header
+    if (n_stations > 1)
+    {
+      s.station = fmt::format("S{}", station + 1);
+    }
     out.sightings.push_back(s);
     out.truth.push_back(point);
   };
 
-  // Two reference points, 400 m away, 90 deg apart; their surveyed coordinates are off by 5 cm.
+  // Two reference points, 400 m away, 90 deg apart; their surveyed coordinates are off by 5 cm;
+  // shot from the first station.
   const std::array<std::pair<const char*, double>, 2> refs{{{"R1", -15.0}, {"R2", 75.0}}};
   for (const auto& [name, bearing] : refs)
   {
-    const Geodetic truth = reference_at(400, bearing);
+    if (!options.references)
+    {
+      break;
+    }
+    const double b = bearing * kPi / 180;
+    const Geodetic truth = LocalFrame(out.true_observer)
+                             .geodetic(Vector3(400 * std::sin(b), 400 * std::cos(b), 400 * std::tan(kReferenceElevation * kPi / 180)));
     ReferencePoint r;
     r.name = name;
     r.position = LocalFrame(truth).geodetic(kReferenceSigma * Vector3(z(rng), z(rng), z(rng)));
@@ -478,46 +501,66 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
     out.references.push_back(r);
     for (int k = 0; k < options.reference_sightings; ++k)
     {
-      shoot(truth, SightingKind::reference, name, t);
+      shoot(truth, SightingKind::reference, name, t, 0);
       t += 2;
     }
   }
-  // Static targets within 1 km.
+  // Static targets within 1 km (of every station); one station shoots each once as it is placed.
+  std::vector<Geodetic> targets;
   for (int i = 0; i < options.static_targets; ++i)
   {
     const double bearing = 360.0 * i / std::max(1, options.static_targets) + 20 * u(rng);
-    const double distance = 150 + 850 * u(rng);
+    const double distance = n_stations == 1 ? 150 + 850 * u(rng) : 300 + 400 * u(rng);
     const double b = bearing * kPi / 180;
-    const Geodetic target = frame.geodetic(Vector3(distance * std::sin(b), distance * std::cos(b), -20 + 60 * u(rng)));
-    shoot(target, SightingKind::target, fmt::format("T{:02}", i + 1), t);
-    t += 2;
-  }
-  // A target driving along a curve about 700 m away: 6 m/s, turning 1 deg per second.
-  if (options.moving_target)
-  {
-    Vector3 position(300, 600, 5);
-    double course = 100;
-    for (int k = 0; k < 60; ++k)
+    targets.push_back(frame.geodetic(Vector3(distance * std::sin(b), distance * std::cos(b), -20 + 60 * u(rng))));
+    if (n_stations == 1)
     {
-      shoot(frame.geodetic(position), SightingKind::target, "M1", t);
-      const double c = course * kPi / 180;
-      position += 6.0 * Vector3(std::sin(c), std::cos(c), 0);
-      course += 1;
-      t += 1;
+      shoot(targets.back(), SightingKind::target, fmt::format("T{:02}", i + 1), t, 0);
+      t += 2;
     }
+  }
+  for (int k = 0; k < n_stations; ++k)
+  {
+    for (std::size_t i = 0; i < targets.size() && n_stations > 1; ++i)
+    {
+      for (int n = 0; n < options.shots_per_station; ++n)
+      {
+        shoot(targets[i], SightingKind::target, fmt::format("T{:02}", i + 1), t, k);
+        t += 2;
+      }
+    }
+    // A target driving along a curve about 700 m away: 6 m/s, turning 1 deg per second (from
+    // the first station).
+    if (k == 0 && options.moving_target)
+    {
+      Vector3 position(300, 600, 5);
+      double course = 100;
+      for (int n = 0; n < 60; ++n)
+      {
+        shoot(frame.geodetic(position), SightingKind::target, "M1", t, 0);
+        const double c = course * kPi / 180;
+        position += 6.0 * Vector3(std::sin(c), std::cos(c), 0);
+        course += 1;
+        t += 1;
+      }
+    }
+    t += 300; // the walk to the next station
   }
   return out;
 }
 
 std::string observations_csv(std::span<const Sighting> sightings)
 {
-  std::string s = "time,kind,name,lat,lon,h,heading,pitch,roll,range\n";
+  const bool stations = std::ranges::any_of(sightings, [](const Sighting& x) { return !x.station.empty(); });
+  std::string s = stations ? "time,kind,name,lat,lon,h,heading,pitch,roll,range,station\n"
+                           : "time,kind,name,lat,lon,h,heading,pitch,roll,range\n";
   for (const Sighting& x : sightings)
   {
     const Observation& o = x.observation;
-    s += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.3f},{:.4f}\n", format_time_iso8601(o.time),
+    s += fmt::format("{},{},{},{:.10f},{:.10f},{:.4f},{:.6f},{:.6f},{:.3f},{:.4f}", format_time_iso8601(o.time),
       to_string(x.kind), x.name, o.observer.lat, o.observer.lon, o.observer.h, o.attitude.heading, o.attitude.pitch,
       o.attitude.roll, o.range);
+    s += stations ? "," + x.station + "\n" : std::string("\n");
   }
   return s;
 }

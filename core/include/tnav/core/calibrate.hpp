@@ -9,7 +9,9 @@
 ///   pitch bias and, when asked and observable, range scale and horizontal and vertical observer
 ///   offset, with a rank check, a chi-square test and Baarda's w-test for blunders;
 /// - `track`: a heading and pitch bias that drifts over the session, followed over the sightings
-///   in time order (`track_bias`, smoothed); the calibration carries the bias epochs.
+///   in time order (`track_bias`, smoothed); the calibration carries the bias epochs;
+/// - `self`: without known points, from static targets shot from several stations
+///   (self_calibrate.hpp `self_calibrate`; `calibrate` refuses it, having no target shots).
 
 #include <tnav/core/calibration.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -39,9 +41,10 @@ enum class CalibrationMethod
   exact,
   full,
   track,
+  self, ///< without known points, from targets shot from several stations (self_calibrate.hpp)
 };
 
-/// `"paper"`, `"exact"`, `"full"` or `"track"`.
+/// `"paper"`, `"exact"`, `"full"`, `"track"` or `"self"`.
 [[nodiscard]] std::string_view to_string(CalibrationMethod method);
 /// Parses a method name; throws ParseError naming `field` otherwise.
 [[nodiscard]] CalibrationMethod parse_calibration_method(std::string_view text, std::string_view field);

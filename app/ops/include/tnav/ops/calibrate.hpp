@@ -29,6 +29,8 @@ struct SessionCalibration
   SensorModel model;      ///< the model it was estimated under
   SensorModel calibrated; ///< the model after it, under which the session's targets' figures are now
   std::int64_t id = 0;    ///< of the stored calibration
+  /// Keys a method adds to its report and JSON (self: stations, targets, what it cannot see).
+  nlohmann::ordered_json extra = nlohmann::ordered_json::object();
 };
 
 /// Calibrates `session` against its reference sightings with `method` and `unknowns`, under
@@ -39,6 +41,11 @@ struct SessionCalibration
 /// `exclude`: lines of reference sightings left out (`without_lines`).
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
   const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude = {});
+
+/// `calibrate_session` with the self method (self_calibrate.cpp): the session's static targets
+/// shot from several stations (core self_calibrate.hpp), its reference sightings with them.
+SessionCalibration self_calibrate_session(storage::Project& project, const std::string& session, const Unknowns& unknowns,
+  const std::optional<SensorModel>& model, std::span<const std::size_t> exclude);
 
 /// `calibrate --json`'s object: the estimator's report with `calibration_id` and `session`.
 [[nodiscard]] nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session);

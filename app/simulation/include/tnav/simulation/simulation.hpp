@@ -103,6 +103,13 @@ struct SurveySimulationOptions
   int static_targets = 12;
   bool moving_target = true;
   int reference_sightings = 5; ///< per reference point
+  /// Observer stations. One: the paper's scenario as below. More: the stations stand on a circle
+  /// about the paper's observer, about 500 m apart (neighbours), each with its `station` label
+  /// (S1, S2, ...), and every static target is shot `shots_per_station` times from every station
+  /// (the reference points, when there are any, from the first): a survey to self-calibrate.
+  int stations = 1;
+  int shots_per_station = 3;
+  bool references = true; ///< with the two reference points (false: none, no reference sightings)
 };
 
 struct SimulatedSurvey
@@ -110,7 +117,8 @@ struct SimulatedSurvey
   std::vector<Sighting> sightings;         ///< as measured: biased and noisy
   std::vector<ReferencePoint> references;  ///< the known coordinates (with their survey error)
   std::vector<Geodetic> truth;             ///< per sighting: the true position of what was shot
-  Geodetic true_observer;
+  Geodetic true_observer;  ///< the (first) station's true position
+  std::vector<Geodetic> true_stations; ///< every station's true position
   /// The unit's true systematic errors (what a calibration should find).
   Calibration true_errors;
   /// The sensor model that describes the simulated unit: the paper's figures as the systematic
@@ -123,9 +131,13 @@ struct SimulatedSurvey
 /// noise per shot (0.01 deg, 0.01 deg, 0.02 m, 0.02 m); two reference points 400 m away, 90 deg
 /// apart, whose coordinates carry a 0.05 m survey error; static targets within 1 km at assorted
 /// heights; one target moving at about 6 m/s along a curve, shot every second for a minute.
+/// With several stations (`SurveySimulationOptions::stations`), the static targets lie 300 to 700
+/// m from the stations' centre, so that every station sees them within 1 km; the GNSS error is the
+/// same +0.2 m east and north at every station.
 [[nodiscard]] SimulatedSurvey simulate_survey(const SurveySimulationOptions& options);
 
-/// Writes a survey's observations as tnav's observation CSV (docs/user-guide.md; ISO 8601 times).
+/// Writes a survey's observations as tnav's observation CSV (docs/user-guide.md; ISO 8601 times),
+/// with a `station` column when a sighting has a station label.
 [[nodiscard]] std::string observations_csv(std::span<const Sighting> sightings);
 /// The truth of a survey, one row per sighting in the order of observations_csv():
 /// `time,kind,name,lat,lon,h` (what was really shot).
