@@ -7,6 +7,7 @@ add_library(tnav_simulation
   src/kernel_bench.cpp
   src/nmea_simulation.cpp
   src/simulation.cpp
+  src/self_calibration_study.cpp
 )
 add_library(tnav::simulation ALIAS tnav_simulation)
 target_include_directories(tnav_simulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

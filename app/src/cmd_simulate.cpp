@@ -37,6 +37,8 @@ struct SimulateOptions
   bool json = false;
   int stations = 1;
   bool no_references = false;
+  int seeds = 200;
+  double baseline = 500;
 };
 
 // Writes `text` to `dir/name` through ops::write_file: an interrupted run never leaves a
@@ -247,6 +249,7 @@ void run_survey(const SimulateOptions& o)
   options.seed = o.seed;
   options.stations = o.stations;
   options.references = !o.no_references;
+  options.baseline = o.baseline;
   if (o.stations > 1)
   {
     options.static_targets = 6; // common targets, each shot three times from every station
@@ -275,11 +278,74 @@ void run_survey(const SimulateOptions& o)
     e.heading_bias, e.pitch_bias, e.range_scale, e.observer_offset_enu.x(), e.observer_offset_enu.y());
 }
 
+nlohmann::ordered_json figures_json(const StudyFigures& f)
+{
+  return {{"heading_error_rms_deg", f.heading_rms}, {"pitch_error_rms_deg", f.pitch_rms},
+    {"range_scale_error_rms", f.scale_rms}, {"heading_sigma_deg", f.heading_sigma}, {"pitch_sigma_deg", f.pitch_sigma},
+    {"range_scale_sigma", f.scale_sigma}, {"within_fraction", f.within},
+    {"target_error_less_common_gnss_rms_m", f.target_rms}, {"target_error_less_common_gnss_p95_m", f.target_p95},
+    {"target_error_less_common_gnss_max_m", f.target_max}, {"target_error_total_rms_m", f.target_total_rms}};
+}
+
+// tnav simulate selfcal: self-calibration over many seeds, beside a reference point.
+void run_selfcal(const SimulateOptions& o)
+{
+  const std::filesystem::path dir = output_directory(o.out);
+  SelfCalibrationStudyOptions options;
+  options.first_seed = o.seed;
+  options.seeds = o.seeds;
+  options.stations = o.stations == 1 ? 3 : o.stations;
+  options.baseline = o.baseline;
+  Progress progress(fmt::format("simulate selfcal: {} seeds", o.seeds));
+  const SelfCalibrationStudy study = study_self_calibration(options);
+  progress.done();
+  nlohmann::ordered_json j{{"seeds", study.seeds}, {"first_seed", o.seed}, {"stations", options.stations},
+    {"baseline_m", options.baseline}, {"refused", study.refused}, {"refusal", study.refusal},
+    {"self", figures_json(study.self)}, {"reference_400m_5cm", figures_json(study.reference)}};
+  write_file(dir, "selfcal.json", j.dump(2) + "\n");
+  if (o.json)
+  {
+    ops::print_json(j);
+    return;
+  }
+  std::string t = fmt::format("tnav simulate selfcal: {} seeds, {} stations {:.0f} m apart, 6 common targets shot 3 "
+                              "times from each, no reference point; beside it, the first station against one "
+                              "reference point 400 m away good to 5 cm (full, with the scale)\n\n",
+    study.seeds, options.stations, options.baseline);
+  if (study.refused > 0)
+  {
+    t += fmt::format("refused {} of {} seeds: {}\n\n", study.refused, study.seeds, study.refusal);
+  }
+  t += fmt::format("{:<52} {:>12} {:>12}\n", "figure over the seeds", "self", "reference");
+  const auto row = [&t](const std::string& what, double a, double b, int digits) {
+    t += fmt::format("{:<52} {:>12.{}f} {:>12.{}f}\n", what, a, digits, b, digits);
+  };
+  const StudyFigures& a = study.self;
+  const StudyFigures& b = study.reference;
+  row("heading bias error RMS, deg", a.heading_rms, b.heading_rms, 5);
+  row("heading bias sigma (estimated, RMS), deg", a.heading_sigma, b.heading_sigma, 5);
+  row("pitch bias error RMS, deg", a.pitch_rms, b.pitch_rms, 5);
+  row("pitch bias sigma (estimated, RMS), deg", a.pitch_sigma, b.pitch_sigma, 5);
+  row("range scale error RMS", a.scale_rms, b.scale_rms, 6);
+  row("range scale sigma (estimated, RMS)", a.scale_sigma, b.scale_sigma, 6);
+  row("seeds within 0.02 deg and 3e-4, fraction", a.within, b.within, 3);
+  row("target error less the common GNSS error, RMS, m", a.target_rms, b.target_rms, 3);
+  row("target error less the common GNSS error, p95, m", a.target_p95, b.target_p95, 3);
+  row("target error less the common GNSS error, max, m", a.target_max, b.target_max, 3);
+  row("target error (total), RMS, m", a.target_total_rms, b.target_total_rms, 3);
+  std::cout << t << fmt::format("\nwrote {}\n", (dir / "selfcal.json").string());
+}
+
 void run_simulate(const SimulateOptions& o)
 {
   if (o.scenario == "survey")
   {
     run_survey(o);
+    return;
+  }
+  if (o.scenario == "selfcal")
+  {
+    run_selfcal(o);
     return;
   }
   viz::ImageSize plot_size;
@@ -338,10 +404,10 @@ void add_simulate(CLI::App& app)
   auto opts = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand("simulate",
     "Run a simulation: 'paper' reproduces the paper's figures 3, 4 and 5; 'survey' writes a simulated survey "
-    "(obs.csv, ref.csv, truth.csv)");
-  cmd->add_option("scenario", opts->scenario, "The simulation to run: paper or survey")
+    "(obs.csv, ref.csv, truth.csv); 'selfcal' self-calibrates simulated multi-station surveys over many seeds");
+  cmd->add_option("scenario", opts->scenario, "The simulation to run: paper, survey or selfcal")
     ->required()
-    ->check(CLI::IsMember({"paper", "survey"}));
+    ->check(CLI::IsMember({"paper", "survey", "selfcal"}));
   cmd->add_option("--out", opts->out, "Output directory (paper: a CSV and a PNG per figure, and summary.json)")
     ->type_name("DIR")
     ->required();
@@ -362,6 +428,12 @@ void add_simulate(CLI::App& app)
        "times from every station (obs.csv gets a station column): a survey to calibrate with --method self")
     ->type_name("N")
     ->check(CLI::Range(1, 12));
+  cmd->add_option("--seeds", opts->seeds, "selfcal: surveys simulated (seeds --seed, --seed + 1, ...)")
+    ->type_name("N")
+    ->check(CLI::Range(1, 100'000));
+  cmd->add_option("--baseline", opts->baseline, "survey, selfcal: distance between neighbouring stations (metres)")
+    ->type_name("M")
+    ->check(CLI::Range(0.0, 5000.0));
   cmd->add_flag("--no-references", opts->no_references,
     "survey: no reference points and no reference sightings (ref.csv has the header only)");
   cmd->callback([opts] { run_simulate(*opts); });

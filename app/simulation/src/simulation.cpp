@@ -448,7 +448,7 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
   // The stations: the paper's observer alone, or a circle about it with neighbours about 500 m
   // apart.
   const int n_stations = std::max(1, options.stations);
-  const double radius = n_stations == 1 ? 0.0 : 250.0 / std::sin(kPi / n_stations);
+  const double radius = n_stations == 1 ? 0.0 : options.baseline / 2 / std::sin(kPi / n_stations);
   for (int k = 0; k < n_stations; ++k)
   {
     const double b = 2 * kPi * k / n_stations;

@@ -110,6 +110,7 @@ struct SurveySimulationOptions
   int stations = 1;
   int shots_per_station = 3;
   bool references = true; ///< with the two reference points (false: none, no reference sightings)
+  double baseline = 500; ///< several stations: the distance between neighbours (metres)
 };
 
 struct SimulatedSurvey
@@ -144,5 +145,40 @@ struct SimulatedSurvey
 [[nodiscard]] std::string truth_csv(const SimulatedSurvey& survey);
 /// Writes reference points as tnav's reference CSV (docs/user-guide.md; with sigma).
 [[nodiscard]] std::string references_csv(std::span<const ReferencePoint> references);
+
+/// Self-calibration over many seeds (`tnav simulate selfcal`): surveys of `simulate_survey` with
+/// `stations` stations `baseline` apart, six common targets shot three times from each, no
+/// reference point, self-calibrated for heading, pitch and range scale; beside it the same
+/// surveys' first station calibrated (`full`, with the scale) against one reference point 400 m
+/// away whose coordinates are good to 5 cm.
+struct SelfCalibrationStudyOptions
+{
+  std::uint64_t first_seed = 1;
+  int seeds = 200;
+  int stations = 3;
+  double baseline = 500;
+};
+
+/// One estimator's figures over the seeds.
+struct StudyFigures
+{
+  double heading_rms = 0, pitch_rms = 0, scale_rms = 0;  ///< estimated - true (degrees, -)
+  double heading_sigma = 0, pitch_sigma = 0, scale_sigma = 0; ///< RMS of the estimated 1-sigmas
+  double within = 0; ///< fraction of seeds with heading and pitch within 0.02 deg, scale within 3e-4
+  /// Targets' errors against the truth less the GNSS error common to every station (metres):
+  /// RMS, 95th percentile, largest; and the total error (with it) RMS.
+  double target_rms = 0, target_p95 = 0, target_max = 0, target_total_rms = 0;
+};
+
+struct SelfCalibrationStudy
+{
+  StudyFigures self;
+  StudyFigures reference;
+  int seeds = 0;
+  int refused = 0; ///< seeds whose geometry the self-calibration refused
+  std::string refusal; ///< the first refusal's reason
+};
+
+[[nodiscard]] SelfCalibrationStudy study_self_calibration(const SelfCalibrationStudyOptions& options);
 
 } // namespace tnav
