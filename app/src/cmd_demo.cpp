@@ -49,6 +49,7 @@ struct DemoOptions
   std::string out = "tnav-demo";
   std::uint64_t seed = 1;
   bool pictures = true;
+  bool self_calibration = false; ///< three stations, no reference point, --method self
 };
 
 void write_text(const fs::path& file, const std::string& text)
@@ -94,6 +95,7 @@ struct DemoResult
   std::vector<DemoRow> rows;
   std::vector<double> range_before_x, range_before_y, range_after_y; ///< per static target, by range
   std::vector<double> track_t, track_before, track_after;             ///< moving target per shot
+  std::string after_label = "after calibration (full, scale and offset)";
 };
 
 DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::TargetRow>& before,
@@ -151,7 +153,7 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
       row.range += s.observation.range / static_cast<double>(ks.size());
       ce90_known = ce90_known && after[k].ce90.has_value();
       ce90_sum += after[k].ce90.value_or(0);
-      if (ks.size() > 1)
+      if (ks.size() > 1 && name.starts_with("M"))
       {
         out.track_t.push_back(s.observation.time - t0);
         out.track_before.push_back(b.back());
@@ -162,7 +164,7 @@ DemoResult compare(const SimulatedSurvey& survey, const std::vector<storage::Tar
     row.after = rms(a);
     row.after_horizontal = rms(ah);
     row.ce90 = ce90_known ? ce90_sum / static_cast<double>(ks.size()) : std::nan("");
-    if (ks.size() == 1)
+    if (!name.starts_with("M"))
     {
       by_range.push_back({row.range, {row.before, row.after}});
     }
@@ -219,7 +221,7 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
   by_range.x_title = "slant range (m)";
   by_range.y_title = "3D position error (m)";
   by_range.series = {{"before calibration (paper's unit errors)", r.range_before_x, r.range_before_y},
-    {"after calibration (full, scale and offset)", r.range_before_x, r.range_after_y}};
+    {r.after_label, r.range_before_x, r.range_after_y}};
   const fs::path errors_png = dir / "demo-errors.png";
   ops::write_file(errors_png, [&](ops::PendingFile& f) { viz::write_line_plot(by_range, f.path()); });
   written.push_back(errors_png);
@@ -253,6 +255,13 @@ void run_demo(const DemoOptions& o)
   const auto say = [&progress](const std::string& text) { progress.without_line([&text] { std::cout << text << std::flush; }); };
   SurveySimulationOptions simulation;
   simulation.seed = o.seed;
+  if (o.self_calibration)
+  {
+    // Three stations about 500 m apart, six targets shot three times from each, no reference point.
+    simulation.stations = 3;
+    simulation.static_targets = 6;
+    simulation.references = false;
+  }
   const SimulatedSurvey survey = simulate_survey(simulation);
   const fs::path obs_csv = dir / "demo-observations.csv";
   const fs::path ref_csv = dir / "demo-references.csv";
@@ -260,8 +269,9 @@ void run_demo(const DemoOptions& o)
   write_text(ref_csv, references_csv(survey.references));
   const fs::path truth_file = dir / "demo-truth.csv";
   write_text(truth_file, truth_csv(survey));
-  say(fmt::format("1. simulated a survey of the paper's scenario (seed {}): {} shots, {} reference points\n",
-    o.seed, survey.sightings.size(), survey.references.size()));
+  say(fmt::format("1. simulated a survey of the paper's scenario (seed {}): {} shots from {} station(s), {} reference "
+                  "points\n",
+    o.seed, survey.sightings.size(), survey.true_stations.size(), survey.references.size()));
   say(fmt::format("   the unit's true errors: heading {:+.3f} deg, pitch {:+.3f} deg, range scale {:.5f}, "
                            "GNSS offset E {:+.3f} N {:+.3f} m\n",
     survey.true_errors.heading_bias, survey.true_errors.pitch_bias, survey.true_errors.range_scale,
@@ -275,6 +285,7 @@ void run_demo(const DemoOptions& o)
   fs::remove(fs::path(partial.string() + "-journal"), ec);
   DemoResult result;
   CalibrationResult calibration;
+  std::string unobservable;
   try
   {
     storage::Project project = storage::Project::create(partial, storage::CreateOptions{.name = "tnav demo"});
@@ -292,13 +303,20 @@ void run_demo(const DemoOptions& o)
 
     // 3. Calibrate against the reference points, as `tnav calibrate --method full --estimate
     // scale,offset` does, under the simulated unit's model.
+    // With --self-calibration, as `tnav calibrate --method self --estimate scale` does.
     Unknowns unknowns;
     unknowns.scale = true;
-    unknowns.offset = true;
-    calibration =
-      ops::calibrate_session(project, std::string(kSession), CalibrationMethod::full, unknowns, survey.model).result;
+    unknowns.offset = !o.self_calibration;
+    const ops::SessionCalibration c = ops::calibrate_session(project, std::string(kSession),
+      o.self_calibration ? CalibrationMethod::self : CalibrationMethod::full, unknowns, survey.model);
+    calibration = c.result;
+    unobservable = c.extra.value("unobservable", std::string());
     const std::vector<storage::TargetRow> after = project.targets(std::string(kSession));
     result = compare(survey, before, after);
+    if (o.self_calibration)
+    {
+      result.after_label = "after self-calibration (no reference point)";
+    }
   }
   catch (...)
   {
@@ -312,12 +330,27 @@ void run_demo(const DemoOptions& o)
     throw Error(fmt::format("{}: cannot move the finished project to {} ({})", partial.string(), gpkg.string(), ec.message()));
   }
   progress.done();
-  std::cout << fmt::format("3. calibrated session '{}' against its reference points (method full, estimating "
-                           "heading, pitch, range scale and GNSS offset):\n\n",
-    kSession);
+  if (o.self_calibration)
+  {
+    std::cout << fmt::format("3. self-calibrated session '{}' without a reference point, from the targets shot from "
+                             "every station (method self, estimating heading, pitch and range scale):\n\n",
+      kSession);
+  }
+  else
+  {
+    std::cout << fmt::format("3. calibrated session '{}' against its reference points (method full, estimating "
+                             "heading, pitch, range scale and GNSS offset):\n\n",
+      kSession);
+  }
   ops::print_report(calibration);
   std::cout << "\n";
   print_table(result);
+  if (o.self_calibration)
+  {
+    std::cout << fmt::format("not seen by the self-calibration: {}; the simulated one is {:.3f} m, which the errors "
+                             "after hold\n",
+      unobservable, survey.true_errors.observer_offset_enu.norm());
+  }
 
   std::vector<fs::path> written{gpkg, obs_csv, ref_csv, truth_file};
   if (o.pictures)
@@ -356,6 +389,9 @@ void add_demo(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "Seed of the simulation")->capture_default_str();
   cmd->add_flag("!--no-pictures", opts->pictures, "Skip the snapshot and the plots");
+  cmd->add_flag("--self-calibration", opts->self_calibration,
+    "Three stations about 500 m apart and no reference point: calibrate with --method self from six targets shot "
+    "from every station");
   cmd->callback([opts] { run_demo(*opts); });
 }
 

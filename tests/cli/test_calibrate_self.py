@@ -94,5 +94,27 @@ class SelfCalibrationTest(unittest.TestCase):
             self.assertIn("cannot estimate offset without a reference point", proc.stderr)
 
 
+class SelfCalibrationStudyTest(unittest.TestCase):
+    def test_simulate_selfcal_and_the_demo(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            j = json.loads(run("simulate", "selfcal", "--out", tmp, "--seeds", "20", "--json").stdout)
+            self.assertEqual(j["seeds"], 20)
+            self.assertEqual(j["refused"], 0)
+            self.assertEqual(j["self"]["within_fraction"], 1.0)
+            # A long baseline beats one reference point good to 5 cm whose station's GNSS is 0.2 m off.
+            self.assertLess(j["self"]["heading_error_rms_deg"], j["reference_400m_5cm"]["heading_error_rms_deg"] / 5)
+            self.assertLess(j["self"]["target_error_total_rms_m"], j["reference_400m_5cm"]["target_error_total_rms_m"])
+            with open(os.path.join(tmp, "selfcal.json")) as f:
+                self.assertEqual(json.load(f), j)
+            # A baseline of 20 m cannot: heading no better than 0.02 deg.
+            short = json.loads(run("simulate", "selfcal", "--out", tmp, "--seeds", "20", "--baseline", "20",
+                                   "--json").stdout)
+            self.assertGreater(short["self"]["heading_sigma_deg"], 0.02)
+            out = run("demo", "--self-calibration", "--no-pictures", "--out", os.path.join(tmp, "demo")).stdout
+            self.assertIn("self method", out)
+            self.assertIn("cannot be seen without a known point", out)
+            self.assertIn("0 reference points", out)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -2,6 +2,7 @@
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/inverse.hpp>
 #include <tnav/core/self_calibrate.hpp>
 #include <tnav/simulation/simulation.hpp>
 
@@ -13,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -224,4 +226,47 @@ TEST(SelfCalibrate, RefusesWhatTheGeometryCannotSeparate)
   }
   EXPECT_NE(error_of([&] { (void)tnav::self_calibrate(together, {}, {}, survey.model); }).find("stand within"),
     std::string::npos);
+}
+
+// Stations on one line through the targets (all on a north-south line, the targets beyond the
+// stations): with ranges this is no degeneracy. A heading bias turns the shots of one target from
+// each station about that station, so their targets part by the baseline times the bias across
+// the line, which the adjustment sees; only bearings without ranges could not place the targets
+// along the line. Heading, pitch and scale are found, about half as well as from a triangle.
+TEST(SelfCalibrate, SeparatesTheUnknownsWithStationsInLineWithTheTargets)
+{
+  const tnav::Geodetic origin{45, 126, 200};
+  const tnav::LocalFrame frame(origin);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> z;
+  tnav::SensorModel m = tnav::SensorModel::paper();
+  m.heading.sigma = m.pitch.sigma = 0.01;
+  m.range.constant.sigma = 0.02;
+  m.east.sigma = m.north.sigma = m.up.sigma = 0.02;
+  std::vector<tnav::SelfShot> shots;
+  for (int s = 0; s < 3; ++s)
+  {
+    const tnav::Geodetic station = frame.geodetic(tnav::Vector3(0, 250.0 * s, 0));
+    for (int t = 0; t < 6; ++t)
+    {
+      const tnav::Geodetic target = frame.geodetic(tnav::Vector3(0, 700 + 60 * t, -10 + 5 * t));
+      for (int k = 0; k < 3; ++k)
+      {
+        const tnav::Inverse truth = tnav::inverse(station, target);
+        tnav::Observation o;
+        o.observer = tnav::LocalFrame(station).geodetic(tnav::Vector3(0.2 + 0.02 * z(rng), 0.2 + 0.02 * z(rng), 0.02 * z(rng)));
+        o.attitude = {std::fmod(truth.azimuth + 0.2 + 0.01 * z(rng) + 360, 360), truth.elevation + 0.1 + 0.01 * z(rng), 0};
+        o.range = truth.slant_range * 1.0015 + 0.02 * z(rng);
+        shots.push_back({o, "T" + std::to_string(t), s, 0});
+      }
+    }
+  }
+  const tnav::SelfCalibration c = tnav::self_calibrate(shots, {}, {.scale = true}, m);
+  const tnav::CalibrationResult& r = c.result;
+  EXPECT_LT(r.sigma_of("heading_bias_deg"), 0.01);
+  EXPECT_LT(r.sigma_of("pitch_bias_deg"), 0.01);
+  EXPECT_NEAR(r.calibration.heading_bias, 0.2, 4 * r.sigma_of("heading_bias_deg"));
+  EXPECT_NEAR(r.calibration.pitch_bias, 0.1, 4 * r.sigma_of("pitch_bias_deg"));
+  EXPECT_NEAR(r.calibration.range_scale, 1.0015, 4 * r.sigma_of("range_scale"));
+  EXPECT_EQ(r.verdict, "ok");
 }
