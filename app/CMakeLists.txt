@@ -15,6 +15,7 @@ add_executable(tnav
   src/cmd_inverse.cpp
   src/cmd_locate.cpp
   src/cmd_measure.cpp
+  src/cmd_merge.cpp
   src/cmd_nmea.cpp
   src/cmd_new.cpp
   src/cmd_rename.cpp

@@ -7,6 +7,7 @@ add_library(tnav_storage
   src/export.cpp
   src/geometry.cpp
   src/import.cpp
+  src/merge.cpp
   src/named_stream.cpp
   src/project.cpp
   src/rtree_pack.cpp

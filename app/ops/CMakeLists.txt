@@ -9,6 +9,7 @@ add_library(tnav_ops STATIC
   src/edit.cpp
   src/export.cpp
   src/measure.cpp
+  src/merge.cpp
   src/output.cpp
   src/project_io.cpp
   src/scene_source.cpp

@@ -304,7 +304,9 @@ Project Project::create(const std::filesystem::path& file, const CreateOptions& 
     throw;
   }
   detail::rename_into_place(building, file);
-  return open(file, OpenMode::read_write);
+  Project project = open(file, OpenMode::read_write);
+  (void)project.ensure_project_id();
+  return project;
 }
 
 Project Project::open(const std::filesystem::path& file, OpenMode mode)

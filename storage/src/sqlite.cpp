@@ -271,6 +271,18 @@ bool Statement::is_null(int column) const
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }
 
+int Statement::column_type(int column) const
+{
+  return sqlite3_column_type(stmt_, column);
+}
+
+const unsigned char* Statement::column_blob(int column, int& size) const
+{
+  const auto* data = static_cast<const unsigned char*>(sqlite3_column_blob(stmt_, column));
+  size = sqlite3_column_bytes(stmt_, column);
+  return data;
+}
+
 double Statement::column_double(int column) const
 {
   return sqlite3_column_double(stmt_, column);

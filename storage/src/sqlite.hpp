@@ -84,6 +84,10 @@ public:
   void reset();
 
   [[nodiscard]] bool is_null(int column) const;
+  /// SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, SQLITE_BLOB or SQLITE_NULL.
+  [[nodiscard]] int column_type(int column) const;
+  /// A blob column's bytes (valid until the next step or reset) and their count.
+  [[nodiscard]] const unsigned char* column_blob(int column, int& size) const;
   [[nodiscard]] double column_double(int column) const;
   [[nodiscard]] std::int64_t column_int(int column) const;
   [[nodiscard]] std::string column_text(int column) const;

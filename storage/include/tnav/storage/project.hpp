@@ -36,6 +36,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tnav::storage
@@ -204,6 +205,49 @@ struct StoredCalibration
   bool active = false;
 };
 
+/// Everything of a session that is not derived, as `Project::record` reads it and
+/// `Project::write_record` writes it into another project (merge.hpp, `tnav merge`, `push`, `pull`):
+/// the derived layers (shots, targets, tracks, stations, observer positions) are recomputed from it.
+struct SessionRecord
+{
+  /// One observation, in the session's order.
+  struct Entry
+  {
+    Sighting sighting;
+    ShotSigma reported;     ///< the 1-sigmas the device stream reported (NaN: none)
+    std::string source;     ///< the file or stream it was imported from
+    /// A target shot's name now (a rename changes it; the observation keeps the one it was shot under).
+    std::string shot_name;
+  };
+  /// One calibration, active or not, as it was stored.
+  struct StoredCal
+  {
+    std::string method;
+    std::string created; ///< ISO 8601 UTC, as stored
+    Calibration calibration;
+    std::optional<double> residual_rms_m;
+    std::string report_json;
+    bool active = false;
+    std::optional<SensorModel> calibrated_model;
+  };
+  /// One entry of the deletions log.
+  struct Deletion
+  {
+    std::size_t entry = 0; ///< index into `entries`
+    bool deleted = true;   ///< a deletion (false: a restore)
+    std::string time;      ///< ISO 8601 UTC, as stored
+    std::optional<std::string> note;
+  };
+  std::string name;
+  std::string created;
+  Geodetic origin;
+  SensorModel sensor_model = SensorModel::paper();
+  std::vector<Entry> entries;
+  std::vector<ReferencePoint> references;
+  std::vector<StoredCal> calibrations;
+  std::vector<Deletion> deletions;
+};
+
 struct ImportOptions
 {
   /// Session to import into; created if it does not exist. Required (the CLI defaults it to the
@@ -367,6 +411,48 @@ public:
   [[nodiscard]] std::vector<SightingState> sightings_named(const std::string& session, const std::string& name) const;
   /// The sighting of one observation, or nothing when there is no such observation.
   [[nodiscard]] std::optional<SightingState> sighting(std::int64_t observation_id) const;
+  // A session whole (merge.cpp): what `tnav merge`, `push` and `pull` copy between projects.
+
+  /// What is not derived of `session`: its observations (deleted ones too) with their sources,
+  /// reported sigmas and shot names, its reference points, all its calibrations and its
+  /// deletions log, in the order they were stored. Reads files of any schema.
+  [[nodiscard]] SessionRecord record(const std::string& session) const;
+  /// Writes `record` as a new session named `as` (which must not exist): its observations through
+  /// `import` (the derived layers made as an import makes them), then its calibrations, deletions
+  /// and renames as they were, and the session's targets recomputed under its active calibration.
+  /// One transaction per part (a merge writes a file of its own, renamed into place at the end).
+  void write_record(const SessionRecord& record, const std::string& as);
+  /// Appends to the existing session `as` the calibrations and deletions of `record` that it does
+  /// not have (a calibration is known by its method and time, a deletion by its observation,
+  /// action, time and note), makes `record`'s active calibration the active one, and recomputes
+  /// the session when anything was added. `record`'s observations must be the session's (the same
+  /// `fingerprint`). Returns how many calibrations and deletions were added.
+  std::pair<std::size_t, std::size_t> extend_record(const SessionRecord& record, const std::string& as);
+  /// The project's id: a random UUID in `app_meta` (key `project_id`), made with the file and kept
+  /// by its copies and merges into it (`tnav push` namespaces the project's rows by it); none for a
+  /// file made before tnav kept one.
+  [[nodiscard]] std::optional<std::string> project_id() const;
+  /// `project_id`, after giving the file one when it has none (one transaction).
+  std::string ensure_project_id();
+  /// A column of one of the project's tables: its name and declared type, upper case (INTEGER,
+  /// DOUBLE, TEXT, DATETIME, BOOLEAN, POINT, LINESTRING).
+  struct Column
+  {
+    std::string name;
+    std::string type;
+  };
+  /// The columns of one of the project's tables (tnav's own, by its fixed name), in their order.
+  [[nodiscard]] std::vector<Column> columns(std::string_view table) const;
+  /// Reads `tables` (tnav's own tables, by their fixed names) one after another in one read
+  /// transaction: `columns` once a table, then `row` for each of its rows in rowid order, each
+  /// value as text: integers, doubles in their shortest form that reads back the same, NULL as
+  /// none, a geometry as the hex of its WKB (the GeoPackage header taken off).
+  void read_tables(std::span<const std::string_view> tables,
+    const std::function<void(std::string_view table, std::span<const Column> columns)>& columns,
+    const std::function<void(std::span<const std::optional<std::string>> values)>& row) const;
+  /// Writes a consistent copy of the whole file to `file` (new or empty) with SQLite's `VACUUM INTO`.
+  void copy_to(const std::filesystem::path& file) const;
+
   /// Deletes (`deleted`) or restores one observation's shot or sighting: appends an entry (now,
   /// `note`) to the log and rewrites its named target, track and shot flags (`refresh_named`),
   /// one transaction. A deleted shot stays in the `shots` layer with the flag `deleted` and is left
