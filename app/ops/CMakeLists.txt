@@ -11,6 +11,7 @@ add_library(tnav_ops STATIC
   src/export.cpp
   src/ground.cpp
   src/measure.cpp
+  src/merge.cpp
   src/output.cpp
   src/project_io.cpp
   src/report.cpp

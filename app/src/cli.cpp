@@ -65,6 +65,7 @@ int run(int argc, char** argv)
   add_survey(app);
   add_repair(app);
   add_report(app);
+  add_merge(app);
 
   try
   {
