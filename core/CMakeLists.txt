@@ -8,6 +8,7 @@ add_library(tnav_core
   src/calibrate_geometry.cpp
   src/calibration.cpp
   src/command_line.cpp
+  src/crs.cpp
   src/geodesy.cpp
   src/geoid.cpp
   src/grid.cpp
@@ -31,7 +32,7 @@ add_library(tnav_core
   src/validate.cpp
 )
 add_library(tnav::core ALIAS tnav_core)
-# The geoid model (geoid.cpp) reads its grid through PROJ (Debian's libproj-dev, proj-data).
+# The geoid model (geoid.cpp) and the coordinate reference systems (crs.cpp) are PROJ's (Debian's libproj-dev, proj-data).
 find_package(PROJ CONFIG REQUIRED)
 target_include_directories(tnav_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # foreach_target.h re-includes HWY_TARGET_INCLUDE ("batch_simd.cpp") from the include path.

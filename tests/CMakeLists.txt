@@ -7,6 +7,7 @@ add_executable(tnav_core_tests
   core/batch_test.cpp
   core/calibrate_test.cpp
   core/calibration_test.cpp
+  core/crs_test.cpp
   core/csv_test.cpp
   core/geodesy_test.cpp
   core/geoid_test.cpp
