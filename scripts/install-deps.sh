@@ -13,6 +13,8 @@ packages=(
   libedit-dev
   # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
   libproj-dev proj-data
+  # cs2cs, the independent check of the coordinate reference systems (tests/cli/test_crs.py)
+  proj-bin
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # the live-source test of gpsd:// (gpsd reading a fake device on a socat pseudo-terminal pair)

@@ -6,6 +6,7 @@ add_library(tnav_ops STATIC
   src/measure_report.cpp
   src/calibrate.cpp
   src/command.cpp
+  src/crs_output.cpp
   src/edit.cpp
   src/export.cpp
   src/measure.cpp

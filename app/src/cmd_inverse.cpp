@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 
+#include <tnav/ops/crs_output.hpp>
 #include <tnav/ops/output.hpp>
 
 #include <tnav/core/inverse.hpp>
@@ -20,6 +21,7 @@ struct InverseOptions
   std::string from;
   std::string to;
   bool json = false;
+  ops::CrsOptions crs;
 };
 
 void run_inverse(const InverseOptions& o)
@@ -27,24 +29,30 @@ void run_inverse(const InverseOptions& o)
   const Geodetic from = position_option(o.from, "--from");
   const Geodetic to = position_option(o.to, "--to");
   const Inverse inv = inverse(from, to);
+  const ops::CrsOutput crs(o.crs);
   if (o.json)
   {
-    ops::print_json({
+    nlohmann::ordered_json j({
       {"slant_range", inv.slant_range},
       {"horizontal_range", inv.horizontal_range},
       {"height_difference", inv.height_difference},
       {"azimuth", inv.azimuth},
       {"elevation", inv.elevation},
     });
+    crs.add_json(j, from, to);
+    ops::print_json(j);
     return;
   }
-  ops::Table("from -> to")
+  ops::Table table("from -> to");
+  table
     .row("slant range", ops::metres(inv.slant_range))
     .row("horizontal range", ops::metres(inv.horizontal_range) + " (geodesic on WGS84)")
     .row("height difference", ops::metres(inv.height_difference) + " (h_to - h_from)")
     .row("azimuth", ops::degrees(inv.azimuth))
-    .row("elevation", ops::degrees(inv.elevation))
-    .print();
+    .row("elevation", ops::degrees(inv.elevation));
+  crs.add_rows(table, from, "from ");
+  crs.add_rows(table, to, "to ");
+  table.print();
 }
 
 } // namespace
@@ -61,7 +69,9 @@ void add_inverse(CLI::App& app)
     ->type_name("LAT,LON,H")
     ->required();
   cmd->add_flag("--json", opts->json,
-    "Print one JSON object: slant_range, horizontal_range, height_difference, azimuth, elevation");
+    "Print one JSON object: slant_range, horizontal_range, height_difference, azimuth, elevation (with --crs or "
+    "--geoid also crs and geoid, of both points)");
+  ops::add_crs_options(*cmd, opts->crs);
   cmd->callback([opts] { run_inverse(*opts); });
 }
 

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 
+#include <tnav/ops/crs_output.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -29,6 +30,7 @@ struct LocateOptions
   std::string range;
   bool json = false;
   ops::SensorOptions sensor;
+  ops::CrsOptions crs;
 };
 
 Observation observation_from(const LocateOptions& o)
@@ -72,10 +74,11 @@ void run_locate(const LocateOptions& o)
   const SensorModel model = ops::sensor_model_from(o.sensor);
   const Covariance3 covariance = target_covariance(obs, model);
   const Accuracy acc = accuracy(covariance);
+  const ops::CrsOutput crs(o.crs);
 
   if (o.json)
   {
-    ops::print_json({
+    nlohmann::ordered_json j({
       {"lat", fix.geodetic.lat},
       {"lon", fix.geodetic.lon},
       {"h", fix.geodetic.h},
@@ -91,17 +94,21 @@ void run_locate(const LocateOptions& o)
          return u;
        }()},
     });
+    crs.add_json(j, fix.geodetic);
+    ops::print_json(j);
     return;
   }
-  ops::Table("target (WGS84, ellipsoidal height)")
+  ops::Table table("target (WGS84, ellipsoidal height)");
+  table
     .row("lat", ops::degrees(fix.geodetic.lat))
     .row("lon", ops::degrees(fix.geodetic.lon))
     .row("h", ops::metres(fix.geodetic.h))
     .row("ECEF x y z", ops::metres3(fix.ecef))
     .row("ENU from observer", ops::metres3(fix.enu))
     .row("UTM/UPS", fmt::format("{} E {:.3f} N {:.3f} m", grid.zone_name(), grid.easting, grid.northing))
-    .row("MGRS", grid.mgrs)
-    .row("1-sigma E N U", ops::metres3(covariance.diagonal().cwiseSqrt()))
+    .row("MGRS", grid.mgrs);
+  crs.add_rows(table, fix.geodetic);
+  table.row("1-sigma E N U", ops::metres3(covariance.diagonal().cwiseSqrt()))
     .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", acc.cep50, acc.ce90))
     .row("LE90", fmt::format("{:.3f} m (vertical)", acc.le90))
     .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", acc.sep50, acc.sep90))
@@ -126,8 +133,10 @@ void add_locate(CLI::App& app)
     ->type_name("DEG")
     ->required();
   cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->type_name("M")->required();
-  cmd->add_flag("--json", opts->json, "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs, uncertainty");
+  cmd->add_flag("--json", opts->json,
+    "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs, uncertainty (with --crs or --geoid also crs and geoid)");
   ops::add_sensor_options(*cmd, opts->sensor);
+  ops::add_crs_options(*cmd, opts->crs);
   cmd->callback([opts] { run_locate(*opts); });
 }
 

@@ -297,10 +297,12 @@ ops::LoadedScene SurveyShell::scene(bool raw, bool covariances) const
 
 void SurveyShell::cmd_list(const ops::TargetsOptions& o)
 {
+  const ops::CrsOutput crs_output(o.crs);
+  const ops::CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {
     require_session("a target's shots");
-    ops::print_track(project_, project_.session(session_), o.track, o.raw, o.json);
+    ops::print_track(project_, project_.session(session_), o.track, o.raw, o.json, crs);
     return;
   }
   if (o.shots)
@@ -308,20 +310,20 @@ void SurveyShell::cmd_list(const ops::TargetsOptions& o)
     // Every shot, the deleted ones with their flag.
     const std::vector<storage::TargetRow> all =
       session_exists() ? project_.targets(session_, o.raw, true) : std::vector<storage::TargetRow>{};
-    ops::print_json(ops::targets_json(all));
+    ops::print_json(ops::targets_json(all, crs));
     return;
   }
   const std::vector<storage::TargetRow> rows = targets(o.raw);
   const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
   if (o.json)
   {
-    ops::print_json(ops::targets_json(std::span<const storage::NamedTarget>(named)));
+    ops::print_json(ops::targets_json(std::span<const storage::NamedTarget>(named), crs));
     return;
   }
   std::cout << fmt::format("session '{}': {} targets ({} shots)\n", session_, named.size(), rows.size());
   if (!named.empty())
   {
-    std::cout << ops::targets_table(named);
+    std::cout << ops::targets_table(named, crs);
   }
   if (session_exists())
   {

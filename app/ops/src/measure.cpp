@@ -41,7 +41,9 @@ void define_measure(CLI::App& cmd, MeasureOptions& o, Front front)
       ""));
   cmd.add_flag("--json", o.json,
     "Print one JSON object (an array with --all): from, to, slant_range, horizontal_range, height_difference, "
-    "azimuth, elevation, sigma (their 1-sigma uncertainty)");
+    "azimuth, elevation, sigma (their 1-sigma uncertainty); with --crs or --geoid also crs and geoid of the two "
+    "targets");
+  add_crs_options(cmd, o.crs);
 }
 
 namespace
@@ -285,6 +287,12 @@ void run_measure(const storage::Project& project, const std::string& session, co
   {
     throw UsageError("--limit is for --all (expected 'measure --all --limit N')");
   }
+  if (o.all && (!o.crs.crs.empty() || !o.crs.geoid.empty()))
+  {
+    throw UsageError("--crs and --geoid are for one pair (expected 'measure A B --crs CODE'; 'targets --crs CODE' "
+                     "lists every target in the CRS)");
+  }
+  const CrsOutput crs(o.crs);
   if (o.all)
   {
     measure_all(project, session, o);
@@ -298,10 +306,12 @@ void run_measure(const storage::Project& project, const std::string& session, co
   const storage::TargetRow& b = targets.find(o.b, file, where);
   if (o.json)
   {
-    print_json(measure_json(a, b));
+    nlohmann::ordered_json j = measure_json(a, b);
+    crs.add_json(j, a.position, b.position);
+    print_json(j);
     return;
   }
-  print_measure(a, b);
+  print_measure(a, b, &crs);
 }
 
 } // namespace tnav::ops

@@ -99,18 +99,23 @@ nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::
   return measure_json(a, b, inverse(a.position, b.position), measure_uncertainty(a, b));
 }
 
-void print_measure(const storage::TargetRow& a, const storage::TargetRow& b)
+void print_measure(const storage::TargetRow& a, const storage::TargetRow& b, const CrsOutput* crs)
 {
   const Inverse inv = inverse(a.position, b.position);
   const InverseUncertainty u = measure_uncertainty(a, b);
-  Table(fmt::format("{} -> {} (uncertainty: the {}sensor model of the session{})", a.name, b.name,
-          a.calibrated ? "calibrated " : "", a.setup == b.setup ? "" : "s or set-ups, which share no error"))
-    .row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
+  Table table(fmt::format("{} -> {} (uncertainty: the {}sensor model of the session{})", a.name, b.name,
+    a.calibrated ? "calibrated " : "", a.setup == b.setup ? "" : "s or set-ups, which share no error"));
+  table.row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
     .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
     .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")
     .row("azimuth", plus_minus(inv.azimuth, u.azimuth, 10, "deg"))
-    .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"))
-    .print();
+    .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"));
+  if (crs != nullptr && crs->active())
+  {
+    crs->add_rows(table, a.position, "from ");
+    crs->add_rows(table, b.position, "to ");
+  }
+  table.print();
 }
 
 } // namespace tnav::ops

@@ -38,6 +38,7 @@ void define_targets(CLI::App& cmd, TargetsOptions& o, Front front)
        "List the track of target NAME: its shots through a constant-velocity Kalman filter and smoother, with speed "
        "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
     ->type_name("NAME");
+  add_crs_options(cmd, o.crs);
 }
 
 namespace
@@ -48,23 +49,83 @@ std::string figure(const std::optional<double>& v)
   return v ? fmt::format("{:.3f}", *v) : std::string("-");
 }
 
-nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame)
+nlohmann::ordered_json epoch_json(const TrackEpoch& e, const LocalFrame& frame, const CrsOutput* crs)
 {
   const Geodetic g = frame.geodetic(e.position_enu());
   const auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
   const Matrix3 p = e.covariance.topLeftCorner<3, 3>();
-  return {{"time", format_time_iso8601(e.time)}, {"lat", g.lat}, {"lon", g.lon}, {"h", g.h},
+  nlohmann::ordered_json j{{"time", format_time_iso8601(e.time)}, {"lat", g.lat}, {"lon", g.lon}, {"h", g.h},
     {"enu", json_array(e.position_enu())}, {"velocity_enu", json_array(e.velocity_enu())},
     {"sigma_enu", json_array(Vector3(std::sqrt(p(0, 0)), std::sqrt(p(1, 1)), std::sqrt(p(2, 2))))},
     {"speed", e.speed()}, {"speed_sigma", e.speed_sigma()}, {"course", number_or_null(e.course())},
     {"course_sigma", number_or_null(e.course_sigma())}, {"nis", e.nis}, {"gated", e.gated},
     {"restarted", e.restarted}};
+  if (crs != nullptr)
+  {
+    crs->add_json(j, g);
+  }
+  return j;
+}
+
+// The extra columns of a table with --crs: the coordinates in the CRS and the height above the geoid.
+std::string crs_header(const CrsOutput* crs)
+{
+  if (crs == nullptr || !crs->active())
+  {
+    return {};
+  }
+  std::string out;
+  if (crs->crs() != nullptr)
+  {
+    for (const CrsAxis& a : crs->crs()->axes())
+    {
+      out += fmt::format(" {:>16}", a.abbreviation);
+    }
+    if (crs->crs()->axes().size() == 2)
+    {
+      out += fmt::format(" {:>16}", "h");
+    }
+  }
+  return out + fmt::format(" {:>11}", "H geoid (m)");
+}
+
+std::string crs_columns(const CrsOutput* crs, const Geodetic& g)
+{
+  if (crs == nullptr || !crs->active())
+  {
+    return {};
+  }
+  std::string out;
+  if (crs->crs() != nullptr)
+  {
+    const Vector3 xyz = crs->crs()->from_wgs84(g);
+    const std::vector<CrsAxis>& axes = crs->crs()->axes();
+    for (Eigen::Index i = 0; i < 3; ++i)
+    {
+      const bool angle = static_cast<std::size_t>(i) < axes.size() &&
+                         axes[static_cast<std::size_t>(i)].unit.find("degree") != std::string::npos;
+      out += fmt::format(" {:>16.{}f}", xyz[i], angle ? 10 : 4);
+    }
+  }
+  return out + fmt::format(" {:>11.4f}", g.h - crs->geoid().separation(g.lat, g.lon));
+}
+
+std::string crs_title(const CrsOutput* crs)
+{
+  if (crs == nullptr || !crs->active())
+  {
+    return {};
+  }
+  return fmt::format("{}heights H above the geoid {}\n",
+    crs->crs() != nullptr ? fmt::format("coordinates in {}: {}; ", crs->crs()->label(), crs->crs()->axis_order())
+                          : std::string(),
+    crs->geoid().name());
 }
 
 } // namespace
 
 void print_track(const storage::Project& project, const storage::SessionInfo& session, const std::string& name,
-  bool raw, bool json)
+  bool raw, bool json, const CrsOutput* crs)
 {
   std::vector<Sighting> shots;
   std::vector<SensorModel> models;
@@ -90,8 +151,8 @@ void print_track(const storage::Project& project, const storage::SessionInfo& se
     auto smoothed = nlohmann::ordered_json::array();
     for (std::size_t i = 0; i < track.filtered.size(); ++i)
     {
-      filtered.push_back(epoch_json(track.filtered[i], frame));
-      smoothed.push_back(epoch_json(track.smoothed[i], frame));
+      filtered.push_back(epoch_json(track.filtered[i], frame, crs));
+      smoothed.push_back(epoch_json(track.smoothed[i], frame, crs));
     }
     print_json({{"name", name}, {"session", session.name}, {"calibrated", calibrated},
       {"shots", track.filtered.size()}, {"gated", track.gated}, {"filtered", filtered}, {"smoothed", smoothed}});
@@ -113,7 +174,7 @@ void print_track(const storage::Project& project, const storage::SessionInfo& se
   std::cout << text;
 }
 
-nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows)
+nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows, const CrsOutput* crs)
 {
   // Each shot's part in its named target's estimate.
   const std::vector<storage::NamedTarget> named = storage::name_targets(rows);
@@ -131,6 +192,10 @@ nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows)
   for (std::size_t i = 0; i < rows.size(); ++i)
   {
     nlohmann::ordered_json j = target_json(rows[i]);
+    if (crs != nullptr)
+    {
+      crs->add_json(j, rows[i].position);
+    }
     j["station"] = rows[i].station;
     j["observation_id"] = rows[i].observation_id;
     if (outcome[i] == nullptr) // a deleted shot: in no target's estimate
@@ -151,12 +216,16 @@ nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows)
   return out;
 }
 
-nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> targets)
+nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> targets, const CrsOutput* crs)
 {
   auto out = nlohmann::ordered_json::array();
   for (const storage::NamedTarget& t : targets)
   {
     out.push_back(named_target_json(t));
+    if (crs != nullptr)
+    {
+      crs->add_json(out.back(), t.estimate.fix.geodetic);
+    }
   }
   return out;
 }
@@ -164,30 +233,32 @@ nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> target
 namespace
 {
 
-std::string targets_table_header()
+std::string targets_table_header(const CrsOutput* crs)
 {
-  return fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}\n", "name", "session",
-    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots", "calibrated");
+  return crs_title(crs) + fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}{}\n", "name",
+                            "session", "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots",
+                            "calibrated", crs_header(crs));
 }
 
-void append_targets_table_rows(std::string& text, std::span<const storage::NamedTarget> targets)
+void append_targets_table_rows(std::string& text, std::span<const storage::NamedTarget> targets, const CrsOutput* crs)
 {
   for (const storage::NamedTarget& t : targets)
   {
     const TargetEstimate& e = t.estimate;
     const auto fig = [&](double v) { return t.has_figures ? fmt::format("{:.3f}", v) : std::string("-"); };
     const std::string shots = e.used == e.shots ? fmt::format("{}", e.shots) : fmt::format("{}/{}", e.used, e.shots);
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}\n", escaped(t.name),
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}{}\n", escaped(t.name),
       escaped(t.session), e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
-      to_string(e.motion), shots, t.calibrated ? "yes" : "no");
+      to_string(e.motion), shots, t.calibrated ? "yes" : "no", crs_columns(crs, e.fix.geodetic));
   }
 }
 
 // `targets` and `targets --json` a chunk of named targets at a time (Project::for_each_named_chunk):
 // the same text as targets_table and print_json(targets_json(...)) of all of them, in bounded memory.
-void stream_named_targets(const storage::Project& project, const storage::SessionInfo& session, bool raw, bool json)
+void stream_named_targets(
+  const storage::Project& project, const storage::SessionInfo& session, bool raw, bool json, const CrsOutput* crs)
 {
-  std::string text = json ? std::string("[") : targets_table_header();
+  std::string text = json ? std::string("[") : targets_table_header(crs);
   bool first = true;
   const auto flush = [&text](bool force) {
     if (force || text.size() > (std::size_t{1} << 20))
@@ -200,7 +271,7 @@ void stream_named_targets(const storage::Project& project, const storage::Sessio
     [&](std::span<const storage::TargetRow>, std::span<const storage::NamedTarget> targets) {
       if (!json)
       {
-        append_targets_table_rows(text, targets);
+        append_targets_table_rows(text, targets, crs);
         flush(false);
         return true;
       }
@@ -208,7 +279,12 @@ void stream_named_targets(const storage::Project& project, const storage::Sessio
       {
         // As print_json writes each element of the array (nlohmann's compact dump).
         text += first ? "" : ",";
-        text += named_target_json(t).dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+        nlohmann::ordered_json j = named_target_json(t);
+        if (crs != nullptr)
+        {
+          crs->add_json(j, t.estimate.fix.geodetic);
+        }
+        text += j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
         first = false;
         flush(false);
       }
@@ -223,39 +299,42 @@ void stream_named_targets(const storage::Project& project, const storage::Sessio
 
 } // namespace
 
-std::string targets_table(std::span<const storage::NamedTarget> targets)
+std::string targets_table(std::span<const storage::NamedTarget> targets, const CrsOutput* crs)
 {
-  std::string text = targets_table_header();
-  append_targets_table_rows(text, targets);
+  std::string text = targets_table_header(crs);
+  append_targets_table_rows(text, targets, crs);
   return text;
 }
 
 void run_targets(const storage::Project& project, const storage::SessionInfo& session, const TargetsOptions& o)
 {
+  const CrsOutput crs_output(o.crs);
+  const CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {
-    print_track(project, session, o.track, o.raw, o.json);
+    print_track(project, session, o.track, o.raw, o.json, crs);
     return;
   }
   if (!o.shots)
   {
-    stream_named_targets(project, session, o.raw, o.json);
+    stream_named_targets(project, session, o.raw, o.json, crs);
     return;
   }
   // --shots lists the deleted shots too, flagged; the named targets leave them out.
   const std::vector<storage::TargetRow> targets = project.targets(session.name, o.raw, true);
   if (o.json)
   {
-    print_json(targets_json(targets));
+    print_json(targets_json(targets, crs));
     return;
   }
-  std::string text = fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10} {:>11}\n", "name", "session",
-    "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "calibrated", "observation");
+  std::string text = crs_title(crs) + fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:>10} {:>11}{}\n",
+                                        "name", "session", "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)",
+                                        "calibrated", "observation", crs_header(crs));
   for (const storage::TargetRow& t : targets)
   {
-    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10} {:>11}{}\n", escaped(t.name),
+    text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:>10} {:>11}{}{}\n", escaped(t.name),
       escaped(t.session), t.position.lat, t.position.lon, t.position.h, figure(t.ce90), figure(t.le90),
-      t.calibrated ? "yes" : "no", t.observation_id, t.deleted ? "  deleted" : "");
+      t.calibrated ? "yes" : "no", t.observation_id, crs_columns(crs, t.position), t.deleted ? "  deleted" : "");
   }
   std::cout << text;
 }

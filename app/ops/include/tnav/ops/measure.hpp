@@ -5,6 +5,7 @@
 /// measure_report.hpp (`measure_json`, `print_measure`) and core pairs.hpp, from the stored rows.
 
 #include <tnav/ops/command.hpp>
+#include <tnav/ops/crs_output.hpp>
 
 #include <tnav/storage/project.hpp>
 
@@ -24,6 +25,7 @@ struct MeasureOptions
   bool all = false;
   bool json = false;
   std::int64_t limit = -1; ///< --limit N with --all: the first N pairs (-1: not given)
+  CrsOptions crs;          ///< --crs, --geoid, --strict-crs: of the two ends of one pair
 };
 
 /// `measure --all` without --limit measures at most this many pairs (1415 targets); above it, it

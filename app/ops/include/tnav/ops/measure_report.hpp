@@ -3,6 +3,8 @@
 /// What separates two stored targets, as `tnav measure` prints it; shared with `tnav survey`'s
 /// `measure` so both print the same numbers.
 
+#include <tnav/ops/crs_output.hpp>
+
 #include <tnav/core/inverse.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/storage/project.hpp>
@@ -54,7 +56,8 @@ struct LatestTargets
   const storage::TargetRow& a, const storage::TargetRow& b, const Inverse& inv, const InverseUncertainty& sigma);
 [[nodiscard]] nlohmann::ordered_json measure_json(const storage::TargetRow& a, const storage::TargetRow& b);
 
-/// Prints the measure from `a` to `b` as a table on stdout.
-void print_measure(const storage::TargetRow& a, const storage::TargetRow& b);
+/// Prints the measure from `a` to `b` as a table on stdout; with `crs`, the two ends in the CRS and
+/// above the geoid.
+void print_measure(const storage::TargetRow& a, const storage::TargetRow& b, const CrsOutput* crs = nullptr);
 
 } // namespace tnav::ops

@@ -4,6 +4,7 @@
 /// definition of `tnav targets` and the survey shell's `list` (command.hpp).
 
 #include <tnav/ops/command.hpp>
+#include <tnav/ops/crs_output.hpp>
 
 #include <tnav/storage/project.hpp>
 
@@ -24,6 +25,7 @@ struct TargetsOptions
   bool json = false;
   std::string track;
   bool shots = false; ///< every shot instead of one row per named target
+  CrsOptions crs;     ///< --crs, --geoid, --strict-crs
 };
 
 /// The definition of `targets`: --raw, --json and --track; the subcommand adds FILE and --session.
@@ -32,17 +34,21 @@ struct TargetsOptions
 void define_targets(CLI::App& cmd, TargetsOptions& options, Front front);
 
 /// `targets --shots --json`'s array: `target_json` of each shot, with its station, residual and flag.
-[[nodiscard]] nlohmann::ordered_json targets_json(std::span<const storage::TargetRow> rows);
+/// With `crs` active, each object also has "crs" and "geoid" (crs_output.hpp).
+[[nodiscard]] nlohmann::ordered_json targets_json(
+  std::span<const storage::TargetRow> rows, const CrsOutput* crs = nullptr);
 /// `targets --json`'s array: `named_target_json` of each named target, in order.
-[[nodiscard]] nlohmann::ordered_json targets_json(std::span<const storage::NamedTarget> targets);
-/// The named targets as a table (`targets`, the shell's `list`).
-[[nodiscard]] std::string targets_table(std::span<const storage::NamedTarget> targets);
+[[nodiscard]] nlohmann::ordered_json targets_json(
+  std::span<const storage::NamedTarget> targets, const CrsOutput* crs = nullptr);
+/// The named targets as a table (`targets`, the shell's `list`); with `crs` active, with the
+/// coordinates in the CRS and the height above the geoid.
+[[nodiscard]] std::string targets_table(std::span<const storage::NamedTarget> targets, const CrsOutput* crs = nullptr);
 
 /// Prints the track of target `name` in `session`: its shots under their current name (calibrated
 /// unless `raw`), each under its own model (the rows' derived shots), filtered and smoothed in the
 /// session's frame; a table, or one JSON object. Throws tnav::Error when no target has that name.
 void print_track(const storage::Project& project, const storage::SessionInfo& session, const std::string& name,
-  bool raw, bool json);
+  bool raw, bool json, const CrsOutput* crs = nullptr);
 
 /// `tnav targets`: the session's targets as a table or JSON, or the track of one.
 void run_targets(const storage::Project& project, const storage::SessionInfo& session, const TargetsOptions& options);

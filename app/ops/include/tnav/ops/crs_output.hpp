@@ -1,0 +1,71 @@
+#pragma once
+/// @file
+/// Positions in a coordinate reference system and heights above the geoid, as every command
+/// prints them: the options `--crs CODE`, `--geoid GRID` and `--strict-crs`, and the JSON keys
+/// `"crs": {"code", "x", "y", "z", ...}` and `"geoid": {"model", "separation", "height"}` beside
+/// the geodetic ones (core crs.hpp, geoid.hpp).
+
+#include <tnav/ops/output.hpp>
+
+#include <tnav/core/crs.hpp>
+#include <tnav/core/geoid.hpp>
+#include <tnav/core/types.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace tnav::ops
+{
+
+/// The options as typed.
+struct CrsOptions
+{
+  std::string crs;   ///< --crs CODE: empty for none
+  std::string geoid; ///< --geoid GRID: empty for EGM96
+  bool strict = false;
+};
+
+/// Adds `--crs CODE`, `--geoid GRID` and `--strict-crs` to `cmd`.
+void add_crs_options(CLI::App& cmd, CrsOptions& options);
+
+/// What the options make: the CRS (when given) and the geoid. Made once per command: it prints
+/// the CRS's warning (an inexact transformation) on stderr once, or throws under --strict-crs.
+class CrsOutput
+{
+public:
+  explicit CrsOutput(const CrsOptions& options);
+
+  /// Whether --crs or --geoid was given: without either, the output is as it was without them.
+  [[nodiscard]] bool active() const { return crs_.has_value() || own_geoid_ != nullptr; }
+  [[nodiscard]] const Crs* crs() const { return crs_ ? &*crs_ : nullptr; }
+  [[nodiscard]] const Geoid& geoid() const { return *geoid_; }
+
+  /// `{"code", "name", "x", "y", "z", "axes", "exact", "accuracy"}` of `g` (x, y, z in the CRS's
+  /// axis order and units).
+  [[nodiscard]] nlohmann::ordered_json crs_json(const Geodetic& g) const;
+  /// `{"model", "separation", "height"}`: N at `g` and the height above the geoid H = h - N.
+  [[nodiscard]] nlohmann::ordered_json geoid_json(const Geodetic& g) const;
+  /// Adds "crs" (with --crs) and "geoid" (with --crs or --geoid) to `j`.
+  void add_json(nlohmann::ordered_json& j, const Geodetic& g) const;
+  /// The same for two points (inverse, measure): "crs" holds the `to` point's x, y, z, and "from"
+  /// and "to"; "geoid" the `to` point's separation and height, "from", "to" and the difference of
+  /// the heights above the geoid.
+  void add_json(nlohmann::ordered_json& j, const Geodetic& from, const Geodetic& to) const;
+  /// The text rows: the CRS, its coordinates under their axis names, the height above the geoid.
+  void add_rows(Table& table, const Geodetic& g, const std::string& prefix = "") const;
+
+  /// `x y z` with their units, as the text rows print them.
+  [[nodiscard]] std::string coordinates_text(const Vector3& xyz) const;
+
+private:
+  std::optional<Crs> crs_;
+  std::unique_ptr<Geoid> own_geoid_;
+  const Geoid* geoid_ = nullptr;
+};
+
+} // namespace tnav::ops

@@ -1,0 +1,167 @@
+#include <tnav/ops/crs_output.hpp>
+
+#include <tnav/core/error.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace tnav::ops
+{
+
+void add_crs_options(CLI::App& cmd, CrsOptions& o)
+{
+  cmd.add_option("--crs", o.crs,
+       "Also give positions in this coordinate reference system (any PROJ string: EPSG:32652+5773, WKT, PROJJSON), "
+       "in its own axis order and units, and heights above the geoid")
+    ->type_name("CODE")
+    ->check(CLI::Validator(
+      [](std::string& v) {
+        return v.empty() ? std::string("an empty CRS (expected a code such as EPSG:32652+5773, WKT or PROJJSON)")
+                         : std::string();
+      },
+      ""));
+  cmd.add_option("--geoid", o.geoid,
+       "The geoid for heights above it: a PROJ geoid grid by name or path (default EGM96, egm96_15.gtx)")
+    ->type_name("GRID");
+  cmd.add_flag("--strict-crs", o.strict,
+    "Refuse a CRS that PROJ can reach from WGS84 only by an inexact (ballpark) transformation, instead of warning");
+}
+
+CrsOutput::CrsOutput(const CrsOptions& o)
+{
+  if (!o.crs.empty())
+  {
+    try
+    {
+      crs_.emplace(o.crs, o.strict);
+    }
+    catch (const Error& e)
+    {
+      throw UsageError(fmt::format("--crs: {}", e.what()));
+    }
+    if (!crs_->warning().empty())
+    {
+      std::cerr << "tnav: warning: " << crs_->warning() << '\n';
+    }
+  }
+  if (!o.geoid.empty())
+  {
+    try
+    {
+      own_geoid_ = std::make_unique<Geoid>(o.geoid);
+    }
+    catch (const Error& e)
+    {
+      throw UsageError(fmt::format("--geoid: {}", e.what()));
+    }
+    geoid_ = own_geoid_.get();
+  }
+  else
+  {
+    geoid_ = &Geoid::egm96();
+  }
+}
+
+nlohmann::ordered_json CrsOutput::crs_json(const Geodetic& g) const
+{
+  const Vector3 xyz = crs_->from_wgs84(g);
+  auto axes = nlohmann::ordered_json::array();
+  for (const CrsAxis& a : crs_->axes())
+  {
+    axes.push_back(a.abbreviation);
+  }
+  if (crs_->axes().size() == 2)
+  {
+    axes.push_back("h");
+  }
+  return {{"code", crs_->code()}, {"name", crs_->name()}, {"x", xyz.x()}, {"y", xyz.y()}, {"z", xyz.z()},
+    {"axes", axes}, {"exact", crs_->exact()},
+    {"accuracy", crs_->accuracy() ? nlohmann::ordered_json(*crs_->accuracy()) : nullptr}};
+}
+
+nlohmann::ordered_json CrsOutput::geoid_json(const Geodetic& g) const
+{
+  const double n = geoid_->separation(g.lat, g.lon);
+  return {{"model", geoid_->name()}, {"separation", n}, {"height", g.h - n}};
+}
+
+void CrsOutput::add_json(nlohmann::ordered_json& j, const Geodetic& g) const
+{
+  if (crs_)
+  {
+    j["crs"] = crs_json(g);
+  }
+  if (active())
+  {
+    j["geoid"] = geoid_json(g);
+  }
+}
+
+void CrsOutput::add_json(nlohmann::ordered_json& j, const Geodetic& from, const Geodetic& to) const
+{
+  if (crs_)
+  {
+    nlohmann::ordered_json c = crs_json(to);
+    const nlohmann::ordered_json f = crs_json(from);
+    c["from"] = {{"x", f["x"]}, {"y", f["y"]}, {"z", f["z"]}};
+    c["to"] = {{"x", c["x"]}, {"y", c["y"]}, {"z", c["z"]}};
+    j["crs"] = c;
+  }
+  if (active())
+  {
+    nlohmann::ordered_json gj = geoid_json(to);
+    const nlohmann::ordered_json f = geoid_json(from);
+    gj["from"] = {{"separation", f["separation"]}, {"height", f["height"]}};
+    gj["to"] = {{"separation", gj["separation"]}, {"height", gj["height"]}};
+    gj["height_difference"] = gj["height"].get<double>() - f["height"].get<double>();
+    j["geoid"] = gj;
+  }
+}
+
+std::string CrsOutput::coordinates_text(const Vector3& xyz) const
+{
+  const std::vector<CrsAxis>& axes = crs_->axes();
+  std::string out;
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    const std::string unit = i < axes.size() ? axes[i].unit : std::string("metre");
+    const bool angle = unit.find("degree") != std::string::npos;
+    out += fmt::format("{}{:.{}f}", i == 0 ? "" : " ", xyz[static_cast<Eigen::Index>(i)], angle ? 10 : 4);
+  }
+  // The units, once when they are all alike.
+  std::string units;
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    const std::string unit = i < axes.size() ? axes[i].unit : std::string("metre");
+    units += (i == 0 ? "" : ", ") + unit;
+  }
+  const std::string first = axes.empty() ? std::string("metre") : axes[0].unit;
+  const bool same = units == first + ", " + first + ", " + first;
+  return out + " (" + (same ? first : units) + ")";
+}
+
+void CrsOutput::add_rows(Table& table, const Geodetic& g, const std::string& prefix) const
+{
+  if (crs_)
+  {
+    std::string names;
+    for (const CrsAxis& a : crs_->axes())
+    {
+      names += (names.empty() ? "" : " ") + a.abbreviation;
+    }
+    if (crs_->axes().size() == 2)
+    {
+      names += " h";
+    }
+    table.row(prefix + "CRS", crs_->label());
+    table.row(prefix + names, coordinates_text(crs_->from_wgs84(g)));
+  }
+  if (active())
+  {
+    const double n = geoid_->separation(g.lat, g.lon);
+    table.row(prefix + "above geoid H", fmt::format("{:.6f} m ({}, N = {:.3f} m, H = h - N)", g.h - n, geoid_->name(), n));
+  }
+}
+
+} // namespace tnav::ops
