@@ -2,6 +2,8 @@
 
 #include "cli.hpp"
 
+#include <tnav/ops/crs_output.hpp>
+
 #include <tnav/ops/calibration_report.hpp>
 #include <tnav/ops/calibrate.hpp>
 #include <tnav/ops/output.hpp>
@@ -43,9 +45,9 @@ void run_calibrate(const ops::CalibrateOptions& o)
   const std::filesystem::path source(o.source);
   if (source.extension() == ".gpkg")
   {
-    if (!o.references.empty())
+    if (!o.references.empty() || !o.references_crs.empty())
     {
-      throw UsageError("--references goes with an observation CSV; a project's reference points come with `tnav "
+      throw UsageError("--references (and --references-crs) go with an observation CSV; a project's reference points come with `tnav "
                        "import FILE.gpkg OBS.csv --references REF.csv`");
     }
     storage::Project project = ops::open_project(o.source, true);
@@ -63,7 +65,7 @@ void run_calibrate(const ops::CalibrateOptions& o)
       o.source));
   }
   const std::vector<Sighting> sightings = ops::without_lines(read_observations_csv(source), ops::excluded_lines(o), o.source);
-  const std::vector<ReferencePoint> references = read_references_csv(std::filesystem::path(o.references));
+  const std::vector<ReferencePoint> references = ops::read_references(o.references, o.references_crs, o.strict_crs);
   const std::vector<ReferenceSighting> pairs = ops::pair_references(sightings, references, o.source);
   if (pairs.empty())
   {

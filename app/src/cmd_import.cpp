@@ -3,6 +3,7 @@
 #include "cli.hpp"
 #include "progress.hpp"
 
+#include <tnav/ops/crs_output.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>
@@ -28,6 +29,8 @@ struct ImportCmdOptions
   std::string file;
   std::string observations;
   std::string references;
+  std::string references_crs;
+  bool strict_crs = false;
   std::string session;
   std::string date;
   bool refuse_dead_reckoning = false;
@@ -114,8 +117,13 @@ void run_import(const ImportCmdOptions& o)
   Progress progress(fmt::format("import: reading {}", o.observations));
   const Observations observations = read_observations(o.observations, nmea, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
-  const std::vector<ReferencePoint> references =
-    o.references.empty() ? std::vector<ReferencePoint>{} : read_references_csv(std::filesystem::path(o.references));
+  if (o.references.empty() && !o.references_crs.empty())
+  {
+    throw UsageError("--references-crs is the CRS of the --references file (expected --references REF.csv with it)");
+  }
+  const std::vector<ReferencePoint> references = o.references.empty()
+                                                   ? std::vector<ReferencePoint>{}
+                                                   : ops::read_references(o.references, o.references_crs, o.strict_crs);
   storage::Project project = ops::open_project(o.file, true);
   storage::ImportOptions options;
   options.session = o.session.empty() ? std::filesystem::path(o.observations).stem().string() : o.session;
@@ -156,8 +164,10 @@ void add_import(CLI::App& app)
        "Observation CSV (time, kind, name, lat, lon, h, heading, pitch, range [, roll]) or a device log "
        "(NMEA 0183 and TruPulse sentences, see tnav nmea2csv), told apart by content")
     ->required();
-  cmd->add_option("--references", opts->references, "Reference point CSV: name, lat, lon, h [, sigma]")
+  cmd->add_option("--references", opts->references,
+       "Reference point CSV: name, lat, lon, h [, sigma] (WGS84), or with --references-crs name, x, y, z [, sigma]")
     ->type_name("REF.csv");
+  ops::add_references_crs_options(*cmd, opts->references_crs, opts->strict_crs);
   cmd->add_option("--session", opts->session, "Session to import into (created if new; default: OBS's file stem)")
     ->type_name("S");
   cmd->add_option("--date", opts->date,

@@ -508,7 +508,8 @@ Geodetic Crs::to_wgs84(const Vector3& xyz) const
   const Geodetic g{out.xyz.x, std::remainder(out.xyz.y, 360.0), out.xyz.z};
   if (const std::string why = outside_area(g.lat, g.lon); !why.empty())
   {
-    throw Error(fmt::format("crs: {}, {}, {} (read as {}) gives {}", xyz.x(), xyz.y(), xyz.z(), axis_order(), why));
+    throw Error(fmt::format("crs: {}, {}, {} (read as {}): {} (are the coordinates in the CRS's axis order?)", xyz.x(),
+      xyz.y(), xyz.z(), axis_order(), why));
   }
   return g;
 }

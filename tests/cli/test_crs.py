@@ -141,5 +141,100 @@ class Crs(unittest.TestCase):
         self.assertTrue(json.loads(exact.stdout)["crs"]["exact"])
 
 
+
+def close(testcase, a, b, path="", tolerance=1e-6):
+    """Every number of `a` within `tolerance` of `b`'s (absolute, or relative for large ones)."""
+    if isinstance(a, dict):
+        testcase.assertEqual(set(a), set(b), path)
+        for k in a:
+            close(testcase, a[k], b[k], f"{path}.{k}", tolerance)
+    elif isinstance(a, list):
+        testcase.assertEqual(len(a), len(b), path)
+        for i, (x, y) in enumerate(zip(a, b)):
+            close(testcase, x, y, f"{path}[{i}]", tolerance)
+    elif isinstance(a, float) and isinstance(b, (int, float)):
+        testcase.assertLessEqual(abs(a - b), tolerance * max(1.0, abs(b)), path)
+    else:
+        testcase.assertEqual(a, b, path)
+
+
+@unittest.skipIf(shutil.which("cs2cs") is None, "cs2cs (proj-bin) is not installed")
+class ReferencesInACrs(unittest.TestCase):
+    """The example survey's reference points in UTM 52N with EGM96 heights (converted by cs2cs)
+    calibrate the session exactly as the same points in WGS84 do."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.obs = os.path.join(RESOURCES, "example-observations.csv")
+        self.wgs84 = os.path.join(RESOURCES, "example-references.csv")
+        with open(self.wgs84) as f:
+            rows = [line.strip().split(",") for line in f if line.strip()][1:]
+        points = cs2cs([(float(r[1]), float(r[2]), float(r[3])) for r in rows], UTM_EGM96)
+        self.utm = os.path.join(self.tmp.name, "ref-utm.csv")
+        with open(self.utm, "w") as f:
+            f.write("name,x,y,z,sigma\n")
+            for r, (x, y, z) in zip(rows, points):
+                f.write(f"{r[0]},{x!r},{y!r},{z!r},{r[4]}\n")
+        self.points = {r[0]: p for r, p in zip(rows, points)}
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def project(self, name, *references):
+        path = os.path.join(self.tmp.name, name)
+        run("new", path)
+        run("import", path, self.obs, "--references", *references)
+        return path
+
+    def test_a_calibration_from_utm_references_is_the_calibration_from_wgs84_ones(self):
+        a = self.project("a.gpkg", self.wgs84)
+        b = self.project("b.gpkg", self.utm, "--references-crs", UTM_EGM96)
+        ca = json.loads(run("calibrate", a, "--estimate", "scale,offset", "--json").stdout)
+        cb = json.loads(run("calibrate", b, "--estimate", "scale,offset", "--json").stdout)
+        close(self, cb, ca)
+        ta = json.loads(run("targets", a, "--json").stdout)
+        tb = json.loads(run("targets", b, "--json").stdout)
+        for x, y in zip(ta, tb):
+            self.assertAlmostEqual(x["lat"], y["lat"], delta=1e-9)
+            self.assertAlmostEqual(x["lon"], y["lon"], delta=1e-9)
+            self.assertAlmostEqual(x["h"], y["h"], delta=1e-3)
+        # calibrate of an observation CSV takes them too.
+        csv_a = json.loads(run("calibrate", self.obs, "--references", self.wgs84, "--json").stdout)
+        csv_b = json.loads(run("calibrate", self.obs, "--references", self.utm, "--references-crs", UTM_EGM96,
+                               "--json").stdout)
+        close(self, csv_b, csv_a)
+
+    def test_swapped_axes_are_refused_with_the_axis_order(self):
+        swapped = os.path.join(self.tmp.name, "swapped.csv")
+        with open(swapped, "w") as f:
+            f.write("name,x,y,z\n")
+            for name, (x, y, z) in self.points.items():
+                f.write(f"{name},{y!r},{x!r},{z!r}\n")
+        path = os.path.join(self.tmp.name, "c.gpkg")
+        run("new", path)
+        p = run("import", path, self.obs, "--references", swapped, "--references-crs", UTM_EGM96, check=False)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn(f"{swapped}:2: column x, y, z", p.stderr)
+        self.assertIn("E (Easting, metre), N (Northing, metre), H (Gravity-related height, metre)", p.stderr)
+        self.assertIn("outside the area of use", p.stderr)
+        self.assertEqual(run("sessions", path).stdout.count("example-observations"), 0)
+        # EPSG:4326 is latitude, longitude: a file in longitude, latitude order is refused.
+        lonlat = os.path.join(self.tmp.name, "lonlat.csv")
+        with open(lonlat, "w") as f:
+            f.write("name,x,y,z\nR1,126.02433786,45.01589013,190.7\n")
+        p = run("import", path, self.obs, "--references", lonlat, "--references-crs", "EPSG:4326", check=False)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn(f"{lonlat}:2: column x, y, z", p.stderr)
+        self.assertIn("Lat (Geodetic latitude, degree), Lon (Geodetic longitude, degree)", p.stderr)
+        # A WGS84 file under --references-crs: its header names the columns expected.
+        p = run("import", path, self.obs, "--references", self.wgs84, "--references-crs", UTM_EGM96, check=False)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn("missing column 'x'", p.stderr)
+        self.assertIn("x, y, z in WGS 84 / UTM zone 52N + EGM96 height", p.stderr)
+        p = run("import", path, self.obs, "--references-crs", UTM_EGM96, check=False)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--references-crs", p.stderr)
+
+
 if __name__ == "__main__":
     unittest.main()

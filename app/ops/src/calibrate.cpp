@@ -1,6 +1,7 @@
 #include <tnav/ops/calibrate.hpp>
 
 #include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/crs_output.hpp>
 #include <tnav/ops/output.hpp>
 
 #include <tnav/core/error.hpp>
@@ -72,8 +73,10 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
     cmd.add_option("--session", o.session, "The session to calibrate (project file; default: the only one)")
       ->type_name("S");
     cmd.add_option("--references", o.references,
-         "Known reference points, with an observation CSV: name,lat,lon,h[,sigma]")
+         "Known reference points, with an observation CSV: name,lat,lon,h[,sigma] (WGS84), or with "
+         "--references-crs name,x,y,z[,sigma]")
       ->type_name("REF.csv");
+    add_references_crs_options(cmd, o.references_crs, o.strict_crs);
   }
   else
   {

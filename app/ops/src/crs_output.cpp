@@ -1,9 +1,11 @@
 #include <tnav/ops/crs_output.hpp>
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/io/csv.hpp>
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 
 namespace tnav::ops
@@ -26,6 +28,38 @@ void add_crs_options(CLI::App& cmd, CrsOptions& o)
     ->type_name("GRID");
   cmd.add_flag("--strict-crs", o.strict,
     "Refuse a CRS that PROJ can reach from WGS84 only by an inexact (ballpark) transformation, instead of warning");
+}
+
+void add_references_crs_options(CLI::App& cmd, std::string& crs, bool& strict)
+{
+  cmd.add_option("--references-crs", crs,
+       "The CRS of the --references file (any PROJ string: EPSG:32652+5773); its columns are then name, x, y, z "
+       "[, sigma] in the CRS's own axis order and units")
+    ->type_name("CODE");
+  cmd.add_flag("--strict-crs", strict,
+    "Refuse a CRS that PROJ can reach from WGS84 only by an inexact (ballpark) transformation, instead of warning");
+}
+
+std::vector<ReferencePoint> read_references(const std::string& file, const std::string& crs, bool strict)
+{
+  if (crs.empty())
+  {
+    return read_references_csv(std::filesystem::path(file));
+  }
+  std::optional<Crs> c;
+  try
+  {
+    c.emplace(crs, strict);
+  }
+  catch (const Error& e)
+  {
+    throw UsageError(fmt::format("--references-crs: {}", e.what()));
+  }
+  if (!c->warning().empty())
+  {
+    std::cerr << "tnav: warning: " << c->warning() << '\n';
+  }
+  return read_references_csv(std::filesystem::path(file), *c);
 }
 
 CrsOutput::CrsOutput(const CrsOptions& o)

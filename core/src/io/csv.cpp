@@ -1,5 +1,7 @@
 #include <tnav/core/io/csv.hpp>
 
+#include <tnav/core/crs.hpp>
+
 #include <tnav/core/error.hpp>
 #include <tnav/core/parse.hpp>
 #include <tnav/core/positioning.hpp>
@@ -344,6 +346,71 @@ std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& fil
 {
   std::ifstream in = open_file(file);
   return read_references_csv(in, file.string());
+}
+
+std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source, const Crs& crs)
+{
+  static constexpr std::array<std::string_view, 4> required{"name", "x", "y", "z"};
+  static constexpr std::array<std::string_view, 1> optional{"sigma"};
+  const std::string axes = fmt::format("x, y, z in {}: {}", crs.label(), crs.axis_order());
+  CsvReader csv(in, source);
+  try
+  {
+    csv.read_header(required, optional);
+  }
+  catch (const ParseError& e)
+  {
+    throw ParseError(fmt::format("{} ({})", e.what(), axes));
+  }
+  std::vector<ReferencePoint> out;
+  std::set<std::string> names;
+  std::vector<std::string> f;
+  while (csv.next(f))
+  {
+    ReferencePoint r;
+    r.name = std::string(csv.text(f, "name"));
+    if (r.name.empty())
+    {
+      throw ParseError(fmt::format("{}: the name is empty (expected the reference point's label)", csv.where("name")));
+    }
+    if (!names.insert(r.name).second)
+    {
+      throw ParseError(fmt::format("{}: reference point {} is listed twice (expected unique names)",
+        csv.where("name"), quoted_value(r.name)));
+    }
+    const auto coordinate = [&](std::string_view column) {
+      try
+      {
+        return csv.number(f, column, any);
+      }
+      catch (const ParseError& e)
+      {
+        throw ParseError(fmt::format("{} ({})", e.what(), axes));
+      }
+    };
+    const Vector3 xyz(coordinate("x"), coordinate("y"), coordinate("z"));
+    try
+    {
+      r.position = crs.to_wgs84(xyz);
+    }
+    catch (const Error& e)
+    {
+      throw ParseError(fmt::format("{}: reference point {}: {}", csv.where("x, y, z"), quoted_value(r.name), e.what()));
+    }
+    if (csv.has("sigma") && !csv.text(f, "sigma").empty())
+    {
+      r.sigma = csv.number(f, "sigma", [](double x) { check_positive(x, "sigma", "metres > 0"); });
+    }
+    csv.validated([&] { validate_reference(r); });
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& file, const Crs& crs)
+{
+  std::ifstream in = open_file(file);
+  return read_references_csv(in, file.string(), crs);
 }
 
 void write_observations_csv(std::ostream& out, std::span<const Sighting> sightings)

@@ -49,6 +49,8 @@ struct CalibrateOptions
   std::string source;      ///< subcommand: FILE.gpkg or OBS.csv
   std::string session;     ///< subcommand: --session
   std::string references;  ///< subcommand, with an observation CSV: --references
+  std::string references_crs; ///< subcommand: --references-crs
+  bool strict_crs = false;    ///< subcommand: --strict-crs
   std::string method;      ///< --method (empty: full)
   std::string method_word; ///< the shell: `calibrate METHOD`
   std::string estimate;

@@ -9,6 +9,7 @@
 
 #include <tnav/core/crs.hpp>
 #include <tnav/core/geoid.hpp>
+#include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace tnav::ops
 {
@@ -32,6 +34,14 @@ struct CrsOptions
 
 /// Adds `--crs CODE`, `--geoid GRID` and `--strict-crs` to `cmd`.
 void add_crs_options(CLI::App& cmd, CrsOptions& options);
+
+/// Adds `--references-crs CODE` and `--strict-crs` (import, calibrate of a CSV).
+void add_references_crs_options(CLI::App& cmd, std::string& crs, bool& strict);
+
+/// The reference points of `file`: `name, lat, lon, h [, sigma]` in WGS84, or with `crs` given
+/// `name, x, y, z [, sigma]` in that CRS (core read_references_csv). Prints the CRS's warning (an
+/// inexact transformation) on stderr, or refuses it with `strict`.
+[[nodiscard]] std::vector<ReferencePoint> read_references(const std::string& file, const std::string& crs, bool strict);
 
 /// What the options make: the CRS (when given) and the geoid. Made once per command: it prints
 /// the CRS's warning (an inexact transformation) on stderr once, or throws under --strict-crs.

@@ -18,6 +18,8 @@
 namespace tnav
 {
 
+class Crs;
+
 /// Parses an observation CSV: columns `time, kind, name, lat, lon, h, heading, pitch, range` and
 /// optionally `roll`. `time` is ISO 8601 UTC (`2026-12-14T10:00:00.250Z`, an offset such as
 /// `+02:00` is honoured) or seconds since an epoch. `source` names the input in messages.
@@ -29,6 +31,12 @@ namespace tnav
 /// Names must be unique.
 [[nodiscard]] std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source);
 [[nodiscard]] std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& file);
+/// Parses a reference point CSV in `crs`: `name, x, y, z` and optionally `sigma`, x, y, z in the
+/// CRS's axis order and units (for EPSG:32652+5773 easting, northing, height above EGM96), each
+/// point transformed to WGS84 (crs.hpp). A point PROJ cannot transform, or that lands outside the
+/// CRS's area of use (e.g. its axes swapped), is a ParseError naming the line and the axis order.
+[[nodiscard]] std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source, const Crs& crs);
+[[nodiscard]] std::vector<ReferencePoint> read_references_csv(const std::filesystem::path& file, const Crs& crs);
 
 /// Writes an observation CSV that read_observations_csv reads back: a header row
 /// `time,kind,name,lat,lon,h,heading,pitch,roll,range`, ISO 8601 times (milliseconds), positions
