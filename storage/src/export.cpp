@@ -1,5 +1,7 @@
 #include <tnav/storage/export.hpp>
 
+#include <tnav/core/crs.hpp>
+#include <tnav/core/geoid.hpp>
 #include <tnav/core/sighting.hpp>
 #include <tnav/core/time.hpp>
 #include <tnav/core/validate.hpp>
@@ -151,7 +153,14 @@ std::vector<const TrackRow*> tracks_of_session(std::span<const TrackRow> tracks,
   return out;
 }
 
-void write_kml_tracks(std::ostream& out, const std::vector<const TrackRow*>& tracks)
+// The height above the geoid of KML's altitudes.
+double geoid_height(const Geodetic& g, const ExportPositions& positions)
+{
+  const Geoid& geoid = positions.geoid != nullptr ? *positions.geoid : Geoid::egm96();
+  return g.h - geoid.separation(g.lat, g.lon);
+}
+
+void write_kml_tracks(std::ostream& out, const std::vector<const TrackRow*>& tracks, const ExportPositions& positions)
 {
   if (tracks.empty())
   {
@@ -162,14 +171,15 @@ void write_kml_tracks(std::ostream& out, const std::vector<const TrackRow*>& tra
   {
     out << "<Placemark><name>" << xml_text(t->name) << "</name><description>track of " << xml_text(t->name) << ", "
         << t->epochs.size() << " epochs" << (t->calibrated ? ", calibrated" : "") << "</description>"
-        << "<gx:Track><altitudeMode>clampToGround</altitudeMode>";
+        << "<gx:Track><altitudeMode>absolute</altitudeMode>";
     for (const TrackEpochRow& e : t->epochs)
     {
       out << "<when>" << format_time_iso8601(e.time) << "</when>";
     }
     for (const TrackEpochRow& e : t->epochs)
     {
-      out << "<gx:coord>" << number(normal_lon(e.position.lon)) << ' ' << number(e.position.lat) << " 0</gx:coord>";
+      out << "<gx:coord>" << number(normal_lon(e.position.lon)) << ' ' << number(e.position.lat) << ' '
+          << number(geoid_height(e.position, positions)) << "</gx:coord>";
     }
     out << "<ExtendedData><SchemaData schemaUrl=\"#tnav_track\">";
     const auto array = [&](std::string_view name, auto value) {
@@ -221,8 +231,17 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells c
   }
 }
 
-void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, CsvCells cells)
+void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, CsvCells cells,
+  const ExportPositions& positions)
 {
+  const auto crs_cells = [&](const Geodetic& g) {
+    if (positions.crs == nullptr)
+    {
+      return std::string();
+    }
+    const Vector3 xyz = positions.crs->from_wgs84(g);
+    return fmt::format(",{},{},{}", number(xyz.x()), number(xyz.y()), number(xyz.z()));
+  };
   std::map<std::tuple<std::string, std::string, double>, std::pair<const TrackRow*, const TrackEpochRow*>> epochs;
   for (const TrackRow& t : tracks)
   {
@@ -231,20 +250,21 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<
       epochs.emplace(std::tuple(t.session, t.name, e.time), std::pair(&t, &e));
     }
   }
-  out << kCsvHeader << ",track,track_lat,track_lon,track_h,speed,speed_sigma,course,course_sigma,gated\n";
+  out << kCsvHeader << ",track,track_lat,track_lon,track_h,speed,speed_sigma,course,course_sigma,gated"
+      << (positions.crs != nullptr ? ",x,y,z" : "") << '\n';
   for (const TargetRow& t : targets)
   {
     out << csv_line(t, cells);
     const auto it = epochs.find(std::tuple(t.session, t.name, t.observation.time));
     if (it == epochs.end())
     {
-      out << ",,,,,,,,,\n";
+      out << ",,,,,,,,," << crs_cells(t.position) << '\n';
       continue;
     }
     const TrackEpochRow& e = *it->second.second;
-    out << fmt::format(",{},{},{},{},{},{},{},{},{}\n", csv_field(it->second.first->name, cells), number(e.position.lat),
+    out << fmt::format(",{},{},{},{},{},{},{},{},{}{}\n", csv_field(it->second.first->name, cells), number(e.position.lat),
       number(e.position.lon), number(e.position.h), finite_or(e.speed, ""), finite_or(e.speed_sigma, ""),
-      finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false");
+      finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false", crs_cells(t.position));
   }
 }
 
@@ -315,7 +335,8 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets)
   write_kml(out, targets, {});
 }
 
-void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
+void write_kml(
+  std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, const ExportPositions& positions)
 {
   const bool any_track = std::any_of(tracks.begin(), tracks.end(), [](const TrackRow& t) { return t.epochs.size() >= 2; });
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\""
@@ -338,7 +359,7 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<
     {
       if (open)
       {
-        write_kml_tracks(out, tracks_of_session(tracks, session, done));
+        write_kml_tracks(out, tracks_of_session(tracks, session, done), positions);
         out << "</Folder>\n";
       }
       session = t.session;
@@ -352,17 +373,20 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<
     };
     data("lat", number(t.position.lat));
     data("lon", number(t.position.lon));
+    const double height = geoid_height(t.position, positions);
     data("h", number(t.position.h));
+    data("H", number(height));
     data("ce90", optional_number(t.ce90, ""));
     data("le90", optional_number(t.le90, ""));
     data("calibrated", t.calibrated ? "true" : "false");
-    out << "</ExtendedData><Point><altitudeMode>clampToGround</altitudeMode><coordinates>"
-        << number(normal_lon(t.position.lon)) << ',' << number(t.position.lat) << ",0</coordinates></Point>"
+    out << "</ExtendedData><Point><altitudeMode>absolute</altitudeMode><coordinates>"
+        << number(normal_lon(t.position.lon)) << ',' << number(t.position.lat) << ',' << number(height)
+        << "</coordinates></Point>"
         << "</Placemark>\n";
   }
   if (open)
   {
-    write_kml_tracks(out, tracks_of_session(tracks, session, done));
+    write_kml_tracks(out, tracks_of_session(tracks, session, done), positions);
     out << "</Folder>\n";
   }
   out << "</Document>\n</kml>\n";
@@ -389,13 +413,13 @@ void write_cot(std::ostream& out, std::span<const TargetRow> targets)
 }
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
-  std::span<const TrackRow> tracks, CsvCells cells)
+  std::span<const TrackRow> tracks, CsvCells cells, const ExportPositions& positions)
 {
   switch (format)
   {
-  case ExportFormat::csv: write_csv(out, targets, tracks, cells); break;
+  case ExportFormat::csv: write_csv(out, targets, tracks, cells, positions); break;
   case ExportFormat::geojson: write_geojson(out, targets, tracks); break;
-  case ExportFormat::kml: write_kml(out, targets, tracks); break;
+  case ExportFormat::kml: write_kml(out, targets, tracks, positions); break;
   case ExportFormat::cot: write_cot(out, targets); break;
   }
 }

@@ -235,6 +235,69 @@ class ReferencesInACrs(unittest.TestCase):
         self.assertEqual(p.returncode, 2)
         self.assertIn("--references-crs", p.stderr)
 
+@unittest.skipIf(shutil.which("cs2cs") is None, "cs2cs (proj-bin) is not installed")
+class Export(unittest.TestCase):
+    """The CSV export's x, y, z in the CRS against cs2cs; the KML's absolute altitudes, read by
+    GDAL, against PROJ's EGM96 heights (EPSG:4326+5773)."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.project = os.path.join(self.tmp.name, "p.gpkg")
+        run("new", self.project)
+        run("import", self.project, os.path.join(RESOURCES, "example-observations.csv"),
+            "--references", os.path.join(RESOURCES, "example-references.csv"))
+        self.targets = {t["name"]: t for t in json.loads(run("targets", self.project, "--json").stdout)}
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_the_csv_has_x_y_z_in_the_crs(self):
+        out = os.path.join(self.tmp.name, "t.csv")
+        run("export", self.project, "--format", "csv", "-o", out, "--crs", UTM_EGM96)
+        import csv
+        with open(out, newline="") as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), len(self.targets))
+        truth = cs2cs([(float(r["lat"]), float(r["lon"]), float(r["h"])) for r in rows], UTM_EGM96)
+        for r, (x, y, z) in zip(rows, truth):
+            self.assertAlmostEqual(float(r["x"]), x, delta=1e-3, msg=r["name"])
+            self.assertAlmostEqual(float(r["y"]), y, delta=1e-3, msg=r["name"])
+            self.assertAlmostEqual(float(r["z"]), z, delta=1e-3, msg=r["name"])
+        plain = os.path.join(self.tmp.name, "plain.csv")
+        run("export", self.project, "--format", "csv", "-o", plain)
+        with open(plain) as f:
+            self.assertNotIn(",x,y,z", f.readline())
+        p = run("export", self.project, "--format", "geojson", "-o", os.path.join(self.tmp.name, "t.geojson"),
+                "--crs", UTM_EGM96, check=False)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("stays in WGS84", p.stderr)
+
+    def test_kml_altitudes_are_absolute_heights_above_egm96(self):
+        try:
+            from osgeo import ogr
+        except ImportError:  # pragma: no cover
+            self.skipTest("python3-gdal is not installed")
+        out = os.path.join(self.tmp.name, "t.kml")
+        run("export", self.project, "--format", "kml", "-o", out)
+        with open(out) as f:
+            text = f.read()
+        self.assertNotIn("clampToGround", text)
+        self.assertIn("<altitudeMode>absolute</altitudeMode>", text)
+        ds = ogr.Open(out)
+        self.assertIsNotNone(ds)
+        features = [f for i in range(ds.GetLayerCount()) for f in ds.GetLayer(i)
+                    if f.GetGeometryRef() is not None and f.GetGeometryRef().GetGeometryName() == "POINT"]
+        self.assertEqual(len(features), len(self.targets))
+        named = {f.GetField("Name"): f.GetGeometryRef() for f in features}
+        names = sorted(named)
+        heights = cs2cs([(self.targets[n]["lat"], self.targets[n]["lon"], self.targets[n]["h"]) for n in names],
+                        "EPSG:4326+5773")
+        for n, (_, _, height) in zip(names, heights):
+            g = named[n]
+            self.assertAlmostEqual(g.GetX(), self.targets[n]["lon"], delta=1e-9)
+            self.assertAlmostEqual(g.GetY(), self.targets[n]["lat"], delta=1e-9)
+            self.assertAlmostEqual(g.GetZ(), height, delta=1e-3, msg=n)
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -329,7 +329,7 @@ class Export(ProjectCase):
             self.assertEqual(p.find("k:name", ns).text, t["name"])
             lon, lat, alt = map(float, p.find("k:Point/k:coordinates", ns).text.split(","))
             self.assertEqual((lon, lat), (t["lon"], t["lat"]))
-            self.assertEqual(p.find("k:Point/k:altitudeMode", ns).text, "clampToGround")
+            self.assertEqual(p.find("k:Point/k:altitudeMode", ns).text, "absolute")
             h = [d for d in p.findall("k:ExtendedData/k:Data", ns) if d.get("name") == "h"][0]
             self.assertEqual(float(h.find("k:value", ns).text), t["h"])
 

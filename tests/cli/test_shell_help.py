@@ -21,7 +21,9 @@ USER_GUIDE = os.path.join(HERE, "..", "..", "docs", "user-guide.md")
 SHARED = {"calibrate": "calibrate", "delete": "delete", "export": "export", "list": "targets", "measure": "measure",
           "rename": "rename", "restore": "restore", "snapshot": "snapshot"}
 # What only the subcommand has: the shell supplies the project and the session, and reads no CSV.
-SUBCOMMAND_ONLY = {"--session", "--references"}
+SUBCOMMAND_ONLY = {"--session", "--references", "--references-crs"}
+# calibrate's --strict-crs is for its --references-crs, so the subcommand's alone.
+SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"}}
 COLUMN = 30  # CLI11's default column width: descriptions start there
 
 
@@ -72,7 +74,8 @@ class SharedHelp(ProjectCase):
                 shell_what, shl = parse_help(shell(self.gpkg, f"help {command}"))
                 self.assertIn("--json" if command not in ("delete", "export", "rename", "restore", "snapshot") else "--help",
                               sub)
-                expected = {k: v for k, v in sub.items() if k not in SUBCOMMAND_ONLY}
+                expected = {k: v for k, v in sub.items()
+                            if k not in SUBCOMMAND_ONLY | SUBCOMMAND_ONLY_OF.get(command, set())}
                 self.assertEqual(shl, expected)
                 if command != "list":  # the shell's list also shows the reference points
                     self.assertEqual(shell_what, sub_what)

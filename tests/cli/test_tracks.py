@@ -103,7 +103,7 @@ class TrackExport(unittest.TestCase):
         self.assertEqual(len(tracks), 1)
         self.assertEqual(tracks[0].find(KML + "name").text, self.moving)
         track = tracks[0].find(GX + "Track")
-        self.assertEqual(track.find(KML + "altitudeMode").text, "clampToGround")
+        self.assertEqual(track.find(KML + "altitudeMode").text, "absolute")
         when = [w.text for w in track.findall(KML + "when")]
         coords = [c.text.split() for c in track.findall(GX + "coord")]
         smoothed = self.track["smoothed"]
@@ -112,7 +112,8 @@ class TrackExport(unittest.TestCase):
         for (lon, lat, alt), epoch in zip(coords, smoothed):
             self.assertAlmostEqual(float(lon), epoch["lon"], delta=1e-12)
             self.assertAlmostEqual(float(lat), epoch["lat"], delta=1e-12)
-            self.assertEqual(float(alt), 0.0)
+            # Above EGM96: its separation near 45 N 126 E is 13.55 m (test_crs checks it against cs2cs).
+            self.assertAlmostEqual(epoch["h"] - float(alt), 13.55, delta=0.1)
         arrays = {a.get("name"): [v.text for v in a.findall(GX + "value")]
                   for a in track.findall(f"./{KML}ExtendedData/{KML}SchemaData/{GX}SimpleArrayData")}
         self.assertEqual(set(arrays), {"h", "speed", "course", "gated"})

@@ -42,12 +42,14 @@ TEST(CommandSyntax, OptionsOneByOneOrAsOptionsWhenTheLineIsLong)
   CLI::App app("", "measure");
   MeasureOptions o;
   define_measure(app, o, Front::shell);
-  EXPECT_EQ(command_syntax(app), "measure [A [B]] [--all] [--limit N] [--json]");
+  EXPECT_EQ(command_syntax(app, 100),
+    "measure [A [B]] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs]");
   EXPECT_EQ(command_syntax(app, 20), "measure [A [B]] [OPTIONS]");
   CLI::App sub("", "measure");
   define_measure(sub, o, Front::subcommand);
   EXPECT_EQ(command_syntax(sub), "measure FILE [A [B]] [OPTIONS]");
-  EXPECT_EQ(command_syntax(sub, 80), "measure FILE [A [B]] [--session S] [--all] [--limit N] [--json]");
+  EXPECT_EQ(command_syntax(sub, 120),
+    "measure FILE [A [B]] [--session S] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs]");
 }
 
 TEST(CommandSyntax, AGroupOfOptionsShowsAsItsFirst)

@@ -42,7 +42,8 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
 }
 
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
-  storage::ExportFormat format, const std::filesystem::path& out, bool shots, storage::CsvCells cells)
+  storage::ExportFormat format, const std::filesystem::path& out, bool shots, storage::CsvCells cells,
+  const storage::ExportPositions& positions)
 {
   const KeptFile keep[] = {{project.file(), "the project file"}};
   check_output(out, keep);
@@ -55,7 +56,7 @@ ExportCounts export_project(const storage::Project& project, const std::optional
   // One feature per named target (its estimate, as `targets` lists it), or every shot.
   const LatestTargets named(shot_rows);
   const std::span<const storage::TargetRow> targets = shots ? std::span(shot_rows) : std::span(named.rows);
-  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks, cells); }, keep);
+  write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks, cells, positions); }, keep);
   return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
 }
 
@@ -74,6 +75,7 @@ void define_export(CLI::App& cmd, ExportOptions& o, Front front)
   cmd.add_flag("--raw-csv", o.raw_csv,
     "CSV: write names as stored, even one a spreadsheet would take for a formula (=, +, -, @, tab or CR "
     "first; by default such a name gets a leading ')");
+  add_crs_options(cmd, o.crs);
   if (front == Front::subcommand)
   {
     format->required();
@@ -94,8 +96,14 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  const ExportCounts n = export_project(
-    project, session, *format, out, o.shots, o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised);
+  const CrsOutput crs(o.crs);
+  if (crs.crs() != nullptr && *format != storage::ExportFormat::csv)
+  {
+    throw UsageError(fmt::format("--crs is for the CSV export (its x, y, z columns); {} stays in WGS84{}", format_name,
+      *format == storage::ExportFormat::kml ? " with altitudes above the geoid (--geoid)" : ""));
+  }
+  const ExportCounts n = export_project(project, session, *format, out, o.shots,
+    o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised, {crs.crs(), &crs.geoid()});
   std::cout << fmt::format("wrote {} {}{} to {} ({})\n", n.targets, o.shots ? "shots" : "targets",
     n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
     format_name);

@@ -13,8 +13,22 @@
 #include <string_view>
 #include <vector>
 
+namespace tnav
+{
+class Crs;
+class Geoid;
+} // namespace tnav
+
 namespace tnav::storage
 {
+
+/// What an export gives beside the WGS84 positions: the CSV's `x,y,z` columns in a coordinate
+/// reference system (none without one), the geoid of KML's altitudes (EGM96 when null).
+struct ExportPositions
+{
+  const Crs* crs = nullptr;
+  const Geoid* geoid = nullptr;
+};
 
 enum class ExportFormat
 {
@@ -64,9 +78,9 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells c
 /// RFC 7946 GeoJSON FeatureCollection: Point geometries `[lon, lat, h]` (WGS84, longitude in
 /// [-180, 180]), the target attributes as properties, no `crs` member.
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets);
-/// KML 2.2: one Placemark per target in one Folder per session. KML altitudes are above the geoid,
-/// which tnav does not model, so points are `clampToGround` and the ellipsoidal height is in the
-/// ExtendedData (`h`).
+/// KML 2.2: one Placemark per target in one Folder per session. KML altitudes are above the geoid
+/// (mean sea level), so points are `absolute` at the height above the geoid H = h - N (EGM96, or
+/// ExportPositions::geoid), which the ExtendedData has beside the ellipsoidal height (`h`, `H`).
 void write_kml(std::ostream& out, std::span<const TargetRow> targets);
 /// Cursor-on-Target 2.0: an `<events>` document with one `<event>` per target (type `a-u-G`,
 /// how `h-e`), `point` with `hae` = ellipsoidal height and `ce`/`le` = CE90/LE90 (9999999.0, CoT's
@@ -87,14 +101,17 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
 ///   `course_sigma`, `gated` (null for unknown values); its `id` is the string
 ///   "track:SESSION:NAME". A track that crosses the antimeridian is not split.
 /// - KML: in each session's Folder, a Folder "tracks" with one Placemark per track holding a
-///   `gx:Track` (`when`, `gx:coord` lon lat 0, `clampToGround` as the points; the ellipsoidal
+///   `gx:Track` (`when`, `gx:coord` lon lat H, `absolute` as the points; the ellipsoidal
 ///   height, speed and course per epoch in `gx:SimpleArrayData` of the Schema `tnav_track`).
 /// - Cursor-on-Target: tracks add nothing (every shot already is an event).
+/// With a CRS in `positions`, the CSV has the columns `x,y,z` last: each target in the CRS, in its
+/// axis order and units (GeoJSON stays WGS84, RFC 7946).
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
-  std::span<const TrackRow> tracks, CsvCells cells = CsvCells::neutralised);
+  std::span<const TrackRow> tracks, CsvCells cells = CsvCells::neutralised, const ExportPositions& positions = {});
 void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
-  CsvCells cells = CsvCells::neutralised);
+  CsvCells cells = CsvCells::neutralised, const ExportPositions& positions = {});
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
-void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
+void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
+  const ExportPositions& positions = {});
 
 } // namespace tnav::storage

@@ -4,6 +4,7 @@
 /// CLI11 definition of `tnav export` and the survey shell's `export` (command.hpp).
 
 #include <tnav/ops/command.hpp>
+#include <tnav/ops/crs_output.hpp>
 
 #include <tnav/storage/export.hpp>
 #include <tnav/storage/project.hpp>
@@ -37,7 +38,7 @@ struct ExportCounts
 /// session: it is an error, not an empty file.
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
   storage::ExportFormat format, const std::filesystem::path& out, bool shots = false,
-  storage::CsvCells cells = storage::CsvCells::neutralised);
+  storage::CsvCells cells = storage::CsvCells::neutralised, const storage::ExportPositions& positions = {});
 
 /// The options of `export`, as typed.
 struct ExportOptions
@@ -50,6 +51,7 @@ struct ExportOptions
   std::string out_word;
   bool shots = false;     ///< --shots: every shot instead of one feature per named target
   bool raw_csv = false;    ///< --raw-csv: CSV text cells as stored (storage::CsvCells::raw)
+  CrsOptions crs;         ///< --crs (the CSV's x, y, z), --geoid (KML's altitudes), --strict-crs
 };
 
 /// The definition of `export`: --format and -o/--output; the subcommand adds FILE and --session,
