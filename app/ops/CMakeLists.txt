@@ -7,6 +7,7 @@ add_library(tnav_ops STATIC
   src/calibrate.cpp
   src/self_calibrate.cpp
   src/command.cpp
+  src/crs_output.cpp
   src/edit.cpp
   src/export.cpp
   src/ground.cpp
