@@ -51,3 +51,20 @@ if(BUILD_TESTING)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The Debian package (`cpack` in the build directory, or scripts/package-test.sh): tnav_VERSION_ARCH.deb
+# whose Depends dpkg-shlibdeps computes from the binary's shared libraries, plus the data and drivers
+# it loads at run time that no library names: proj-data (the EGM96 geoid grid) and Mesa's EGL and
+# DRI drivers (off-screen rendering of snapshot, simulate paper and demo).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME tnav)
+set(CPACK_PACKAGE_VENDOR "The tnav developers")
+set(CPACK_PACKAGE_CONTACT "The tnav developers <tnav@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "proj-data, libegl-mesa0, libgl1-mesa-dri")
+set(CPACK_STRIP_FILES ON)
+include(CPack)

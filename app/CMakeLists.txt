@@ -39,3 +39,21 @@ find_package(Threads REQUIRED)
 target_include_directories(tnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tnav PRIVATE tnav::options tnav::ops tnav::core tnav::simulation tnav::storage tnav::viz CLI11::CLI11
   fmt::fmt nlohmann_json::nlohmann_json PkgConfig::LIBEDIT Threads::Threads)
+
+# Installed like any tool: PREFIX/bin/tnav (its libraries are static, the rest is Debian's shared
+# libraries, so it runs from anywhere), one man page per subcommand made at build time from the
+# built binary's own --help (cmake/man_pages.py), the example files of the README under
+# PREFIX/share/tnav/examples. The .deb of CPack is in the top-level CMakeLists.txt.
+include(GNUInstallDirs)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(TNAV_MAN_DIR ${CMAKE_CURRENT_BINARY_DIR}/man)
+add_custom_command(OUTPUT ${TNAV_MAN_DIR}/tnav.1
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/man_pages.py $<TARGET_FILE:tnav> ${TNAV_MAN_DIR} ${PROJECT_VERSION}
+  DEPENDS tnav ${PROJECT_SOURCE_DIR}/cmake/man_pages.py
+  COMMENT "Man pages from tnav --help")
+add_custom_target(tnav_man ALL DEPENDS ${TNAV_MAN_DIR}/tnav.1)
+install(TARGETS tnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${TNAV_MAN_DIR}/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 FILES_MATCHING PATTERN "*.1")
+install(FILES ${PROJECT_SOURCE_DIR}/resources/example-observations.csv ${PROJECT_SOURCE_DIR}/resources/example-references.csv
+  ${PROJECT_SOURCE_DIR}/resources/sample-survey.nmea DESTINATION ${CMAKE_INSTALL_DATADIR}/tnav/examples)
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME copyright)

@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # build
   build-essential cmake ninja-build pkg-config ccache
+  # the Debian package (cpack's DEB generator: dpkg-shlibdeps) and the man pages' check (groff)
+  dpkg-dev groff-base
   # libraries (Debian packages only: docs/developer-guide.md, "Conventions of the code")
   libvtk9-dev libeigen3-dev libgeographiclib-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev

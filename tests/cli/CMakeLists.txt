@@ -35,3 +35,10 @@ tnav_cli_test(docs test_docs.py)
 tnav_cli_test(shell_help test_shell_help.py)
 tnav_cli_test(operations test_operations.py)
 tnav_cli_test(hostile test_hostile.py)
+
+# The installed tool (cmake --install into a temporary prefix: the binary, its man pages, the
+# examples of the docs run as written) and the .deb that cpack makes: label install, so that
+# `ctest -LE install` leaves them out.
+tnav_cli_test(install test_install.py)
+set_tests_properties(cli.install PROPERTIES LABELS "cli;install"
+  ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;LIBGL_ALWAYS_SOFTWARE=1;TNAV_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE=${CMAKE_COMMAND}")
