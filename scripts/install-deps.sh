@@ -13,6 +13,9 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history
   libedit-dev
+  # CoT: the TAK data package (minizip), name-based uids and tls:// (OpenSSL); the tests' schema
+  # check (xmllint) and test certificates (openssl)
+  libminizip-dev libssl-dev libxml2-utils openssl
   # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
   libproj-dev proj-data
   # tests and benchmarks

@@ -16,6 +16,11 @@ add_library(tnav_storage
 )
 add_library(tnav::storage ALIAS tnav_storage)
 target_include_directories(tnav_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# minizip (Debian's libminizip-dev): the TAK data package of the CoT export; OpenSSL's SHA-1: the
+# name-based UUIDs of the CoT uids.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)
+find_package(OpenSSL REQUIRED)
 target_link_libraries(tnav_storage
   PUBLIC tnav::core
-  PRIVATE tnav::options SQLite::SQLite3 fmt::fmt)
+  PRIVATE tnav::options SQLite::SQLite3 fmt::fmt PkgConfig::MINIZIP OpenSSL::Crypto)

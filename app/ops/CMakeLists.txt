@@ -6,6 +6,7 @@ add_library(tnav_ops STATIC
   src/measure_report.cpp
   src/calibrate.cpp
   src/command.cpp
+  src/cot_send.cpp
   src/edit.cpp
   src/export.cpp
   src/measure.cpp
@@ -19,6 +20,8 @@ add_library(tnav_ops STATIC
 )
 add_library(tnav::ops ALIAS tnav_ops)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# OpenSSL (libssl-dev): cot-send's tls:// with a client certificate (PEM or PKCS#12).
+find_package(OpenSSL REQUIRED)
 target_link_libraries(tnav_ops
   PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE tnav::options fmt::fmt)
+  PRIVATE tnav::options fmt::fmt OpenSSL::SSL)

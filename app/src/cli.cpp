@@ -64,6 +64,7 @@ int run(int argc, char** argv)
   add_demo(app);
   add_survey(app);
   add_repair(app);
+  add_cot_send(app);
 
   try
   {

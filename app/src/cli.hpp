@@ -39,6 +39,7 @@ void add_nmea(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_survey(CLI::App& app);
 void add_repair(CLI::App& app);
+void add_cot_send(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

@@ -4,9 +4,15 @@
 #include <tnav/core/time.hpp>
 #include <tnav/core/validate.hpp>
 
+#include <tnav/core/error.hpp>
+
 #include <fmt/format.h>
+#include <minizip/zip.h>
+#include <openssl/sha.h>
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <map>
 #include <ostream>
@@ -368,24 +374,175 @@ void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<
   out << "</Document>\n</kml>\n";
 }
 
-void write_cot(std::ostream& out, std::span<const TargetRow> targets)
+namespace
+{
+
+// A number as xs:decimal takes it: plain notation (no exponent), the shortest digits that read back
+// as the same double.
+std::string decimal(double v)
+{
+  std::array<char, 512> buffer{};
+  const auto [end, error] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), v, std::chars_format::fixed);
+  if (error != std::errc())
+  {
+    throw Error(fmt::format("Cursor-on-Target: {} has no decimal form (expected a finite number)", v));
+  }
+  return std::string(buffer.data(), end);
+}
+
+std::string utc_time(double t)
+{
+  return format_time_iso8601(t);
+}
+
+const TrackEpochRow* latest_epoch(std::span<const TrackRow> tracks, const TargetRow& t)
+{
+  for (const TrackRow& track : tracks)
+  {
+    if (track.name == t.name && track.session == t.session && !track.epochs.empty())
+    {
+      return &track.epochs.back();
+    }
+  }
+  return nullptr;
+}
+
+std::string cot_document(const TargetRow& t, const TrackEpochRow* epoch, const std::string& uid)
 {
   // CoT's value for an unknown circular or linear error.
-  constexpr std::string_view unknown = "9999999.0";
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"yes\"?>\n<events>\n";
+  constexpr double unknown = 9999999.0;
+  const double ce = t.ce90 && std::isfinite(*t.ce90) ? *t.ce90 : unknown;
+  const double le = t.le90 && std::isfinite(*t.le90) ? *t.le90 : unknown;
+  std::string track;
+  if (epoch != nullptr && std::isfinite(epoch->course) && std::isfinite(epoch->speed))
+  {
+    double course = std::fmod(epoch->course, 360.0);
+    course = course < 0 ? course + 360.0 : course;
+    track = fmt::format("<track course=\"{}\" speed=\"{}\"/>", decimal(course), decimal(epoch->speed));
+  }
+  const std::string remarks = fmt::format(
+    "tnav target {}, session {}{}: ce is the CE90 and le the LE90 in metres (90 % horizontal radius, 90 % "
+    "vertical half-interval; 9999999 = unknown); hae is the height above the WGS84 ellipsoid; the point is "
+    "computed from a GNSS/INS fix and a laser range (how m-l){}",
+    t.name, t.session, t.calibrated ? ", calibrated" : "",
+    track.empty() ? "" : "; track: course and speed of its latest fix");
+  const std::string time = utc_time(t.time);
+  return fmt::format("<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"yes\"?>\n"
+                     "<event version=\"2.0\" uid=\"{}\" type=\"a-u-G\" how=\"m-l\" time=\"{}\" start=\"{}\" stale=\"{}\">"
+                     "<point lat=\"{}\" lon=\"{}\" hae=\"{}\" ce=\"{}\" le=\"{}\"/><detail><contact callsign=\"{}\"/>"
+                     "<precisionlocation geopointsrc=\"CALC\" altsrc=\"CALC\"/>{}<remarks>{}</remarks></detail></event>\n",
+    xml_text(uid), time, time, utc_time(t.time + 86400.0), decimal(t.position.lat), decimal(normal_lon(t.position.lon)),
+    decimal(t.position.h), decimal(ce), decimal(le), xml_text(t.name), track, xml_text(remarks));
+}
+
+} // namespace
+
+std::string cot_uid(std::string_view project, std::string_view name)
+{
+  // RFC 4122 section 4.3: SHA-1 of the namespace's 16 bytes and the name; the URL namespace.
+  constexpr std::array<unsigned char, 16> url_namespace = {
+    0x6b, 0xa7, 0xb8, 0x11, 0x9d, 0xad, 0x11, 0xd1, 0x80, 0xb4, 0x00, 0xc0, 0x4f, 0xd4, 0x30, 0xc8};
+  const std::string text = fmt::format("tnav:{}/{}", project, name);
+  std::string input(url_namespace.begin(), url_namespace.end());
+  input += text;
+  std::array<unsigned char, SHA_DIGEST_LENGTH> digest{};
+  SHA1(reinterpret_cast<const unsigned char*>(input.data()), input.size(), digest.data());
+  digest[6] = static_cast<unsigned char>((digest[6] & 0x0F) | 0x50);
+  digest[8] = static_cast<unsigned char>((digest[8] & 0x3F) | 0x80);
+  std::string out;
+  for (std::size_t i = 0; i < 16; ++i)
+  {
+    out += fmt::format("{:02x}", digest[i]);
+    if (i == 3 || i == 5 || i == 7 || i == 9)
+    {
+      out += '-';
+    }
+  }
+  return out;
+}
+
+std::string cot_project_key(std::string_view title, const std::filesystem::path& file)
+{
+  return title.empty() ? file.stem().string() : std::string(title);
+}
+
+std::vector<CotEvent> cot_events(std::span<const TargetRow> targets, std::span<const TrackRow> tracks, std::string_view project)
+{
+  // One per name: the latest fix of a name shot in several sessions (the later row on a tie).
+  std::map<std::string, std::size_t> latest;
+  std::vector<const TargetRow*> order;
   for (const TargetRow& t : targets)
   {
-    const std::string time = format_time_iso8601(t.time);
-    const std::string stale = format_time_iso8601(t.time + 86400.0);
-    out << fmt::format("<event version=\"2.0\" uid=\"{}\" type=\"a-u-G\" how=\"h-e\" time=\"{}\" start=\"{}\" "
-                       "stale=\"{}\"><point lat=\"{}\" lon=\"{}\" hae=\"{}\" ce=\"{}\" le=\"{}\"/>"
-                       "<detail><contact callsign=\"{}\"/><remarks>{}</remarks></detail></event>\n",
-      xml_text(fmt::format("tnav.{}.{}", t.session, t.name)), time, time, stale, number(t.position.lat),
-      number(normal_lon(t.position.lon)), number(t.position.h), optional_number(t.ce90, unknown),
-      optional_number(t.le90, unknown), xml_text(t.name),
-      xml_text(fmt::format("session {}{}", t.session, t.calibrated ? ", calibrated" : "")));
+    const auto [it, added] = latest.try_emplace(t.name, order.size());
+    if (added)
+    {
+      order.push_back(&t);
+    }
+    else if (t.time >= order[it->second]->time)
+    {
+      order[it->second] = &t;
+    }
   }
-  out << "</events>\n";
+  std::vector<CotEvent> out;
+  out.reserve(order.size());
+  for (const TargetRow* t : order)
+  {
+    std::string uid = cot_uid(project, t->name);
+    std::string xml = cot_document(*t, latest_epoch(tracks, *t), uid);
+    out.push_back({std::move(uid), t->name, std::move(xml)});
+  }
+  return out;
+}
+
+std::string cot_manifest(std::span<const CotEvent> events, std::string_view project)
+{
+  std::string out = fmt::format("<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"yes\"?>\n"
+                                "<MissionPackageManifest version=\"2\">\n<Configuration>\n"
+                                "<Parameter name=\"uid\" value=\"{}\"/>\n<Parameter name=\"name\" value=\"{}\"/>\n"
+                                "</Configuration>\n<Contents>\n",
+    cot_uid(project, ""), xml_text(fmt::format("tnav {}", project)));
+  for (const CotEvent& e : events)
+  {
+    out += fmt::format("<Content ignore=\"false\" zipEntry=\"{0}/{0}.cot\"><Parameter name=\"uid\" value=\"{0}\"/></Content>\n",
+      xml_text(e.uid));
+  }
+  return out + "</Contents>\n</MissionPackageManifest>\n";
+}
+
+void write_cot_package(const std::filesystem::path& file, std::span<const CotEvent> events, std::string_view project)
+{
+  const auto fail = [&](std::string_view what) {
+    return Error(fmt::format("{}: writing the data package failed: {} (expected a writable file)", file.string(), what));
+  };
+  zipFile zip = zipOpen64(file.c_str(), APPEND_STATUS_CREATE);
+  if (zip == nullptr)
+  {
+    throw fail("minizip could not create the zip");
+  }
+  // A fixed date on every entry (1980-01-01, the zip format's first), so that the same targets
+  // export to the same bytes.
+  zip_fileinfo info{};
+  info.tmz_date.tm_year = 1980;
+  info.tmz_date.tm_mday = 1;
+  const auto entry = [&](const std::string& name, const std::string& data) {
+    if (zipOpenNewFileInZip64(zip, name.c_str(), &info, nullptr, 0, nullptr, 0, nullptr, Z_DEFLATED,
+          Z_DEFAULT_COMPRESSION, 0) != ZIP_OK ||
+        zipWriteInFileInZip(zip, data.data(), static_cast<unsigned>(data.size())) != ZIP_OK ||
+        zipCloseFileInZip(zip) != ZIP_OK)
+    {
+      zipClose(zip, nullptr);
+      throw fail(fmt::format("entry {}", name));
+    }
+  };
+  entry("MANIFEST/manifest.xml", cot_manifest(events, project));
+  for (const CotEvent& e : events)
+  {
+    entry(fmt::format("{0}/{0}.cot", e.uid), e.xml);
+  }
+  if (zipClose(zip, nullptr) != ZIP_OK)
+  {
+    throw fail("closing the zip");
+  }
 }
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
@@ -396,7 +553,7 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
   case ExportFormat::csv: write_csv(out, targets, tracks, cells); break;
   case ExportFormat::geojson: write_geojson(out, targets, tracks); break;
   case ExportFormat::kml: write_kml(out, targets, tracks); break;
-  case ExportFormat::cot: write_cot(out, targets); break;
+  case ExportFormat::cot: throw Error("Cursor-on-Target is written as events (cot_events), not as one stream");
   }
 }
 
@@ -407,7 +564,7 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
   case ExportFormat::csv: write_csv(out, targets, cells); break;
   case ExportFormat::geojson: write_geojson(out, targets); break;
   case ExportFormat::kml: write_kml(out, targets); break;
-  case ExportFormat::cot: write_cot(out, targets); break;
+  case ExportFormat::cot: throw Error("Cursor-on-Target is written as events (cot_events), not as one stream");
   }
 }
 

@@ -256,6 +256,11 @@ const std::filesystem::path& Project::file() const
   return impl_->file;
 }
 
+std::string Project::title() const
+{
+  return impl_->db.query_text("SELECT value FROM app_meta WHERE key = 'name'").value_or("");
+}
+
 int Project::schema_version() const
 {
   return impl_->schema;

@@ -42,3 +42,7 @@ tnav_cli_test(hostile test_hostile.py)
 tnav_cli_test(install test_install.py)
 set_tests_properties(cli.install PROPERTIES LABELS "cli;install"
   ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;LIBGL_ALWAYS_SOFTWARE=1;TNAV_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE=${CMAKE_COMMAND}")
+# Cursor-on-Target: the data package and the events against tests/data/cot/event.xsd (xmllint),
+# and cot-send to loopback listeners (UDP multicast and unicast, TCP with a restart, TLS).
+tnav_cli_test(cot test_cot.py)
+tnav_cli_test(cot_send test_cot_send.py)

@@ -277,7 +277,7 @@ class OneTruth(unittest.TestCase):
             t = stored[(p["name"], p["time"])]
             for k in ("ce90", "le90", "sep"):
                 self.assertEqual(p[k], t[k], f"geojson {p['name']} {k}")
-        events = ET.parse(f"{out}.cot").getroot().iter("event")
+        events = [ET.parse(os.path.join(f"{out}.cot", n)).getroot() for n in os.listdir(f"{out}.cot")]
         count = 0
         for ev in events:
             count += 1

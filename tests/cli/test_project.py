@@ -336,8 +336,10 @@ class Export(ProjectCase):
     def test_cot_events(self):
         gpkg = self.demo()
         targets = self.targets_json(gpkg)
-        root = ET.fromstring(self.export(gpkg, "cot").encode("utf-8"))
-        events = root.findall("event")
+        out = self.path("cot")
+        run("export", gpkg, "--format", "cot", "-o", out)
+        events = [ET.parse(os.path.join(out, n)).getroot() for n in os.listdir(out)]
+        events.sort(key=lambda e: [t["name"] for t in targets].index(e.find("detail/contact").get("callsign")))
         self.assertEqual(len(events), len(targets))
         for e, t in zip(events, targets):
             self.assertEqual(e.get("version"), "2.0")

@@ -145,12 +145,16 @@ class TrackExport(unittest.TestCase):
             self.assertAlmostEqual(float(r["speed"]), e["speed"], delta=1e-9)
             self.assertEqual(r["gated"], "true" if e["gated"] else "false")
 
-    def test_cot_unchanged_and_unknown_session(self):
-        out = os.path.join(self.tmp.name, "out.cot")
+    def test_cot_a_track_per_moving_target_and_unknown_session(self):
+        out = os.path.join(self.tmp.name, "cot-events")
         proc = run("export", self.gpkg, "--format", "cot", "-o", out)
         self.assertNotIn("track", proc.stdout)
-        root = ET.parse(out).getroot()
-        self.assertEqual(len(root.findall("event")), len(self.targets))
+        events = [ET.parse(os.path.join(out, n)).getroot() for n in os.listdir(out)]
+        self.assertEqual(len(events), len(self.targets))
+        # The moving target's event carries its latest course and speed; the static ones none.
+        tracked = [e.find("detail/contact").get("callsign") for e in events if e.find("detail/track") is not None]
+        self.assertEqual(tracked, [self.moving])
+        out = os.path.join(self.tmp.name, "out.geojson")
         bad = run("export", self.gpkg, "--format", "geojson", "-o", out, "--session", "evening", check=False)
         self.assertEqual(bad.returncode, 1)
         self.assertIn("no session named 'evening'", bad.stderr)

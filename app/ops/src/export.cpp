@@ -10,6 +10,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
 
 namespace tnav::ops
@@ -41,10 +46,104 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
   return out;
 }
 
+std::vector<storage::CotEvent> project_cot_events(
+  const storage::Project& project, const std::optional<std::string>& session)
+{
+  if (session)
+  {
+    (void)project.session(*session);
+  }
+  const std::vector<storage::TargetRow> shot_rows = project.targets(session);
+  const std::vector<storage::TrackRow> tracks = export_tracks(project, shot_rows, session);
+  const LatestTargets named(shot_rows);
+  return storage::cot_events(named.rows, tracks, storage::cot_project_key(project.title(), project.file()));
+}
+
+namespace
+{
+
+bool is_package(const std::filesystem::path& out)
+{
+  std::string ext = out.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".zip" || ext == ".dpk";
+}
+
+void write_cot_files(const std::filesystem::path& dir, std::span<const storage::CotEvent> events, std::span<const KeptFile> keep)
+{
+  for (const storage::CotEvent& e : events)
+  {
+    write_file(dir / (e.uid + ".cot"), [&](PendingFile& f) { f.stream() << e.xml; }, keep);
+  }
+}
+
+} // namespace
+
+void write_cot_events(const std::filesystem::path& out, std::span<const storage::CotEvent> events,
+  std::string_view project, std::span<const KeptFile> keep)
+{
+  namespace fs = std::filesystem;
+  if (is_package(out))
+  {
+    write_file(out, [&](PendingFile& f) { storage::write_cot_package(f.path(), events, project); }, keep);
+    return;
+  }
+  std::error_code ec;
+  const fs::file_status status = fs::status(out, ec);
+  if (fs::is_directory(status))
+  {
+    write_cot_files(out, events, keep);
+    return;
+  }
+  if (fs::exists(status))
+  {
+    throw Error(fmt::format("{}: exists and is not a directory (expected OUT.zip for a TAK data package, or a "
+                            "directory for one .cot file per target)", out.string()));
+  }
+  // A new directory: filled under a temporary name beside it, then renamed, so it is whole or absent.
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  std::string pattern = (parent / fmt::format(".{}.tmp-XXXXXX", out.filename().string())).string();
+  if (::mkdtemp(pattern.data()) == nullptr)
+  {
+    throw Error(fmt::format("{}: cannot create the directory: {} (expected a writable folder)", out.string(),
+      std::strerror(errno)));
+  }
+  const fs::path pending(pattern);
+  try
+  {
+    write_cot_files(pending, events, keep);
+    fs::permissions(pending, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+      fs::perms::others_read | fs::perms::others_exec);
+    fs::rename(pending, out);
+  }
+  catch (const fs::filesystem_error& e)
+  {
+    fs::remove_all(pending, ec);
+    throw Error(fmt::format("{}: writing the directory failed: {} (expected a writable folder)", out.string(),
+      e.code().message()));
+  }
+  catch (...)
+  {
+    fs::remove_all(pending, ec);
+    throw;
+  }
+}
+
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
   storage::ExportFormat format, const std::filesystem::path& out, bool shots, storage::CsvCells cells)
 {
   const KeptFile keep[] = {{project.file(), "the project file"}};
+  if (format == storage::ExportFormat::cot)
+  {
+    if (shots)
+    {
+      throw UsageError("--shots: a Cursor-on-Target export holds one event per named target, whose uid is the "
+                       "target's (expected no --shots with --format cot)");
+    }
+    const std::vector<storage::CotEvent> events = project_cot_events(project, session);
+    write_cot_events(out, events, storage::cot_project_key(project.title(), project.file()), keep);
+    return {events.size(), 0, false};
+  }
   check_output(out, keep);
   if (session)
   {
@@ -56,7 +155,7 @@ ExportCounts export_project(const storage::Project& project, const std::optional
   const LatestTargets named(shot_rows);
   const std::span<const storage::TargetRow> targets = shots ? std::span(shot_rows) : std::span(named.rows);
   write_file(out, [&](PendingFile& f) { storage::write(f.stream(), format, targets, tracks, cells); }, keep);
-  return {targets.size(), tracks.size(), format != storage::ExportFormat::cot && !tracks.empty()};
+  return {targets.size(), tracks.size(), !tracks.empty()};
 }
 
 void define_export(CLI::App& cmd, ExportOptions& o, Front front)

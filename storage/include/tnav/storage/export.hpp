@@ -6,6 +6,7 @@
 
 #include <tnav/storage/project.hpp>
 
+#include <filesystem>
 #include <iosfwd>
 #include <limits>
 #include <span>
@@ -68,10 +69,42 @@ void write_geojson(std::ostream& out, std::span<const TargetRow> targets);
 /// which tnav does not model, so points are `clampToGround` and the ellipsoidal height is in the
 /// ExtendedData (`h`).
 void write_kml(std::ostream& out, std::span<const TargetRow> targets);
-/// Cursor-on-Target 2.0: an `<events>` document with one `<event>` per target (type `a-u-G`,
-/// how `h-e`), `point` with `hae` = ellipsoidal height and `ce`/`le` = CE90/LE90 (9999999.0, CoT's
-/// "unknown", when the uncertainty is not known).
-void write_cot(std::ostream& out, std::span<const TargetRow> targets);
+/// Cursor-on-Target 2.0, as TAK clients take it: one `<event>` document per named target.
+/// - `uid`: `cot_uid(project, name)`, the same for the target in every export, session and
+///   `cot-send`, so that a client moves its marker instead of adding one.
+/// - `type` `a-u-G` (unknown ground), `how` `m-l` (machine, laser range finder: the point is
+///   computed from a GNSS/INS fix and a laser range, not placed or estimated by a person).
+/// - `point`: `hae` the ellipsoidal height; `ce`/`le` the CE90/LE90 (90 % horizontal radius,
+///   90 % vertical half-interval, metres), as TAK clients read them, and said so in `remarks`;
+///   9999999 (CoT's "unknown") when the uncertainty is not known. Numbers in plain decimal
+///   notation (xs:decimal has no exponent).
+/// - `time` and `start` the fix's time, `stale` a day later.
+/// - `detail`: `contact@callsign` the name, `precisionlocation` CALC, `remarks`, and for a moving
+///   target `track@course` (degrees from north) and `@speed` (m/s) of its latest track epoch.
+struct CotEvent
+{
+  std::string uid;
+  std::string name;
+  std::string xml; ///< the whole document: `<?xml ...?>`, a newline, the `<event>`, a newline
+};
+
+/// The uid of a named target: the RFC 4122 name-based UUID (version 5, SHA-1) in the URL
+/// namespace of the name `tnav:PROJECT/NAME`; PROJECT is the project's key (`cot_project_key`).
+[[nodiscard]] std::string cot_uid(std::string_view project, std::string_view name);
+/// The key a project's uids are made from: its title (`tnav new --name`), or, when it has none,
+/// the file's name without folder and extension.
+[[nodiscard]] std::string cot_project_key(std::string_view title, const std::filesystem::path& file);
+/// One event per named target of `targets` (the named-target rows of any sessions): a name in
+/// several sessions is one uid, so its latest fix is the event. `tracks` give moving targets their
+/// course and speed.
+[[nodiscard]] std::vector<CotEvent> cot_events(
+  std::span<const TargetRow> targets, std::span<const TrackRow> tracks, std::string_view project);
+/// A TAK data package at `file` (a zip): `MANIFEST/manifest.xml` (MissionPackageManifest version
+/// 2, Configuration uid and name, one Content per event carrying its uid) and `UID/UID.cot` per
+/// event. The package's uid is `cot_uid(project, "")`. Throws tnav::Error naming the file.
+void write_cot_package(const std::filesystem::path& file, std::span<const CotEvent> events, std::string_view project);
+/// The manifest of that package.
+[[nodiscard]] std::string cot_manifest(std::span<const CotEvent> events, std::string_view project);
 
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
   CsvCells cells = CsvCells::neutralised);
@@ -89,7 +122,6 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
 /// - KML: in each session's Folder, a Folder "tracks" with one Placemark per track holding a
 ///   `gx:Track` (`when`, `gx:coord` lon lat 0, `clampToGround` as the points; the ellipsoidal
 ///   height, speed and course per epoch in `gx:SimpleArrayData` of the Schema `tnav_track`).
-/// - Cursor-on-Target: tracks add nothing (every shot already is an event).
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
   std::span<const TrackRow> tracks, CsvCells cells = CsvCells::neutralised);
 void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,

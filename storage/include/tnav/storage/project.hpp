@@ -276,6 +276,8 @@ public:
   Project& operator=(const Project&) = delete;
 
   [[nodiscard]] const std::filesystem::path& file() const;
+  /// The project's title (`CreateOptions::name`; empty when it has none).
+  [[nodiscard]] std::string title() const;
   /// The schema version of the open file (kSchemaVersion after a read-write open).
   [[nodiscard]] int schema_version() const;
 

@@ -4,6 +4,7 @@
 /// CLI11 definition of `tnav export` and the survey shell's `export` (command.hpp).
 
 #include <tnav/ops/command.hpp>
+#include <tnav/ops/write_file.hpp>
 
 #include <tnav/storage/export.hpp>
 #include <tnav/storage/project.hpp>
@@ -13,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace tnav::ops
@@ -33,11 +35,24 @@ struct ExportCounts
 };
 
 /// Writes the targets and tracks of `session` (none: every session) to `out` in `format`, through
-/// `write_file` (never over the project file itself). Throws storage::StorageError for an unknown
-/// session: it is an error, not an empty file.
+/// `write_file` (never over the project file itself); Cursor-on-Target by `write_cot_events` (one
+/// event per named target, so `shots` is a UsageError there). Throws storage::StorageError for an
+/// unknown session: it is an error, not an empty file.
 ExportCounts export_project(const storage::Project& project, const std::optional<std::string>& session,
   storage::ExportFormat format, const std::filesystem::path& out, bool shots = false,
   storage::CsvCells cells = storage::CsvCells::neutralised);
+
+/// The Cursor-on-Target events of `session` (none: every session): one per named target, its uid
+/// made from the project's key and the name (storage `cot_events`). What `export --format cot`
+/// writes and `cot-send` sends.
+[[nodiscard]] std::vector<storage::CotEvent> project_cot_events(
+  const storage::Project& project, const std::optional<std::string>& session);
+
+/// Writes `events` to `out`: a TAK data package when `out` ends in `.zip` or `.dpk` (through
+/// `write_file`), else a directory of `UID.cot` files (a new directory is filled beside it under a
+/// temporary name and renamed into place; into an existing one, each file is written whole).
+void write_cot_events(const std::filesystem::path& out, std::span<const storage::CotEvent> events,
+  std::string_view project, std::span<const KeptFile> keep);
 
 /// The options of `export`, as typed.
 struct ExportOptions

@@ -1,0 +1,97 @@
+#pragma once
+/// @file
+/// Sending Cursor-on-Target events to a team: UDP (multicast, as ATAK's mesh, or unicast), TCP
+/// (streaming XML to a TAK server) and TLS with a client certificate. The one sender of
+/// `tnav cot-send`; the events are ops `project_cot_events` (export.hpp), the same documents
+/// `export --format cot` writes.
+
+#include <tnav/storage/export.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace tnav::ops
+{
+
+/// ATAK's situational-awareness multicast group and port.
+inline constexpr std::string_view kDefaultCotUrl = "udp://239.2.3.1:6969";
+
+/// Where events go: `udp://HOST:PORT` (multicast when HOST is a multicast address), `tcp://HOST:PORT`
+/// or `tls://HOST:PORT`.
+struct CotUrl
+{
+  enum class Kind
+  {
+    udp,
+    tcp,
+    tls,
+  };
+  Kind kind = Kind::udp;
+  std::string host;
+  std::string port;
+  std::string text; ///< as given
+};
+
+/// Parses a URL; throws UsageError naming the URL and the forms expected.
+[[nodiscard]] CotUrl parse_cot_url(std::string_view url);
+
+/// The client side of TLS: a client certificate as PEM (`cert` and `key`, or one file holding
+/// both) or PKCS#12 (`cert` ending in .p12 or .pfx, with `password`), and the CA that signed the
+/// server's certificate (PEM, or a PKCS#12 truststore with `password`). Without `ca`, the
+/// system's CAs.
+struct TlsOptions
+{
+  std::string cert;
+  std::string key;
+  std::string ca;
+  std::string password;
+};
+
+/// A connection that sends one event document at a time. TCP and TLS: each document is written
+/// whole, without the newline after `</event>` (receivers split the stream there); a connection the
+/// server closed is noticed before a write and opened again, retried with a growing pause for up to
+/// `retry_for` seconds, and the event that failed is written again on the new one. UDP: one
+/// datagram per document.
+class CotSender
+{
+public:
+  CotSender(CotUrl url, TlsOptions tls, std::string interface_address = {}, double retry_for = 10.0);
+  ~CotSender();
+  CotSender(const CotSender&) = delete;
+  CotSender& operator=(const CotSender&) = delete;
+
+  /// Sends one document (storage CotEvent::xml). Throws tnav::Error naming the URL and why when
+  /// the send does not succeed within `retry_for`.
+  void send(std::string_view document);
+  /// How many connections were opened (TCP and TLS; 1 without a reconnect).
+  [[nodiscard]] int connections() const noexcept;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The options of `cot-send`, as typed.
+struct CotSendOptions
+{
+  std::string file;
+  std::string url = std::string(kDefaultCotUrl);
+  std::string session;
+  TlsOptions tls;
+  std::string interface_address; ///< --interface: the IPv4 address of the interface to send multicast on
+  double interval = 0;           ///< --interval: seconds between two events
+  double retry_for = 10;         ///< --retry-for: seconds to keep reconnecting
+};
+
+void define_cot_send(CLI::App& cmd, CotSendOptions& options);
+/// Sends every named target's event of the project (or of one session), in the targets' order, and
+/// prints "sent N events to URL".
+void run_cot_send(const storage::Project& project, const CotSendOptions& options);
+
+} // namespace tnav::ops
