@@ -6,15 +6,19 @@ set -euo pipefail
 packages=(
   # build
   build-essential cmake ninja-build pkg-config ccache
+  # the Debian package (cpack's DEB generator: dpkg-shlibdeps) and the man pages' check (groff)
+  dpkg-dev groff-base
   # libraries (Debian packages only: docs/developer-guide.md, "Conventions of the code")
   libvtk9-dev libeigen3-dev libgeographiclib-dev libsqlite3-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libhwy-dev
   # the survey shell's line editing and history
   libedit-dev
-  # the report's SHA-256 and base64 (OpenSSL's libcrypto)
-  libssl-dev
   # terrain and imagery under the scene (any raster GDAL reads)
   libgdal-dev
+  # CoT: the TAK data package (minizip), name-based uids, tls:// and the report's
+  # SHA-256 (OpenSSL); the tests' schema
+  # check (xmllint) and test certificates (openssl)
+  libminizip-dev libssl-dev libxml2-utils openssl
   # the geoid model (EGM96's grid, egm96_15.gtx, read through PROJ)
   libproj-dev proj-data
   # cs2cs, the independent check of the coordinate reference systems (tests/cli/test_crs.py)

@@ -8,6 +8,7 @@ add_library(tnav_ops STATIC
   src/self_calibrate.cpp
   src/command.cpp
   src/crs_output.cpp
+  src/cot_send.cpp
   src/edit.cpp
   src/export.cpp
   src/ground.cpp
@@ -24,11 +25,12 @@ add_library(tnav_ops STATIC
   src/write_file.cpp
 )
 add_library(tnav::ops ALIAS tnav_ops)
-# OpenSSL's libcrypto: the report's SHA-256 of the project file and its base64 images.
+# OpenSSL (libssl-dev): the report's SHA-256 of the project file and its base64 images (libcrypto),
+# cot-send's tls:// with a client certificate, PEM or PKCS#12 (libssl).
 find_package(OpenSSL REQUIRED)
 # GDAL: the terrain and imagery under a scene (ground.cpp), any raster format it reads.
 find_package(GDAL CONFIG REQUIRED)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnav_ops
   PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto GDAL::GDAL)
+  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto OpenSSL::SSL GDAL::GDAL)

@@ -66,6 +66,7 @@ int run(int argc, char** argv)
   add_repair(app);
   add_report(app);
   add_merge(app);
+  add_cot_send(app);
 
   try
   {
