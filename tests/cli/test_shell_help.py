@@ -23,7 +23,8 @@ SHARED = {"calibrate": "calibrate", "delete": "delete", "export": "export", "lis
 # What only the subcommand has: the shell supplies the project and the session, and reads no CSV.
 SUBCOMMAND_ONLY = {"--session", "--references", "--references-crs"}
 # calibrate's --strict-crs is for its --references-crs, so the subcommand's alone.
-SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"}}
+# snapshot's ground options are the subcommand's: the shell draws its session without a ground.
+SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"}, "snapshot": {"--terrain", "--imagery", "--terrain-heights"}}
 COLUMN = 30  # CLI11's default column width: descriptions start there
 
 
