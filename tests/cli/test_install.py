@@ -33,6 +33,10 @@ SKIPPED = {
     "tnav snapshot tests/viz/data/demo_session.csv -o demo.png -v": "a file of the source tree's tests, not installed",
     "tnav nmea2csv /dev/ttyUSB0 --baud 4800 -o -": "needs a serial device",
     "tnav repair demo.gpkg -o fixed.gpkg": "demo.gpkg there is a file holding a trigger tnav did not make",
+    "tnav import survey.gpkg obs.csv --references ref-utm.csv --references-crs EPSG:32652+5773":
+        "obs.csv and ref-utm.csv stand for the user's own files (cli.crs runs the same with real ones)",
+    "tnav merge team.gpkg unitA.gpkg unitB.gpkg": "unitA.gpkg and unitB.gpkg stand for field units' files (cli.merge)",
+    "tnav merge team.gpkg unitA.gpkg": "unitA.gpkg stands for a field unit's file (cli.merge)",
 }
 
 
