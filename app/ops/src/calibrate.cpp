@@ -45,14 +45,23 @@ SessionCalibration calibrate_session(storage::Project& project, const std::strin
   }
   check_reference_ranges(pairs, file + ", session " + session);
   out.result = calibrate(pairs, method, unknowns, out.model);
+  store_session_calibration(project, session, out);
+  return out;
+}
+
+void store_session_calibration(storage::Project& project, const std::string& session, SessionCalibration& out)
+{
   nlohmann::ordered_json report = to_json(out.result);
+  for (const auto& [key, value] : out.extra.items())
+  {
+    report[key] = value;
+  }
   report["sensor_model"] = to_json(out.model);
   // The targets' figures after it: the estimated systematic parts replaced by their uncertainty.
   out.calibrated = calibrated_model(out.model, out.result);
   report["calibrated_sensor_model"] = to_json(out.calibrated);
   out.id = project.store_calibration(session, std::string(to_string(out.result.method)), out.result.calibration,
     out.result.residual_rms_m, report.dump(), out.calibrated);
-  return out;
 }
 
 nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session)

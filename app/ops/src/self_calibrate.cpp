@@ -117,16 +117,7 @@ SessionCalibration self_calibrate_session(storage::Project& project, const std::
       {"ce90_m", f.ce90}, {"le90_m", f.le90}, {"shots", t.shots}, {"stations", t.stations}, {"reference", t.reference}});
   }
   out.extra["targets"] = targets;
-  nlohmann::ordered_json report = to_json(out.result);
-  for (const auto& [k, v] : out.extra.items())
-  {
-    report[k] = v;
-  }
-  report["sensor_model"] = to_json(out.model);
-  out.calibrated = calibrated_model(out.model, out.result);
-  report["calibrated_sensor_model"] = to_json(out.calibrated);
-  out.id = project.store_calibration(session, std::string(to_string(out.result.method)), out.result.calibration,
-    out.result.residual_rms_m, report.dump(), out.calibrated);
+  store_session_calibration(project, session, out);
   return out;
 }
 

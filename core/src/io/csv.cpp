@@ -305,6 +305,27 @@ std::vector<Sighting> read_observations_csv(const std::filesystem::path& file)
   return read_observations_csv(in, file.string());
 }
 
+namespace
+{
+
+// A reference point's name from its row: not empty, and not one of `names` (which it joins).
+std::string reference_name(const CsvReader& csv, const std::vector<std::string>& f, std::set<std::string>& names)
+{
+  std::string name(csv.text(f, "name"));
+  if (name.empty())
+  {
+    throw ParseError(fmt::format("{}: the name is empty (expected the reference point's label)", csv.where("name")));
+  }
+  if (!names.insert(name).second)
+  {
+    throw ParseError(fmt::format("{}: reference point {} is listed twice (expected unique names)", csv.where("name"),
+      quoted_value(name)));
+  }
+  return name;
+}
+
+} // namespace
+
 std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_view source)
 {
   static constexpr std::array<std::string_view, 4> required{"name", "lat", "lon", "h"};
@@ -317,16 +338,7 @@ std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_vi
   while (csv.next(f))
   {
     ReferencePoint r;
-    r.name = std::string(csv.text(f, "name"));
-    if (r.name.empty())
-    {
-      throw ParseError(fmt::format("{}: the name is empty (expected the reference point's label)", csv.where("name")));
-    }
-    if (!names.insert(r.name).second)
-    {
-      throw ParseError(fmt::format("{}: reference point {} is listed twice (expected unique names)",
-        csv.where("name"), quoted_value(r.name)));
-    }
+    r.name = reference_name(csv, f, names);
     r.position.lat =
       csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
     r.position.lon =
@@ -368,16 +380,7 @@ std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_vi
   while (csv.next(f))
   {
     ReferencePoint r;
-    r.name = std::string(csv.text(f, "name"));
-    if (r.name.empty())
-    {
-      throw ParseError(fmt::format("{}: the name is empty (expected the reference point's label)", csv.where("name")));
-    }
-    if (!names.insert(r.name).second)
-    {
-      throw ParseError(fmt::format("{}: reference point {} is listed twice (expected unique names)",
-        csv.where("name"), quoted_value(r.name)));
-    }
+    r.name = reference_name(csv, f, names);
     const auto coordinate = [&](std::string_view column) {
       try
       {

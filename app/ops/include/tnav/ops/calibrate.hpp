@@ -48,6 +48,11 @@ SessionCalibration self_calibrate_session(storage::Project& project, const std::
   const std::optional<SensorModel>& model, std::span<const std::size_t> exclude);
 
 /// `calibrate --json`'s object: the estimator's report with `calibration_id` and `session`.
+/// Stores `out.result` as the session's active calibration: its report (with `out.extra`), the
+/// model it ran under and the calibrated model (set in `out`), and its id in `out.id`. The one
+/// store of every method.
+void store_session_calibration(storage::Project& project, const std::string& session, SessionCalibration& out);
+
 [[nodiscard]] nlohmann::ordered_json calibration_json(const SessionCalibration& c, const std::string& session);
 
 /// The options of `calibrate`, as typed.
