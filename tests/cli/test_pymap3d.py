@@ -1,6 +1,7 @@
 """tnav against an independent implementation: Debian's python3-pymap3d (aer2geodetic,
 geodetic2aer), agreeing within 1 mm and 1e-7 deg."""
 
+import os
 import random
 import unittest
 
@@ -11,7 +12,9 @@ try:
 except ImportError:  # pragma: no cover - the install script provides python3-pymap3d
     pymap3d = None
 
-CASES = 150
+# 150 random geometries; the sanitizer run (whose every process start costs most of a second)
+# asks the same two questions of 25 (still drawing near the poles and the antimeridian).
+CASES = int(os.environ.get("TNAV_PYMAP3D_CASES", "150"))
 
 
 def cases(seed):
