@@ -31,6 +31,9 @@ namespace
 constexpr double kWCritical = 3.29;
 // Stations closer than this (horizontally) are one place: no baseline between them (metres).
 constexpr double kMinBaselineM = 10.0;
+// Lines of sight to one target from two stations that meet at less than this (degrees) do not
+// cross: the stations stand on one line through the target.
+constexpr double kMinIntersectionDeg = 5.0;
 // The smallest eigenvalue of the reduced normal matrix scaled to unit diagonal (a correlation
 // matrix) below which an unknown is not separated from the others.
 constexpr double kMinEigen = 1e-8;
@@ -525,6 +528,48 @@ SelfCalibration self_calibrate(
                                    "horizontally, and without a baseline between them a heading bias turns every target "
                                    "about them all alike (move a few hundred metres between stations)",
         station_sum.size(), baseline));
+    }
+    // Stations on one line through the targets: the lines of sight to each target do not cross.
+    // With ranges the unknowns are still formally separable (a heading bias moves a target by each
+    // station's distance times the bias, and the distances differ by the baseline), but only by
+    // that difference, weaker than a crossing by the ratio of distance to baseline and no better
+    // than the stations' own GNSS errors over the baseline; the method rests on crossing lines.
+    double widest = 0;
+    std::string widest_at;
+    for (const Point& p : points)
+    {
+      if (p.reference)
+      {
+        continue;
+      }
+      for (auto a = p.stations.begin(); a != p.stations.end(); ++a)
+      {
+        for (auto b = std::next(a); b != p.stations.end(); ++b)
+        {
+          const auto& [sa, na] = station_sum.at(*a);
+          const auto& [sb, nb] = station_sum.at(*b);
+          const Vec3 da = p.p - sa / static_cast<double>(na);
+          const Vec3 db = p.p - sb / static_cast<double>(nb);
+          const double angle =
+            std::abs(std::atan2(da.x() * db.y() - da.y() * db.x(), da.x() * db.x() + da.y() * db.y())) / kDeg;
+          const double between_lines = std::min(angle, 180 - angle);
+          if (between_lines >= widest)
+          {
+            widest = between_lines;
+            widest_at = p.name;
+          }
+        }
+      }
+    }
+    if (widest < kMinIntersectionDeg)
+    {
+      throw ParseError(fmt::format("cannot self-calibrate: the lines of sight to a common target meet at {:.1f} deg "
+                                   "at most (at '{}'), below {:.0f} deg: the stations stand on one line through the "
+                                   "targets, or too close together for the distance to them, so no two shots cross and a "
+                                   "heading or pitch bias shows only as a difference of distance along the line of sight, "
+                                   "which the stations' GNSS errors blur (shoot the common targets from stations 30 deg "
+                                   "or more apart as seen from them)",
+        widest, widest_at, kMinIntersectionDeg));
     }
   }
 

@@ -106,10 +106,16 @@ class SelfCalibrationStudyTest(unittest.TestCase):
             self.assertLess(j["self"]["target_error_total_rms_m"], j["reference_400m_5cm"]["target_error_total_rms_m"])
             with open(os.path.join(tmp, "selfcal.json")) as f:
                 self.assertEqual(json.load(f), j)
-            # A baseline of 20 m cannot: heading no better than 0.02 deg.
-            short = json.loads(run("simulate", "selfcal", "--out", tmp, "--seeds", "20", "--baseline", "20",
+            # A baseline of 50 m is weak: heading no better than 0.008 deg. One of 20 m is refused: seen
+            # from targets 300 to 700 m away the stations' lines of sight meet at under 5 deg.
+            weak = json.loads(run("simulate", "selfcal", "--out", tmp, "--seeds", "5", "--baseline", "50",
+                                  "--json").stdout)
+            self.assertEqual(weak["refused"], 0)
+            self.assertGreater(weak["self"]["heading_sigma_deg"], 0.008)
+            short = json.loads(run("simulate", "selfcal", "--out", tmp, "--seeds", "5", "--baseline", "20",
                                    "--json").stdout)
-            self.assertGreater(short["self"]["heading_sigma_deg"], 0.02)
+            self.assertEqual(short["refused"], 5)
+            self.assertIn("below 5 deg", short["refusal"])
             out = run("demo", "--self-calibration", "--no-pictures", "--out", os.path.join(tmp, "demo")).stdout
             self.assertIn("self method", out)
             self.assertIn("cannot be seen without a known point", out)

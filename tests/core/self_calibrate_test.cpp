@@ -229,11 +229,11 @@ TEST(SelfCalibrate, RefusesWhatTheGeometryCannotSeparate)
 }
 
 // Stations on one line through the targets (all on a north-south line, the targets beyond the
-// stations): with ranges this is no degeneracy. A heading bias turns the shots of one target from
-// each station about that station, so their targets part by the baseline times the bias across
-// the line, which the adjustment sees; only bearings without ranges could not place the targets
-// along the line. Heading, pitch and scale are found, about half as well as from a triangle.
-TEST(SelfCalibrate, SeparatesTheUnknownsWithStationsInLineWithTheTargets)
+// stations): no two lines of sight cross, and the survey is refused with that reason. With ranges
+// the unknowns would still be formally separable, by the difference of the stations' distances
+// alone; the method asks for crossing shots. The same survey with its middle station moved 400 m
+// off the line is solved.
+TEST(SelfCalibrate, RefusesStationsOnOneLineThroughTheTargets)
 {
   const tnav::Geodetic origin{45, 126, 200};
   const tnav::LocalFrame frame(origin);
@@ -243,25 +243,33 @@ TEST(SelfCalibrate, SeparatesTheUnknownsWithStationsInLineWithTheTargets)
   m.heading.sigma = m.pitch.sigma = 0.01;
   m.range.constant.sigma = 0.02;
   m.east.sigma = m.north.sigma = m.up.sigma = 0.02;
-  std::vector<tnav::SelfShot> shots;
-  for (int s = 0; s < 3; ++s)
+  const auto survey = [&](double off_line)
   {
-    const tnav::Geodetic station = frame.geodetic(tnav::Vector3(0, 250.0 * s, 0));
-    for (int t = 0; t < 6; ++t)
+    std::vector<tnav::SelfShot> shots;
+    for (int s = 0; s < 3; ++s)
     {
-      const tnav::Geodetic target = frame.geodetic(tnav::Vector3(0, 700 + 60 * t, -10 + 5 * t));
-      for (int k = 0; k < 3; ++k)
+      const tnav::Geodetic station = frame.geodetic(tnav::Vector3(off_line * (s == 1), 250.0 * s, 0));
+      for (int t = 0; t < 6; ++t)
       {
-        const tnav::Inverse truth = tnav::inverse(station, target);
-        tnav::Observation o;
-        o.observer = tnav::LocalFrame(station).geodetic(tnav::Vector3(0.2 + 0.02 * z(rng), 0.2 + 0.02 * z(rng), 0.02 * z(rng)));
-        o.attitude = {std::fmod(truth.azimuth + 0.2 + 0.01 * z(rng) + 360, 360), truth.elevation + 0.1 + 0.01 * z(rng), 0};
-        o.range = truth.slant_range * 1.0015 + 0.02 * z(rng);
-        shots.push_back({o, "T" + std::to_string(t), s, 0});
+        const tnav::Geodetic target = frame.geodetic(tnav::Vector3(0, 700 + 60 * t, -10 + 5 * t));
+        for (int k = 0; k < 3; ++k)
+        {
+          const tnav::Inverse truth = tnav::inverse(station, target);
+          tnav::Observation o;
+          o.observer = tnav::LocalFrame(station).geodetic(tnav::Vector3(0.2 + 0.02 * z(rng), 0.2 + 0.02 * z(rng), 0.02 * z(rng)));
+          o.attitude = {std::fmod(truth.azimuth + 0.2 + 0.01 * z(rng) + 360, 360), truth.elevation + 0.1 + 0.01 * z(rng), 0};
+          o.range = truth.slant_range * 1.0015 + 0.02 * z(rng);
+          shots.push_back({o, "T" + std::to_string(t), s, 0});
+        }
       }
     }
-  }
-  const tnav::SelfCalibration c = tnav::self_calibrate(shots, {}, {.scale = true}, m);
+    return shots;
+  };
+  const std::string why =
+    error_of([&] { (void)tnav::self_calibrate(survey(0), {}, {.scale = true}, m); });
+  EXPECT_NE(why.find("the stations stand on one line through the targets"), std::string::npos) << why;
+  EXPECT_NE(why.find("below 5 deg"), std::string::npos) << why;
+  const tnav::SelfCalibration c = tnav::self_calibrate(survey(400), {}, {.scale = true}, m);
   const tnav::CalibrationResult& r = c.result;
   EXPECT_LT(r.sigma_of("heading_bias_deg"), 0.01);
   EXPECT_LT(r.sigma_of("pitch_bias_deg"), 0.01);
