@@ -12,6 +12,7 @@
 #include "line_reader.hpp"
 #include "survey_shell.hpp"
 
+#include <tnav/ops/cot_send.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -57,7 +58,13 @@ struct SurveyOptions
   bool no_window = false;
   std::string size = "1024x768";
   ops::SensorOptions sensor;
+  std::string cot;               ///< --cot URL: the team feed
+  ops::TlsOptions cot_tls;       ///< --cot-cert, --cot-key, --cot-ca, --cot-password
+  std::string cot_interface;     ///< --cot-interface
 };
+
+// How long the shell waits at its end for the team feed to send what is still queued (seconds).
+constexpr double kCotFlushSeconds = 10;
 
 // How often the window's timer drains the queue: a shot typed in the shell shows within this.
 constexpr int kTickMs = 50;
@@ -254,7 +261,23 @@ void run_survey(const SurveyOptions& o)
       model = s.sensor_model;
     }
   }
+  // The team feed first: a bad URL or certificate is an error before the shell starts, and the
+  // feed outlives the shell that gives it events.
+  if (o.cot.empty() && (!o.cot_tls.cert.empty() || !o.cot_tls.key.empty() || !o.cot_tls.ca.empty() ||
+                         !o.cot_tls.password.empty() || !o.cot_interface.empty()))
+  {
+    throw UsageError("--cot-cert, --cot-key, --cot-ca, --cot-password and --cot-interface go with --cot URL");
+  }
+  std::unique_ptr<ops::CotFeed> cot;
+  if (!o.cot.empty())
+  {
+    cot = std::make_unique<ops::CotFeed>(ops::parse_cot_url(o.cot), o.cot_tls, o.cot_interface);
+  }
   SurveyShell shell(std::move(project), session, model, o.input);
+  if (cot)
+  {
+    shell.set_cot_feed(cot.get());
+  }
   StreamLink link;
   if (!o.input.empty())
   {
@@ -410,6 +433,21 @@ void run_survey(const SurveyOptions& o)
   queue.drain(); // the stream's last shots are stored too
   window.reset();
   viewer.reset();
+  if (cot)
+  {
+    const bool all = cot->flush(kCotFlushSeconds);
+    const ops::CotFeed::Status c = cot->status();
+    if (all)
+    {
+      std::cout << fmt::format("cot: {} event{} sent to {}\n", c.sent, c.sent == 1 ? "" : "s", cot->url()) << std::flush;
+    }
+    else
+    {
+      std::cerr << fmt::format("tnav: warning: cot: {} event{} not sent to {} within {:.0f} s ({} sent{})\n", c.waiting,
+        c.waiting == 1 ? "" : "s", cot->url(), kCotFlushSeconds, c.sent,
+        c.last_error.empty() ? std::string() : "; last error: " + c.last_error);
+    }
+  }
 }
 
 } // namespace
@@ -435,6 +473,19 @@ void add_survey(CLI::App& app)
   cmd->add_option("--baud", opts->baud, "Baud rate of a serial --input (8N1, raw)")->type_name("N");
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1024x768)")->type_name("WxH");
+  cmd->add_option("--cot", opts->cot,
+       fmt::format("Send each stored or updated target to a team as Cursor-on-Target, from a queue that never "
+                   "holds up the shell: udp://HOST:PORT (multicast, as ATAK's mesh: {}), tcp://HOST:PORT or "
+                   "tls://HOST:PORT (the events tnav cot-send sends)", ops::kDefaultCotUrl))
+    ->type_name("URL");
+  cmd->add_option("--cot-cert", opts->cot_tls.cert, "--cot tls: the client certificate, PEM (with --cot-key) or PKCS#12")
+    ->type_name("PEM|P12");
+  cmd->add_option("--cot-key", opts->cot_tls.key, "--cot tls: the client certificate's private key (PEM)")->type_name("PEM");
+  cmd->add_option("--cot-ca", opts->cot_tls.ca, "--cot tls: the CA of the server's certificate (default: the system's)")
+    ->type_name("PEM|P12");
+  cmd->add_option("--cot-password", opts->cot_tls.password, "--cot tls: the password of the PKCS#12 files")->type_name("P");
+  cmd->add_option("--cot-interface", opts->cot_interface, "--cot udp multicast: the IPv4 address of the interface to send on")
+    ->type_name("ADDR");
   ops::add_sensor_options(*cmd, opts->sensor);
   cmd->footer("\n" + SurveyShell::help_text());
   cmd->callback([opts] { run_survey(*opts); });

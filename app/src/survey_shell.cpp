@@ -100,7 +100,7 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                        auto o = std::make_shared<ops::DeleteOptions>();
                        ops::define_delete(app, *o, front, restore);
                        app.callback([shell, o, restore] {
-                         shell->dirty_ = true;
+                         shell->changed();
                          ops::run_delete(shell->project_, shell->session_, *o, restore);
                        });
                      }});
@@ -130,7 +130,7 @@ std::vector<SurveyShell::Command> SurveyShell::commands(SurveyShell* shell)
                                                       "'sight' first)",
                            shell->session_));
                        }
-                       shell->dirty_ = true;
+                       shell->changed();
                        ops::run_calibrate(shell->project_, shell->session_, *o);
                      });
                    }});
@@ -233,8 +233,38 @@ bool SurveyShell::execute(const std::string& line)
     std::cout << std::flush;
     std::cerr << "error: " << e.what() << std::endl;
   }
+  publish_cot();
   std::cout << std::flush;
   return !quit_;
+}
+
+void SurveyShell::set_cot_feed(ops::CotFeed* feed)
+{
+  cot_ = feed;
+  cot_dirty_ = true;
+  publish_cot();
+}
+
+void SurveyShell::publish_cot()
+{
+  if (cot_ == nullptr || !cot_dirty_)
+  {
+    return;
+  }
+  cot_dirty_ = false;
+  try
+  {
+    if (session_exists())
+    {
+      // The very events `export --format cot` writes and `cot-send` sends; the feed keeps only
+      // those that differ from what it was given last.
+      (void)cot_->post(ops::project_cot_events(project_, session_));
+    }
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "cot: error: " << e.what() << std::endl;
+  }
 }
 
 void SurveyShell::dispatch(const std::vector<std::string>& words)
@@ -342,7 +372,7 @@ void SurveyShell::cmd_uncalibrate()
     throw UsageError(fmt::format("session '{}' has no active calibration", session_));
   }
   project_.remove_calibration(session_);
-  dirty_ = true;
+  changed();
   std::cout << fmt::format("session '{}' is uncalibrated; its targets were recomputed from the raw observations\n",
     session_);
 }
@@ -399,6 +429,14 @@ void SurveyShell::cmd_status()
     std::cout << fmt::format("stream: {} ({}; {} shots, {} issues)\n", stream_, stream_end_ ? "ended" : "live",
       stream_shots_, stream_issues_);
     print_stream_health();
+  }
+  if (cot_ != nullptr)
+  {
+    const ops::CotFeed::Status c = cot_->status();
+    std::cout << fmt::format("cot: {} ({} sent, {} waiting{}{}){}\n", cot_->url(), c.sent, c.waiting,
+      c.dropped > 0 ? fmt::format(", {} dropped from a full queue", c.dropped) : std::string(),
+      c.connections > 1 ? fmt::format(", {} connections", c.connections) : std::string(),
+      c.last_error.empty() ? std::string() : "; last error: " + c.last_error);
   }
   if (window_ != nullptr)
   {

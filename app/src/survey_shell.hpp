@@ -11,6 +11,7 @@
 /// survey_shell.cpp holds the command table, the parsing, the help and the commands shared with
 /// the subcommands; survey_shots.cpp the shell's own commands (the observer, shots, sightings).
 
+#include <tnav/ops/cot_send.hpp>
 #include <tnav/ops/edit.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/snapshot.hpp>
@@ -112,6 +113,10 @@ public:
 
   /// The window to keep up to date, or none.
   void set_window(SurveyWindow* window);
+  /// The team feed (`--cot`) to give the session's targets to, or none. Setting one gives it
+  /// every target of the session at once; after that each command or stream shot that changes
+  /// the session gives it the targets it changed (the feed sends only what differs).
+  void set_cot_feed(ops::CotFeed* feed);
   /// Shows the current state in the window if something changed since it was last shown, and
   /// the stream's health in its overlay (at most twice a second).
   void refresh_window();
@@ -141,6 +146,14 @@ private:
   static std::vector<Command> shot_commands(SurveyShell* shell);
 
   void dispatch(const std::vector<std::string>& words);
+  /// The session changed: the window and the team feed are brought up to date.
+  void changed()
+  {
+    dirty_ = true;
+    cot_dirty_ = true;
+  }
+  /// Gives the feed the session's targets if the session changed since it last did.
+  void publish_cot();
   /// A UsageError saying the session has no shots yet (`what` it needs) unless it exists.
   void require_session(std::string_view what) const;
   void cmd_list(const ops::TargetsOptions& options);
@@ -193,6 +206,8 @@ private:
   SurveyWindow* window_ = nullptr;
   std::chrono::steady_clock::time_point health_shown_{}; ///< when the overlay's health was last updated
   bool dirty_ = true;
+  ops::CotFeed* cot_ = nullptr;
+  bool cot_dirty_ = false;
   bool quit_ = false;
 };
 

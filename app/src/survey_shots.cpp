@@ -256,7 +256,7 @@ void SurveyShell::add_reference(const std::string& name, const std::string& posi
   o.references_source = fmt::format("survey:{}", line_);
   o.sensor_model = model_;
   const storage::ImportResult result = project_.import({}, std::span(&r, 1), o);
-  dirty_ = true;
+  changed();
   note_name(r.name);
   std::cout << fmt::format("reference {} at {:.10f},{:.10f},{:.6f} (sigma {} m){}\n", r.name, r.position.lat,
     r.position.lon, r.position.h, r.sigma, result.references == 0 ? ": already in the session" : " stored");
@@ -322,7 +322,7 @@ void SurveyShell::store(Sighting sighting, const std::string& source, const std:
   o.sensor_model = model_;
   o.reported = std::span(&reported, 1);
   project_.import(std::span(&sighting, 1), {}, o);
-  dirty_ = true;
+  changed();
   note_name(sighting.name);
   const std::optional<std::int64_t> id = project_.last_observation_id(session_);
   if (!id)
@@ -407,7 +407,7 @@ void SurveyShell::renamed(const std::string& from, const std::string& to)
     }
   }
   note_name(to);
-  dirty_ = true;
+  changed();
 }
 
 void SurveyShell::stream_shot(const NmeaShot& shot)
@@ -436,6 +436,7 @@ void SurveyShell::stream_shot(const NmeaShot& shot)
     std::cout << std::flush;
     std::cerr << "stream: error: " << e.what() << std::endl;
   }
+  publish_cot();
   std::cout << std::flush;
 }
 
@@ -475,7 +476,7 @@ void SurveyShell::undo()
   }
   const ops::StoredShot last = shots_.back();
   shots_.pop_back();
-  dirty_ = true;
+  changed();
   ops::remove_shot(project_, last);
 }
 

@@ -26,6 +26,41 @@ def split_events(data):
     return [p + "</event>" for p in parts[:-1]]
 
 
+def make_certificates(d):
+    """Two CAs, a server certificate for 127.0.0.1 and a client one ("tnav-client") signed by the
+    first, and the client's PKCS#12 and a CA truststore as TAK servers issue them, in directory d."""
+    os.makedirs(d)
+
+    def ssl_cmd(*args):
+        subprocess.run(["openssl", *args], check=True, capture_output=True, cwd=d)
+
+    def sign(name, cn, ext, ca="ca"):
+        ssl_cmd("req", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{name}.key", "-out", f"{name}.csr", "-subj", f"/CN={cn}")
+        with open(os.path.join(d, f"{name}.ext"), "w") as f:
+            f.write(ext)
+        ssl_cmd("x509", "-req", "-in", f"{name}.csr", "-CA", f"{ca}.pem", "-CAkey", f"{ca}.key", "-CAcreateserial",
+                "-out", f"{name}.pem", "-days", "2", "-extfile", f"{name}.ext")
+
+    for ca in ("ca", "other-ca"):
+        ssl_cmd("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{ca}.key", "-out", f"{ca}.pem",
+                "-days", "2", "-subj", f"/CN=tnav test {ca}")
+    sign("server", "127.0.0.1", "subjectAltName=IP:127.0.0.1\nextendedKeyUsage=serverAuth\n")
+    sign("client", "tnav-client", "extendedKeyUsage=clientAuth\n")
+    ssl_cmd("pkcs12", "-export", "-in", "client.pem", "-inkey", "client.key", "-out", "client.p12",
+            "-passout", "pass:atakatak")
+    ssl_cmd("pkcs12", "-export", "-nokeys", "-in", "ca.pem", "-out", "truststore.p12", "-passout", "pass:atakatak")
+    return d
+
+
+def server_context(certs):
+    """A TLS server that requires a client certificate signed by the test CA."""
+    ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
+    ctx.load_cert_chain(os.path.join(certs, "server.pem"), os.path.join(certs, "server.key"))
+    ctx.verify_mode = ssl.CERT_REQUIRED
+    ctx.load_verify_locations(os.path.join(certs, "ca.pem"))
+    return ctx
+
+
 class StreamListener:
     """A TCP (or TLS) listener on 127.0.0.1 that takes connections one after another; after
     `close_after` events on its first connection it closes that connection and stops listening for
@@ -101,43 +136,14 @@ class CotSend(unittest.TestCase):
         names = [t["name"] for t in json.loads(run("targets", cls.gpkg, "--json").stdout)]
         # The documents in the targets' order, as cot-send is to send them.
         cls.expected = [by_name[n] for n in names]
-        cls.make_certificates()
+        cls.certs = make_certificates(os.path.join(cls.tmp.name, "certs"))
 
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    @classmethod
-    def make_certificates(cls):
-        d = cls.certs = os.path.join(cls.tmp.name, "certs")
-        os.makedirs(d)
-
-        def ssl_cmd(*args):
-            subprocess.run(["openssl", *args], check=True, capture_output=True, cwd=d)
-
-        def sign(name, cn, ext, ca="ca"):
-            ssl_cmd("req", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{name}.key", "-out", f"{name}.csr", "-subj", f"/CN={cn}")
-            with open(os.path.join(d, f"{name}.ext"), "w") as f:
-                f.write(ext)
-            ssl_cmd("x509", "-req", "-in", f"{name}.csr", "-CA", f"{ca}.pem", "-CAkey", f"{ca}.key", "-CAcreateserial",
-                    "-out", f"{name}.pem", "-days", "2", "-extfile", f"{name}.ext")
-
-        for ca in ("ca", "other-ca"):
-            ssl_cmd("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{ca}.key", "-out", f"{ca}.pem",
-                    "-days", "2", "-subj", f"/CN=tnav test {ca}")
-        sign("server", "127.0.0.1", "subjectAltName=IP:127.0.0.1\nextendedKeyUsage=serverAuth\n")
-        sign("client", "tnav-client", "extendedKeyUsage=clientAuth\n")
-        # PKCS#12 as TAK servers issue them: the client's certificate and key, and a CA truststore.
-        ssl_cmd("pkcs12", "-export", "-in", "client.pem", "-inkey", "client.key", "-out", "client.p12",
-                "-passout", "pass:atakatak")
-        ssl_cmd("pkcs12", "-export", "-nokeys", "-in", "ca.pem", "-out", "truststore.p12", "-passout", "pass:atakatak")
-
     def server_context(self):
-        ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
-        ctx.load_cert_chain(os.path.join(self.certs, "server.pem"), os.path.join(self.certs, "server.key"))
-        ctx.verify_mode = ssl.CERT_REQUIRED
-        ctx.load_verify_locations(os.path.join(self.certs, "ca.pem"))
-        return ctx
+        return server_context(self.certs)
 
     def cot_send(self, url, *args, check=True):
         return run("cot-send", self.gpkg, url, *args, check=check)

@@ -22,11 +22,15 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <condition_variable>
 #include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <thread>
 
 namespace tnav::ops
@@ -520,6 +524,154 @@ void CotSender::send(std::string_view document)
     return;
   }
   impl_->send_stream(document);
+}
+
+struct CotFeed::Impl
+{
+  struct Pending
+  {
+    std::string uid;
+    std::string xml;
+  };
+
+  Impl(CotUrl u, TlsOptions tls, std::string interface_address, std::size_t cap, double retry_for)
+    : text(u.text), sender(std::move(u), std::move(tls), std::move(interface_address), retry_for), capacity(cap)
+  {
+  }
+
+  void run()
+  {
+    std::unique_lock lock(mutex);
+    while (!stop)
+    {
+      wake.wait(lock, [&] { return stop || !queue.empty(); });
+      if (stop)
+      {
+        return;
+      }
+      // The head is taken out while it is sent, so that a post meanwhile queues a new document
+      // for that uid behind it instead of changing what is on the wire.
+      Pending head = std::move(queue.front());
+      queue.pop_front();
+      in_flight = true;
+      lock.unlock();
+      std::string error;
+      try
+      {
+        sender.send(head.xml);
+      }
+      catch (const std::exception& e)
+      {
+        error = e.what();
+      }
+      lock.lock();
+      in_flight = false;
+      connections = sender.connections();
+      if (error.empty())
+      {
+        ++sent;
+        last_error.clear();
+      }
+      else
+      {
+        last_error = error;
+        // Back at the head, unless a newer document of that uid is waiting already.
+        if (std::ranges::none_of(queue, [&](const Pending& p) { return p.uid == head.uid; }))
+        {
+          queue.push_front(std::move(head));
+        }
+        wake.wait_for(lock, std::chrono::seconds(1), [&] { return stop; });
+      }
+      idle.notify_all();
+    }
+  }
+
+  std::string text;
+  CotSender sender;
+  std::size_t capacity;
+  mutable std::mutex mutex;
+  std::condition_variable wake;
+  std::condition_variable idle;
+  std::deque<Pending> queue;
+  std::map<std::string, std::string, std::less<>> last_posted; // uid -> document (the shell's thread)
+  bool in_flight = false;
+  bool stop = false;
+  int connections = 0;
+  std::size_t sent = 0;
+  std::size_t dropped = 0;
+  std::string last_error;
+  std::thread thread;
+};
+
+CotFeed::CotFeed(CotUrl url, TlsOptions tls, std::string interface_address, std::size_t capacity, double retry_for)
+  : impl_(std::make_unique<Impl>(std::move(url), std::move(tls), std::move(interface_address), std::max<std::size_t>(capacity, 1),
+      retry_for))
+{
+  impl_->thread = std::thread([this] { impl_->run(); });
+}
+
+CotFeed::~CotFeed()
+{
+  {
+    const std::lock_guard lock(impl_->mutex);
+    impl_->stop = true;
+  }
+  impl_->wake.notify_all();
+  impl_->thread.join();
+}
+
+std::size_t CotFeed::post(std::span<const storage::CotEvent> events)
+{
+  std::size_t queued = 0;
+  {
+    const std::lock_guard lock(impl_->mutex);
+    for (const storage::CotEvent& e : events)
+    {
+      auto [last, added] = impl_->last_posted.try_emplace(e.uid, e.xml);
+      if (!added)
+      {
+        if (last->second == e.xml)
+        {
+          continue;
+        }
+        last->second = e.xml;
+      }
+      ++queued;
+      const auto waiting = std::ranges::find(impl_->queue, e.uid, &Impl::Pending::uid);
+      if (waiting != impl_->queue.end())
+      {
+        waiting->xml = e.xml;
+        continue;
+      }
+      if (impl_->queue.size() >= impl_->capacity)
+      {
+        impl_->queue.pop_front();
+        ++impl_->dropped;
+      }
+      impl_->queue.push_back({e.uid, e.xml});
+    }
+  }
+  impl_->wake.notify_all();
+  return queued;
+}
+
+bool CotFeed::flush(double seconds)
+{
+  std::unique_lock lock(impl_->mutex);
+  return impl_->idle.wait_for(lock, std::chrono::duration<double>(seconds),
+    [&] { return impl_->queue.empty() && !impl_->in_flight; });
+}
+
+CotFeed::Status CotFeed::status() const
+{
+  const std::lock_guard lock(impl_->mutex);
+  return {impl_->sent, impl_->queue.size() + (impl_->in_flight ? 1 : 0), impl_->dropped, impl_->connections,
+    impl_->last_error};
+}
+
+const std::string& CotFeed::url() const noexcept
+{
+  return impl_->text;
 }
 
 void define_cot_send(CLI::App& cmd, CotSendOptions& o)

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <span>
@@ -71,6 +72,46 @@ public:
   void send(std::string_view document);
   /// How many connections were opened (TCP and TLS; 1 without a reconnect).
   [[nodiscard]] int connections() const noexcept;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A CotSender on a thread of its own, behind a bounded queue: the survey shell's `--cot`, which
+/// sends each stored or updated target as it happens. `post` never blocks and never does network
+/// work: it queues the events whose document differs from the one last queued for their uid (an
+/// unchanged target is not sent again), replacing the document of a uid that is still waiting (the
+/// target's latest state, in its place in the queue); a full queue drops its oldest event and
+/// counts it. The thread sends in queue order; an event it cannot send (a server down beyond the
+/// sender's `retry_for`) stays at the head and is tried again a second later, so a listener that
+/// restarts gets every target once and in order.
+class CotFeed
+{
+public:
+  struct Status
+  {
+    std::size_t sent = 0;
+    std::size_t waiting = 0; ///< queued, or being sent
+    std::size_t dropped = 0; ///< dropped from a full queue
+    int connections = 0;
+    std::string last_error; ///< the latest failure to send, empty once a send succeeds again
+  };
+
+  /// Opens the sender on the calling thread (a bad URL or certificate file is an error at once).
+  CotFeed(CotUrl url, TlsOptions tls, std::string interface_address = {}, std::size_t capacity = 4096,
+    double retry_for = 2.0);
+  /// Stops the thread; what is still waiting is not sent (call `flush` first).
+  ~CotFeed();
+  CotFeed(const CotFeed&) = delete;
+  CotFeed& operator=(const CotFeed&) = delete;
+
+  /// Queues the events that changed since they were last queued; returns how many.
+  std::size_t post(std::span<const storage::CotEvent> events);
+  /// Waits until nothing is waiting or `seconds` have passed; true when nothing is waiting.
+  bool flush(double seconds);
+  [[nodiscard]] Status status() const;
+  [[nodiscard]] const std::string& url() const noexcept;
 
 private:
   struct Impl;
