@@ -1,7 +1,8 @@
 """tnav survey --cot against local listeners on loopback only: each target the shell stores is sent
 as it happens, once and in the order stored, as the very document `export --format cot` writes of
 the session at the end; over UDP multicast (joined on 127.0.0.1) and unicast, TCP across a listener
-that closes and comes back, and TLS with a client certificate the server requires. A server that
+that closes and comes back, and TLS with a client certificate the server requires, across a
+restart too. A server that
 is down never holds up the shell: its events wait in the queue, `status` says so, and `quit`
 warns of what was not sent."""
 
@@ -162,21 +163,28 @@ class SurveyCot(unittest.TestCase):
         self.assertEqual(listener.connections, 2)
         listener.stop()
 
-    def test_tls_with_a_client_certificate(self):
+    def test_tls_with_a_client_certificate_across_a_listener_restart(self):
         gpkg = self.project()
-        listener = StreamListener(context=server_context(self.certs))
+        listener = StreamListener(context=server_context(self.certs), close_after=1, down_for=1.0)
         c = self.certs
-        shell = self.survey(gpkg, f"tls://127.0.0.1:{listener.port}", ["mast", "silo"], "--cot-cert",
+        shell = self.survey(gpkg, f"tls://127.0.0.1:{listener.port}", ["mast"], "--cot-cert",
                             f"{c}/client.p12", "--cot-password", "atakatak", "--cot-ca", f"{c}/truststore.p12")
-        code, _, err = shell.quit()
+        deadline = time.time() + 10
+        while len(listener.events) < 1:
+            self.assertLess(time.time(), deadline, "the first event did not arrive")
+            time.sleep(0.05)
+        shell.command("shoot 40 1 350 silo", "shot silo stored")
+        code, out, err = shell.quit()
         self.assertEqual(code, 0, err)
+        self.assertIn("cot: 2 events sent", out)
         docs = self.exported(gpkg)
         deadline = time.time() + 10
         while len(listener.events) < 2 and time.time() < deadline:
             time.sleep(0.05)
         listener.stop()
         self.assertEqual(listener.events, [docs["mast"], docs["silo"]])
-        self.assertEqual(listener.peer_names, ["tnav-client"])
+        # A new TLS session with the client certificate on each connection.
+        self.assertEqual(listener.peer_names, ["tnav-client", "tnav-client"])
 
     def test_a_server_down_never_holds_up_the_shell(self):
         gpkg = self.project()
