@@ -261,11 +261,12 @@ void SceneView::build_legend()
     entries.push_back({polygon_symbol(24, true), "target, calibrated", palette::calibrated});
   }
   entries.push_back({polygon_symbol(24, true), "target, selected", palette::selected});
-  if (!data_.targets.empty() && !data_.observers.empty())
+  // What is switched off is not in the legend: it shows what the picture shows.
+  if (!data_.targets.empty() && !data_.observers.empty() && options_.lines_of_sight)
   {
     entries.push_back({line_symbol(), "line of sight", palette::sight});
   }
-  if (any_covariance)
+  if (any_covariance && options_.ellipsoids)
   {
     entries.push_back({polygon_symbol(24, false),
       options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma",
@@ -281,6 +282,10 @@ void SceneView::build_legend()
     entries.push_back({polygon_symbol(4, true),
       data_.ground->terrain ? (image ? "ground: terrain, imagery" : "ground: terrain") : "ground: imagery (flat)",
       Colour{0.45, 0.62, 0.35}});
+  }
+  if (legend_)
+  {
+    renderer_->RemoveActor2D(legend_);
   }
   legend_ = vtkSmartPointer<vtkLegendBoxActor>::New();
   legend_->SetNumberOfEntries(static_cast<int>(entries.size()));
@@ -343,11 +348,14 @@ std::string SceneView::info_text() const
   {
     counts += fmt::format("\ndrawn  {}", data_.thinned);
   }
-  return fmt::format("session  {}\n{}\ncalibration  {}{}\nENU origin  {:.7f}°{} {:.7f}°{} h {:.2f} m\ngrid {}   "
-                     "view {}{}",
+  // An empty session has no frame yet: its origin is the first observer position to come.
+  const bool empty = data_.targets.empty() && data_.references.empty() && data_.observers.empty();
+  const std::string origin = empty ? std::string("ENU origin  none yet (the session's first observer position)")
+                                   : fmt::format("ENU origin  {:.7f}°{} {:.7f}°{} h {:.2f} m", std::abs(o.lat),
+                                       o.lat < 0 ? "S" : "N", std::abs(o.lon), o.lon < 0 ? "W" : "E", o.h);
+  return fmt::format("session  {}\n{}\ncalibration  {}{}\n{}\ngrid {}   view {}{}",
     data_.session.empty() ? "(unnamed)" : data_.session, counts, data_.calibration,
-    options_.raw ? " (showing raw positions)" : "", std::abs(o.lat), o.lat < 0 ? "S" : "N", std::abs(o.lon),
-    o.lon < 0 ? "W" : "E", o.h, format_distance(grid_spacing_), to_string(options_.view),
+    options_.raw ? " (showing raw positions)" : "", origin, format_distance(grid_spacing_), to_string(options_.view),
     data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)"
     : data_.targets.size() > kLabelTargetLimit ? "   (labels: selected targets)"
                                                : "");

@@ -206,7 +206,14 @@ void SceneView::build_frame_and_extent()
 
 void SceneView::set_options(const SceneOptions& options)
 {
+  const bool legend_changed = options.ellipsoids != options_.ellipsoids ||
+                              options.ellipsoid_scale != options_.ellipsoid_scale ||
+                              options.lines_of_sight != options_.lines_of_sight;
   options_ = options;
+  if (legend_changed)
+  {
+    build_legend(); // it lists what is drawn
+  }
   grid_actor_->SetVisibility(options_.grid);
   grid_labels_->SetVisibility(options_.grid);
   label_actor_->SetVisibility(options_.labels);
