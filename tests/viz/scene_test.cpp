@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <vtkCamera.h>
+#include <vtkImageData.h>
+#include <vtkPNGReader.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 
@@ -103,6 +105,80 @@ TEST_F(Render, EllipsoidsOfAPoorUnitShowAtTheSessionScale)
   (void)write_snapshot(ops::load_scene(request).scene, o, png);
   const std::string failure = test::compare_to_baseline(png, "ellipsoids_poor_unit_640.png");
   EXPECT_TRUE(failure.empty()) << failure;
+}
+
+// Pressing `e` at the session's own scale shows every target's uncertainty: the ellipsoids are
+// drawn enlarged by a stated factor chosen for the view, so that toggling them changes at least 1 %
+// of the pixels within 30 px of each target, for raw targets (CE90 of metres) and for a calibrated
+// unit's (a tenth of that) alike.
+TEST_F(Render, TogglingEllipsoidsChangesPixelsAroundEveryTarget)
+{
+  SensorModel calibrated = SensorModel::paper();
+  calibrated.heading.sigma = calibrated.pitch.sigma = 0.01;
+  calibrated.heading.bias = calibrated.pitch.bias = 0;
+  calibrated.range.constant.sigma = 0.02;
+  calibrated.east.sigma = calibrated.north.sigma = calibrated.up.sigma = 0.02;
+  for (const auto& [what, model] : {std::pair{"raw, the paper's unit", SensorModel::paper()}, std::pair{"calibrated", calibrated}})
+  {
+    ops::SceneRequest request;
+    request.source = (kData / "demo_session.csv").string();
+    request.model = model;
+    const SceneData scene = ops::load_scene(request).scene;
+    const ImageSize size{800, 500};
+    auto window = detail::make_offscreen_window(size);
+    SceneOptions options;
+    options.labels = false;
+    detail::SceneView view(scene, options, size);
+    window->AddRenderer(view.renderer());
+    const auto render = [&](const std::filesystem::path& png) {
+      window->Render();
+      detail::write_png(window, png);
+      vtkNew<vtkPNGReader> reader;
+      reader->SetFileName(png.c_str());
+      reader->Update();
+      vtkNew<vtkImageData> image;
+      image->DeepCopy(reader->GetOutput());
+      return image;
+    };
+    const auto off = render(dir_ / "ellipsoids_off.png");
+    options.ellipsoids = true;
+    view.set_options(options);
+    const auto on = render(dir_ / "ellipsoids_on.png");
+    EXPECT_GT(view.ellipsoid_exaggeration(), 1) << what;
+    std::cout << what << ": ellipsoids x" << view.ellipsoid_exaggeration() << '\n';
+    int checked = 0;
+    for (std::size_t i = 0; i < scene.targets.size(); ++i)
+    {
+      const auto d = view.display_of(view.shown_enu(i));
+      if (!scene.targets[i].covariance_enu || !d || (*d)[0] < 0 || (*d)[1] < 0 || (*d)[0] >= size.width ||
+          (*d)[1] >= size.height)
+      {
+        continue;
+      }
+      int changed = 0;
+      int total = 0;
+      const int cx = static_cast<int>(std::lround((*d)[0]));
+      const int cy = static_cast<int>(std::lround((*d)[1]));
+      for (int y = std::max(0, cy - 30); y <= std::min(size.height - 1, cy + 30); ++y)
+      {
+        for (int x = std::max(0, cx - 30); x <= std::min(size.width - 1, cx + 30); ++x)
+        {
+          ++total;
+          int most = 0;
+          for (int c = 0; c < 3; ++c)
+          {
+            most = std::max(most, std::abs(static_cast<int>(on->GetScalarComponentAsDouble(x, y, 0, c)) -
+                                           static_cast<int>(off->GetScalarComponentAsDouble(x, y, 0, c))));
+          }
+          changed += most > 16 ? 1 : 0;
+        }
+      }
+      ++checked;
+      EXPECT_GE(changed, total / 100) << what << ": target " << scene.targets[i].name << " at " << cx << "," << cy;
+    }
+    EXPECT_GE(checked, 10) << what;
+    window->RemoveRenderer(view.renderer());
+  }
 }
 
 TEST_F(Render, IsDeterministic)

@@ -377,8 +377,48 @@ void SceneView::refresh_targets()
     sight_poly_->Modified();
   }
 
-  // Ellipsoids: a unit sphere mapped through V diag(k sqrt(lambda)) for every target with a
-  // covariance (only the selected ones above the glyph limit), all in one polydata.
+  refresh_ellipsoids();
+
+  // Labels: every target up to the label limit, the selected ones above it, the reference points.
+  {
+    vtkNew<vtkPoints> lp;
+    vtkNew<vtkStringArray> label;
+    label->SetName("label");
+    vtkNew<vtkIntArray> priority;
+    priority->SetName("priority");
+    const double offset = marker_ * 1.3;
+    auto add = [&](const Vector3& p, const std::string& text, int rank) {
+      lp->InsertNextPoint(p.x() + offset, p.y(), p.z() + offset);
+      label->InsertNextValue(text);
+      priority->InsertNextValue(rank);
+    };
+    for (std::size_t i = 0; i < reference_enu_.size(); ++i)
+    {
+      add(reference_enu_[i], data_.references[i].name, 5);
+    }
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (n <= kLabelTargetLimit || selected_[i])
+      {
+        add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1);
+      }
+    }
+    label_poly_->SetPoints(lp);
+    label_poly_->GetPointData()->AddArray(label);
+    label_poly_->GetPointData()->AddArray(priority);
+    label_poly_->Modified();
+  }
+  refresh_info();
+}
+
+// Ellipsoids: a unit sphere mapped through V diag(E k sqrt(lambda)) for every target with a
+// covariance (only the selected ones above the glyph limit), all in one polydata; k the 90 % (or
+// 1-sigma) scale, E the view's exaggeration (update_exaggeration). Also the median of their
+// largest semi-axes unexaggerated, which sets E.
+void SceneView::refresh_ellipsoids()
+{
+  const std::size_t n = data_.targets.size();
+  std::vector<double> largest;
   {
     vtkNew<vtkSphereSource> unit;
     unit->SetRadius(1);
@@ -402,7 +442,9 @@ void SceneView::refresh_targets()
         continue;
       }
       const Eigen::SelfAdjointEigenSolver<Matrix3> eig(*cov);
-      const Vector3 axes = (eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() * k).cwiseMax(1e-4);
+      const Vector3 unexaggerated = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() * k;
+      largest.push_back(unexaggerated.maxCoeff());
+      const Vector3 axes = (unexaggerated * exaggeration_).cwiseMax(1e-4);
       // A proper rotation: with a reflection the sphere's triangles turn inside out (black, culled).
       Matrix3 rotation = eig.eigenvectors();
       if (rotation.determinant() < 0)
@@ -442,37 +484,15 @@ void SceneView::refresh_targets()
     ellipsoid_poly_->GetPointData()->SetScalars(ecol);
     ellipsoid_poly_->Modified();
   }
-
-  // Labels: every target up to the label limit, the selected ones above it, the reference points.
+  if (largest.empty())
   {
-    vtkNew<vtkPoints> lp;
-    vtkNew<vtkStringArray> label;
-    label->SetName("label");
-    vtkNew<vtkIntArray> priority;
-    priority->SetName("priority");
-    const double offset = marker_ * 1.3;
-    auto add = [&](const Vector3& p, const std::string& text, int rank) {
-      lp->InsertNextPoint(p.x() + offset, p.y(), p.z() + offset);
-      label->InsertNextValue(text);
-      priority->InsertNextValue(rank);
-    };
-    for (std::size_t i = 0; i < reference_enu_.size(); ++i)
-    {
-      add(reference_enu_[i], data_.references[i].name, 5);
-    }
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      if (n <= kLabelTargetLimit || selected_[i])
-      {
-        add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1);
-      }
-    }
-    label_poly_->SetPoints(lp);
-    label_poly_->GetPointData()->AddArray(label);
-    label_poly_->GetPointData()->AddArray(priority);
-    label_poly_->Modified();
+    ellipsoid_axis_median_ = 0;
   }
-  refresh_info();
+  else
+  {
+    std::nth_element(largest.begin(), largest.begin() + static_cast<std::ptrdiff_t>(largest.size() / 2), largest.end());
+    ellipsoid_axis_median_ = largest[largest.size() / 2];
+  }
 }
 
 } // namespace tnav::viz::detail

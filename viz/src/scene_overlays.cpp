@@ -266,11 +266,11 @@ void SceneView::build_legend()
   {
     entries.push_back({line_symbol(), "line of sight", palette::sight});
   }
+  legend_ellipsoid_entry_ = -1;
   if (any_covariance && options_.ellipsoids)
   {
-    entries.push_back({polygon_symbol(24, false),
-      options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma",
-      palette::raw});
+    legend_ellipsoid_entry_ = static_cast<int>(entries.size());
+    entries.push_back({polygon_symbol(24, false), ellipsoid_legend_text(), palette::raw});
   }
   if (!data_.tracks.empty())
   {
@@ -314,6 +314,45 @@ void SceneView::build_legend()
   legend_->GetPosition2Coordinate()->SetValue(w, h);
   legend_->PickableOff();
   renderer_->AddActor2D(legend_);
+}
+
+std::string SceneView::ellipsoid_legend_text() const
+{
+  const std::string what = options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma";
+  return exaggeration_ > 1 ? fmt::format("{}, x{:g}", what, exaggeration_) : what;
+}
+
+void SceneView::update_exaggeration(double px_per_m)
+{
+  if (!(px_per_m > 0) || !std::isfinite(px_per_m) || !(ellipsoid_axis_median_ > 0))
+  {
+    return;
+  }
+  const double wanted_px = std::max(12.0, 2.5 * marker_ * px_per_m);
+  const double needed = wanted_px / (ellipsoid_axis_median_ * px_per_m);
+  // The smallest of 1, 2, 5 x 10^n at or above what is needed.
+  double e = 1;
+  for (double decade = 1; e < needed && decade < 1e9; decade *= 10)
+  {
+    for (const double m : {1.0, 2.0, 5.0})
+    {
+      e = m * decade;
+      if (e >= needed)
+      {
+        break;
+      }
+    }
+  }
+  if (e == exaggeration_)
+  {
+    return;
+  }
+  exaggeration_ = e;
+  refresh_ellipsoids();
+  if (legend_ellipsoid_entry_ >= 0)
+  {
+    legend_->SetEntryString(legend_ellipsoid_entry_, ellipsoid_legend_text().c_str());
+  }
 }
 
 void SceneView::set_balloon(std::optional<std::size_t> target, const std::string& text)
@@ -424,6 +463,10 @@ void SceneView::update_screen_overlays()
     if (a && b)
     {
       const double px_per_m = std::hypot((*b)[0] - (*a)[0], (*b)[1] - (*a)[1]) / grid_spacing_;
+      if (options_.ellipsoids)
+      {
+        update_exaggeration(px_per_m);
+      }
       if (px_per_m > 0 && std::isfinite(px_per_m))
       {
         scale_bar_metres_ = nice_floor(200 / px_per_m);

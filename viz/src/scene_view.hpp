@@ -107,6 +107,8 @@ public:
   void update_screen_overlays();
   /// The scale bar's current length (metres) and the info text (for tests).
   [[nodiscard]] double scale_bar_metres() const { return scale_bar_metres_; }
+  /// The factor the ellipsoids are drawn enlarged by in the view now (the legend says it).
+  [[nodiscard]] double ellipsoid_exaggeration() const { return exaggeration_; }
   [[nodiscard]] std::string info_text() const;
 
 private:
@@ -121,6 +123,12 @@ private:
   void build_overlays();
   void build_legend();
   void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
+  void refresh_ellipsoids();
+  /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
+  /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
+  /// 12 px or more, and 2.5 target radii. Redraws the ellipsoids and the legend when it changes.
+  void update_exaggeration(double px_per_m);
+  [[nodiscard]] std::string ellipsoid_legend_text() const;
   void refresh_info();
   [[nodiscard]] Colour target_colour(std::size_t i) const;
 
@@ -136,6 +144,9 @@ private:
   std::vector<std::size_t> selection_;
   std::array<double, 6> bounds_{};
   double marker_ = 1;       // metres: the radius of a target sphere
+  double exaggeration_ = 1; // the ellipsoids' (update_exaggeration)
+  double ellipsoid_axis_median_ = 0; // metres: the median largest semi-axis, unexaggerated
+  int legend_ellipsoid_entry_ = -1;  // the legend's ellipsoid entry, if any
   double grid_spacing_ = 10; // metres
   double ground_ = 0;       // metres: the grid's height (up)
   double scale_bar_metres_ = 0;
