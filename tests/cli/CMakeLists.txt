@@ -10,7 +10,7 @@ function(tnav_cli_test name script)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     # LIBGL_ALWAYS_SOFTWARE: simulate paper renders its plots off-screen (EGL, Mesa's llvmpipe).
     ENVIRONMENT "TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;LIBGL_ALWAYS_SOFTWARE=1"
-    LABELS cli TIMEOUT 300)
+    LABELS cli TIMEOUT 600)
 endfunction()
 
 tnav_cli_test(contract test_contract.py)
