@@ -18,6 +18,7 @@ add_executable(tnav
   src/cmd_measure.cpp
   src/cmd_merge.cpp
   src/cmd_nmea.cpp
+  src/cmd_pg.cpp
   src/cmd_new.cpp
   src/cmd_rename.cpp
   src/cmd_repair.cpp

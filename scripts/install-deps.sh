@@ -35,6 +35,8 @@ packages=(
   chromium poppler-utils
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
+  # tnav push and pull (libpq), and their test's throwaway PostgreSQL server with PostGIS
+  libpq-dev postgresql-15 postgresql-15-postgis-3
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
   libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev libx11-dev xvfb xauth
 )

@@ -43,6 +43,7 @@ add_executable(tnav_storage_tests
   storage/schema_guard_test.cpp
   storage/sqlite_test.cpp
   storage/survey_test.cpp
+  storage/tables_test.cpp
 )
 target_link_libraries(tnav_storage_tests PRIVATE tnav::options tnav::storage SQLite::SQLite3 GTest::gtest_main)
 # sqlite_test.cpp tests the storage library's private SQLite wrappers.

@@ -15,6 +15,7 @@ add_library(tnav_ops STATIC
   src/measure.cpp
   src/merge.cpp
   src/output.cpp
+  src/pg.cpp
   src/project_io.cpp
   src/report.cpp
   src/scene_source.cpp
@@ -30,7 +31,9 @@ add_library(tnav::ops ALIAS tnav_ops)
 find_package(OpenSSL REQUIRED)
 # GDAL: the terrain and imagery under a scene (ground.cpp), any raster format it reads.
 find_package(GDAL CONFIG REQUIRED)
+# libpq (libpq-dev): tnav push and pull (pg.cpp).
+find_package(PostgreSQL REQUIRED)
 target_include_directories(tnav_ops PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnav_ops
   PUBLIC tnav::core tnav::storage tnav::viz CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto OpenSSL::SSL GDAL::GDAL)
+  PRIVATE tnav::options fmt::fmt OpenSSL::Crypto OpenSSL::SSL GDAL::GDAL PostgreSQL::PostgreSQL)

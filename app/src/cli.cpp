@@ -67,6 +67,8 @@ int run(int argc, char** argv)
   add_report(app);
   add_merge(app);
   add_cot_send(app);
+  add_push(app);
+  add_pull(app);
 
   try
   {

@@ -42,6 +42,8 @@ void add_repair(CLI::App& app);
 void add_report(CLI::App& app);
 void add_merge(CLI::App& app);
 void add_cot_send(CLI::App& app);
+void add_push(CLI::App& app);
+void add_pull(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").

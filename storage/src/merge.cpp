@@ -4,12 +4,16 @@
 #include "project_impl.hpp"
 
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/validate.hpp>
+#include <tnav/storage/geometry.hpp>
 #include <tnav/storage/merge.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <charconv>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -732,6 +736,195 @@ void Project::read_tables(std::span<const std::string_view> tables,
       }
       row(values);
     }
+  }
+  tx.commit();
+}
+
+namespace
+{
+
+// A geometry as read_tables gives it (the hex of its ISO WKB) as a GeoPackage blob, through the
+// project's own encoders; nullopt for anything but a Point Z or a LineString Z.
+std::optional<std::vector<std::uint8_t>> geometry_blob(std::string_view hex)
+{
+  if (hex.size() % 2 != 0)
+  {
+    return std::nullopt;
+  }
+  std::vector<std::uint8_t> wkb(hex.size() / 2);
+  for (std::size_t i = 0; i < wkb.size(); ++i)
+  {
+    const auto digit = [](char c) -> int {
+      return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+    };
+    const int high = digit(hex[2 * i]);
+    const int low = digit(hex[2 * i + 1]);
+    if (high < 0 || low < 0)
+    {
+      return std::nullopt;
+    }
+    wkb[i] = static_cast<std::uint8_t>(high * 16 + low);
+  }
+  std::size_t at = 1;
+  if (wkb.size() < 5 || wkb[0] > 1)
+  {
+    return std::nullopt;
+  }
+  const bool little = wkb[0] == 1;
+  const auto read_u32 = [&](std::uint32_t& v) {
+    if (at + 4 > wkb.size())
+    {
+      return false;
+    }
+    v = 0;
+    for (int b = 0; b < 4; ++b)
+    {
+      v |= static_cast<std::uint32_t>(wkb[at + static_cast<std::size_t>(little ? b : 3 - b)]) << (8 * b);
+    }
+    at += 4;
+    return true;
+  };
+  const auto read_point = [&](Geodetic& g) {
+    std::array<double, 3> xyz{};
+    for (double& c : xyz)
+    {
+      if (at + 8 > wkb.size())
+      {
+        return false;
+      }
+      std::uint64_t v = 0;
+      for (int b = 0; b < 8; ++b)
+      {
+        v |= static_cast<std::uint64_t>(wkb[at + static_cast<std::size_t>(little ? b : 7 - b)]) << (8 * b);
+      }
+      c = std::bit_cast<double>(v);
+      at += 8;
+    }
+    g = {xyz[1], xyz[0], xyz[2]};
+    return true;
+  };
+  std::uint32_t type = 0;
+  if (!read_u32(type))
+  {
+    return std::nullopt;
+  }
+  if (type == 1001)
+  {
+    Geodetic g;
+    if (!read_point(g) || at != wkb.size())
+    {
+      return std::nullopt;
+    }
+    const auto blob = point_z_blob(g);
+    return std::vector<std::uint8_t>(blob.begin(), blob.end());
+  }
+  std::uint32_t count = 0;
+  if (type != 1002 || !read_u32(count) || count > (wkb.size() - at) / 24)
+  {
+    return std::nullopt;
+  }
+  std::vector<Geodetic> points(count);
+  for (Geodetic& g : points)
+  {
+    if (!read_point(g))
+    {
+      return std::nullopt;
+    }
+  }
+  if (at != wkb.size())
+  {
+    return std::nullopt;
+  }
+  return line_string_z_blob(points);
+}
+
+} // namespace
+
+void Project::write_tables(std::span<const std::string_view> tables,
+  const std::function<void(std::string_view, std::span<const Column>, const RowSink&)>& fill)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  Transaction tx(p.db);
+  for (const std::string_view table : tables)
+  {
+    const std::vector<Column> cols = columns(table);
+    std::string list;
+    std::string marks;
+    for (const Column& c : cols)
+    {
+      list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", c.name);
+      marks += marks.empty() ? "?" : ", ?";
+    }
+    Statement insert = p.db.prepare(fmt::format("INSERT INTO \"{}\" ({}) VALUES ({})", table, list, marks));
+    const auto bad = [&](const Column& c, std::string_view value, std::string_view expected) {
+      return StorageError(fmt::format("{}: table {}, column {}: {} is not {}; nothing was written", p.where(), table,
+        c.name, quoted_value(value), expected));
+    };
+    const RowSink row = [&](std::span<const std::optional<std::string>> values) {
+      if (values.size() != cols.size())
+      {
+        throw StorageError(fmt::format("{}: table {}: a row of {} values (expected {}, one a column); nothing was "
+                                       "written",
+          p.where(), table, values.size(), cols.size()));
+      }
+      for (std::size_t i = 0; i < cols.size(); ++i)
+      {
+        const int k = static_cast<int>(i) + 1;
+        const Column& c = cols[i];
+        if (!values[i])
+        {
+          insert.bind_null(k);
+          continue;
+        }
+        const std::string& v = *values[i];
+        if (c.type == "INTEGER")
+        {
+          std::int64_t n = 0;
+          const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+          if (ec != std::errc() || end != v.data() + v.size())
+          {
+            throw bad(c, v, "an integer");
+          }
+          insert.bind(k, n);
+        }
+        else if (c.type == "DOUBLE" || c.type == "REAL")
+        {
+          double d = 0;
+          const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+          if (ec != std::errc() || end != v.data() + v.size())
+          {
+            throw bad(c, v, "a number");
+          }
+          insert.bind(k, d);
+        }
+        else if (c.type == "BOOLEAN")
+        {
+          if (v != "0" && v != "1" && v != "t" && v != "f")
+          {
+            throw bad(c, v, "a boolean (0, 1, t or f)");
+          }
+          insert.bind(k, v == "1" || v == "t" ? 1 : 0);
+        }
+        else if (c.type == "POINT" || c.type == "LINESTRING")
+        {
+          const auto blob = geometry_blob(v);
+          if (!blob)
+          {
+            throw bad(c, v.substr(0, 40), "the hex of an ISO WKB Point Z or LineString Z");
+          }
+          insert.bind_blob(k, blob->data(), static_cast<int>(blob->size()));
+        }
+        else
+        {
+          insert.bind(k, v);
+        }
+      }
+      insert.run();
+      insert.reset();
+    };
+    fill(table, cols, row);
+    detail::touch_contents(p.db, table);
   }
   tx.commit();
 }

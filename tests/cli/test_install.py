@@ -37,6 +37,10 @@ SKIPPED = {
         "obs.csv and ref-utm.csv stand for the user's own files (cli.crs runs the same with real ones)",
     "tnav merge team.gpkg unitA.gpkg unitB.gpkg": "unitA.gpkg and unitB.gpkg stand for field units' files (cli.merge)",
     "tnav merge team.gpkg unitA.gpkg": "unitA.gpkg stands for a field unit's file (cli.merge)",
+    "tnav push survey.gpkg \"PG:host=/run/postgresql dbname=survey\"":
+        "needs a PostgreSQL server with PostGIS (cli.pg starts a throwaway one)",
+    "tnav pull \"PG:host=/run/postgresql dbname=survey\" back.gpkg --session example-observations":
+        "needs a PostgreSQL server with PostGIS (cli.pg starts a throwaway one)",
 }
 
 

@@ -452,6 +452,19 @@ public:
   void read_tables(std::span<const std::string_view> tables,
     const std::function<void(std::string_view table, std::span<const Column> columns)>& columns,
     const std::function<void(std::span<const std::optional<std::string>> values)>& row) const;
+  /// The rows of one table as `write_tables` takes them: `row(values)` once a row, the values in
+  /// the order of the table's columns, each as text as `read_tables` gives them (a boolean may
+  /// also be `t` or `f`; a geometry is the hex of its ISO WKB, a Point Z or a LineString Z).
+  using RowSink = std::function<void(std::span<const std::optional<std::string>> values)>;
+  /// The inverse of `read_tables`, for rows read back from elsewhere (`tnav pull`): for each of
+  /// `tables` (tnav's own, by their fixed names, in an order their foreign keys allow), `fill`
+  /// is called once with the table's columns and a sink it hands the rows to; every row is
+  /// inserted as it is, in one transaction. A value that is not of its column's type is a
+  /// StorageError naming the table, the column and the value, and nothing is written. The rows
+  /// are not checked against each other: derived layers written this way are only as consistent
+  /// as the rows given (a caller that writes part of them reads only `record`s back).
+  void write_tables(std::span<const std::string_view> tables,
+    const std::function<void(std::string_view table, std::span<const Column> columns, const RowSink& row)>& fill);
   /// Writes a consistent copy of the whole file to `file` (new or empty) with SQLite's `VACUUM INTO`.
   void copy_to(const std::filesystem::path& file) const;
 
