@@ -50,3 +50,5 @@ set_tests_properties(cli.install PROPERTIES LABELS "cli;install"
 # and cot-send to loopback listeners (UDP multicast and unicast, TCP with a restart, TLS).
 tnav_cli_test(cot test_cot.py)
 tnav_cli_test(cot_send test_cot_send.py)
+# tnav push and pull against a throwaway PostgreSQL + PostGIS server the test starts (a Unix socket only).
+tnav_cli_test(pg test_pg.py)
