@@ -51,3 +51,5 @@ set_tests_properties(cli.install PROPERTIES LABELS "cli;install"
 tnav_cli_test(cot test_cot.py)
 tnav_cli_test(cot_send test_cot_send.py)
 tnav_cli_test(survey_cot test_survey_cot.py)
+# tnav push and pull against a throwaway PostgreSQL + PostGIS server the test starts (a Unix socket only).
+tnav_cli_test(pg test_pg.py)
