@@ -425,8 +425,7 @@ std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
 
 void Project::Impl::refresh_named(std::int64_t session, const std::optional<std::vector<std::string>>& names)
 {
-  constexpr std::size_t kByName = 256; // more names than this: the whole session at once
-  const bool whole = !names || names->size() > kByName;
+  const bool whole = !names || names->size() > detail::kRefreshByName;
   std::vector<std::string> estimated; // the names estimated here, from their rows
   if (whole)
   {

@@ -555,9 +555,15 @@ std::vector<std::int64_t> assign_stations(
     out[i] = current;
   }
 
-  Statement insert = db.prepare("INSERT INTO stations (geom, session_id, session, station, first_time, last_time, "
-                                "first_seconds, last_seconds, seconds, observations, lat, lon, h, label) "
-                                "VALUES (?, ?, (SELECT name FROM sessions WHERE id = ?2), ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  const auto added = static_cast<std::size_t>(
+    std::count_if(stations.begin(), stations.end(), [](const auto& st) { return st.second.touched && !st.second.stored; }));
+  Statement name = db.prepare("SELECT name FROM sessions WHERE id = ?");
+  name.bind(1, session.id);
+  const std::string session_name = name.step() ? name.column_text(0) : std::string();
+  BatchInsert insert(db,
+    "INSERT OR ROLLBACK INTO stations (geom, session_id, session, station, first_time, last_time, first_seconds, "
+    "last_seconds, seconds, observations, lat, lon, h, label)",
+    14, added);
   Statement update = db.prepare("UPDATE stations SET first_time = ?, last_time = ?, first_seconds = ?, last_seconds = ?, "
                                 "seconds = ?, observations = ? WHERE session_id = ? AND station = ?");
   detail::Bounds bounds;
@@ -575,29 +581,143 @@ std::vector<std::int64_t> assign_stations(
       continue;
     }
     bind_point(insert, 1, st.position);
-    insert.bind(2, session.id).bind(3, number);
-    insert.bind(4, format_time_iso8601(st.first)).bind(5, format_time_iso8601(st.last));
-    insert.bind(6, st.first).bind(7, st.last).bind(8, st.last - st.first).bind(9, st.observations);
-    insert.bind(10, st.position.lat).bind(11, st.position.lon).bind(12, st.position.h);
+    insert.bind(2, session.id).bind(3, session_name).bind(4, number);
+    insert.bind(5, format_time_iso8601(st.first)).bind(6, format_time_iso8601(st.last));
+    insert.bind(7, st.first).bind(8, st.last).bind(9, st.last - st.first).bind(10, st.observations);
+    insert.bind(11, st.position.lat).bind(12, st.position.lon).bind(13, st.position.h);
     if (st.label.empty())
     {
-      insert.bind_null(13);
+      insert.bind_null(14);
     }
     else
     {
-      insert.bind(13, st.label);
+      insert.bind(14, st.label);
     }
-    insert.run();
+    insert.next();
     bounds.add(st.position.lon, st.position.lat);
   }
   detail::touch_contents_added(db, "stations", bounds);
   return out;
 }
 
+// The target sightings that are their name's only shot, in this input and in the session: each
+// is its named target (name_targets makes a name shot once its shot), which write_import writes
+// beside the shot instead of reading it back. `others`: the names of the rest, sorted and unique,
+// for refresh_named. When those are more than refresh_named takes one by one, it rewrites the whole
+// session anyway, so no target is written beside its shot then.
+struct NamedSplit
+{
+  std::vector<char> alone; // one a sighting
+  std::vector<std::string> others;
+};
+
+NamedSplit split_names(const Connection& db, const ImportSession& session, std::span<const Sighting> sightings)
+{
+  NamedSplit out;
+  out.alone.assign(sightings.size(), 0);
+  // The target sightings by the hash of their name, then by name within a hash: the sightings of
+  // one name are then together (sorting the hashes took a tenth of what a hash table of the names
+  // or sorting the names did, for 2e5 of them).
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(sightings.size());
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    if (sightings[i].kind == SightingKind::target)
+    {
+      order.emplace_back(std::hash<std::string_view>{}(sightings[i].name), i);
+    }
+  }
+  std::sort(order.begin(), order.end());
+  const auto name_at = [&](std::size_t k) -> std::string_view { return sightings[order[k].second].name; };
+  // A session without observations has no shots to look up (shots_session_name otherwise).
+  const bool has_shots = session.observation_span > 0;
+  // A name with a shot, or a target row (the file edited by another tool may hold one whose shots
+  // were renamed), goes to refresh_named, which rewrites it.
+  Statement shot_named = db.prepare("SELECT 1 FROM shots WHERE session_id = ?1 AND name = ?2 UNION ALL "
+                                    "SELECT 1 FROM targets WHERE session_id = ?1 AND name = ?2 LIMIT 1");
+  for (std::size_t a = 0; a < order.size();)
+  {
+    std::size_t b = a + 1;
+    while (b < order.size() && order[b].first == order[a].first)
+    {
+      ++b;
+    }
+    if (b - a > 1)
+    {
+      std::sort(order.begin() + static_cast<std::ptrdiff_t>(a), order.begin() + static_cast<std::ptrdiff_t>(b),
+        [&](const auto& x, const auto& y) {
+          return std::pair(std::string_view(sightings[x.second].name), x.second) <
+                 std::pair(std::string_view(sightings[y.second].name), y.second);
+        });
+    }
+    for (std::size_t c = a; c < b;)
+    {
+      std::size_t d = c + 1;
+      while (d < b && name_at(d) == name_at(c))
+      {
+        ++d;
+      }
+      bool alone = d - c == 1;
+      if (alone && has_shots)
+      {
+        shot_named.bind(1, session.id).bind(2, name_at(c));
+        alone = !shot_named.step();
+        shot_named.reset();
+      }
+      if (alone)
+      {
+        out.alone[order[c].second] = 1;
+      }
+      else
+      {
+        out.others.emplace_back(name_at(c));
+      }
+      c = d;
+    }
+    a = b;
+  }
+  if (out.others.size() > detail::kRefreshByName)
+  {
+    out.alone.assign(sightings.size(), 0);
+    out.others.clear();
+    for (std::size_t k = 0; k < order.size(); ++k)
+    {
+      if (k == 0 || order[k].first != order[k - 1].first || name_at(k) != name_at(k - 1))
+      {
+        out.others.emplace_back(name_at(k));
+      }
+    }
+  }
+  std::sort(out.others.begin(), out.others.end());
+  return out;
+}
+
+// The fid the next row of `table` (one of the fixed layer names, AUTOINCREMENT) gets: above every
+// fid it holds and every one it ever gave (sqlite_sequence), as SQLite would choose it.
+std::int64_t next_fid(const Connection& db, std::string_view table)
+{
+  Statement s = db.prepare(fmt::format("SELECT max(coalesce((SELECT max(fid) FROM \"{0}\"), 0), "
+                                       "coalesce((SELECT seq FROM sqlite_sequence WHERE name = '{0}'), 0)) + 1",
+    table));
+  s.step();
+  return s.column_int(0);
+}
+
+// The R-tree entries of the point rows write_import adds, by layer.
+struct ImportedEntries
+{
+  std::vector<detail::RtreeEntry> shots;
+  std::vector<detail::RtreeEntry> observer_positions;
+  std::vector<detail::RtreeEntry> targets;
+};
+
 // Stage 6, write: the new reference points, the observations and their observer positions, then
-// the targets as the worker finishes them, and the layers' extents grown by the rows added.
+// the shots as the worker finishes them with the named targets of the sightings `alone` marks
+// (split_names), and the layers' extents grown by the rows added. The point rows get their fids
+// here, and their R-tree entries go to `entries`.
 ImportResult write_import(Connection& db, const ImportSession& session, const ImportInput& in,
-  std::span<const ReferencePoint* const> new_references, TargetChunks& derived)
+  std::span<const ReferencePoint* const> new_references, TargetChunks& derived, std::span<const char> alone,
+  ImportedEntries& entries)
 {
   const std::span<const Sighting> sightings = in.sightings;
   const ImportOptions& options = in.options;
@@ -622,18 +742,26 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   }
 
   // Observations take explicit ids (this transaction holds the write lock) so that the observer
-  // positions and targets can refer to them without reading each one back. Rows go in 32 to a
-  // statement (BatchInsert). Text outlives each batch: the sightings, `times` and `source`.
+  // positions and targets can refer to them without reading each one back, and the point layers
+  // explicit fids so that their R-tree entries are known. Rows go in 32 to a statement
+  // (BatchInsert); a bulk import checks no foreign keys (Project::import), and a conflict rolls the
+  // whole transaction back, so SQLite keeps no statement journal for them. Text outlives each
+  // batch: the sightings, `times` and `source`.
   const std::int64_t first_id = db.query_int("SELECT coalesce(max(id), 0) + 1 FROM observations").value_or(1);
+  const std::int64_t first_observer = next_fid(db, "observer_positions");
   BatchInsert obs(db,
-    fmt::format("INSERT INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, pitch, roll, "
-                "range, source, line, {}, motion, station)",
+    fmt::format("INSERT OR ROLLBACK INTO observations (id, session_id, kind, name, time, lat, lon, h, heading, "
+                "pitch, roll, range, source, line, {}, motion, station)",
       reported_column_list()),
     21, sightings.size());
   BatchInsert observer(db,
-    "INSERT INTO observer_positions (geom, session_id, observation_id, session, sighted, time, lat, lon, h, heading, "
-    "pitch)",
-    11, sightings.size());
+    "INSERT OR ROLLBACK INTO observer_positions (fid, geom, session_id, observation_id, session, sighted, time, lat, "
+    "lon, h, heading, pitch)",
+    12, sightings.size());
+  const auto point_entry = [](std::int64_t fid, const Geodetic& g) {
+    return detail::RtreeEntry{fid, g.lon, g.lon, g.lat, g.lat};
+  };
+  entries.observer_positions.reserve(sightings.size());
   std::vector<std::string> times(sightings.size());
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
@@ -679,12 +807,15 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     }
     obs.next();
 
+    const std::int64_t observer_fid = first_observer + static_cast<std::int64_t>(i);
     observer_bounds.add(o.observer.lon, o.observer.lat);
-    bind_point(observer, 1, o.observer);
-    observer.bind(2, session.id).bind(3, id).bind_static(4, options.session).bind_static(5, s.name);
-    observer.bind_static(6, times[i]);
-    observer.bind(7, o.observer.lat).bind(8, o.observer.lon).bind(9, o.observer.h);
-    observer.bind(10, o.attitude.heading).bind(11, o.attitude.pitch);
+    entries.observer_positions.push_back(point_entry(observer_fid, o.observer));
+    observer.bind(1, observer_fid);
+    bind_point(observer, 2, o.observer);
+    observer.bind(3, session.id).bind(4, id).bind_static(5, options.session).bind_static(6, s.name);
+    observer.bind_static(7, times[i]);
+    observer.bind(8, o.observer.lat).bind(9, o.observer.lon).bind(10, o.observer.h);
+    observer.bind(11, o.attitude.heading).bind(12, o.attitude.pitch);
     observer.next();
     ++result.observations;
   }
@@ -693,48 +824,98 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const auto& cal = session.calibration;
   const auto target_count = static_cast<std::size_t>(std::count_if(
     sightings.begin(), sightings.end(), [](const Sighting& s) { return s.kind == SightingKind::target; }));
+  const auto named_count = static_cast<std::size_t>(std::count(alone.begin(), alone.end(), 1));
   const std::vector<std::int64_t> stations = assign_stations(db, session, sightings);
+  const std::int64_t first_shot = next_fid(db, "shots");
+  const std::int64_t first_named = next_fid(db, "targets");
   BatchInsert target(db,
-    "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, calibrated, "
-    "calibration_id, ce90, le90, sep, station)",
-    18, target_count);
+    "INSERT OR ROLLBACK INTO shots (fid, geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+    "calibrated, calibration_id, ce90, le90, sep, station)",
+    19, target_count);
+  // A name shot once is its shot, with the numbers stored for it, as refresh_named writes it.
+  BatchInsert named(db,
+    "INSERT OR ROLLBACK INTO targets (fid, geom, session_id, session, name, motion, motion_given, shots, used, "
+    "first_time, last_time, lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, "
+    "chi_square_limit)",
+    25, named_count);
+  entries.shots.reserve(target_count);
+  entries.targets.reserve(named_count);
+  detail::Bounds named_bounds;
   for (std::size_t i = 0; i < sightings.size(); ++i)
   {
     const Sighting& s = sightings[i];
-    if (s.kind == SightingKind::target)
+    if (s.kind != SightingKind::target)
     {
-      derived.await(i);
-      const TargetFix& f = derived.fix(i);
-      const Vector3 enu = frame.enu_from_ecef(f.ecef);
-      target_bounds.add(f.geodetic.lon, f.geodetic.lat);
-      bind_point(target, 1, f.geodetic);
-      target.bind(2, session.id).bind(3, first_id + static_cast<std::int64_t>(i)).bind_static(4, s.name);
-      target.bind_static(5, options.session).bind_static(6, times[i]);
-      target.bind(7, f.geodetic.lat).bind(8, f.geodetic.lon).bind(9, f.geodetic.h);
-      target.bind(10, enu.x()).bind(11, enu.y()).bind(12, enu.z());
-      target.bind(13, cal ? 1 : 0);
-      if (cal)
-      {
-        target.bind(14, cal->first);
-      }
-      else
-      {
-        target.bind_null(14);
-      }
-      if (options.uncertainty)
-      {
-        const Figures& figures = derived.figures(i);
-        target.bind(15, figures.ce90).bind(16, figures.le90).bind(17, figures.sep50);
-      }
-      else
-      {
-        target.bind_null(15).bind_null(16).bind_null(17);
-      }
-      target.bind(18, stations[i]);
-      target.next();
-      ++result.targets;
+      continue;
     }
+    derived.await(i);
+    const TargetFix& f = derived.fix(i);
+    const Vector3 enu = frame.enu_from_ecef(f.ecef);
+    const auto blob = point_z_blob(f.geodetic);
+    const int blob_size = static_cast<int>(blob.size());
+    const std::int64_t shot_fid = first_shot + static_cast<std::int64_t>(entries.shots.size());
+    target_bounds.add(f.geodetic.lon, f.geodetic.lat);
+    entries.shots.push_back(point_entry(shot_fid, f.geodetic));
+    target.bind(1, shot_fid).bind_blob(2, blob.data(), blob_size);
+    target.bind(3, session.id).bind(4, first_id + static_cast<std::int64_t>(i)).bind_static(5, s.name);
+    target.bind_static(6, options.session).bind_static(7, times[i]);
+    target.bind(8, f.geodetic.lat).bind(9, f.geodetic.lon).bind(10, f.geodetic.h);
+    target.bind(11, enu.x()).bind(12, enu.y()).bind(13, enu.z());
+    target.bind(14, cal ? 1 : 0);
+    if (cal)
+    {
+      target.bind(15, cal->first);
+    }
+    else
+    {
+      target.bind_null(15);
+    }
+    const Figures* figures = options.uncertainty ? &derived.figures(i) : nullptr;
+    if (figures != nullptr)
+    {
+      target.bind(16, figures->ce90).bind(17, figures->le90).bind(18, figures->sep50);
+    }
+    else
+    {
+      target.bind_null(16).bind_null(17).bind_null(18);
+    }
+    target.bind(19, stations[i]);
+    target.next();
+    ++result.targets;
+    if (alone[i] == 0)
+    {
+      continue;
+    }
+    const std::int64_t named_fid = first_named + static_cast<std::int64_t>(entries.targets.size());
+    named_bounds.add(f.geodetic.lon, f.geodetic.lat);
+    entries.targets.push_back(point_entry(named_fid, f.geodetic));
+    named.bind(1, named_fid).bind_blob(2, blob.data(), blob_size);
+    named.bind(3, session.id).bind_static(4, options.session).bind_static(5, s.name);
+    named.bind_static(6, to_string(s.motion.value_or(Motion::static_target))).bind(7, s.motion ? 1 : 0);
+    named.bind(8, 1).bind(9, 1).bind_static(10, times[i]).bind_static(11, times[i]);
+    named.bind(12, f.geodetic.lat).bind(13, f.geodetic.lon).bind(14, f.geodetic.h);
+    named.bind(15, enu.x()).bind(16, enu.y()).bind(17, enu.z());
+    if (figures != nullptr)
+    {
+      named.bind(18, figures->ce90).bind(19, figures->le90).bind(20, figures->sep50);
+    }
+    else
+    {
+      named.bind_null(18).bind_null(19).bind_null(20);
+    }
+    named.bind(21, cal ? 1 : 0);
+    if (cal)
+    {
+      named.bind(22, cal->first);
+    }
+    else
+    {
+      named.bind_null(22);
+    }
+    named.bind(23, 0.0).bind(24, 0).bind(25, 0.0);
+    named.next();
   }
+  detail::touch_contents_added(db, "targets", named_bounds);
   // The layers' extents grow by the rows added (no scan of the tables).
   detail::touch_contents_added(db, "shots", target_bounds);
   detail::touch_contents_added(db, "observer_positions", observer_bounds);
@@ -850,6 +1031,17 @@ ImportResult Project::import(
   Impl& p = *impl_;
   p.check_writable();
   const ImportInput in = validate_import(sightings, references, options);
+  // A bulk import checks no foreign keys (its rows refer to the ids it assigns, its session and
+  // the active calibration) and keeps no statement journal (ForeignKeysOff); it is still one
+  // transaction of a fully synced rollback journal, so a failure or a crash leaves the file as
+  // it was.
+  constexpr std::size_t kBulk = 256;
+  const bool bulk = sightings.size() + references.size() >= kBulk;
+  std::optional<detail::ForeignKeysOff> unchecked;
+  if (bulk)
+  {
+    unchecked.emplace(p.db);
+  }
   Transaction tx(p.db);
   const ImportSession session = p.import_session(in);
   // Derive: the targets, positioned with the session's active calibration, and their figures under
@@ -863,27 +1055,30 @@ ImportResult Project::import(
     find_duplicates(p.db, session, in, look_up);
   }
   // A bulk import indexes its rows in the R-trees at the end, one statement a layer.
-  constexpr std::size_t kBulk = 256;
   static constexpr std::string_view kLayers[] = {"shots", "observer_positions", "targets", "stations", "tracks",
     "reference_points"};
-  const std::vector<detail::DeferredRtree> deferred =
-    sightings.size() + references.size() >= kBulk ? detail::defer_rtree_inserts(p.db, kLayers)
-                                                  : std::vector<detail::DeferredRtree>{};
-  const ImportResult result = write_import(p.db, session, in, new_references, derived);
-  // The named targets the import touched, from all their shots.
-  std::vector<std::string> names;
-  for (const Sighting& s : sightings)
-  {
-    if (s.kind == SightingKind::target)
-    {
-      names.push_back(s.name);
-    }
-  }
-  std::sort(names.begin(), names.end());
-  names.erase(std::unique(names.begin(), names.end()), names.end());
-  p.refresh_named(session.id, names);
+  std::vector<detail::DeferredRtree> deferred =
+    bulk ? detail::defer_rtree_inserts(p.db, kLayers) : std::vector<detail::DeferredRtree>{};
+  // The named targets the import touched: those shot once are written with their shots, the
+  // others estimated from all their shots.
+  const NamedSplit split = split_names(p.db, session, sightings);
+  ImportedEntries entries;
+  const ImportResult result = write_import(p.db, session, in, new_references, derived, split.alone, entries);
+  p.refresh_named(session.id, split.others);
   if (!deferred.empty())
   {
+    for (detail::DeferredRtree& d : deferred)
+    {
+      std::vector<detail::RtreeEntry>* added = d.table == "shots"                ? &entries.shots
+                                               : d.table == "observer_positions" ? &entries.observer_positions
+                                               : d.table == "targets"            ? &entries.targets
+                                                                                 : nullptr;
+      if (added != nullptr)
+      {
+        d.added = std::move(*added);
+        d.known = true;
+      }
+    }
     // The R-trees' nodes are touched again and again while they are filled: a larger page cache
     // for that (64 MiB; the rows themselves are written once and gain nothing from it).
     const std::int64_t cache = p.db.query_int("PRAGMA cache_size").value_or(-2000);

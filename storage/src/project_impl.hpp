@@ -61,6 +61,9 @@ void bind_point(Target& s, int index, const Geodetic& g)
 struct ImportInput;
 struct ImportSession;
 
+/// More names than this, and refresh_named rewrites the whole session's named targets.
+inline constexpr std::size_t kRefreshByName = 256;
+
 } // namespace detail
 
 /// An active calibration: its id and values.
@@ -138,7 +141,9 @@ struct Project::Impl
   /// inside the caller's transaction (a write: the file is at kSchemaVersion). Returns their count.
   std::int64_t recompute(std::int64_t session);
   /// Rewrites the named targets (and tracks, and the shots' residuals and flags) of `session`:
-  /// of the names given, or of all its names. Inside the caller's transaction.
+  /// of the names given, or of all its names (also when more than detail::kRefreshByName are
+  /// given: the whole session is then cheaper than a lookup a name). Inside the caller's
+  /// transaction.
   void refresh_named(std::int64_t session, const std::optional<std::vector<std::string>>& names);
   /// The stations of a session's observations, from scratch (the `stations` rows and each shot's
   /// station), as an import finds them (import.cpp `assign_stations`).

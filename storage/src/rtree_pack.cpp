@@ -14,6 +14,7 @@
 #include "schema.hpp"
 #include "sqlite.hpp"
 
+#include <tnav/storage/geometry.hpp>
 #include <tnav/storage/project.hpp>
 
 #include <fmt/format.h>
@@ -134,7 +135,7 @@ public:
   void finish(Connection& db, const std::string& rtree)
   {
     std::sort(leaves_.begin(), leaves_.end());
-    BatchInsert rowid(db, fmt::format("INSERT INTO \"{}_rowid\" (rowid, nodeno)", rtree), 2, leaves_.size());
+    BatchInsert rowid(db, fmt::format("INSERT OR ROLLBACK INTO \"{}_rowid\" (rowid, nodeno)", rtree), 2, leaves_.size());
     for (const auto& [entry, leaf] : leaves_)
     {
       rowid.bind(1, entry).bind(2, leaf);
@@ -153,7 +154,7 @@ private:
 
 } // namespace
 
-void pack_rtree(Connection& db, std::string_view table)
+void pack_rtree(Connection& db, std::string_view table, std::int64_t read_up_to, std::span<const RtreeEntry> more)
 {
   const std::string rtree = fmt::format("rtree_{}_geom", table);
   // Every node is as long as the root: the module sized it when the table was made.
@@ -167,20 +168,40 @@ void pack_rtree(Connection& db, std::string_view table)
   }
 
   std::vector<Cell> level;
+  const auto add = [&level](std::int64_t fid, double min_x, double max_x, double min_y, double max_y) {
+    Cell c;
+    c.id = fid;
+    c.box[0] = round_down(min_x);
+    c.box[1] = round_up(max_x);
+    c.box[2] = round_down(min_y);
+    c.box[3] = round_up(max_y);
+    level.push_back(c);
+  };
   {
-    Statement rows = db.prepare(fmt::format("SELECT fid, ST_MinX(geom), ST_MaxX(geom), ST_MinY(geom), ST_MaxY(geom) "
-                                            "FROM \"{}\" WHERE geom NOT NULL AND NOT ST_IsEmpty(geom)",
-      table));
+    // Each blob's envelope read here once (what the triggers' ST_MinX ... ST_MaxY and ST_IsEmpty
+    // read): an empty geometry is not indexed, one that is no GeoPackage blob gets the bounds the
+    // triggers would give it (their NULLs, which the module stores as 0).
+    Statement rows = db.prepare(fmt::format("SELECT fid, geom FROM \"{}\" WHERE fid <= ? AND geom NOT NULL", table));
+    rows.bind(1, read_up_to);
+    level.reserve(more.size());
     while (rows.step())
     {
-      Cell c;
-      c.id = rows.column_int(0);
-      c.box[0] = round_down(rows.column_double(1));
-      c.box[1] = round_up(rows.column_double(2));
-      c.box[2] = round_down(rows.column_double(3));
-      c.box[3] = round_up(rows.column_double(4));
-      level.push_back(c);
+      int size = 0;
+      const unsigned char* data = rows.column_blob(1, size);
+      const auto e = read_envelope({data, static_cast<std::size_t>(size)});
+      if (!e)
+      {
+        add(rows.column_int(0), 0, 0, 0, 0);
+      }
+      else if (!e->empty)
+      {
+        add(rows.column_int(0), e->min_x, e->max_x, e->min_y, e->max_y);
+      }
     }
+  }
+  for (const RtreeEntry& entry : more)
+  {
+    add(entry.fid, entry.min_x, entry.max_x, entry.min_y, entry.max_y);
   }
 
   for (const char* shadow : {"node", "rowid", "parent"})

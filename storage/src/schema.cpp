@@ -528,7 +528,7 @@ std::vector<DeferredRtree> defer_rtree_inserts(Connection& db, std::span<const s
     const std::int64_t after =
       db.query_int(fmt::format("SELECT coalesce(max(fid), 0) FROM \"{}\"", table)).value_or(0);
     db.exec(fmt::format("DROP TRIGGER \"{}\"", trigger), "deferring an R-tree's inserts");
-    out.push_back({std::string(table), after});
+    out.push_back({std::string(table), after, {}, false});
   }
   return out;
 }
@@ -541,11 +541,28 @@ void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferre
     // a tree is packed anew when the rows written since are more than a tenth of what it holds.
     const std::int64_t held =
       db.query_int(fmt::format("SELECT count(*) FROM \"rtree_{}_geom_rowid\"", d.table)).value_or(0);
+    // The rows written since: `added`, when the table's last fid is the last of them (a row
+    // added after them would have a larger one), else counted.
+    bool all_added = false;
+    if (d.known)
+    {
+      const std::int64_t last =
+        db.query_int(fmt::format("SELECT coalesce(max(fid), 0) FROM \"{}\"", d.table)).value_or(0);
+      all_added = d.added.empty() ? last <= d.after : last == d.added.back().fid;
+    }
     const std::int64_t written =
-      db.query_int(fmt::format("SELECT count(*) FROM \"{}\" WHERE fid > {}", d.table, d.after)).value_or(0);
+      all_added ? static_cast<std::int64_t>(d.added.size())
+                : db.query_int(fmt::format("SELECT count(*) FROM \"{}\" WHERE fid > {}", d.table, d.after)).value_or(0);
     if (written * 10 > held)
     {
-      pack_rtree(db, d.table);
+      if (all_added)
+      {
+        pack_rtree(db, d.table, d.after, d.added);
+      }
+      else
+      {
+        pack_rtree(db, d.table);
+      }
     }
     else
     {

@@ -7,6 +7,9 @@
 #include <tnav/core/uncertainty.hpp>
 
 #include <array>
+#include <cstdint>
+#include <limits>
+#include <span>
 #include <string>
 #include <vector>
 #include <string_view>
@@ -49,20 +52,39 @@ void migrate(Connection& db, int from);
 /// registered in gpkg_extensions.
 void create_rtree(Connection& db, std::string_view table);
 
-/// An R-tree whose insert trigger a bulk write took away: its table and the last fid before.
+/// One entry of a layer's R-tree: a row's fid and the bounds of its geometry (degrees).
+struct RtreeEntry
+{
+  std::int64_t fid = 0;
+  double min_x = 0;
+  double max_x = 0;
+  double min_y = 0;
+  double max_y = 0;
+};
+
+/// An R-tree whose insert trigger a bulk write took away: its table, the last fid before, and
+/// the entries of the rows the write added when it knows them all (`known`), so that packing
+/// the tree does not read them back.
 struct DeferredRtree
 {
   std::string table;
   std::int64_t after = 0;
+  std::vector<RtreeEntry> added;
+  bool known = false;
 };
 /// For a bulk write inside the caller's transaction: drops the R-tree insert trigger of each of
 /// `tables` that has one (one trigger a row costs five times what one INSERT ... SELECT does).
 [[nodiscard]] std::vector<DeferredRtree> defer_rtree_inserts(Connection& db, std::span<const std::string_view> tables);
-/// Indexes the rows written since and puts each trigger back, as create_rtree made it.
+/// Indexes the rows written since and puts each trigger back, as create_rtree made it. A tree is
+/// packed from `added` and its older rows when `known` and the table's last fid is the last of
+/// `added` (rows none of which was deleted since, with fids after `after` in increasing order);
+/// else from the table's rows.
 void resume_rtree_inserts(Connection& db, std::span<const DeferredRtree> deferred);
-/// Rebuilds the R-tree index of `table`'s `geom` from all its rows in one pass (sort-tile-recursive
-/// packing, written straight into the tables behind SQLite's rtree module; rtree_pack.cpp).
-void pack_rtree(Connection& db, std::string_view table);
+/// Rebuilds the R-tree index of `table`'s `geom` in one pass (sort-tile-recursive packing, written
+/// straight into the tables behind SQLite's rtree module; rtree_pack.cpp) from the table's rows
+/// with a fid up to `read_up_to` (all by default) and the entries `more` (rows after those).
+void pack_rtree(Connection& db, std::string_view table,
+  std::int64_t read_up_to = std::numeric_limits<std::int64_t>::max(), std::span<const RtreeEntry> more = {});
 
 /// Registers ST_IsEmpty, ST_MinX, ST_MaxX, ST_MinY, ST_MaxY, ST_MinZ, ST_MaxZ, ST_SRID and
 /// ST_GeometryType on the connection (GDAL's R-tree triggers call the first five).

@@ -260,6 +260,14 @@ void Statement::run()
   reset();
 }
 
+void Statement::run_and_rebind()
+{
+  while (step())
+  {
+  }
+  sqlite3_reset(stmt_);
+}
+
 void Statement::reset()
 {
   sqlite3_reset(stmt_);
@@ -387,11 +395,27 @@ void BatchInsert::next()
   }
   if (++in_batch_ == batch)
   {
-    current().run();
+    current().run_and_rebind();
     done_ += batch;
     in_batch_ = 0;
   }
   offset_ = static_cast<int>(in_batch_) * columns_;
+}
+
+ForeignKeysOff::ForeignKeysOff(Connection& db)
+  : db_(db)
+{
+  if (sqlite3_get_autocommit(db_.handle()) == 0)
+  {
+    throw std::logic_error("ForeignKeysOff inside a transaction (SQLite would ignore it)");
+  }
+  db_.exec("PRAGMA foreign_keys = OFF", "turning the foreign-key checks off for a bulk write");
+}
+
+ForeignKeysOff::~ForeignKeysOff()
+{
+  // Outside the transaction again (it committed or rolled back before this runs).
+  sqlite3_exec(db_.handle(), "PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
 }
 
 Transaction::Transaction(Connection& db, Kind kind)

@@ -82,6 +82,9 @@ public:
   void run();
   /// Resets for new bindings (bindings are cleared).
   void reset();
+  /// As run, but keeps the bindings: for a statement whose every parameter is bound again before
+  /// it runs next (a BatchInsert's), which then does not clear hundreds of them each time.
+  void run_and_rebind();
 
   [[nodiscard]] bool is_null(int column) const;
   /// SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, SQLITE_BLOB or SQLITE_NULL.
@@ -140,6 +143,25 @@ private:
   std::size_t done_ = 0;
   std::size_t in_batch_ = 0;
   int offset_ = 0;
+};
+
+/// For a bulk write whose rows refer to one another by construction (an import: the ids it assigns,
+/// its session, the active calibration): the connection's foreign-key checks off while it lives,
+/// back on in the destructor. SQLite changes the setting only outside a transaction, so make it
+/// before the Transaction and let it outlive it. With the checks off, a multi-row INSERT that
+/// resolves its conflicts by `OR ROLLBACK` cannot abort one statement alone, so SQLite keeps no
+/// statement journal for it (with them, every page a 32-row INSERT touches was copied to a
+/// temporary file first: 1e5 page copies for an import of 2e5 observations).
+class ForeignKeysOff
+{
+public:
+  explicit ForeignKeysOff(Connection& db);
+  ~ForeignKeysOff();
+  ForeignKeysOff(const ForeignKeysOff&) = delete;
+  ForeignKeysOff& operator=(const ForeignKeysOff&) = delete;
+
+private:
+  Connection& db_;
 };
 
 /// `BEGIN IMMEDIATE` (or `BEGIN` for reads) in the constructor; `ROLLBACK` in the destructor unless

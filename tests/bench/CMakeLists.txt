@@ -24,7 +24,7 @@ add_test(NAME bench.import_smoke COMMAND tnav_bench_import --benchmark_min_time=
   --benchmark_filter=Import|Bare)
 # It must print its summary: the ratio of the import to the bare insert of the rows it writes.
 set_tests_properties(bench.import_smoke PROPERTIES LABELS bench
-  PASS_REGULAR_EXPRESSION "tnav import with uncertainty[^\n]*of the bare insert of its rows")
+  PASS_REGULAR_EXPRESSION "import with uncertainty / bare insert of the rows an import writes")
 
 # Scene build + render off-screen (EGL), and camera-move frames, for 1e3..1e5 targets
 # (docs/developer-guide.md).

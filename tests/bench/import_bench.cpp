@@ -171,7 +171,7 @@ void register_st_functions(sqlite3* db)
 // and, the observer having moved, its station, with the geometry blobs, into the project's own
 // tables, indexes, R-trees and foreign keys), written by hand row by row with positions computed
 // before the clock starts.
-void bare_project_rows(benchmark::State& state, bool foreign_keys)
+void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = true)
 {
   const auto& rows = sightings(g_n);
   std::vector<tnav::TargetFix> fixes(rows.size());
@@ -193,6 +193,14 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys)
       (foreign_keys ? "ON" : "OFF") +
       "; BEGIN IMMEDIATE; INSERT INTO sessions (name, origin_lat, origin_lon, origin_h) VALUES ('bench', 45, 126, 200)";
     check(sqlite3_exec(db, begin.c_str(), nullptr, nullptr, nullptr), db);
+    if (!rtree)
+    {
+      for (const char* layer : {"shots", "observer_positions", "targets", "stations"})
+      {
+        const std::string drop = std::string("DROP TRIGGER rtree_") + layer + "_geom_insert";
+        check(sqlite3_exec(db, drop.c_str(), nullptr, nullptr, nullptr), db);
+      }
+    }
     sqlite3_stmt* obs = nullptr;
     sqlite3_stmt* pos = nullptr;
     sqlite3_stmt* tgt = nullptr;
@@ -327,6 +335,14 @@ void BM_BareSqliteInsertProjectRowsWithoutForeignKeys(benchmark::State& state)
   bare_project_rows(state, false);
 }
 
+// The same without the R-tree indexes (their insert triggers dropped in the transaction, and the
+// trees left empty, which an import does not do): what writing the rows alone costs, the floor
+// of an import's SQLite work.
+void BM_BareSqliteInsertProjectRowsWithoutRtree(benchmark::State& state)
+{
+  bare_project_rows(state, true, false);
+}
+
 void tnav_import(benchmark::State& state, bool uncertainty)
 {
   const auto& rows = sightings(g_n);
@@ -420,6 +436,7 @@ void BM_MeasureAll1000PairByPair(benchmark::State& state)
 BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutForeignKeys)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutRtree)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeasureAll1000PairByPair)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
@@ -441,23 +458,38 @@ int main(int argc, char** argv)
   const double bare = reporter.rate["BM_BareSqliteInsert/real_time"];
   const double rows = reporter.rate["BM_BareSqliteInsertProjectRows/real_time"];
   const double rows_no_fk = reporter.rate["BM_BareSqliteInsertProjectRowsWithoutForeignKeys/real_time"];
+  const double rows_no_rtree = reporter.rate["BM_BareSqliteInsertProjectRowsWithoutRtree/real_time"];
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
   const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
   const double pairs_1 = reporter.rate["BM_MeasureAll1000/1/iterations:1/real_time"];
   const double pairs_2 = reporter.rate["BM_MeasureAll1000/2/iterations:1/real_time"];
-  if (bare > 0 && rows > 0 && full > 0 && plain > 0)
+  if (full > 0)
   {
-    std::printf("\nobservations per second (the median of %zu runs each):\n"
-                "  bare SQLite insert of the observation rows alone     %9.3g\n"
-                "  bare SQLite insert of the rows an import writes      %9.3g  (observation, observer position, "
-                "target; positions precomputed; row by row)\n"
-                "  the same without the foreign keys' checks            %9.3g\n"
-                "  tnav import without uncertainty                      %9.3g  %.2f of the bare insert of its rows\n"
-                "  tnav import with uncertainty (what `tnav import` does) %7.3g  %.2f of the bare insert of its "
-                "rows, %.3f of the observation rows alone\n",
-      reporter.repetitions("BM_TnavImport/real_time"), bare, rows, rows_no_fk, plain, plain / rows, full, full / rows,
-      full / bare);
+    // Each figure the run measured, and the import's ratio to each bare insert it has.
+    std::printf("\nobservations per second (the median of %zu runs each):\n",
+      reporter.repetitions("BM_TnavImport/real_time"));
+    const auto line = [](const char* what, double rate) {
+      if (rate > 0)
+      {
+        std::printf("  %-62s %9.3g\n", what, rate);
+      }
+    };
+    line("bare SQLite insert of the observation rows alone", bare);
+    line("bare SQLite insert of the rows an import writes (R-trees by trigger)", rows);
+    line("the same without the foreign keys' checks", rows_no_fk);
+    line("the same rows without the R-trees (tables and indexes only)", rows_no_rtree);
+    line("tnav import without uncertainty", plain);
+    line("tnav import with uncertainty (what `tnav import` does)", full);
+    for (const auto& [what, base] : {std::pair{"the observation rows alone", bare},
+           std::pair{"the rows an import writes (R-trees by trigger)", rows},
+           std::pair{"the rows without the R-trees", rows_no_rtree}})
+    {
+      if (base > 0)
+      {
+        std::printf("  import with uncertainty / bare insert of %s: %.3f\n", what, full / base);
+      }
+    }
   }
   if (pairs_1 > 0)
   {

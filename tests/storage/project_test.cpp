@@ -565,6 +565,49 @@ TEST_F(ProjectTest, BulkImportPacksTheRtreesSqliteChecks)
   check("after a removal");
 }
 
+// A bulk import writes the target of a name shot once beside its shot and estimates the others
+// (shot again in the input or already in the session): the layer is the one the whole session's
+// rewrite gives (a calibration recomputes every target from the shots), the R-trees pass
+// rtreecheck() and the foreign keys hold although the import did not check them.
+TEST_F(ProjectTest, BulkImportWritesTheTargetsAWholeRewriteGives)
+{
+  Project p = Project::create(path("p.gpkg"));
+  std::size_t line = 2;
+  const auto batch = [&](std::size_t n, const std::string& prefix, std::size_t repeat_every) {
+    std::vector<tnav::Sighting> out;
+    for (std::size_t i = 0; i < n; ++i, ++line)
+    {
+      const double heading = std::fmod(static_cast<double>(line) * 37.7, 360.0);
+      const std::string name = repeat_every > 0 && i % repeat_every == 0 ? "R" + std::to_string(i % 7) : prefix + std::to_string(i);
+      out.push_back(sighting(name, heading, 300.0 + 0.01 * static_cast<double>(i), line));
+    }
+    return out;
+  };
+  p.import(batch(600, "A", 50), {}, options("s1"));
+  p.import(batch(400, "A", 40), {}, options("s1")); // A0.. again (now in the session), R0..R6 again
+  const auto rows = [&] {
+    RawDb db(path("p.gpkg"));
+    return db.text("SELECT group_concat(r, '|') FROM (SELECT name || ',' || motion || ',' || shots || ',' || used || "
+                   "',' || first_time || ',' || last_time || ',' || printf('%.9f %.9f', lat, lon) AS r FROM targets "
+                   "ORDER BY name)");
+  };
+  const std::string imported = rows();
+  {
+    RawDb db(path("p.gpkg"));
+    EXPECT_EQ(db.integer("SELECT count(*) FROM targets"), db.integer("SELECT count(DISTINCT name) FROM shots"));
+    EXPECT_EQ(db.integer("SELECT shots FROM targets WHERE name = 'A1'"), 2);
+    EXPECT_EQ(db.integer("SELECT shots FROM targets WHERE name = 'A599'"), 1);
+    for (const std::string table : {"shots", "targets", "observer_positions"})
+    {
+      EXPECT_EQ(db.text("SELECT rtreecheck('rtree_" + table + "_geom')"), "ok") << table;
+    }
+  }
+  EXPECT_TRUE(p.check_integrity().ok);
+  tnav::Calibration none;
+  p.store_calibration("s1", "exact", none, 0.0, R"({"method":"exact"})");
+  EXPECT_EQ(rows(), imported);
+}
+
 // The real client: GDAL adds its R-tree, then tnav imports and calibrates through GDAL's triggers,
 // and GDAL's validator passes the file after each step.
 TEST_F(ProjectTest, GdalEditedFileImportsAndCalibrates)
