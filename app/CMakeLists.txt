@@ -9,6 +9,7 @@ add_executable(tnav
   src/cmd_bench.cpp
   src/cmd_calibrate.cpp
   src/cmd_cot_send.cpp
+  src/cmd_crs.cpp
   src/cmd_delete.cpp
   src/cmd_demo.cpp
   src/cmd_export.cpp

@@ -23,6 +23,8 @@ packages=(
   libproj-dev proj-data
   # cs2cs, the independent check of the coordinate reference systems (tests/cli/test_crs.py)
   proj-bin
+  # GeoConvert, GeographicLib's own reader of degrees-minutes-seconds (tests/cli/test_crs_units.py)
+  geographiclib-tools
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-pymap3d python3-numpy
   # the live-source test of gpsd:// (gpsd reading a fake device on a socat pseudo-terminal pair)

@@ -10,6 +10,7 @@ add_library(tnav_storage
   src/merge.cpp
   src/named_stream.cpp
   src/project.cpp
+  src/project_crs.cpp
   src/rtree_pack.cpp
   src/schema.cpp
   src/schema_guard.cpp

@@ -36,6 +36,30 @@ Geodetic position_option(const std::string& value, std::string_view option)
   }
 }
 
+double angle_option(const std::string& value, std::string_view option)
+{
+  try
+  {
+    return parse_angle(value, option);
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
+double length_option(const std::string& value, std::string_view option)
+{
+  try
+  {
+    return parse_length(value, option);
+  }
+  catch (const ParseError& e)
+  {
+    throw UsageError(e.what());
+  }
+}
+
 int run(int argc, char** argv)
 {
   CLI::App app{"tnav: WGS84 positions of targets that carry no sensor, from a GNSS/INS observer "
@@ -67,6 +91,7 @@ int run(int argc, char** argv)
   add_report(app);
   add_merge(app);
   add_cot_send(app);
+  add_crs(app);
 
   try
   {

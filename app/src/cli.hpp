@@ -42,11 +42,18 @@ void add_repair(CLI::App& app);
 void add_report(CLI::App& app);
 void add_merge(CLI::App& app);
 void add_cot_send(CLI::App& app);
+void add_crs(CLI::App& app);
 
 /// The value of a numeric option, or a UsageError naming `option`, the value and what was
 /// expected (`expected` is the phrase after "expected", e.g. "degrees in [-90, 90]").
 double number_option(const std::string& value, std::string_view option);
-/// `LAT,LON,H` given to `option`, or a UsageError.
+/// `LAT,LON,H` given to `option` (decimal degrees or DMS with hemispheres, a height with an
+/// optional unit: core parse_geodetic), or a UsageError.
 Geodetic position_option(const std::string& value, std::string_view option);
+/// An angle in degrees given to `option` (degrees, DMS or mils: core parse_angle), or a UsageError.
+double angle_option(const std::string& value, std::string_view option);
+/// A length in metres given to `option` (metres, or with a unit m, ft, usft: core parse_length),
+/// or a UsageError.
+double length_option(const std::string& value, std::string_view option);
 
 } // namespace tnav::app

@@ -3,6 +3,7 @@
 #include "cli.hpp"
 
 #include <tnav/ops/crs_output.hpp>
+#include <tnav/storage/project.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -27,19 +28,35 @@ struct LocateOptions
   std::string observer;
   std::string heading;
   std::string pitch;
+  std::string zenith;
   std::string range;
   bool json = false;
   ops::SensorOptions sensor;
   ops::CrsOptions crs;
+  std::string project;
 };
 
 Observation observation_from(const LocateOptions& o)
 {
   Observation obs;
   obs.observer = position_option(o.observer, "--observer");
-  obs.attitude.heading = number_option(o.heading, "--heading");
-  obs.attitude.pitch = number_option(o.pitch, "--pitch");
-  obs.range = number_option(o.range, "--range");
+  obs.attitude.heading = angle_option(o.heading, "--heading");
+  if (!o.zenith.empty())
+  {
+    // The zenith distance is measured from straight up: the vertical angle is its complement.
+    const double zenith = angle_option(o.zenith, "--zenith");
+    if (!(zenith >= 0 && zenith <= 180))
+    {
+      throw UsageError(
+        fmt::format("--zenith: '{}' is out of range (expected a zenith distance in [0, 180] degrees, 90 level)", o.zenith));
+    }
+    obs.attitude.pitch = 90 - zenith;
+  }
+  else
+  {
+    obs.attitude.pitch = angle_option(o.pitch, "--pitch");
+  }
+  obs.range = length_option(o.range, "--range");
   if (!(obs.attitude.pitch >= -90 && obs.attitude.pitch <= 90))
   {
     throw UsageError(
@@ -74,7 +91,9 @@ void run_locate(const LocateOptions& o)
   const SensorModel model = ops::sensor_model_from(o.sensor);
   const Covariance3 covariance = target_covariance(obs, model);
   const Accuracy acc = accuracy(covariance);
-  const ops::CrsOutput crs(o.crs);
+  const ops::CrsOutput crs(o.project.empty()
+      ? o.crs
+      : ops::with_project_crs(o.crs, storage::Project::open(o.project, storage::OpenMode::read_only)));
 
   if (o.json)
   {
@@ -123,21 +142,41 @@ void add_locate(CLI::App& app)
   auto opts = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand("locate",
     "Position a target from the observer's fix, the boresight's heading and pitch, and the laser range");
-  cmd->add_option("--observer", opts->observer, "Observer position (degrees, degrees, metres above the WGS84 ellipsoid)")
+  cmd->add_option("--observer", opts->observer,
+       "Observer position (degrees, degrees, metres above the WGS84 ellipsoid; also 45:30:12.5N,126:15E,656ft)")
     ->type_name("LAT,LON,H")
     ->required();
-  cmd->add_option("--heading", opts->heading, "Boresight azimuth, clockwise from true north (degrees)")
+  cmd->add_option("--heading", opts->heading,
+       "Boresight azimuth, clockwise from true north (degrees; also 30:15:00 or 538mil, 6400 mil to the circle)")
     ->type_name("DEG")
     ->required();
-  cmd->add_option("--pitch", opts->pitch, "Boresight elevation above the local horizontal, positive up (degrees, [-90, 90])")
-    ->type_name("DEG")
+  CLI::Option* pitch = cmd->add_option("--pitch", opts->pitch,
+    "The laser's vertical angle: the boresight's elevation above the local horizontal, positive up (degrees, "
+    "[-90, 90]; also DMS or mils)")
+    ->type_name("DEG");
+  CLI::Option* zenith = cmd->add_option("--zenith", opts->zenith,
+    "Instead of --pitch: the laser's zenith distance, from straight up (degrees, [0, 180], 90 level; pitch = 90 - "
+    "zenith)")
+    ->type_name("DEG");
+  pitch->excludes(zenith);
+  cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0; also 3280ft, 3280usft)")
+    ->type_name("M")
     ->required();
-  cmd->add_option("--range", opts->range, "Laser slant range (metres, > 0)")->type_name("M")->required();
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: lat, lon, h, ecef, enu, utm, mgrs, uncertainty (with --crs or --geoid also crs and geoid)");
   ops::add_sensor_options(*cmd, opts->sensor);
   ops::add_crs_options(*cmd, opts->crs);
-  cmd->callback([opts] { run_locate(*opts); });
+  ops::add_display_options(*cmd);
+  cmd->add_option("--project", opts->project,
+       "A project file whose CRS (tnav new --crs, tnav crs) is the default of --crs")
+    ->type_name("FILE.gpkg");
+  cmd->callback([opts] {
+    if (opts->pitch.empty() && opts->zenith.empty())
+    {
+      throw UsageError("--pitch is required (or --zenith, the zenith distance)");
+    }
+    run_locate(*opts);
+  });
 }
 
 } // namespace tnav::app

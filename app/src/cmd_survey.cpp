@@ -12,6 +12,8 @@
 #include "line_reader.hpp"
 #include "survey_shell.hpp"
 
+#include <tnav/ops/output.hpp>
+
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -436,6 +438,7 @@ void add_survey(CLI::App& app)
   cmd->add_flag("--no-window", opts->no_window, "The shell only (also without an X display)");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1024x768)")->type_name("WxH");
   ops::add_sensor_options(*cmd, opts->sensor);
+  ops::add_display_options(*cmd);
   cmd->footer("\n" + SurveyShell::help_text());
   cmd->callback([opts] { run_survey(*opts); });
 }

@@ -253,6 +253,7 @@ void SurveyShell::dispatch(const std::vector<std::string>& words)
     throw UsageError(fmt::format("'{}' is not a survey command (expected one of: {}; 'help' shows their syntax)",
       words.front(), names));
   }
+  ops::set_display_units(units_); // a line's --units holds for that line only
   CLI::App app(std::string(), it->name);
   it->define(app);
   // CLI11 takes the arguments last first.
@@ -297,7 +298,7 @@ ops::LoadedScene SurveyShell::scene(bool raw, bool covariances) const
 
 void SurveyShell::cmd_list(const ops::TargetsOptions& o)
 {
-  const ops::CrsOutput crs_output(o.crs);
+  const ops::CrsOutput crs_output(ops::with_project_crs(o.crs, project_));
   const ops::CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {

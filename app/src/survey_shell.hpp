@@ -12,6 +12,7 @@
 /// the subcommands; survey_shots.cpp the shell's own commands (the observer, shots, sightings).
 
 #include <tnav/ops/edit.hpp>
+#include <tnav/ops/output.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/snapshot.hpp>
 #include <tnav/ops/targets.hpp>
@@ -177,6 +178,8 @@ private:
   storage::Project project_;
   std::string session_;
   SensorModel model_;
+  /// The display units of `tnav survey --units/--angle-units`, in force again at every line.
+  ops::DisplayUnits units_ = ops::display_units();
   std::string stream_;
   std::optional<ObserverPose> observer_;
   std::vector<ops::StoredShot> shots_; ///< of this run, for undo

@@ -27,22 +27,21 @@ namespace tnav::app
 namespace
 {
 
-double number(const std::string& text, std::string_view what)
-{
-  return parse_number(text, what);
-}
-
+/// A length or an angle (a number, with or without a unit, or DMS), not a name.
 bool is_number(const std::string& text)
 {
-  try
+  for (const auto& parse : {parse_length, parse_angle})
   {
-    (void)parse_number(text, "");
-    return true;
+    try
+    {
+      (void)parse(text, "");
+      return true;
+    }
+    catch (const ParseError&)
+    {
+    }
   }
-  catch (const ParseError&)
-  {
-    return false;
-  }
+  return false;
 }
 
 double now_seconds()
@@ -74,14 +73,18 @@ struct PoseWords
 
 Attitude attitude_of(const PoseWords& w)
 {
-  return {number(w.heading, "heading"), number(w.pitch, "pitch"), w.roll.empty() ? 0.0 : number(w.roll, "roll")};
+  return {parse_angle(w.heading, "heading"), parse_angle(w.pitch, "pitch"),
+    w.roll.empty() ? 0.0 : parse_angle(w.roll, "roll")};
 }
 
 /// HEADING PITCH [ROLL] as positionals: the heading and the pitch go together.
 void add_attitude(CLI::App& app, PoseWords& w, bool required)
 {
-  CLI::Option* heading = app.add_option("HEADING", w.heading, "Boresight azimuth, clockwise from true north (degrees)");
-  CLI::Option* pitch = app.add_option("PITCH", w.pitch, "Boresight elevation above the horizontal (degrees)");
+  CLI::Option* heading = app.add_option("HEADING", w.heading,
+    "Boresight azimuth, clockwise from true north (degrees; also 30:15:00 or 538mil)");
+  CLI::Option* pitch = app.add_option("PITCH", w.pitch,
+    "The laser's vertical angle: the boresight's elevation above the horizontal (degrees, not the zenith distance; "
+    "also DMS or mils)");
   app.add_option("ROLL", w.roll, "Roll (degrees, default 0)");
   if (required)
   {
@@ -216,8 +219,9 @@ void SurveyShell::show_observer() const
     .row("lat", ops::degrees(o.position.lat))
     .row("lon", ops::degrees(o.position.lon))
     .row("h", ops::metres(o.position.h))
-    .row("heading pitch roll",
-      fmt::format("{:.6f} {:.6f} {:.6f} deg", o.attitude.heading, o.attitude.pitch, o.attitude.roll))
+    .row("heading", ops::angle(o.attitude.heading))
+    .row("pitch (vertical angle)", ops::angle(o.attitude.pitch))
+    .row("roll", ops::angle(o.attitude.roll))
     .print();
 }
 
@@ -244,7 +248,7 @@ void SurveyShell::add_reference(const std::string& name, const std::string& posi
   r.position = parse_geodetic(position, "reference position");
   if (!sigma.empty())
   {
-    r.sigma = number(sigma, "sigma");
+    r.sigma = parse_length(sigma, "sigma");
     if (!(r.sigma >= 0))
     {
       throw UsageError(fmt::format("sigma: {} (expected metres >= 0)", sigma));
@@ -305,10 +309,10 @@ void SurveyShell::shoot(SightingKind kind, std::string name, std::vector<std::st
   s.observation.attitude = observer_->attitude;
   if (rest.size() == 3)
   {
-    s.observation.attitude.heading = number(rest[0], "heading");
-    s.observation.attitude.pitch = number(rest[1], "pitch");
+    s.observation.attitude.heading = parse_angle(rest[0], "heading");
+    s.observation.attitude.pitch = parse_angle(rest[1], "pitch");
   }
-  s.observation.range = number(rest.back(), "range");
+  s.observation.range = parse_length(rest.back(), "range");
   s.motion = motion;
   validate(s.observation);
   store(std::move(s), "survey", "");

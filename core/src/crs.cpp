@@ -10,6 +10,7 @@
 #include <proj.h>
 
 #include <cmath>
+#include <charconv>
 #include <mutex>
 
 namespace tnav
@@ -409,6 +410,33 @@ const std::string& Crs::warning() const { return impl_->warning; }
 std::string Crs::label() const
 {
   return impl_->name == impl_->code ? impl_->code : fmt::format("{} ({})", impl_->name, impl_->code);
+}
+
+std::string Crs::wkt(bool wkt2) const
+{
+  const std::lock_guard lock(impl_->mutex);
+  const char* const options[] = {"MULTILINE=NO", nullptr};
+  const char* text = proj_as_wkt(impl_->context, impl_->crs.p, wkt2 ? PJ_WKT2_2019 : PJ_WKT1_GDAL, options);
+  return text == nullptr ? std::string() : std::string(text);
+}
+
+std::optional<std::pair<std::string, int>> Crs::identifier() const
+{
+  const std::lock_guard lock(impl_->mutex);
+  const char* authority = proj_get_id_auth_name(impl_->crs.p, 0);
+  const char* code = proj_get_id_code(impl_->crs.p, 0);
+  if (authority == nullptr || code == nullptr)
+  {
+    return std::nullopt;
+  }
+  int value = 0;
+  const std::string_view c(code);
+  const auto [end, ec] = std::from_chars(c.data(), c.data() + c.size(), value);
+  if (ec != std::errc{} || end != c.data() + c.size())
+  {
+    return std::nullopt;
+  }
+  return std::pair<std::string, int>(authority, value);
 }
 
 std::string Crs::axis_order() const

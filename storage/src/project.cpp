@@ -266,7 +266,8 @@ int Project::schema_version() const
   return impl_->schema;
 }
 
-Project Project::create(const std::filesystem::path& file, const CreateOptions& options)
+Project Project::create(const std::filesystem::path& file, const CreateOptions& options,
+  const std::optional<ProjectCrs>& crs)
 {
   std::error_code ec;
   if (std::filesystem::exists(std::filesystem::symlink_status(file, ec)))
@@ -287,6 +288,10 @@ Project Project::create(const std::filesystem::path& file, const CreateOptions& 
     Transaction tx(db);
     detail::migrate(db, 0);
     db.prepare("INSERT INTO app_meta (key, value) VALUES ('name', ?)").bind(1, options.name).run();
+    if (crs)
+    {
+      detail::write_project_crs(db, crs); // the project's CRS: before the file is renamed into place
+    }
     tx.commit();
   }
   catch (const StorageError& e)

@@ -5,6 +5,9 @@
 #include "sqlite.hpp"
 
 #include <tnav/core/uncertainty.hpp>
+#include <tnav/storage/project.hpp>
+
+#include <optional>
 
 #include <array>
 #include <string>
@@ -88,5 +91,9 @@ struct Bounds
 /// As touch_contents after rows within `added` were inserted (and none deleted or moved): the
 /// extent grows to include them, without reading the table.
 void touch_contents_added(Connection& db, std::string_view table, const Bounds& added);
+
+/// Records the project's CRS (or removes it) in app_meta and gpkg_spatial_ref_sys, inside the
+/// caller's transaction (project_crs.cpp).
+void write_project_crs(Connection& db, const std::optional<ProjectCrs>& crs);
 
 } // namespace tnav::storage::detail

@@ -39,6 +39,7 @@ tnav_cli_test(report test_report.py)
 tnav_cli_test(calibrate_self test_calibrate_self.py)
 tnav_cli_test(merge test_merge.py)
 tnav_cli_test(crs test_crs.py)
+tnav_cli_test(crs_units test_crs_units.py)
 
 # The installed tool (cmake --install into a temporary prefix: the binary, its man pages, the
 # examples of the docs run as written) and the .deb that cpack makes: label install, so that

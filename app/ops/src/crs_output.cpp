@@ -62,6 +62,42 @@ std::vector<ReferencePoint> read_references(const std::string& file, const std::
   return read_references_csv(std::filesystem::path(file), *c);
 }
 
+storage::ProjectCrs project_crs_record(const std::string& code, bool strict, std::string_view option)
+{
+  std::optional<Crs> c;
+  try
+  {
+    c.emplace(code, strict);
+  }
+  catch (const Error& e)
+  {
+    throw UsageError(fmt::format("{}: {}", option, e.what()));
+  }
+  if (!c->warning().empty())
+  {
+    std::cerr << "tnav: warning: " << c->warning() << '\n';
+  }
+  storage::ProjectCrs r;
+  r.code = c->code();
+  r.name = c->name();
+  r.wkt1 = c->wkt(false);
+  r.wkt2 = c->wkt(true);
+  r.identifier = c->identifier();
+  return r;
+}
+
+CrsOptions with_project_crs(CrsOptions options, const storage::Project& project)
+{
+  if (options.crs.empty())
+  {
+    if (const std::optional<storage::ProjectCrs> crs = project.crs())
+    {
+      options.crs = crs->code;
+    }
+  }
+  return options;
+}
+
 CrsOutput::CrsOutput(const CrsOptions& o)
 {
   if (!o.crs.empty())

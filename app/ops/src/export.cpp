@@ -195,7 +195,8 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  const CrsOutput crs(o.crs);
+  // The project's CRS is the CSV's default; the other formats are WGS84 by their definitions.
+  const CrsOutput crs(*format == storage::ExportFormat::csv ? with_project_crs(o.crs, project) : o.crs);
   if (crs.crs() != nullptr && *format != storage::ExportFormat::csv)
   {
     throw UsageError(fmt::format("--crs is for the CSV export (its x, y, z columns); {} stays in WGS84{}", format_name,

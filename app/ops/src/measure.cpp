@@ -44,6 +44,7 @@ void define_measure(CLI::App& cmd, MeasureOptions& o, Front front)
     "azimuth, elevation, sigma (their 1-sigma uncertainty); with --crs or --geoid also crs and geoid of the two "
     "targets");
   add_crs_options(cmd, o.crs);
+  add_display_options(cmd);
 }
 
 namespace
@@ -292,7 +293,7 @@ void run_measure(const storage::Project& project, const std::string& session, co
     throw UsageError("--crs and --geoid are for one pair (expected 'measure A B --crs CODE'; 'targets --crs CODE' "
                      "lists every target in the CRS)");
   }
-  const CrsOutput crs(o.crs);
+  const CrsOutput crs(o.all ? o.crs : with_project_crs(o.crs, project));
   if (o.all)
   {
     measure_all(project, session, o);

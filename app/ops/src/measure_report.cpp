@@ -12,16 +12,6 @@
 
 namespace tnav::ops
 {
-namespace
-{
-
-std::string plus_minus(double value, double sigma, int decimals, std::string_view unit)
-{
-  return std::isfinite(sigma) ? fmt::format("{:.{}f} {} +- {:.{}f} (1 sigma)", value, decimals, unit, sigma, decimals)
-                              : fmt::format("{:.{}f} {}", value, decimals, unit);
-}
-
-} // namespace
 
 storage::TargetRow latest_row(std::span<const storage::TargetRow> shots, const storage::NamedTarget& t)
 {
@@ -105,11 +95,11 @@ void print_measure(const storage::TargetRow& a, const storage::TargetRow& b, con
   const InverseUncertainty u = measure_uncertainty(a, b);
   Table table(fmt::format("{} -> {} (uncertainty: the {}sensor model of the session{})", a.name, b.name,
     a.calibrated ? "calibrated " : "", a.setup == b.setup ? "" : "s or set-ups, which share no error"));
-  table.row("slant range", plus_minus(inv.slant_range, u.slant_range, 6, "m"))
-    .row("horizontal range", plus_minus(inv.horizontal_range, u.horizontal_range, 6, "m") + " (geodesic on WGS84)")
-    .row("height difference", plus_minus(inv.height_difference, u.height_difference, 6, "m") + " (h_to - h_from)")
-    .row("azimuth", plus_minus(inv.azimuth, u.azimuth, 10, "deg"))
-    .row("elevation", plus_minus(inv.elevation, u.elevation, 10, "deg"));
+  table.row("slant range", length_plus_minus(inv.slant_range, u.slant_range))
+    .row("horizontal range", length_plus_minus(inv.horizontal_range, u.horizontal_range) + " (geodesic on WGS84)")
+    .row("height difference", length_plus_minus(inv.height_difference, u.height_difference) + " (h_to - h_from)")
+    .row("azimuth", angle_plus_minus(inv.azimuth, u.azimuth))
+    .row("elevation", angle_plus_minus(inv.elevation, u.elevation));
   if (crs != nullptr && crs->active())
   {
     crs->add_rows(table, a.position, "from ");

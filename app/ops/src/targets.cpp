@@ -39,6 +39,7 @@ void define_targets(CLI::App& cmd, TargetsOptions& o, Front front)
        "and course and their 1-sigma (JSON: filtered and smoothed epochs)")
     ->type_name("NAME");
   add_crs_options(cmd, o.crs);
+  add_display_options(cmd);
 }
 
 namespace
@@ -235,9 +236,10 @@ namespace
 
 std::string targets_table_header(const CrsOutput* crs)
 {
+  const std::string_view u = symbol(display_units().length);
   return crs_title(crs) + fmt::format("{:<16} {:<12} {:>15} {:>15} {:>11} {:>8} {:>8} {:<7} {:>6} {:>10}{}\n", "name",
-                            "session", "lat (deg)", "lon (deg)", "h (m)", "CE90 (m)", "LE90 (m)", "motion", "shots",
-                            "calibrated", crs_header(crs));
+                            "session", "lat (deg)", "lon (deg)", fmt::format("h ({})", u), fmt::format("CE90 ({})", u),
+                            fmt::format("LE90 ({})", u), "motion", "shots", "calibrated", crs_header(crs));
 }
 
 void append_targets_table_rows(std::string& text, std::span<const storage::NamedTarget> targets, const CrsOutput* crs)
@@ -245,10 +247,10 @@ void append_targets_table_rows(std::string& text, std::span<const storage::Named
   for (const storage::NamedTarget& t : targets)
   {
     const TargetEstimate& e = t.estimate;
-    const auto fig = [&](double v) { return t.has_figures ? fmt::format("{:.3f}", v) : std::string("-"); };
+    const auto fig = [&](double v) { return t.has_figures ? fmt::format("{:.3f}", length_value(v)) : std::string("-"); };
     const std::string shots = e.used == e.shots ? fmt::format("{}", e.shots) : fmt::format("{}/{}", e.used, e.shots);
     text += fmt::format("{:<16} {:<12} {:>15.10f} {:>15.10f} {:>11.4f} {:>8} {:>8} {:<7} {:>6} {:>10}{}\n", escaped(t.name),
-      escaped(t.session), e.fix.geodetic.lat, e.fix.geodetic.lon, e.fix.geodetic.h, fig(e.figures.ce90), fig(e.figures.le90),
+      escaped(t.session), e.fix.geodetic.lat, e.fix.geodetic.lon, length_value(e.fix.geodetic.h), fig(e.figures.ce90), fig(e.figures.le90),
       to_string(e.motion), shots, t.calibrated ? "yes" : "no", crs_columns(crs, e.fix.geodetic));
   }
 }
@@ -308,7 +310,7 @@ std::string targets_table(std::span<const storage::NamedTarget> targets, const C
 
 void run_targets(const storage::Project& project, const storage::SessionInfo& session, const TargetsOptions& o)
 {
-  const CrsOutput crs_output(o.crs);
+  const CrsOutput crs_output(with_project_crs(o.crs, project));
   const CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tnav
@@ -85,6 +86,12 @@ public:
   [[nodiscard]] const std::string& warning() const;
   /// "WGS 84 / UTM zone 52N + EGM96 height (EPSG:32652+5773)".
   [[nodiscard]] std::string label() const;
+  /// Its definition as WKT: ISO 19162:2019 (WKT2) with `wkt2 = true`, else GDAL's WKT1 (empty when
+  /// PROJ cannot write it as WKT1), for a GeoPackage's gpkg_spatial_ref_sys.
+  [[nodiscard]] std::string wkt(bool wkt2) const;
+  /// Its own identifier, when PROJ knows one ({"EPSG", 32652}); none for a compound CRS built from
+  /// two codes, WKT without an ID, or a `+proj=` string.
+  [[nodiscard]] std::optional<std::pair<std::string, int>> identifier() const;
 
   /// The point in this CRS: (x, y, z) in its axis order and units (a 2D CRS gets the ellipsoidal
   /// height as z). A tnav::Error naming the area of use when the point lies outside it (by more

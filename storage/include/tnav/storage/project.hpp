@@ -282,6 +282,19 @@ struct ImportResult
   std::int64_t references = 0;
 };
 
+/// The coordinate reference system a project shows and exports its positions in (`tnav new
+/// --crs`, `tnav crs`), as recorded: its definition in `app_meta` (keys `crs`, `crs_srs_id`) and
+/// its own row of `gpkg_spatial_ref_sys`, so that a GIS finds it. The layers stay EPSG:4979.
+struct ProjectCrs
+{
+  std::string code; ///< the definition as given ("EPSG:32652+5773")
+  std::string name; ///< PROJ's name of it
+  std::string wkt1; ///< GDAL's WKT1 (the `definition` column; "undefined" when empty)
+  std::string wkt2; ///< WKT2 (the `definition_12_063` column)
+  std::optional<std::pair<std::string, int>> identifier; ///< its own code ("EPSG", 32652), when it has one
+  std::int64_t srs_id = 0; ///< its gpkg_spatial_ref_sys row (set when read back)
+};
+
 struct CreateOptions
 {
   /// Project title, kept in `app_meta` and as the GeoPackage description.
@@ -307,7 +320,8 @@ public:
   /// Creates a new project file, of schema kSchemaVersion (the only one tnav writes: opening an
   /// older file read-write migrates it first). Throws StorageError if `file` exists or cannot be
   /// written.
-  static Project create(const std::filesystem::path& file, const CreateOptions& options = {});
+  static Project create(const std::filesystem::path& file, const CreateOptions& options = {},
+    const std::optional<ProjectCrs>& crs = std::nullopt);
   /// Opens a project. Checks the GeoPackage header, tnav's schema version (refusing a newer one
   /// and a file that is not a tnav project) and `PRAGMA quick_check`; in read-write mode, migrates
   /// an older schema forward (after a `VACUUM INTO` backup beside the file, removed on success).
@@ -436,6 +450,13 @@ public:
   [[nodiscard]] std::optional<std::string> project_id() const;
   /// `project_id`, after giving the file one when it has none (one transaction).
   std::string ensure_project_id();
+  /// The project's CRS (ProjectCrs), none when it has none.
+  [[nodiscard]] std::optional<ProjectCrs> crs() const;
+  /// Sets the project's CRS, or removes it (none), with its gpkg_spatial_ref_sys row: a CRS with an
+  /// identifier of its own gets that code as srs_id (organization and code as the identifier), any
+  /// other the first free srs_id from 100000 (organization NONE). The row of the CRS it replaces
+  /// goes, unless a layer uses it. One transaction.
+  void set_crs(const std::optional<ProjectCrs>& crs);
   /// A column of one of the project's tables: its name and declared type, upper case (INTEGER,
   /// DOUBLE, TEXT, DATETIME, BOOLEAN, POINT, LINESTRING).
   struct Column

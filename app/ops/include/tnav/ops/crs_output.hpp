@@ -11,6 +11,7 @@
 #include <tnav/core/geoid.hpp>
 #include <tnav/core/sighting.hpp>
 #include <tnav/core/types.hpp>
+#include <tnav/storage/project.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -42,6 +43,15 @@ void add_references_crs_options(CLI::App& cmd, std::string& crs, bool& strict);
 /// `name, x, y, z [, sigma]` in that CRS (core read_references_csv). Prints the CRS's warning (an
 /// inexact transformation) on stderr, or refuses it with `strict`.
 [[nodiscard]] std::vector<ReferencePoint> read_references(const std::string& file, const std::string& crs, bool strict);
+
+/// The record of the CRS `code` for a project file (storage ProjectCrs: PROJ's name, WKT1 and
+/// WKT2, its identifier). A UsageError naming `option` when PROJ does not know it, or under
+/// `strict` when its transformation is inexact (else the warning on stderr).
+[[nodiscard]] storage::ProjectCrs project_crs_record(const std::string& code, bool strict, std::string_view option);
+
+/// `options` with the project's CRS as --crs when --crs was not given: the one rule by which
+/// targets, measure, export (CSV), the shell and locate/inverse --project take it.
+[[nodiscard]] CrsOptions with_project_crs(CrsOptions options, const storage::Project& project);
 
 /// What the options make: the CRS (when given) and the geoid. Made once per command: it prints
 /// the CRS's warning (an inexact transformation) on stderr once, or throws under --strict-crs.
