@@ -13,6 +13,7 @@
 #include "survey_shell.hpp"
 
 #include <tnav/ops/cot_send.hpp>
+#include <tnav/ops/output.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/sensor_options.hpp>
 
@@ -487,6 +488,7 @@ void add_survey(CLI::App& app)
   cmd->add_option("--cot-interface", opts->cot_interface, "--cot udp multicast: the IPv4 address of the interface to send on")
     ->type_name("ADDR");
   ops::add_sensor_options(*cmd, opts->sensor);
+  ops::add_display_options(*cmd);
   cmd->footer("\n" + SurveyShell::help_text());
   cmd->callback([opts] { run_survey(*opts); });
 }

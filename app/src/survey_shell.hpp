@@ -13,6 +13,7 @@
 
 #include <tnav/ops/cot_send.hpp>
 #include <tnav/ops/edit.hpp>
+#include <tnav/ops/output.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/snapshot.hpp>
 #include <tnav/ops/targets.hpp>
@@ -190,6 +191,8 @@ private:
   storage::Project project_;
   std::string session_;
   SensorModel model_;
+  /// The display units of `tnav survey --units/--angle-units`, in force again at every line.
+  ops::DisplayUnits units_ = ops::display_units();
   std::string stream_;
   std::optional<ObserverPose> observer_;
   std::vector<ops::StoredShot> shots_; ///< of this run, for undo
