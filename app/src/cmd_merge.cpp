@@ -25,20 +25,6 @@ struct MergeOptions
   bool json = false;
 };
 
-std::string_view action_name(storage::MergeAction::Kind kind)
-{
-  switch (kind)
-  {
-  case storage::MergeAction::Kind::add:
-    return "added";
-  case storage::MergeAction::Kind::extend:
-    return "extended";
-  case storage::MergeAction::Kind::same:
-    return "already there";
-  }
-  return "?";
-}
-
 void run_merge(const MergeOptions& o)
 {
   const std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
@@ -48,7 +34,7 @@ void run_merge(const MergeOptions& o)
     nlohmann::ordered_json sessions = nlohmann::ordered_json::array();
     for (const storage::MergeAction& a : plan.actions)
     {
-      sessions.push_back({{"file", a.file}, {"from", a.from}, {"as", a.as}, {"action", action_name(a.kind)},
+      sessions.push_back({{"file", a.file}, {"from", a.from}, {"as", a.as}, {"action", storage::action_name(a.kind)},
         {"observations", a.observations}, {"calibrations", a.calibrations}, {"deletions", a.deletions}});
     }
     nlohmann::ordered_json matched = nlohmann::ordered_json::array();
@@ -64,7 +50,7 @@ void run_merge(const MergeOptions& o)
   for (const storage::MergeAction& a : plan.actions)
   {
     text += fmt::format("{} session {} -> {}: {} ({} observations, {} calibrations, {} deletion entries{})\n",
-      a.file, escaped(a.from), escaped(a.as), action_name(a.kind), a.observations, a.calibrations, a.deletions,
+      a.file, escaped(a.from), escaped(a.as), storage::action_name(a.kind), a.observations, a.calibrations, a.deletions,
       a.kind == storage::MergeAction::Kind::same ? "" : " added");
   }
   for (const storage::MatchedReference& m : plan.matched)

@@ -36,20 +36,6 @@ struct PullOptions
   bool json = false;
 };
 
-std::string_view action_name(storage::MergeAction::Kind kind)
-{
-  switch (kind)
-  {
-  case storage::MergeAction::Kind::add:
-    return "added";
-  case storage::MergeAction::Kind::extend:
-    return "extended";
-  case storage::MergeAction::Kind::same:
-    return "already there";
-  }
-  return "?";
-}
-
 void run_push(const PushOptions& o)
 {
   const ops::PushReport r = ops::push_project(o.file, o.target, o.schema);
@@ -92,7 +78,7 @@ void run_pull(const PullOptions& o)
     nlohmann::ordered_json sessions = nlohmann::ordered_json::array();
     for (const storage::MergeAction& a : plan.actions)
     {
-      sessions.push_back({{"from", a.file}, {"session", a.from}, {"as", a.as}, {"action", action_name(a.kind)},
+      sessions.push_back({{"from", a.file}, {"session", a.from}, {"as", a.as}, {"action", storage::action_name(a.kind)},
         {"observations", a.observations}, {"calibrations", a.calibrations}, {"deletions", a.deletions}});
     }
     ops::print_json({{"out", o.out}, {"changed", plan.changes()}, {"sessions", sessions}});
@@ -102,7 +88,7 @@ void run_pull(const PullOptions& o)
   for (const storage::MergeAction& a : plan.actions)
   {
     text += fmt::format("{} session {} -> {}: {} ({} observations)\n", a.file, escaped(a.from), escaped(a.as),
-      action_name(a.kind), a.observations);
+      storage::action_name(a.kind), a.observations);
   }
   text += plan.changes() ? fmt::format("wrote {}\n", o.out) : fmt::format("{}: nothing new; not written\n", o.out);
   std::cout << text;

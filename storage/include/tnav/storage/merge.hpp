@@ -60,6 +60,21 @@ struct MergeAction
   SessionRecord record;
 };
 
+/// What `merge` and `pull` print for an action: "added", "extended" or "already there".
+[[nodiscard]] constexpr std::string_view action_name(MergeAction::Kind kind)
+{
+  switch (kind)
+  {
+  case MergeAction::Kind::add:
+    return "added";
+  case MergeAction::Kind::extend:
+    return "extended";
+  case MergeAction::Kind::same:
+    return "already there";
+  }
+  return "?";
+}
+
 /// A reference point name found in sessions of different files within kReferenceMatchTolerance.
 struct MatchedReference
 {
