@@ -42,14 +42,16 @@ TEST(CommandSyntax, OptionsOneByOneOrAsOptionsWhenTheLineIsLong)
   CLI::App app("", "measure");
   MeasureOptions o;
   define_measure(app, o, Front::shell);
-  EXPECT_EQ(command_syntax(app, 100),
-    "measure [A [B]] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs]");
+  EXPECT_EQ(command_syntax(app, 140),
+    "measure [A [B]] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs] [--units m|ft|usft] "
+    "[--angle-units deg|mil]");
   EXPECT_EQ(command_syntax(app, 20), "measure [A [B]] [OPTIONS]");
   CLI::App sub("", "measure");
   define_measure(sub, o, Front::subcommand);
   EXPECT_EQ(command_syntax(sub), "measure FILE [A [B]] [OPTIONS]");
-  EXPECT_EQ(command_syntax(sub, 120),
-    "measure FILE [A [B]] [--session S] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs]");
+  EXPECT_EQ(command_syntax(sub, 160),
+    "measure FILE [A [B]] [--session S] [--all] [--limit N] [--json] [--crs CODE] [--geoid GRID] [--strict-crs] "
+    "[--units m|ft|usft] [--angle-units deg|mil]");
 }
 
 TEST(CommandSyntax, AGroupOfOptionsShowsAsItsFirst)
