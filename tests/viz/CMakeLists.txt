@@ -63,8 +63,11 @@ if(TNAV_XVFB_RUN)
   add_test(NAME viz.survey_window_xvfb
     COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=${CMAKE_CURRENT_SOURCE_DIR}/survey_window_test.py
       -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
+  # Under the sanitizer, LeakSanitizer's own tracer crashes (signal 11) stopping this process's
+  # threads at exit (the window's and llvmpipe's); with leak detection off the run is clean, and
+  # the address and undefined-behaviour checks stay on. Without the sanitizer the variable is unused.
   set_tests_properties(viz.survey_window_xvfb PROPERTIES
-    ENVIRONMENT "${_viz_env};TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1"
+    ENVIRONMENT "${_viz_env};TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1"
     LABELS "viz;window;survey" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
