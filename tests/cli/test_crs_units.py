@@ -11,7 +11,7 @@ import subprocess
 import tempfile
 import unittest
 
-from tnavcli import TNAV, run
+from tnavcli import TNAV, run, UsageErrors
 
 FOOT = 0.3048
 US_FOOT = 1200 / 3937
@@ -36,16 +36,7 @@ def locate(observer="45,126,200", heading="30", pitch="2", rng="1000", *extra):
                           *extra, "--json").stdout)
 
 
-class InputForms(unittest.TestCase):
-    def assert_usage_error(self, proc, *fragments):
-        self.assertEqual(proc.returncode, 2, proc.stderr)
-        self.assertEqual(proc.stdout, "")
-        lines = proc.stderr.splitlines()
-        self.assertEqual(len(lines), 1, proc.stderr)
-        self.assertTrue(lines[0].startswith("tnav: error: "), lines[0])
-        for fragment in fragments:
-            self.assertIn(fragment, lines[0])
-
+class InputForms(UsageErrors, unittest.TestCase):
     @unittest.skipIf(shutil.which("GeoConvert") is None, "GeoConvert (geographiclib-tools) is not installed")
     def test_dms_observer_is_the_point_geoconvert_reads(self):
         for lat, lon in (("45°30'12.5\"N", "126°15'30\"E"), ("45:30:12.5N", "126:15:30E"), ("45.5N", "126.25E"),

@@ -3,7 +3,7 @@ usage errors; never a crash, never a NaN in the output."""
 
 import unittest
 
-from tnavcli import run
+from tnavcli import run, UsageErrors
 
 GOOD = {"--observer": "45,126,200", "--heading": "30", "--pitch": "2", "--range": "1000"}
 
@@ -22,16 +22,7 @@ def locate_with(**changes):
     return run(*flat, check=False)
 
 
-class Errors(unittest.TestCase):
-    def assert_usage_error(self, proc, *fragments):
-        self.assertEqual(proc.returncode, 2, proc.stderr)
-        self.assertEqual(proc.stdout, "")
-        lines = proc.stderr.splitlines()
-        self.assertEqual(len(lines), 1, proc.stderr)
-        self.assertTrue(lines[0].startswith("tnav: error: "), lines[0])
-        for fragment in fragments:
-            self.assertIn(fragment, lines[0])
-
+class Errors(UsageErrors, unittest.TestCase):
     def test_not_a_number(self):
         self.assert_usage_error(locate_with(pitch="abc"), "--pitch", "'abc'", "not a number")
         self.assert_usage_error(locate_with(range="1,5"), "--range", "'1,5'", "not a number")

@@ -21,3 +21,17 @@ def run_json(*args):
 
 def position(lat, lon, h):
     return f"{lat!r},{lon!r},{h!r}"
+
+
+class UsageErrors:
+    """A TestCase mixin: a usage error exits 2 with nothing on stdout and one line on stderr,
+    `tnav: error: ...`, holding every fragment."""
+
+    def assert_usage_error(self, proc, *fragments):
+        self.assertEqual(proc.returncode, 2, proc.stderr)
+        self.assertEqual(proc.stdout, "")
+        lines = proc.stderr.splitlines()
+        self.assertEqual(len(lines), 1, proc.stderr)
+        self.assertTrue(lines[0].startswith("tnav: error: "), lines[0])
+        for fragment in fragments:
+            self.assertIn(fragment, lines[0])
