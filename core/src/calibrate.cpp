@@ -743,27 +743,62 @@ CalibrationResult calibrate(
   }
 }
 
-SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& result)
+namespace
+{
+
+// `model` with each parameter `sigma_of` knows replaced by its 1-sigma (NaN: not estimated).
+template <typename SigmaOf>
+SensorModel replace_estimated(const SensorModel& model, const SigmaOf& sigma_of)
 {
   SensorModel m = model;
-  const auto replace = [&](ErrorSource& e, std::string_view name, double unit) {
-    const double s = result.sigma_of(name);
+  const auto replace = [&](ErrorSource& e, std::string_view name) {
+    const double s = sigma_of(name);
     if (!std::isnan(s))
     {
-      e.bias = s * unit;
+      e.bias = s;
     }
   };
-  replace(m.heading, "heading_bias_deg", 1);
-  replace(m.pitch, "pitch_bias_deg", 1);
-  replace(m.range.proportional, "range_scale", 1);
-  if (!std::isnan(result.sigma_of("range_scale")))
+  replace(m.heading, "heading_bias_deg");
+  replace(m.pitch, "pitch_bias_deg");
+  replace(m.range.proportional, "range_scale");
+  if (!std::isnan(sigma_of("range_scale")))
   {
     m.range.constant.bias = 0;
   }
-  replace(m.east, "offset_east_m", 1);
-  replace(m.north, "offset_north_m", 1);
-  replace(m.up, "offset_up_m", 1);
+  replace(m.east, "offset_east_m");
+  replace(m.north, "offset_north_m");
+  replace(m.up, "offset_up_m");
   return m;
+}
+
+} // namespace
+
+SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& result)
+{
+  return replace_estimated(model, [&](std::string_view name) { return result.sigma_of(name); });
+}
+
+SensorModel calibrated_model(const SensorModel& model, const StationCalibration& station)
+{
+  return replace_estimated(model, [&](std::string_view name) {
+    const auto it = std::ranges::find(station.sigmas, name, &std::pair<std::string, double>::first);
+    return it == station.sigmas.end() ? std::nan("") : it->second;
+  });
+}
+
+StationCalibration station_calibration(std::int64_t station, const CalibrationResult& result)
+{
+  StationCalibration s;
+  s.station = station;
+  s.heading_bias = result.calibration.heading_bias;
+  s.pitch_bias = result.calibration.pitch_bias;
+  s.range_scale = result.calibration.range_scale;
+  s.observer_offset_enu = result.calibration.observer_offset_enu;
+  for (const std::string& p : result.parameters)
+  {
+    s.sigmas.emplace_back(p, result.sigma_of(p));
+  }
+  return s;
 }
 
 } // namespace tnav

@@ -41,6 +41,36 @@ Calibration Calibration::at(double time) const
   return c;
 }
 
+const StationCalibration* Calibration::station_calibration(std::int64_t station) const
+{
+  const auto it = std::ranges::find(stations, station, &StationCalibration::station);
+  return it == stations.end() ? nullptr : &*it;
+}
+
+Calibration Calibration::for_station(std::int64_t station) const
+{
+  Calibration c;
+  if (const StationCalibration* own = station_calibration(station))
+  {
+    c.heading_bias = own->heading_bias;
+    c.pitch_bias = own->pitch_bias;
+    c.range_scale = own->range_scale;
+    c.observer_offset_enu = own->observer_offset_enu;
+    return c;
+  }
+  c.heading_bias = heading_bias;
+  c.pitch_bias = pitch_bias;
+  c.range_scale = range_scale;
+  c.observer_offset_enu = observer_offset_enu;
+  c.track = track;
+  return c;
+}
+
+Observation apply(const Calibration& calibration, const Observation& raw, std::int64_t station)
+{
+  return calibration.stations.empty() ? apply(calibration, raw) : apply(calibration.for_station(station), raw);
+}
+
 Observation apply(const Calibration& tracked, const Observation& raw)
 {
   const Calibration calibration = tracked.track.empty() ? tracked : tracked.at(raw.time);

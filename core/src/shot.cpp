@@ -1,5 +1,6 @@
 #include <tnav/core/shot.hpp>
 
+#include <tnav/core/calibrate.hpp>
 #include <tnav/core/geodesy.hpp>
 
 namespace tnav
@@ -10,20 +11,29 @@ bool shot_is_calibrated(const SessionModels& session, bool raw)
   return session.calibration.has_value() && !raw;
 }
 
-Observation corrected_observation(const SessionModels& session, const Observation& raw, bool calibrated)
+Observation corrected_observation(
+  const SessionModels& session, const Observation& raw, bool calibrated, std::int64_t station)
 {
-  return calibrated && session.calibration ? apply(*session.calibration, raw) : raw;
+  return calibrated && session.calibration ? apply(*session.calibration, raw, station) : raw;
 }
 
 bool shot_model_varies(const SessionModels& session, bool calibrated)
 {
-  return calibrated && session.calibration && !session.calibration->track.empty();
+  return calibrated && session.calibration && (!session.calibration->track.empty() || !session.calibration->stations.empty());
 }
 
-SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, bool calibrated, double time)
+SensorModel shot_model(
+  const SessionModels& session, const ShotSigma& reported, bool calibrated, double time, std::int64_t station)
 {
   SensorModel base = calibrated && session.calibrated ? *session.calibrated : session.imported;
-  if (shot_model_varies(session, calibrated))
+  if (calibrated && session.calibration)
+  {
+    if (const StationCalibration* own = session.calibration->station_calibration(station))
+    {
+      return sensor_model_for(reported, calibrated_model(base, *own));
+    }
+  }
+  if (calibrated && session.calibration && !session.calibration->track.empty())
   {
     const BiasEstimate e = bias_estimate_at(session.calibration->track, time);
     base.heading.bias = e.heading_sigma_deg;
@@ -32,9 +42,11 @@ SensorModel shot_model(const SessionModels& session, const ShotSigma& reported, 
   return sensor_model_for(reported, base);
 }
 
-DerivedShot derive_shot(const Observation& raw, const ShotSigma& reported, const SessionModels& session, bool calibrated)
+DerivedShot derive_shot(
+  const Observation& raw, const ShotSigma& reported, const SessionModels& session, bool calibrated, std::int64_t station)
 {
-  return {corrected_observation(session, raw, calibrated), shot_model(session, reported, calibrated, raw.time)};
+  return {corrected_observation(session, raw, calibrated, station),
+    shot_model(session, reported, calibrated, raw.time, station)};
 }
 
 TargetFix shot_fix(const DerivedShot& shot)

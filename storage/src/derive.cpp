@@ -80,7 +80,7 @@ bool reported_anything(const ShotSigma& r)
 // shot when the model depends on the shot's time (a tracked calibration). `reported` may be
 // shorter than `corrected` (no sigmas for the rest).
 void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
-  const SessionModels& models, bool calibrated, std::span<Figures> figures)
+  std::span<const std::int64_t> stations, const SessionModels& models, bool calibrated, std::span<Figures> figures)
 {
   const bool varies = shot_model_varies(models, calibrated);
   const std::size_t n = varies ? corrected.size() : std::min(reported.size(), corrected.size());
@@ -89,7 +89,8 @@ void apply_reported(std::span<const Observation> corrected, std::span<const Shot
     const ShotSigma sigma = i < reported.size() ? reported[i] : ShotSigma{};
     if (varies || reported_anything(sigma))
     {
-      figures[i] = shot_figures({corrected[i], shot_model(models, sigma, calibrated, corrected[i].time)});
+      const std::int64_t station = i < stations.size() ? stations[i] : 0;
+      figures[i] = shot_figures({corrected[i], shot_model(models, sigma, calibrated, corrected[i].time, station)});
     }
   }
 }
@@ -97,16 +98,17 @@ void apply_reported(std::span<const Observation> corrected, std::span<const Shot
 } // namespace
 
 void position_all(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
-  const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes, std::vector<Figures>& figures)
+  std::span<const std::int64_t> stations, const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes,
+  std::vector<Figures>& figures)
 {
   fixes.resize(corrected.size());
   locate(corrected, std::span(fixes), BatchOptions{.threads = 0});
   figures.assign(corrected.size(), Figures{});
   if (!shot_model_varies(models, calibrated))
   {
-    compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated, 0));
+    compute_figures(corrected, figures, shot_model(models, ShotSigma{}, calibrated, 0, 0));
   }
-  apply_reported(corrected, reported, models, calibrated, figures);
+  apply_reported(corrected, reported, stations, models, calibrated, figures);
 }
 
 TargetChunks::TargetChunks(std::span<const Sighting> sightings, const SessionModels& models,
@@ -114,7 +116,7 @@ TargetChunks::TargetChunks(std::span<const Sighting> sightings, const SessionMod
   : sightings_(sightings)
   , models_(models)
   , calibrated_(shot_is_calibrated(models, false))
-  , model_(shot_model(models, ShotSigma{}, calibrated_, 0))
+  , model_(shot_model(models, ShotSigma{}, calibrated_, 0, 0))
   , reported_(reported)
   , uncertainty_(uncertainty)
   , chunks_((sightings.size() + kChunk - 1) / kChunk)
@@ -160,7 +162,7 @@ bool TargetChunks::claim()
     for (std::size_t k = 0; k < m; ++k)
     {
       const Observation& raw = sightings_[begin + k].observation;
-      in[k] = corrected_observation(models_, raw, calibrated_);
+      in[k] = corrected_observation(models_, raw, calibrated_, 0);
     }
     chunk.fixes.resize(m);
     locate(in, std::span(chunk.fixes), BatchOptions{.threads = 1});
@@ -174,7 +176,7 @@ bool TargetChunks::claim()
       const std::span<const ShotSigma> reported =
         begin < reported_.size() ? reported_.subspan(begin, std::min(m, reported_.size() - begin))
                                  : std::span<const ShotSigma>{};
-      apply_reported(in, reported, models_, calibrated_, chunk.figures);
+      apply_reported(in, reported, {}, models_, calibrated_, chunk.figures);
     }
   }
   catch (...)
@@ -199,18 +201,32 @@ std::int64_t Project::Impl::recompute(std::int64_t session)
     "SELECT id, {}, {} FROM observations WHERE session_id = ? AND kind = 'target' ORDER BY id", kObservationColumns,
     reported_column_list()));
   read.bind(1, session);
+  // The set-up of each shot, for a calibration with set-ups of its own.
+  std::map<std::int64_t, std::int64_t> station_of;
+  if (calibrated && !models.calibration->stations.empty())
+  {
+    Statement st = db.prepare("SELECT observation_id, station FROM shots WHERE session_id = ?");
+    st.bind(1, session);
+    while (st.step())
+    {
+      station_of.emplace(st.column_int(0), st.column_optional_int(1).value_or(0));
+    }
+  }
   std::vector<std::int64_t> ids;
+  std::vector<std::int64_t> stations;
   std::vector<Observation> obs;
   std::vector<ShotSigma> reported;
   while (read.step())
   {
     ids.push_back(read.column_int(0));
-    obs.push_back(corrected_observation(models, read_observation(read, 1), calibrated));
+    const auto at = station_of.find(ids.back());
+    stations.push_back(at == station_of.end() ? 0 : at->second);
+    obs.push_back(corrected_observation(models, read_observation(read, 1), calibrated, stations.back()));
     reported.push_back(read_reported(read, 9));
   }
   std::vector<TargetFix> fixes;
   std::vector<Figures> figures;
-  position_all(obs, reported, models, calibrated, fixes, figures);
+  position_all(obs, reported, stations, models, calibrated, fixes, figures);
   Statement update = db.prepare("UPDATE shots SET geom = ?, lat = ?, lon = ?, h = ?, e = ?, n = ?, u = ?, "
                                 "calibrated = ?, calibration_id = ?, ce90 = ?, le90 = ?, sep = ? "
                                 "WHERE observation_id = ?");
@@ -318,7 +334,7 @@ std::vector<TargetRow> Project::Impl::target_rows(
       t.calibrated = false;
       t.calibration_id.reset();
     }
-    t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated);
+    t.shot = derive_shot(t.observation, t.reported, state->second.models, t.calibrated, t.station);
     t.session_origin = state->second.frame.origin();
     out.push_back(std::move(t));
   }
@@ -341,7 +357,7 @@ std::vector<TargetRow> Project::Impl::target_rows(
       }
       std::vector<TargetFix> fixes;
       std::vector<Figures> figures;
-      position_all(obs, reported, state.models, false, fixes, figures);
+      position_all(obs, reported, {}, state.models, false, fixes, figures);
       for (std::size_t k = 0; k < rows.size(); ++k)
       {
         TargetRow& t = out[rows[k]];

@@ -27,12 +27,17 @@ using Figures = TargetFigures;
 /// (SIMD kernel, covariance kernel, batch figures) on every hardware thread; the shots that
 /// reported sigmas one at a time. `corrected` are the corrected observations (core
 /// `corrected_observation`), `reported` empty or one per observation.
+/// `stations`: the set-up of each shot (empty: none known), for a calibration with set-ups of
+/// its own.
 void position_all(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
-  const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes, std::vector<Figures>& figures);
+  std::span<const std::int64_t> stations, const SessionModels& models, bool calibrated, std::vector<TargetFix>& fixes,
+  std::vector<Figures>& figures);
 
 /// The targets of `sightings` (under the session's calibration when there is one) and their figures
 /// under the model of each shot (with the reported sigmas in place, when `uncertainty`), computed
 /// chunk by chunk on a worker thread while an import writes the rows that do not need them.
+/// A calibration with set-ups of its own is applied as the session's here (the set-ups are
+/// found as the rows are written): the import recomputes the session's shots after it.
 /// `await(i)` returns when target i is done, computing chunks itself until then, so both threads
 /// work to the end. A chunk's memory is allocated by the thread that computes it. The destructor
 /// lets the worker finish its chunk and take no other.

@@ -1086,6 +1086,12 @@ ImportResult Project::import(
     detail::resume_rtree_inserts(p.db, deferred);
     p.db.exec(fmt::format("PRAGMA cache_size = {}", cache), "restoring the page cache");
   }
+  // A calibration with set-ups of its own corrects each shot by its set-up's, known only now that
+  // the rows are written (TargetChunks applied the session's).
+  if (session.models.calibration && !session.models.calibration->stations.empty())
+  {
+    p.recompute(session.id);
+  }
   tx.commit();
   p.counted(session.id, {result.observations, result.targets, result.references});
   return result;

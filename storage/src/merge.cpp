@@ -287,7 +287,7 @@ SessionRecord Project::record(const std::string& session) const
       c.method = s.column_text(1);
       c.created = s.column_text(2);
       c.calibration = read_calibration(s, 3);
-      c.calibration.track = p.calibration_track(cal);
+      p.read_calibration_report(cal, c.calibration);
       c.residual_rms_m = s.column_optional_double(9);
       c.report_json = s.column_text(10);
       c.active = s.column_int(11) != 0;

@@ -148,7 +148,7 @@ std::optional<ActiveCalibration> Project::Impl::active(std::int64_t session) con
   if (s.step())
   {
     std::pair<std::int64_t, Calibration> out{s.column_int(0), read_calibration(s, 1)};
-    out.second.track = calibration_track(out.first);
+    read_calibration_report(out.first, out.second);
     return out;
   }
   return std::nullopt;
@@ -196,6 +196,66 @@ std::vector<BiasEstimate> Project::Impl::calibration_track(std::int64_t id) cons
       where(), id));
   }
   return track;
+}
+
+std::vector<StationCalibration> Project::Impl::calibration_stations(std::int64_t id) const
+{
+  // Like the track's epochs, a calibration's set-ups live in its report.
+  Statement s = db.prepare("SELECT json_extract(e.value, '$.station'), json_extract(e.value, '$.heading_bias_deg'), "
+                           "json_extract(e.value, '$.pitch_bias_deg'), json_extract(e.value, '$.range_scale'), "
+                           "json_extract(e.value, '$.observer_offset_enu_m[0]'), "
+                           "json_extract(e.value, '$.observer_offset_enu_m[1]'), "
+                           "json_extract(e.value, '$.observer_offset_enu_m[2]'), e.key FROM calibrations c, "
+                           "json_each(c.report_json, '$.station_calibrations') e WHERE c.id = ? AND json_valid(c.report_json) "
+                           "ORDER BY e.key");
+  s.bind(1, id);
+  Statement sigmas = db.prepare("SELECT g.key, g.value FROM calibrations c, json_each(c.report_json, "
+                                "'$.station_calibrations[' || ? || '].sigmas') g WHERE c.id = ? ORDER BY g.id");
+  std::vector<StationCalibration> out;
+  while (s.step())
+  {
+    StationCalibration st;
+    std::array<double, 6> v{};
+    for (int k = 0; k < 6; ++k)
+    {
+      const std::optional<double> x = s.column_optional_double(k + 1);
+      if (!x || !std::isfinite(*x) || (k == 2 && *x <= 0))
+      {
+        throw StorageError(fmt::format("{}: calibration {} has a bad set-up {} in its report (expected station, "
+                                       "heading_bias_deg, pitch_bias_deg, range_scale > 0 and observer_offset_enu_m "
+                                       "[e, n, u], finite)",
+          where(), id, out.size() + 1));
+      }
+      v[static_cast<std::size_t>(k)] = *x;
+    }
+    st.station = s.column_optional_int(0).value_or(0);
+    st.heading_bias = v[0];
+    st.pitch_bias = v[1];
+    st.range_scale = v[2];
+    st.observer_offset_enu = Vector3(v[3], v[4], v[5]);
+    sigmas.bind(1, s.column_int(7)).bind(2, id);
+    while (sigmas.step())
+    {
+      const std::optional<double> x = sigmas.column_optional_double(1);
+      if (!x || !std::isfinite(*x) || *x < 0)
+      {
+        throw StorageError(fmt::format("{}: calibration {} has a bad 1-sigma '{}' of set-up {} in its report "
+                                       "(expected a number >= 0)",
+          where(), id, sigmas.column_text(0), st.station));
+      }
+      st.sigmas.emplace_back(sigmas.column_text(0), *x);
+    }
+    sigmas.reset();
+    out.push_back(std::move(st));
+  }
+  std::ranges::sort(out, {}, &StationCalibration::station);
+  return out;
+}
+
+void Project::Impl::read_calibration_report(std::int64_t id, Calibration& c) const
+{
+  c.track = calibration_track(id);
+  c.stations = calibration_stations(id);
 }
 
 SensorModel Project::Impl::session_model(std::int64_t id) const
@@ -592,6 +652,82 @@ std::vector<Sighting> Project::observations(const std::string& session, bool wit
   return out;
 }
 
+std::vector<std::int64_t> Project::observation_stations(const std::string& session, bool with_deleted) const
+{
+  Connection& db = impl_->db;
+  Transaction tx(db, Transaction::Kind::deferred);
+  const std::int64_t id = impl_->session_id(session);
+  const std::string deleted = with_deleted ? std::string() : "AND NOT " + impl_->deleted_sql("observations.id");
+  std::vector<std::int64_t> out;
+  if (impl_->schema < 6)
+  {
+    Statement n = db.prepare(fmt::format("SELECT count(*) FROM observations WHERE session_id = ? {}", deleted));
+    n.bind(1, id);
+    out.assign(n.step() ? static_cast<std::size_t>(n.column_int(0)) : 0, 0);
+    tx.commit();
+    return out;
+  }
+  struct Station
+  {
+    std::int64_t number = 0;
+    Vector3 ecef = Vector3::Zero();
+    double first = 0;
+    double last = 0;
+    std::string label;
+  };
+  std::vector<Station> stations;
+  {
+    Statement st = db.prepare(fmt::format("SELECT station, lat, lon, h, first_seconds, last_seconds, {} FROM stations "
+                                          "WHERE session_id = ? ORDER BY station",
+      impl_->schema >= 7 ? "label" : "NULL"));
+    st.bind(1, id);
+    while (st.step())
+    {
+      stations.push_back({st.column_int(0), to_ecef({st.column_double(1), st.column_double(2), st.column_double(3)}),
+        st.column_optional_double(4).value_or(0), st.column_optional_double(5).value_or(0),
+        st.column_optional_text(6).value_or("")});
+    }
+  }
+  Statement s = db.prepare(fmt::format("SELECT kind, (SELECT station FROM shots WHERE observation_id = observations.id), "
+                                       "{}, time, lat, lon, h FROM observations WHERE session_id = ? {} ORDER BY id",
+    impl_->schema >= 7 ? "station" : "NULL", deleted));
+  s.bind(1, id);
+  while (s.step())
+  {
+    if (s.column_text(0) != "reference")
+    {
+      out.push_back(s.column_optional_int(1).value_or(0));
+      continue;
+    }
+    const std::string label = s.column_optional_text(2).value_or("");
+    const double time = s.column_double(3);
+    const Vector3 ecef = to_ecef({s.column_double(4), s.column_double(5), s.column_double(6)});
+    std::int64_t found = 0;
+    double nearest = kStationRadius;
+    for (const Station& st : stations)
+    {
+      if (!label.empty())
+      {
+        if (st.label == label)
+        {
+          found = st.number;
+          break;
+        }
+        continue;
+      }
+      const double d = (ecef - st.ecef).norm();
+      if (time >= st.first && time <= st.last && d <= nearest)
+      {
+        nearest = d;
+        found = st.number;
+      }
+    }
+    out.push_back(found);
+  }
+  tx.commit();
+  return out;
+}
+
 std::vector<StoredReference> Project::references(const std::optional<std::string>& session) const
 {
   Connection& db = impl_->db;
@@ -701,7 +837,7 @@ std::vector<StoredCalibration> Project::calibrations(const std::string& session)
     c.method = s.column_text(1);
     c.created = s.column_text(2);
     c.calibration = read_calibration(s, 3);
-    c.calibration.track = impl_->calibration_track(c.id);
+    impl_->read_calibration_report(c.id, c.calibration);
     c.residual_rms_m = s.column_optional_double(9).value_or(0);
     c.report_json = s.column_text(10);
     c.active = s.column_int(11) != 0;

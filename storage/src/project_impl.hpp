@@ -117,6 +117,11 @@ struct Project::Impl
   /// order); empty for the other methods. Throws StorageError when a track calibration's report
   /// has none.
   [[nodiscard]] std::vector<BiasEstimate> calibration_track(std::int64_t id) const;
+  /// The set-ups calibrated on their own of calibration `id` (its report's `station_calibrations`), in
+  /// station order.
+  [[nodiscard]] std::vector<StationCalibration> calibration_stations(std::int64_t id) const;
+  /// `c.track` and `c.stations` of calibration `id`, from its report.
+  void read_calibration_report(std::int64_t id, Calibration& c) const;
   /// What holds for the shots of a session: its model, its active calibration and the model after it.
   [[nodiscard]] SessionModels session_models(std::int64_t session, const std::optional<ActiveCalibration>& cal) const;
 

@@ -95,7 +95,7 @@ void add(Shots& shots, const Observation& o, const SensorModel& m, std::int64_t 
 {
   tnav::SessionModels session;
   session.imported = m;
-  const tnav::DerivedShot shot = tnav::derive_shot(o, tnav::ShotSigma{}, session, false);
+  const tnav::DerivedShot shot = tnav::derive_shot(o, tnav::ShotSigma{}, session, false, 0);
   shots.ecef.push_back(tnav::shot_fix(shot).ecef);
   shots.terms.push_back(tnav::shot_terms(shot, setup));
   shots.single_ce90.push_back(tnav::shot_figures(shot).ce90);
@@ -314,7 +314,7 @@ tnav::TargetShot target_shot(const Observation& o, const SensorModel& m, std::in
 {
   tnav::SessionModels session;
   session.imported = m;
-  return {tnav::derive_shot(o, tnav::ShotSigma{}, session, false), setup, 0, std::nullopt};
+  return {tnav::derive_shot(o, tnav::ShotSigma{}, session, false, 0), setup, 0, std::nullopt};
 }
 
 // One shot: the named target is that shot, to the last digit.

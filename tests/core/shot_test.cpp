@@ -55,7 +55,7 @@ TEST(Derivation, AnUncalibratedSessionKeepsTheRawShotAndItsModel)
   tnav::SessionModels s;
   s.imported = imported();
   EXPECT_FALSE(tnav::shot_is_calibrated(s, false));
-  const tnav::DerivedShot d = tnav::derive_shot(kShot, {}, s, tnav::shot_is_calibrated(s, false));
+  const tnav::DerivedShot d = tnav::derive_shot(kShot, {}, s, tnav::shot_is_calibrated(s, false), 0);
   EXPECT_EQ(d.corrected.attitude.heading, 30);
   EXPECT_EQ(d.corrected.range, 1000);
   EXPECT_EQ(d.model.heading.bias, imported().heading.bias);
@@ -66,7 +66,7 @@ TEST(Derivation, ACalibratedShotIsCorrectedAndUnderTheCalibratedModel)
 {
   const tnav::SessionModels s = calibrated_session();
   ASSERT_TRUE(tnav::shot_is_calibrated(s, false));
-  const tnav::DerivedShot d = tnav::derive_shot(kShot, {}, s, true);
+  const tnav::DerivedShot d = tnav::derive_shot(kShot, {}, s, true, 0);
   // corrected = measured - bias; range / scale (the calibration's own rule, calibration.hpp).
   EXPECT_NEAR(d.corrected.attitude.heading, 29.8, 1e-12);
   EXPECT_NEAR(d.corrected.attitude.pitch, 1.9, 1e-12);
@@ -75,13 +75,47 @@ TEST(Derivation, ACalibratedShotIsCorrectedAndUnderTheCalibratedModel)
   EXPECT_EQ(d.model.heading.bias, 0.004);
   // A raw view of the same session: the raw shot and the imported model.
   EXPECT_FALSE(tnav::shot_is_calibrated(s, true));
-  const tnav::DerivedShot raw = tnav::derive_shot(kShot, {}, s, false);
+  const tnav::DerivedShot raw = tnav::derive_shot(kShot, {}, s, false, 0);
   EXPECT_EQ(raw.corrected.attitude.heading, 30);
   EXPECT_EQ(raw.model.heading.bias, imported().heading.bias);
   // A calibration stored without a model after it: the imported model still holds.
   tnav::SessionModels old = s;
   old.calibrated.reset();
-  EXPECT_EQ(tnav::derive_shot(kShot, {}, old, true).model.heading.bias, imported().heading.bias);
+  EXPECT_EQ(tnav::derive_shot(kShot, {}, old, true, 0).model.heading.bias, imported().heading.bias);
+}
+
+TEST(Derivation, ASetUpWithItsOwnCalibrationCorrectsItsShotsOnly)
+{
+  tnav::SessionModels s = calibrated_session();
+  tnav::StationCalibration own;
+  own.station = 2;
+  own.heading_bias = -0.3;
+  own.pitch_bias = 0.05;
+  own.range_scale = 1.0;
+  own.observer_offset_enu = Vector3(0, 0, 0.5);
+  own.sigmas = {{"heading_bias_deg", 0.02}, {"pitch_bias_deg", 0.01}};
+  s.calibration->stations.push_back(own);
+  EXPECT_TRUE(tnav::shot_model_varies(s, true));
+  // From station 2: its own values, and its 1-sigmas as the biases of the model.
+  const tnav::DerivedShot two = tnav::derive_shot(kShot, {}, s, true, 2);
+  EXPECT_NEAR(two.corrected.attitude.heading, 30.3, 1e-12);
+  EXPECT_NEAR(two.corrected.attitude.pitch, 1.95, 1e-12);
+  EXPECT_EQ(two.corrected.range, 1000);
+  EXPECT_NEAR(tnav::LocalFrame(kShot.observer).enu(two.corrected.observer).z(), 0.5, 1e-6);
+  EXPECT_NEAR(tnav::LocalFrame(kShot.observer).enu(two.corrected.observer).x(), 0, 1e-6);
+  EXPECT_EQ(two.model.heading.bias, 0.02);
+  EXPECT_EQ(two.model.pitch.bias, 0.01);
+  EXPECT_EQ(two.model.range.proportional.bias, 0.0001); // not estimated there: the session's model
+  // From station 1 (and an unknown one): the session's.
+  for (const std::int64_t station : {std::int64_t{1}, std::int64_t{0}})
+  {
+    const tnav::DerivedShot one = tnav::derive_shot(kShot, {}, s, true, station);
+    EXPECT_NEAR(one.corrected.attitude.heading, 29.8, 1e-12);
+    EXPECT_NEAR(one.corrected.range, 1000 / 1.0015, 1e-9);
+    EXPECT_EQ(one.model.heading.bias, 0.004);
+  }
+  // Raw: nothing applies.
+  EXPECT_EQ(tnav::derive_shot(kShot, {}, s, false, 2).corrected.attitude.heading, 30);
 }
 
 TEST(Derivation, ReportedSigmasReplaceTheRandomPartsOnly)
@@ -90,14 +124,14 @@ TEST(Derivation, ReportedSigmasReplaceTheRandomPartsOnly)
   tnav::ShotSigma reported;
   reported.east = 0.7;
   reported.heading = 0.05;
-  const SensorModel m = tnav::shot_model(s, reported, true, kShot.time);
+  const SensorModel m = tnav::shot_model(s, reported, true, kShot.time, 0);
   EXPECT_EQ(m.east.sigma, 0.7);
   EXPECT_EQ(m.north.sigma, 0.05); // not reported: the model's
   EXPECT_EQ(m.heading.sigma, 0.05);
   EXPECT_EQ(m.heading.bias, 0.004); // the calibrated model's bias stays
   // Its figures are those of its covariance, which grows with the reported east sigma.
-  const tnav::DerivedShot with = tnav::derive_shot(kShot, reported, s, true);
-  const tnav::DerivedShot without = tnav::derive_shot(kShot, {}, s, true);
+  const tnav::DerivedShot with = tnav::derive_shot(kShot, reported, s, true, 0);
+  const tnav::DerivedShot without = tnav::derive_shot(kShot, {}, s, true, 0);
   EXPECT_GT(tnav::shot_figures(with).ce90, tnav::shot_figures(without).ce90);
   const tnav::TargetFigures f = tnav::shot_figures(with);
   const tnav::TargetFigures g = tnav::target_figures(tnav::target_covariance(with.corrected, with.model));
@@ -151,13 +185,13 @@ TEST(Difference, AgreesWithTheJointErrorVector)
   tnav::ShotSigma reported;
   reported.heading = 0.08;
   reported.north = 0.4;
-  const tnav::DerivedShot a = tnav::derive_shot(kShot, {}, s, true);
+  const tnav::DerivedShot a = tnav::derive_shot(kShot, {}, s, true, 0);
   Observation other = kShot;
   other.attitude = {110, -3, 0};
   other.range = 420;
-  const tnav::DerivedShot b_one_fix = tnav::derive_shot(other, reported, s, true);
+  const tnav::DerivedShot b_one_fix = tnav::derive_shot(other, reported, s, true, 0);
   other.observer = tnav::LocalFrame(kShot.observer).geodetic(Vector3(30, -40, 1));
-  const tnav::DerivedShot b_elsewhere = tnav::derive_shot(other, reported, s, true);
+  const tnav::DerivedShot b_elsewhere = tnav::derive_shot(other, reported, s, true, 0);
   const auto check = [](const tnav::Covariance3& got, const tnav::Covariance3& want) {
     EXPECT_LT((got - want).norm(), 1e-12 * (1 + want.norm())) << got << "\nexpected\n" << want;
   };
@@ -174,11 +208,11 @@ TEST(Difference, AgreesWithTheJointErrorVector)
 TEST(Difference, MeasureUncertaintyIsThatOfTheDifference)
 {
   const tnav::SessionModels s = calibrated_session();
-  const tnav::DerivedShot a = tnav::derive_shot(kShot, {}, s, true);
+  const tnav::DerivedShot a = tnav::derive_shot(kShot, {}, s, true, 0);
   Observation other = kShot;
   other.attitude = {80, 1, 0};
   other.range = 700;
-  const tnav::DerivedShot b = tnav::derive_shot(other, {}, s, true);
+  const tnav::DerivedShot b = tnav::derive_shot(other, {}, s, true, 0);
   const tnav::Geodetic pa = tnav::shot_fix(a).geodetic;
   const tnav::Geodetic pb = tnav::shot_fix(b).geodetic;
   const tnav::InverseUncertainty u = tnav::measure_uncertainty(pa, a, 1, pb, b, 1);
@@ -199,7 +233,7 @@ TEST(Derivation, ATrackedCalibrationHoldsAtTheShotsTime)
   s.calibration->track = {{0, 0.1, 0.05, 0.01, 0.02}, {100, 0.3, 0.05, 0.03, 0.02}};
   // Halfway between the epochs: the bias and its 1-sigma halfway too.
   const Observation mid{50, {45, 126, 200}, {30, 2, 0}, 1000};
-  const tnav::DerivedShot d = tnav::derive_shot(mid, {}, s, true);
+  const tnav::DerivedShot d = tnav::derive_shot(mid, {}, s, true, 0);
   EXPECT_NEAR(d.corrected.attitude.heading, 30 - 0.2, 1e-12);
   EXPECT_NEAR(d.corrected.attitude.pitch, 2 - 0.05, 1e-12);
   EXPECT_NEAR(d.model.heading.bias, 0.02, 1e-12);
@@ -208,13 +242,13 @@ TEST(Derivation, ATrackedCalibrationHoldsAtTheShotsTime)
   EXPECT_FALSE(tnav::shot_model_varies(s, false));
   // Outside the epochs: held at the nearest.
   const Observation late{500, {45, 126, 200}, {30, 2, 0}, 1000};
-  const tnav::DerivedShot l = tnav::derive_shot(late, {}, s, true);
+  const tnav::DerivedShot l = tnav::derive_shot(late, {}, s, true, 0);
   EXPECT_NEAR(l.corrected.attitude.heading, 30 - 0.3, 1e-12);
   EXPECT_NEAR(l.model.heading.bias, 0.03, 1e-12);
   // The range scale and offset of the calibration still apply.
   EXPECT_NEAR(l.corrected.range, 1000 / 1.0015, 1e-9);
   // Raw: untouched, under the imported model.
-  const tnav::DerivedShot r = tnav::derive_shot(late, {}, s, false);
+  const tnav::DerivedShot r = tnav::derive_shot(late, {}, s, false, 0);
   EXPECT_EQ(r.corrected.attitude.heading, 30);
   EXPECT_EQ(r.model.heading.bias, imported().heading.bias);
 }

@@ -14,37 +14,136 @@
 #include <charconv>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <vector>
 
 namespace tnav::ops
 {
 
-SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
-  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude)
+namespace
 {
+
+// The set-up of each of `kept`, a subsequence (in order) of `all`, whose set-ups are `stations`.
+std::vector<std::int64_t> stations_of_kept(
+  std::span<const Sighting> all, std::span<const std::int64_t> stations, std::span<const Sighting> kept)
+{
+  std::vector<std::int64_t> out;
+  out.reserve(kept.size());
+  std::size_t j = 0;
+  for (const Sighting& k : kept)
+  {
+    while (j < all.size() && !(all[j].line == k.line && all[j].name == k.name && all[j].kind == k.kind &&
+                               all[j].observation.time == k.observation.time))
+    {
+      ++j;
+    }
+    out.push_back(j < all.size() && j < stations.size() ? stations[j++] : 0);
+  }
+  return out;
+}
+
+// Each set-up's own calibration from its reference sightings alone (calibrate_session's
+// `per_station`): into `out.result.calibration.stations` where they determine the unknowns, and the
+// report's `station_calibrations` and `stations_not_calibrated`.
+void calibrate_stations(std::span<const Sighting> sightings, std::span<const std::int64_t> stations,
+  std::span<const ReferencePoint> references, CalibrationMethod method, const Unknowns& unknowns,
+  const std::string& where, SessionCalibration& out)
+{
+  std::map<std::int64_t, std::vector<Sighting>> by_station;
+  for (std::size_t i = 0; i < sightings.size(); ++i)
+  {
+    std::vector<Sighting>& list = by_station[stations[i]];
+    if (sightings[i].kind == SightingKind::reference)
+    {
+      list.push_back(sightings[i]);
+    }
+  }
+  nlohmann::ordered_json own = nlohmann::ordered_json::array();
+  nlohmann::ordered_json none = nlohmann::ordered_json::array();
+  for (const auto& [station, list] : by_station)
+  {
+    const std::vector<ReferenceSighting> pairs = pair_references(list, references, where);
+    if (pairs.empty())
+    {
+      if (station != 0)
+      {
+        none.push_back({{"station", station}, {"sightings", 0}, {"reason", "no reference sightings from it"}});
+      }
+      continue;
+    }
+    if (station == 0)
+    {
+      none.push_back({{"station", nullptr}, {"sightings", pairs.size()},
+        {"reason", "the set-up of these sightings is not known (no station began within the station radius at their "
+                   "time)"}});
+      continue;
+    }
+    try
+    {
+      const CalibrationResult r = calibrate(pairs, method, unknowns, out.model);
+      const StationCalibration sc = station_calibration(station, r);
+      out.result.calibration.stations.push_back(sc);
+      nlohmann::ordered_json sigmas = nlohmann::ordered_json::object();
+      for (const auto& [name, sigma] : sc.sigmas)
+      {
+        sigmas[name] = sigma;
+      }
+      own.push_back({{"station", station}, {"sightings", pairs.size()}, {"heading_bias_deg", sc.heading_bias},
+        {"pitch_bias_deg", sc.pitch_bias}, {"range_scale", sc.range_scale},
+        {"observer_offset_enu_m", {sc.observer_offset_enu.x(), sc.observer_offset_enu.y(), sc.observer_offset_enu.z()}},
+        {"sigmas", sigmas}, {"residual_rms_m", r.residual_rms_m}, {"chi_square", r.chi_square},
+        {"degrees_of_freedom", r.degrees_of_freedom}, {"verdict", r.verdict}});
+    }
+    catch (const ParseError& e)
+    {
+      none.push_back({{"station", station}, {"sightings", pairs.size()}, {"reason", e.what()}});
+    }
+  }
+  out.extra["station_calibrations"] = own;
+  out.extra["stations_not_calibrated"] = none;
+}
+
+} // namespace
+
+SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
+  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude,
+  bool per_station)
+{
+  if (per_station && (method == CalibrationMethod::self || method == CalibrationMethod::track))
+  {
+    throw UsageError(fmt::format("--per-station goes with --method paper, exact or full (a {} calibration holds for "
+                                 "the whole session)",
+      to_string(method)));
+  }
   if (method == CalibrationMethod::self)
   {
     return self_calibrate_session(project, session, unknowns, model, exclude);
   }
   const std::string file = project.file().string();
+  const std::string where = file + ", session " + session;
   SessionCalibration out;
   out.model = model.value_or(project.session(session).sensor_model);
-  const std::vector<Sighting> sightings =
-    without_lines(project.observations(session), exclude, file + ", session " + session);
+  const std::vector<Sighting> all = project.observations(session);
+  const std::vector<Sighting> sightings = without_lines(all, exclude, where);
   std::vector<ReferencePoint> references;
   for (const storage::StoredReference& r : project.references(session))
   {
     references.push_back(r.point);
   }
-  const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, file + ", session " + session);
+  const std::vector<ReferenceSighting> pairs = pair_references(sightings, references, where);
   if (pairs.empty())
   {
     throw Error(fmt::format("{}: session '{}' has no sightings of a reference point (expected shots of kind "
                             "'reference' of its reference points to calibrate with)",
       file, session));
   }
-  check_reference_ranges(pairs, file + ", session " + session);
+  check_reference_ranges(pairs, where);
   out.result = calibrate(pairs, method, unknowns, out.model);
+  if (per_station)
+  {
+    const std::vector<std::int64_t> stations = stations_of_kept(all, project.observation_stations(session), sightings);
+    calibrate_stations(sightings, stations, references, method, unknowns, where, out);
+  }
   store_session_calibration(project, session, out);
   return out;
 }
@@ -109,6 +208,10 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
        "Unknowns beyond heading and pitch, with --method full (self: scale; offset only with reference points): "
        "scale, offset (east, north), offset-up")
     ->type_name("LIST");
+  cmd.add_flag("--per-station", o.per_station,
+    "Also calibrate each observer set-up (station) from its own reference sightings alone, where they determine the "
+    "unknowns: its shots are corrected by its own calibration, the other set-ups' by the session's (paper, exact, "
+    "full)");
   cmd.add_option("--exclude", o.exclude,
        "Leave out the reference sightings of these lines of their source (as the messages name them), e.g. 12,40")
     ->type_name("LINE,...");
@@ -206,7 +309,8 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
   // The session's own model (imported with it), unless the options give another.
   const std::optional<SensorModel> model =
     given(o.sensor) ? std::optional(sensor_model_from(o.sensor)) : std::nullopt;
-  const SessionCalibration c = calibrate_session(project, session, method, unknowns, model, excluded_lines(o));
+  const SessionCalibration c =
+    calibrate_session(project, session, method, unknowns, model, excluded_lines(o), o.per_station);
   if (o.json)
   {
     print_json(calibration_json(c, session));
@@ -217,6 +321,27 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
   {
     std::cout << fmt::format("\n  {} station(s), {} common target(s); not seen: {}\n", c.extra["stations"].get<std::size_t>(),
       c.extra["common_targets"].get<std::size_t>(), c.extra["unobservable"].get<std::string>());
+  }
+  if (c.extra.contains("station_calibrations"))
+  {
+    std::cout << "\n  per station (each from its own reference sightings; the others keep the session's):\n";
+    for (const StationCalibration& sc : c.result.calibration.stations)
+    {
+      const auto sigma = [&](std::string_view name) {
+        const auto it = std::ranges::find(sc.sigmas, name, &std::pair<std::string, double>::first);
+        return it == sc.sigmas.end() ? std::string("-") : fmt::format("{:.4f}", it->second);
+      };
+      std::cout << fmt::format("    station {:>3}: heading {:+.4f} deg (+/- {}), pitch {:+.4f} deg (+/- {}), range x{:.6f}, "
+                               "offset {:+.3f} {:+.3f} {:+.3f} m\n",
+        sc.station, sc.heading_bias, sigma("heading_bias_deg"), sc.pitch_bias, sigma("pitch_bias_deg"), sc.range_scale,
+        sc.observer_offset_enu.x(), sc.observer_offset_enu.y(), sc.observer_offset_enu.z());
+    }
+    for (const auto& n : c.extra["stations_not_calibrated"])
+    {
+      std::cout << fmt::format("    station {:>3}: the session's calibration ({} sighting(s): {})\n",
+        n["station"].is_null() ? std::string("?") : std::to_string(n["station"].get<std::int64_t>()),
+        n["sightings"].get<std::size_t>(), n["reason"].get<std::string>());
+    }
   }
   std::cout << fmt::format("\nstored as calibration {} of session '{}' in {}; its targets were recomputed from "
                            "the raw observations\n",

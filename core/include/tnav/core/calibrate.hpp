@@ -114,6 +114,14 @@ struct CalibrationResult
 /// (shot.hpp `shot_model`).
 [[nodiscard]] SensorModel calibrated_model(const SensorModel& model, const CalibrationResult& result);
 
+/// The same for one set-up's own calibration (its `sigmas`): `model` with the parameters it
+/// estimated replaced by their 1-sigma.
+[[nodiscard]] SensorModel calibrated_model(const SensorModel& model, const StationCalibration& station);
+
+/// A set-up's own calibration from a calibration of its sightings alone: its values and the
+/// 1-sigma of each parameter it estimated.
+[[nodiscard]] StationCalibration station_calibration(std::int64_t station, const CalibrationResult& result);
+
 /// Tracking a time-varying attitude error (the paper's conditions 4-6): a Kalman filter with a
 /// random-walk heading and pitch bias over reference sightings in time order, each measuring the
 /// bias by the exact closed form, followed by a Rauch-Tung-Striebel smoother for review.

@@ -16,6 +16,9 @@
 /// - A tracked calibration (`Calibration::track`, `calibrate --method track`) holds at the shot's
 ///   time: its heading and pitch bias there correct the shot, and their 1-sigma there are the
 ///   heading and pitch bias of the shot's model.
+/// - A set-up with a calibration of its own (`Calibration::stations`, `calibrate --per-station`)
+///   holds for that set-up's shots: its corrections, and its 1-sigmas as the biases of their
+///   model; the shots of the other set-ups keep the session's.
 /// - The 1-sigmas a device stream reported for the shot (GST position, PASHR attitude) replace
 ///   the random parts of that model for that shot (`sensor_model_for`).
 /// - Two shots of one session (one observer set-up) share the systematic parts of the model; two
@@ -59,23 +62,26 @@ struct DerivedShot
 /// asked for.
 [[nodiscard]] bool shot_is_calibrated(const SessionModels& session, bool raw);
 
-/// The observation a shot is positioned from: `raw` corrected by the active calibration when
-/// `calibrated`, the raw one otherwise.
-[[nodiscard]] Observation corrected_observation(const SessionModels& session, const Observation& raw, bool calibrated);
+/// The observation a shot from `station` (the set-up; 0 when not known) is positioned from: `raw`
+/// corrected by the active calibration (that set-up's own, when it has one) when `calibrated`, the
+/// raw one otherwise.
+[[nodiscard]] Observation corrected_observation(
+  const SessionModels& session, const Observation& raw, bool calibrated, std::int64_t station);
 
-/// The model a shot taken at `time` has its figures under: the calibrated model when `calibrated`
-/// (the imported one without; with a tracked calibration, its heading and pitch bias the track's
-/// 1-sigma at `time`), with the reported 1-sigmas in place of its random parts.
+/// The model a shot taken at `time` from `station` has its figures under: the calibrated model
+/// when `calibrated` (the imported one without; with a tracked calibration, its heading and pitch
+/// bias the track's 1-sigma at `time`; for a set-up with a calibration of its own, that one's
+/// 1-sigmas), with the reported 1-sigmas in place of its random parts.
 [[nodiscard]] SensorModel shot_model(
-  const SessionModels& session, const ShotSigma& reported, bool calibrated, double time);
+  const SessionModels& session, const ShotSigma& reported, bool calibrated, double time, std::int64_t station);
 
-/// True when the model of `shot_model` depends on the shot's time: `calibrated` with a tracked
-/// calibration.
+/// True when the model of `shot_model` depends on the shot's time or set-up: `calibrated` with a
+/// tracked calibration or one with set-ups of its own.
 [[nodiscard]] bool shot_model_varies(const SessionModels& session, bool calibrated);
 
 /// Both of the above.
-[[nodiscard]] DerivedShot derive_shot(
-  const Observation& raw, const ShotSigma& reported, const SessionModels& session, bool calibrated);
+[[nodiscard]] DerivedShot derive_shot(const Observation& raw, const ShotSigma& reported, const SessionModels& session,
+  bool calibrated, std::int64_t station);
 
 /// The shot's target (WGS84, ECEF, ENU at the observer).
 [[nodiscard]] TargetFix shot_fix(const DerivedShot& shot);

@@ -381,6 +381,11 @@ public:
   /// The raw observations of a session, as imported (for calibration); the deleted ones are left
   /// out unless `with_deleted`.
   [[nodiscard]] std::vector<Sighting> observations(const std::string& session, bool with_deleted = false) const;
+  /// The observer set-up (station: 1, 2, ...) of each of `observations(session, with_deleted)`, in
+  /// the same order: a target shot's as stored with it; a reference sighting's the station of its
+  /// label, or the one whose time span holds it and that began within kStationRadius of its
+  /// observer (the nearest); 0 when none (a file older than schema 6 has no stations).
+  [[nodiscard]] std::vector<std::int64_t> observation_stations(const std::string& session, bool with_deleted = false) const;
   [[nodiscard]] std::vector<StoredReference> references(const std::optional<std::string>& session) const;
 
   /// Stores a calibration of `session` with its method, estimator report (JSON text) and the time

@@ -38,9 +38,13 @@ struct SessionCalibration
 /// the calibrated model, and recomputes the session's targets. Throws tnav::Error naming the file
 /// and session when it has no sightings of a reference point; what `calibrate` throws when the
 /// sightings cannot determine an unknown.
-/// `exclude`: lines of reference sightings left out (`without_lines`).
+/// `exclude`: lines of reference sightings left out (`without_lines`). `per_station`: each
+/// observer set-up whose reference sightings determine the unknowns also gets a calibration of
+/// its own from them alone (`Calibration::stations`), which corrects its shots; the others keep
+/// the session's, from every sighting (the report lists both and why a set-up has none).
 SessionCalibration calibrate_session(storage::Project& project, const std::string& session, CalibrationMethod method,
-  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude = {});
+  const Unknowns& unknowns, const std::optional<SensorModel>& model, std::span<const std::size_t> exclude = {},
+  bool per_station = false);
 
 /// `calibrate_session` with the self method (self_calibrate.cpp): the session's static targets
 /// shot from several stations (core self_calibrate.hpp), its reference sightings with them.
@@ -67,6 +71,7 @@ struct CalibrateOptions
   std::string method_word; ///< the shell: `calibrate METHOD`
   std::string estimate;
   std::string exclude;     ///< --exclude LINE,...: reference sightings left out
+  bool per_station = false; ///< --per-station: each set-up calibrated on its own where its sightings allow
   bool json = false;
   SensorOptions sensor;
 };
