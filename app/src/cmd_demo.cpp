@@ -15,6 +15,7 @@
 #include <tnav/ops/sensor_options.hpp>
 #include <tnav/ops/write_file.hpp>
 
+#include <tnav/core/grid.hpp>
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -300,6 +301,14 @@ void run_demo(const DemoOptions& o)
     const storage::ImportResult imported = project.import(survey.sightings, survey.references, import);
     say(fmt::format("2. imported {} observations ({} targets) and {} reference points into session '{}'\n",
       imported.observations, imported.targets, imported.references, kSession));
+    {
+      // The one grid of the session (ops with_session_crs, as targets, export and the viewer show it).
+      const storage::SessionInfo info = project.session(std::string(kSession));
+      const SessionGrid grid = session_grid(info.origin);
+      say(fmt::format("   grid: UTM zone {} for every target of the session (the zone of its origin, {:.6f} N "
+                      "{:.6f} E; {} with EGM96 heights; 126 E is the boundary of zones 51N and 52N)\n",
+        grid.zone_name(), info.origin.lat, info.origin.lon, grid.crs_code()));
+    }
     progress.phase("demo: calibrating");
     const std::vector<storage::TargetRow> before = project.targets(std::string(kSession));
 

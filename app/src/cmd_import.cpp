@@ -30,6 +30,7 @@ struct ImportCmdOptions
   std::string observations;
   std::string references;
   std::string references_crs;
+  std::string observer_crs;
   bool strict_crs = false;
   std::string session;
   std::string date;
@@ -51,7 +52,8 @@ struct Observations
 /// An observation CSV or a device log (nmea.hpp), told apart by content. A CSV with a bad row is
 /// an error (nothing is imported); a log's bad lines and rejected shots are reported on stderr and
 /// the rest is imported.
-Observations read_observations(const std::string& path, const NmeaOptions& options, Progress& progress)
+Observations read_observations(
+  const std::string& path, const NmeaOptions& options, const std::optional<Crs>& observer_crs, Progress& progress)
 {
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -62,8 +64,14 @@ Observations read_observations(const std::string& path, const NmeaOptions& optio
   out.format = detect_observation_format(in);
   if (out.format == ObservationFormat::csv)
   {
-    out.sightings = read_observations_csv(in, path);
+    out.sightings = observer_crs ? read_observations_csv(in, path, *observer_crs) : read_observations_csv(in, path);
     return out;
+  }
+  if (observer_crs)
+  {
+    throw UsageError(fmt::format("--observer-crs is for an observation CSV (its x, y, z columns); {} is a device "
+                                 "log, whose positions are WGS84 (expected no --observer-crs with it)",
+      path));
   }
   const NmeaLog log = read_nmea_log(in, path, options);
   progress.without_line([&] {
@@ -114,8 +122,10 @@ void run_import(const ImportCmdOptions& o)
     }
   }
   nmea.refuse_dead_reckoning = o.refuse_dead_reckoning;
+  const std::optional<Crs> observer_crs =
+    o.observer_crs.empty() ? std::nullopt : std::optional<Crs>(ops::input_crs(o.observer_crs, o.strict_crs, "--observer-crs"));
   Progress progress(fmt::format("import: reading {}", o.observations));
-  const Observations observations = read_observations(o.observations, nmea, progress);
+  const Observations observations = read_observations(o.observations, nmea, observer_crs, progress);
   const std::vector<Sighting>& sightings = observations.sightings;
   if (o.references.empty() && !o.references_crs.empty())
   {
@@ -168,6 +178,10 @@ void add_import(CLI::App& app)
        "Reference point CSV: name, lat, lon, h [, sigma] (WGS84), or with --references-crs name, x, y, z [, sigma]")
     ->type_name("REF.csv");
   ops::add_references_crs_options(*cmd, opts->references_crs, opts->strict_crs);
+  cmd->add_option("--observer-crs", opts->observer_crs,
+       "The CRS of the observation CSV's observer positions (any PROJ string: EPSG:32652+5773): its columns x, y, z "
+       "then replace lat, lon, h, in the CRS's own axis order and units (the heading stays from true north)")
+    ->type_name("CODE");
   cmd->add_option("--session", opts->session, "Session to import into (created if new; default: OBS's file stem)")
     ->type_name("S");
   cmd->add_option("--date", opts->date,

@@ -29,6 +29,12 @@ void run_merge(const MergeOptions& o)
 {
   const std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
   const storage::MergePlan plan = ops::merge_files(o.out, inputs);
+  for (const storage::CrsDisagreement& d : plan.crs_disagreements)
+  {
+    std::cerr << fmt::format("tnav: warning: {}: its project CRS {} is not {}, the CRS of {}, which {} keeps (its "
+                             "sessions are merged and shown in {}; change it with 'tnav crs {} CODE')\n",
+      d.file, d.code, d.kept, d.other, o.out, d.kept, o.out);
+  }
   if (o.json)
   {
     nlohmann::ordered_json sessions = nlohmann::ordered_json::array();
@@ -42,8 +48,15 @@ void run_merge(const MergeOptions& o)
     {
       matched.push_back({{"name", m.name}, {"file", m.file}, {"other", m.other}, {"distance", m.distance_m}});
     }
+    nlohmann::ordered_json disagreements = nlohmann::ordered_json::array();
+    for (const storage::CrsDisagreement& d : plan.crs_disagreements)
+    {
+      disagreements.push_back({{"file", d.file}, {"code", d.code}, {"kept", d.kept}, {"from", d.other}});
+    }
     ops::print_json({{"out", o.out}, {"changed", plan.changes()}, {"sessions", sessions},
-      {"matched_references", matched}, {"tolerance", storage::kReferenceMatchTolerance}});
+      {"matched_references", matched}, {"tolerance", storage::kReferenceMatchTolerance},
+      {"crs", plan.crs ? nlohmann::ordered_json(plan.crs->code) : nlohmann::ordered_json(nullptr)},
+      {"crs_disagreements", disagreements}});
     return;
   }
   std::string text;
@@ -58,6 +71,10 @@ void run_merge(const MergeOptions& o)
     text += fmt::format("reference point {} of {} is the one of {} ({:.3f} m apart, within {} m)\n", escaped(m.name),
       m.file, m.other, m.distance_m, storage::kReferenceMatchTolerance);
   }
+  if (plan.crs)
+  {
+    text += fmt::format("project CRS {} recorded (from the first input that has one)\n", plan.crs->code);
+  }
   text += plan.changes() ? fmt::format("wrote {}\n", o.out)
                          : fmt::format("{}: nothing to merge (every session is there already); not written\n", o.out);
   std::cout << text;
@@ -70,14 +87,16 @@ void add_merge(CLI::App& app)
   auto opts = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand("merge",
     "Join project files into one: each session kept apart (renamed STEM/NAME when its name is taken), reference "
-    "points of one name within 0.05 m taken as one point, derived layers recomputed; atomic and idempotent");
+    "points of one name within 0.05 m taken as one point, derived layers recomputed, the project CRS kept (OUT's, "
+    "else the first input's; another is a warning); atomic and idempotent");
   cmd->add_option("OUT", opts->out, "The merged project (*.gpkg): an existing one is merged into, else it is made")
     ->required();
   cmd->add_option("FILES", opts->inputs, "The project files to merge into OUT (*.gpkg), in order; they are not changed")
     ->required();
   cmd->add_flag("--json", opts->json,
     "Print one JSON object: out, changed, sessions (file, from, as, action, observations, calibrations, "
-    "deletions), matched_references (name, file, other, distance), tolerance");
+    "deletions), matched_references (name, file, other, distance), tolerance, crs (the project CRS recorded, or "
+    "null), crs_disagreements (file, code, kept, from)");
   cmd->callback([opts] { run_merge(*opts); });
 }
 

@@ -328,7 +328,8 @@ ops::LoadedScene SurveyShell::scene(bool raw, bool covariances) const
 
 void SurveyShell::cmd_list(const ops::TargetsOptions& o)
 {
-  const ops::CrsOutput crs_output(ops::with_project_crs(o.crs, project_));
+  const ops::CrsOutput crs_output(session_exists() ? ops::with_session_crs(o.crs, project_, project_.session(session_))
+                                                   : ops::with_project_crs(o.crs, project_));
   const ops::CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {

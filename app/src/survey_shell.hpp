@@ -167,7 +167,8 @@ private:
   // The shell's own commands (survey_shots.cpp).
   void show_observer() const;
   void set_observer(ObserverPose pose, std::string_view what = "observer");
-  void add_reference(const std::string& name, const std::string& position, const std::string& sigma);
+  void add_reference(const std::string& name, const std::string& position, const std::string& sigma,
+    const std::string& crs = {}, bool strict = false);
   void arm(const std::string& name);
   void shoot(SightingKind kind, std::string name, std::vector<std::string> words,
     std::optional<Motion> motion = std::nullopt);

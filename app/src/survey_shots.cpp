@@ -4,6 +4,7 @@
 
 #include "survey_shell.hpp"
 
+#include <tnav/ops/crs_output.hpp>
 #include <tnav/ops/measure_report.hpp>
 #include <tnav/ops/output.hpp>
 
@@ -61,6 +62,8 @@ struct ReferenceWords
   std::string name;
   std::string position;
   std::string sigma;
+  std::string crs;
+  bool strict = false;
 };
 
 struct PoseWords
@@ -142,9 +145,18 @@ std::vector<SurveyShell::Command> SurveyShell::shot_commands(SurveyShell* shell)
                      auto r = std::make_shared<ReferenceWords>();
                      app.description("Add a reference point with a known position");
                      app.add_option("NAME", r->name, "The reference point's name")->required();
-                     app.add_option("POSITION", r->position, "Its known position")->type_name("LAT,LON,H")->required();
+                     app.add_option("POSITION", r->position, "Its known position (X,Y,Z with --crs)")
+                       ->type_name("LAT,LON,H")
+                       ->required();
                      app.add_option("SIGMA", r->sigma, "The 1-sigma of its position (metres, default 0.05)");
-                     app.callback([shell, r] { shell->add_reference(r->name, r->position, r->sigma); });
+                     app.add_option("--crs", r->crs,
+                          "POSITION is X,Y,Z in this CRS (any PROJ string: EPSG:32652+5773), in its own axis order "
+                          "and units")
+                       ->type_name("CODE");
+                     app.add_flag("--strict-crs", r->strict,
+                       "Refuse a CRS that PROJ can reach from WGS84 only by an inexact (ballpark) transformation, "
+                       "instead of warning");
+                     app.callback([shell, r] { shell->add_reference(r->name, r->position, r->sigma, r->crs, r->strict); });
                    }});
   table.push_back({"sight", {}, [shell](CLI::App& app) {
                      auto w = std::make_shared<ShotWords>();
@@ -241,11 +253,23 @@ void SurveyShell::set_observer(ObserverPose pose, std::string_view what)
     pose.attitude.roll);
 }
 
-void SurveyShell::add_reference(const std::string& name, const std::string& position, const std::string& sigma)
+void SurveyShell::add_reference(const std::string& name, const std::string& position, const std::string& sigma,
+  const std::string& crs, bool strict)
 {
   ReferencePoint r;
   r.name = name;
-  r.position = parse_geodetic(position, "reference position");
+  std::string given;
+  if (crs.empty())
+  {
+    r.position = parse_geodetic(position, "reference position");
+  }
+  else
+  {
+    // As --references-crs takes a reference point CSV's x, y, z (ops crs_output.hpp).
+    const Crs c = ops::input_crs(crs, strict, "--crs");
+    r.position = ops::parse_crs_point(position, c, "reference position");
+    given = fmt::format(" (given as {} in {}: {})", position, c.label(), c.axis_order());
+  }
   if (!sigma.empty())
   {
     r.sigma = parse_length(sigma, "sigma");
@@ -262,8 +286,8 @@ void SurveyShell::add_reference(const std::string& name, const std::string& posi
   const storage::ImportResult result = project_.import({}, std::span(&r, 1), o);
   changed();
   note_name(r.name);
-  std::cout << fmt::format("reference {} at {:.10f},{:.10f},{:.6f} (sigma {} m){}\n", r.name, r.position.lat,
-    r.position.lon, r.position.h, r.sigma, result.references == 0 ? ": already in the session" : " stored");
+  std::cout << fmt::format("reference {} at {:.10f},{:.10f},{:.6f}{} (sigma {} m){}\n", r.name, r.position.lat,
+    r.position.lon, r.position.h, given, r.sigma, result.references == 0 ? ": already in the session" : " stored");
 }
 
 void SurveyShell::arm(const std::string& name)
@@ -497,18 +521,24 @@ void SurveyShell::cmd_uncertainty(const std::string& name)
   // The named target's estimate (storage name_targets): the figures `tnav targets` lists and every
   // door prints.
   Covariance3 c = Covariance3::Zero();
+  Geodetic position = t.position;
   for (const storage::NamedTarget& n : storage::name_targets(rows))
   {
     if (n.name == t.name)
     {
       c = n.estimate.covariance;
+      position = n.estimate.fix.geodetic;
     }
   }
   const Accuracy a = accuracy(c);
   const Vector3 sigma(std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2)));
-  ops::Table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
-               "the survey's"))
-    .row("1-sigma E N U", ops::metres3(sigma))
+  ops::Table table(fmt::format("uncertainty of {} ({}, {} sensor model)", t.name, t.calibrated ? "calibrated" : "raw",
+    "the survey's"));
+  table.row("lat lon h", fmt::format("{:.10f} {:.10f} {:.4f}", position.lat, position.lon, position.h));
+  // In the session's one CRS (the project's, else the UTM zone of its origin), as `list` shows it.
+  const ops::CrsOutput crs(ops::with_session_crs({}, project_, project_.session(session_)));
+  crs.add_rows(table, position);
+  table.row("1-sigma E N U", ops::metres3(sigma))
     .row("CEP50 / CE90", fmt::format("{:.3f} / {:.3f} m (horizontal)", a.cep50, a.ce90))
     .row("LE90", fmt::format("{:.3f} m (vertical)", a.le90))
     .row("SEP50 / SEP90", fmt::format("{:.3f} / {:.3f} m", a.sep50, a.sep90))

@@ -67,4 +67,31 @@ GridReference grid_reference(const Geodetic& position, int zone, bool north)
   return ref;
 }
 
+std::string SessionGrid::zone_name() const
+{
+  GridReference g;
+  g.zone = zone;
+  g.north = north;
+  return g.zone_name();
+}
+
+std::string SessionGrid::crs_code() const
+{
+  if (zone == 0)
+  {
+    return north ? "EPSG:5041+5773" : "EPSG:5042+5773";
+  }
+  return fmt::format("EPSG:{}+5773", (north ? 32600 : 32700) + zone);
+}
+
+SessionGrid session_grid(const Geodetic& origin)
+{
+  check_range(origin.lat, -90, 90, true, "lat", "degrees in [-90, 90]");
+  check_finite(origin.lon, "lon", "finite degrees");
+  SessionGrid g;
+  g.zone = GeographicLib::UTMUPS::StandardZone(origin.lat, origin.lon);
+  g.north = origin.lat >= 0;
+  return g;
+}
+
 } // namespace tnav

@@ -207,6 +207,16 @@ void write_kml_tracks(std::ostream& out, const std::vector<const TrackRow*>& tra
 
 } // namespace
 
+const Crs* ExportPositions::crs_of(std::string_view session) const
+{
+  if (crs != nullptr)
+  {
+    return crs;
+  }
+  const auto it = session_crs.find(session);
+  return it == session_crs.end() ? nullptr : it->second;
+}
+
 std::optional<ExportFormat> export_format(std::string_view name)
 {
   if (name == "csv")
@@ -240,13 +250,19 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells c
 void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, CsvCells cells,
   const ExportPositions& positions)
 {
-  const auto crs_cells = [&](const Geodetic& g) {
-    if (positions.crs == nullptr)
+  const bool with_crs = positions.crs != nullptr || !positions.session_crs.empty();
+  const auto crs_cells = [&](const TargetRow& t) {
+    if (!with_crs)
     {
       return std::string();
     }
-    const Vector3 xyz = positions.crs->from_wgs84(g);
-    return fmt::format(",{},{},{}", number(xyz.x()), number(xyz.y()), number(xyz.z()));
+    const Crs* crs = positions.crs_of(t.session);
+    if (crs == nullptr)
+    {
+      return std::string(",,,,");
+    }
+    const Vector3 xyz = crs->from_wgs84(t.position);
+    return fmt::format(",{},{},{},{}", number(xyz.x()), number(xyz.y()), number(xyz.z()), csv_field(crs->code()));
   };
   std::map<std::tuple<std::string, std::string, double>, std::pair<const TrackRow*, const TrackEpochRow*>> epochs;
   for (const TrackRow& t : tracks)
@@ -257,20 +273,20 @@ void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<
     }
   }
   out << kCsvHeader << ",track,track_lat,track_lon,track_h,speed,speed_sigma,course,course_sigma,gated"
-      << (positions.crs != nullptr ? ",x,y,z" : "") << '\n';
+      << (with_crs ? ",x,y,z,crs" : "") << '\n';
   for (const TargetRow& t : targets)
   {
     out << csv_line(t, cells);
     const auto it = epochs.find(std::tuple(t.session, t.name, t.observation.time));
     if (it == epochs.end())
     {
-      out << ",,,,,,,,," << crs_cells(t.position) << '\n';
+      out << ",,,,,,,,," << crs_cells(t) << '\n';
       continue;
     }
     const TrackEpochRow& e = *it->second.second;
     out << fmt::format(",{},{},{},{},{},{},{},{},{}{}\n", csv_field(it->second.first->name, cells), number(e.position.lat),
       number(e.position.lon), number(e.position.h), finite_or(e.speed, ""), finite_or(e.speed_sigma, ""),
-      finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false", crs_cells(t.position));
+      finite_or(e.course, ""), finite_or(e.course_sigma, ""), e.gated ? "true" : "false", crs_cells(t));
   }
 }
 
@@ -279,21 +295,27 @@ void write_geojson(std::ostream& out, std::span<const TargetRow> targets)
   write_geojson(out, targets, {});
 }
 
-void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks)
+void write_geojson(
+  std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks, const ExportPositions& positions)
 {
+  const Geoid& geoid = positions.geoid != nullptr ? *positions.geoid : Geoid::egm96();
+  const std::string geoid_name = json_string(geoid.name());
   out << "{\"type\":\"FeatureCollection\",\"features\":[";
   bool first = true;
   for (const TargetRow& t : targets)
   {
     out << (first ? "\n" : ",\n");
     first = false;
+    const double separation = geoid.separation(t.position.lat, t.position.lon);
     out << fmt::format(
       "{{\"type\":\"Feature\",\"id\":{},\"geometry\":{{\"type\":\"Point\",\"coordinates\":[{},{},{}]}},"
       "\"properties\":{{\"name\":{},\"session\":{},\"time\":{},\"lat\":{},\"lon\":{},\"h\":{},"
+      "\"H\":{},\"geoid_separation\":{},\"geoid\":{},"
       "\"e\":{},\"n\":{},\"u\":{},\"ce90\":{},\"le90\":{},\"sep\":{},\"calibrated\":{},\"calibration_id\":{}}}}}",
       t.fid, number(normal_lon(t.position.lon)), number(t.position.lat), number(t.position.h), json_string(t.name),
       json_string(t.session), json_string(format_time_iso8601(t.time)), number(t.position.lat),
-      number(t.position.lon), number(t.position.h), number(t.enu.x()), number(t.enu.y()), number(t.enu.z()),
+      number(t.position.lon), number(t.position.h), number(t.position.h - separation), number(separation), geoid_name,
+      number(t.enu.x()), number(t.enu.y()), number(t.enu.z()),
       optional_number(t.ce90, "null"), optional_number(t.le90, "null"), optional_number(t.sep, "null"),
       t.calibrated ? "true" : "false", t.calibration_id ? std::to_string(*t.calibration_id) : std::string("null"));
   }
@@ -431,8 +453,10 @@ const TrackEpochRow* latest_epoch(std::span<const TrackRow> tracks, const Target
   return nullptr;
 }
 
-std::string cot_document(const TargetRow& t, const TrackEpochRow* epoch, const std::string& uid)
+std::string cot_document(const TargetRow& t, const TrackEpochRow* epoch, const std::string& uid, const Geoid& geoid)
 {
+  const double separation = geoid.separation(t.position.lat, t.position.lon);
+  const double height = t.position.h - separation;
   // CoT's value for an unknown circular or linear error.
   constexpr double unknown = 9999999.0;
   const double ce = t.ce90 && std::isfinite(*t.ce90) ? *t.ce90 : unknown;
@@ -447,16 +471,18 @@ std::string cot_document(const TargetRow& t, const TrackEpochRow* epoch, const s
   const std::string remarks = fmt::format(
     "tnav target {}, session {}{}: ce is the CE90 and le the LE90 in metres (90 % horizontal radius, 90 % "
     "vertical half-interval; 9999999 = unknown); hae is the height above the WGS84 ellipsoid; the point is "
-    "computed from a GNSS/INS fix and a laser range (how m-l){}",
-    t.name, t.session, t.calibrated ? ", calibrated" : "",
-    track.empty() ? "" : "; track: course and speed of its latest fix");
+    "computed from a GNSS/INS fix and a laser range (how m-l); height above the geoid {} m ({}, separation {} m){}",
+    t.name, t.session, t.calibrated ? ", calibrated" : "", fmt::format("{:.3f}", height), geoid.name(),
+    fmt::format("{:.3f}", separation), track.empty() ? "" : "; track: course and speed of its latest fix");
   const std::string time = utc_time(t.time);
   return fmt::format("<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"yes\"?>\n"
                      "<event version=\"2.0\" uid=\"{}\" type=\"a-u-G\" how=\"m-l\" time=\"{}\" start=\"{}\" stale=\"{}\">"
                      "<point lat=\"{}\" lon=\"{}\" hae=\"{}\" ce=\"{}\" le=\"{}\"/><detail><contact callsign=\"{}\"/>"
-                     "<precisionlocation geopointsrc=\"CALC\" altsrc=\"CALC\"/>{}<remarks>{}</remarks></detail></event>\n",
+                     "<precisionlocation geopointsrc=\"CALC\" altsrc=\"CALC\"/>{}<tnav geoid=\"{}\" geoid_separation=\"{}\" "
+                     "height_above_geoid=\"{}\"/><remarks>{}</remarks></detail></event>\n",
     xml_text(uid), time, time, utc_time(t.time + 86400.0), decimal(t.position.lat), decimal(normal_lon(t.position.lon)),
-    decimal(t.position.h), decimal(ce), decimal(le), xml_text(t.name), track, xml_text(remarks));
+    decimal(t.position.h), decimal(ce), decimal(le), xml_text(t.name), track, xml_text(geoid.name()), decimal(separation),
+    decimal(height), xml_text(remarks));
 }
 
 } // namespace
@@ -490,8 +516,10 @@ std::string cot_project_key(std::string_view title, const std::filesystem::path&
   return title.empty() ? file.stem().string() : std::string(title);
 }
 
-std::vector<CotEvent> cot_events(std::span<const TargetRow> targets, std::span<const TrackRow> tracks, std::string_view project)
+std::vector<CotEvent> cot_events(
+  std::span<const TargetRow> targets, std::span<const TrackRow> tracks, std::string_view project, const Geoid* geoid)
 {
+  const Geoid& model = geoid != nullptr ? *geoid : Geoid::egm96();
   // One per name: the latest fix of a name shot in several sessions (the later row on a tie).
   std::map<std::string, std::size_t> latest;
   std::vector<const TargetRow*> order;
@@ -512,7 +540,7 @@ std::vector<CotEvent> cot_events(std::span<const TargetRow> targets, std::span<c
   for (const TargetRow* t : order)
   {
     std::string uid = cot_uid(project, t->name);
-    std::string xml = cot_document(*t, latest_epoch(tracks, *t), uid);
+    std::string xml = cot_document(*t, latest_epoch(tracks, *t), uid, model);
     out.push_back({std::move(uid), t->name, std::move(xml)});
   }
   return out;
@@ -575,7 +603,7 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
   switch (format)
   {
   case ExportFormat::csv: write_csv(out, targets, tracks, cells, positions); break;
-  case ExportFormat::geojson: write_geojson(out, targets, tracks); break;
+  case ExportFormat::geojson: write_geojson(out, targets, tracks, positions); break;
   case ExportFormat::kml: write_kml(out, targets, tracks, positions); break;
   case ExportFormat::cot: throw Error("Cursor-on-Target is written as events (cot_events), not as one stream");
   }

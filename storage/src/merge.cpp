@@ -458,6 +458,10 @@ void Project::copy_to(const std::filesystem::path& file) const
 
 bool MergePlan::changes() const
 {
+  if (crs)
+  {
+    return true;
+  }
   for (const MergeAction& a : actions)
   {
     if (a.kind != MergeAction::Kind::same)
@@ -470,7 +474,7 @@ bool MergePlan::changes() const
 
 MergeSource source_of(const Project& project, const std::filesystem::path& file)
 {
-  MergeSource source{file.string(), file.stem().string(), {}};
+  MergeSource source{file.string(), file.stem().string(), {}, project.crs()};
   for (const SessionInfo& s : project.sessions())
   {
     source.sessions.push_back(project.record(s.name));
@@ -510,6 +514,26 @@ MergePlan plan_merge(const Project* out, const std::filesystem::path& out_file, 
     }
     return n;
   }()); // held points into the actions' records: no reallocation
+  // The project CRS: the output's own, else the first input's; another one is said, not refused.
+  std::optional<ProjectCrs> kept = out != nullptr ? out->crs() : std::nullopt;
+  std::string kept_from = out_file.string();
+  for (const MergeSource& in : inputs)
+  {
+    if (!in.crs)
+    {
+      continue;
+    }
+    if (!kept)
+    {
+      kept = in.crs;
+      kept_from = in.file;
+      plan.crs = in.crs;
+    }
+    else if (in.crs->code != kept->code && (in.crs->wkt2.empty() || in.crs->wkt2 != kept->wkt2))
+    {
+      plan.crs_disagreements.push_back({in.file, in.crs->code, kept->code, kept_from});
+    }
+  }
   for (const MergeSource& in : inputs)
   {
     const std::string& file = in.file;
@@ -614,6 +638,10 @@ void apply_merge(Project& out, const MergePlan& plan)
     case MergeAction::Kind::same:
       break;
     }
+  }
+  if (plan.crs)
+  {
+    out.set_crs(plan.crs);
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <tnav/core/time.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/geoid.hpp>
 #include <tnav/core/grid.hpp>
 #include <tnav/viz/viewer.hpp>
 
@@ -390,9 +391,20 @@ void Viewer::Impl::update_selection_texts()
       view->shown_raw(i) || t.state != TargetState::calibrated ? "raw" : "calibrated", g.lat, g.lon, g.h);
     try
     {
-      const GridReference grid = grid_reference(g);
-      balloon += fmt::format("UTM {} E {:.1f} N {:.1f}\nMGRS {}\n", grid.zone_name(), grid.easting, grid.northing,
-        grid.mgrs);
+      const Geoid& geoid = Geoid::egm96();
+      balloon += fmt::format("H {:.3f} m above the geoid {}\n", g.h - geoid.separation(g.lat, g.lon), geoid.name());
+    }
+    catch (const Error& error)
+    {
+      balloon += fmt::format("H: no geoid ({})\n", error.what());
+    }
+    try
+    {
+      // Every target in the one grid of the session, that of its origin (core session_grid).
+      const SessionGrid zone = session_grid(view->data().frame_origin());
+      const GridReference grid = grid_reference(g, zone.zone, zone.north);
+      balloon += fmt::format("UTM {} E {:.1f} N {:.1f} (the session's zone)\nMGRS {}\n", grid.zone_name(),
+        grid.easting, grid.northing, grid.mgrs);
     }
     catch (const Error&)
     {

@@ -1,7 +1,10 @@
 #include <tnav/ops/crs_output.hpp>
 
 #include <tnav/core/error.hpp>
+#include <tnav/core/grid.hpp>
 #include <tnav/core/io/csv.hpp>
+#include <tnav/core/parse.hpp>
+#include <tnav/core/validate.hpp>
 
 #include <fmt/format.h>
 
@@ -40,29 +43,7 @@ void add_references_crs_options(CLI::App& cmd, std::string& crs, bool& strict)
     "Refuse a CRS that PROJ can reach from WGS84 only by an inexact (ballpark) transformation, instead of warning");
 }
 
-std::vector<ReferencePoint> read_references(const std::string& file, const std::string& crs, bool strict)
-{
-  if (crs.empty())
-  {
-    return read_references_csv(std::filesystem::path(file));
-  }
-  std::optional<Crs> c;
-  try
-  {
-    c.emplace(crs, strict);
-  }
-  catch (const Error& e)
-  {
-    throw UsageError(fmt::format("--references-crs: {}", e.what()));
-  }
-  if (!c->warning().empty())
-  {
-    std::cerr << "tnav: warning: " << c->warning() << '\n';
-  }
-  return read_references_csv(std::filesystem::path(file), *c);
-}
-
-storage::ProjectCrs project_crs_record(const std::string& code, bool strict, std::string_view option)
+Crs input_crs(const std::string& code, bool strict, std::string_view option)
 {
   std::optional<Crs> c;
   try
@@ -77,6 +58,61 @@ storage::ProjectCrs project_crs_record(const std::string& code, bool strict, std
   {
     std::cerr << "tnav: warning: " << c->warning() << '\n';
   }
+  return std::move(*c);
+}
+
+Geodetic parse_crs_point(std::string_view text, const Crs& crs, std::string_view field)
+{
+  const std::string axes = fmt::format("x,y,z in {}: {}", crs.label(), crs.axis_order());
+  std::vector<std::string_view> parts;
+  for (std::size_t start = 0;;)
+  {
+    const std::size_t comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos)
+    {
+      break;
+    }
+    start = comma + 1;
+  }
+  if (parts.size() != 3)
+  {
+    throw ParseError(fmt::format("{}: {} has {} values (expected {})", field, quoted_value(text), parts.size(), axes));
+  }
+  Vector3 xyz;
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    try
+    {
+      xyz[static_cast<Eigen::Index>(i)] = parse_number(trim(parts[i]), field); // in the CRS's own units
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{} ({})", e.what(), axes));
+    }
+  }
+  try
+  {
+    return crs.to_wgs84(xyz);
+  }
+  catch (const Error& e)
+  {
+    throw ParseError(fmt::format("{}: {}", field, e.what()));
+  }
+}
+
+std::vector<ReferencePoint> read_references(const std::string& file, const std::string& crs, bool strict)
+{
+  if (crs.empty())
+  {
+    return read_references_csv(std::filesystem::path(file));
+  }
+  return read_references_csv(std::filesystem::path(file), input_crs(crs, strict, "--references-crs"));
+}
+
+storage::ProjectCrs project_crs_record(const std::string& code, bool strict, std::string_view option)
+{
+  const std::optional<Crs> c(input_crs(code, strict, option));
   storage::ProjectCrs r;
   r.code = c->code();
   r.name = c->name();
@@ -93,12 +129,30 @@ CrsOptions with_project_crs(CrsOptions options, const storage::Project& project)
     if (const std::optional<storage::ProjectCrs> crs = project.crs())
     {
       options.crs = crs->code;
+      options.source = "project";
     }
   }
   return options;
 }
 
-CrsOutput::CrsOutput(const CrsOptions& o)
+CrsOptions with_session_crs(CrsOptions options, const storage::Project& project, const storage::SessionInfo& session)
+{
+  if (!options.crs.empty())
+  {
+    return options;
+  }
+  if (const std::optional<storage::ProjectCrs> crs = project.crs())
+  {
+    options.crs = crs->code;
+    options.source = "project";
+    return options;
+  }
+  options.crs = session_grid(session.origin).crs_code();
+  options.source = "session origin";
+  return options;
+}
+
+CrsOutput::CrsOutput(const CrsOptions& o) : source_(o.source)
 {
   if (!o.crs.empty())
   {
@@ -108,7 +162,7 @@ CrsOutput::CrsOutput(const CrsOptions& o)
     }
     catch (const Error& e)
     {
-      throw UsageError(fmt::format("--crs: {}", e.what()));
+      throw UsageError(fmt::format("{}: {}", o.source == "option" ? "--crs" : "the project's CRS", e.what()));
     }
     if (!crs_->warning().empty())
     {
@@ -146,7 +200,7 @@ nlohmann::ordered_json CrsOutput::crs_json(const Geodetic& g) const
     axes.push_back("h");
   }
   return {{"code", crs_->code()}, {"name", crs_->name()}, {"x", xyz.x()}, {"y", xyz.y()}, {"z", xyz.z()},
-    {"axes", axes}, {"exact", crs_->exact()},
+    {"axes", axes}, {"source", source_}, {"exact", crs_->exact()},
     {"accuracy", crs_->accuracy() ? nlohmann::ordered_json(*crs_->accuracy()) : nullptr}};
 }
 
@@ -189,6 +243,18 @@ void CrsOutput::add_json(nlohmann::ordered_json& j, const Geodetic& from, const 
   }
 }
 
+std::string CrsOutput::crs_line() const
+{
+  if (!crs_)
+  {
+    return {};
+  }
+  const std::string why = source_ == "project"          ? ", the project's CRS"
+                          : source_ == "session origin" ? ", the UTM zone of the session's origin, for the whole session"
+                                                        : "";
+  return fmt::format("coordinates in {}{}: {}", crs_->label(), why, crs_->axis_order());
+}
+
 std::string CrsOutput::coordinates_text(const Vector3& xyz) const
 {
   const std::vector<CrsAxis>& axes = crs_->axes();
@@ -224,7 +290,9 @@ void CrsOutput::add_rows(Table& table, const Geodetic& g, const std::string& pre
     {
       names += " h";
     }
-    table.row(prefix + "CRS", crs_->label());
+    table.row(prefix + "CRS", crs_->label() + (source_ == "session origin" ? " (the zone of the session's origin)"
+                                               : source_ == "project"        ? " (the project's)"
+                                                                             : ""));
     table.row(prefix + names, coordinates_text(crs_->from_wgs84(g)));
   }
   if (active())

@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
+#include <memory>
 
 namespace tnav::ops
 {
@@ -47,7 +49,7 @@ std::vector<storage::TrackRow> export_tracks(const storage::Project& project,
 }
 
 std::vector<storage::CotEvent> project_cot_events(
-  const storage::Project& project, const std::optional<std::string>& session)
+  const storage::Project& project, const std::optional<std::string>& session, const Geoid* geoid)
 {
   if (session)
   {
@@ -56,7 +58,7 @@ std::vector<storage::CotEvent> project_cot_events(
   const std::vector<storage::TargetRow> shot_rows = project.targets(session);
   const std::vector<storage::TrackRow> tracks = export_tracks(project, shot_rows, session);
   const LatestTargets named(shot_rows);
-  return storage::cot_events(named.rows, tracks, storage::cot_project_key(project.title(), project.file()));
+  return storage::cot_events(named.rows, tracks, storage::cot_project_key(project.title(), project.file()), geoid);
 }
 
 namespace
@@ -141,7 +143,7 @@ ExportCounts export_project(const storage::Project& project, const std::optional
       throw UsageError("--shots: a Cursor-on-Target export holds one event per named target, whose uid is the "
                        "target's (expected no --shots with --format cot)");
     }
-    const std::vector<storage::CotEvent> events = project_cot_events(project, session);
+    const std::vector<storage::CotEvent> events = project_cot_events(project, session, positions.geoid);
     write_cot_events(out, events, storage::cot_project_key(project.title(), project.file()), keep);
     return {events.size(), 0, false};
   }
@@ -195,15 +197,37 @@ void run_export(const storage::Project& project, const std::optional<std::string
   {
     throw UsageError(fmt::format("--format: '{}' is not a format (expected csv, geojson, kml or cot)", format_name));
   }
-  // The project's CRS is the CSV's default; the other formats are WGS84 by their definitions.
-  const CrsOutput crs(*format == storage::ExportFormat::csv ? with_project_crs(o.crs, project) : o.crs);
-  if (crs.crs() != nullptr && *format != storage::ExportFormat::csv)
+  // The CSV's x, y, z: --crs, else the project's CRS, else each session's UTM zone (with_session_crs); the
+  // other formats are WGS84 by their definitions.
+  const bool csv = *format == storage::ExportFormat::csv;
+  const CrsOutput crs(csv ? with_project_crs(o.crs, project) : o.crs);
+  if (crs.crs() != nullptr && !csv)
   {
     throw UsageError(fmt::format("--crs is for the CSV export (its x, y, z columns); {} stays in WGS84{}", format_name,
-      *format == storage::ExportFormat::kml ? " with altitudes above the geoid (--geoid)" : ""));
+      *format == storage::ExportFormat::kml || *format == storage::ExportFormat::geojson
+        ? " with heights above the geoid (--geoid)"
+        : ""));
+  }
+  storage::ExportPositions positions{crs.crs(), &crs.geoid(), {}};
+  std::map<std::string, std::unique_ptr<CrsOutput>> zones; // one per code: sessions in one zone share it
+  if (csv && crs.crs() == nullptr)
+  {
+    for (const storage::SessionInfo& s : project.sessions())
+    {
+      if (!session || s.name == *session)
+      {
+        const CrsOptions zone = with_session_crs(o.crs, project, s);
+        std::unique_ptr<CrsOutput>& c = zones[zone.crs];
+        if (!c)
+        {
+          c = std::make_unique<CrsOutput>(zone);
+        }
+        positions.session_crs.emplace(s.name, c->crs());
+      }
+    }
   }
   const ExportCounts n = export_project(project, session, *format, out, o.shots,
-    o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised, {crs.crs(), &crs.geoid()});
+    o.raw_csv ? storage::CsvCells::raw : storage::CsvCells::neutralised, positions);
   std::cout << fmt::format("wrote {} {}{} to {} ({})\n", n.targets, o.shots ? "shots" : "targets",
     n.tracks_written ? fmt::format(" and {} track{}", n.tracks, n.tracks == 1 ? "" : "s") : std::string(), out,
     format_name);

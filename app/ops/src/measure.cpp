@@ -293,7 +293,7 @@ void run_measure(const storage::Project& project, const std::string& session, co
     throw UsageError("--crs and --geoid are for one pair (expected 'measure A B --crs CODE'; 'targets --crs CODE' "
                      "lists every target in the CRS)");
   }
-  const CrsOutput crs(o.all ? o.crs : with_project_crs(o.crs, project));
+  const CrsOutput crs(o.all ? o.crs : with_session_crs(o.crs, project, project.session(session)));
   if (o.all)
   {
     measure_all(project, session, o);

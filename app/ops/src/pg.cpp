@@ -649,7 +649,7 @@ storage::MergePlan pull_projects(const std::string& source, const std::filesyste
       }
     });
     storage::MergeSource src{fmt::format("{} (project {}, pushed from {})", db.label(), id, file),
-      std::filesystem::path(file).stem().string(), {}};
+      std::filesystem::path(file).stem().string(), {}, copy.crs()};
     for (const storage::SessionInfo& info : copy.sessions())
     {
       src.sessions.push_back(copy.record(info.name));

@@ -493,7 +493,9 @@ std::string pictures_section(const LoadedScene& loaded, const ReportOptions& o, 
 std::string report_html(const storage::Project& project, const storage::SessionInfo& session,
   const ReportOptions& options, const std::string& project_checksum, ReportSummary& summary)
 {
-  ReportContext c{project, session, project.targets(session.name, false), {}, grid_reference(session.origin)};
+  const SessionGrid grid = session_grid(session.origin); // the one zone of the session, as every door shows it
+  ReportContext c{
+    project, session, project.targets(session.name, false), {}, grid_reference(session.origin, grid.zone, grid.north)};
   c.targets = storage::name_targets(c.rows);
   const LoadedScene loaded = scene_of_session(project, session, false, true);
   std::vector<std::string> plots;

@@ -117,9 +117,7 @@ std::string crs_title(const CrsOutput* crs)
   {
     return {};
   }
-  return fmt::format("{}heights H above the geoid {}\n",
-    crs->crs() != nullptr ? fmt::format("coordinates in {}: {}; ", crs->crs()->label(), crs->crs()->axis_order())
-                          : std::string(),
+  return fmt::format("{}heights H above the geoid {}\n", crs->crs() != nullptr ? crs->crs_line() + "; " : std::string(),
     crs->geoid().name());
 }
 
@@ -310,7 +308,7 @@ std::string targets_table(std::span<const storage::NamedTarget> targets, const C
 
 void run_targets(const storage::Project& project, const storage::SessionInfo& session, const TargetsOptions& o)
 {
-  const CrsOutput crs_output(with_project_crs(o.crs, project));
+  const CrsOutput crs_output(with_session_crs(o.crs, project, session));
   const CrsOutput* crs = crs_output.active() ? &crs_output : nullptr;
   if (!o.track.empty())
   {

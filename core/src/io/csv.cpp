@@ -227,13 +227,32 @@ std::vector<std::string> split_csv_record(std::string_view line, std::string_vie
   return split_record(line, [where] { return where; });
 }
 
-std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source)
+namespace
+{
+
+std::vector<Sighting> read_observations(std::istream& in, std::string_view source, const Crs* crs)
 {
   static constexpr std::array<std::string_view, 9> required{
     "time", "kind", "name", "lat", "lon", "h", "heading", "pitch", "range"};
+  static constexpr std::array<std::string_view, 9> required_xyz{
+    "time", "kind", "name", "x", "y", "z", "heading", "pitch", "range"};
   static constexpr std::array<std::string_view, 3> optional{"roll", "motion", "station"};
+  const std::string axes =
+    crs != nullptr ? fmt::format("observer x, y, z in {}: {}", crs->label(), crs->axis_order()) : std::string();
   CsvReader csv(in, source);
-  csv.read_header(required, optional);
+  try
+  {
+    csv.read_header(crs != nullptr ? std::span<const std::string_view>(required_xyz) : std::span<const std::string_view>(required),
+      optional);
+  }
+  catch (const ParseError& e)
+  {
+    if (crs == nullptr)
+    {
+      throw;
+    }
+    throw ParseError(fmt::format("{} ({})", e.what(), axes));
+  }
   std::vector<Sighting> out;
   std::vector<std::string> f;
   while (csv.next(f))
@@ -267,10 +286,36 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
       throw ParseError(fmt::format("{}:{}: column {}", source, csv.line(), e.what()));
     }
     Observation& o = s.observation;
-    o.observer.lat = csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
-    o.observer.lon =
-      csv.number(f, "lon", [](double x) { check_range(x, -180, 360, false, "lon", "degrees in [-180, 360)"); });
-    o.observer.h = csv.number(f, "h", any);
+    if (crs != nullptr)
+    {
+      const auto coordinate = [&](std::string_view column) {
+        try
+        {
+          return csv.number(f, column, any);
+        }
+        catch (const ParseError& e)
+        {
+          throw ParseError(fmt::format("{} ({})", e.what(), axes));
+        }
+      };
+      const Vector3 xyz(coordinate("x"), coordinate("y"), coordinate("z"));
+      try
+      {
+        o.observer = crs->to_wgs84(xyz);
+      }
+      catch (const Error& e)
+      {
+        throw ParseError(fmt::format("{}: the observer of {}: {}", csv.where("x, y, z"), quoted_value(s.name), e.what()));
+      }
+    }
+    else
+    {
+      o.observer.lat =
+        csv.number(f, "lat", [](double x) { check_range(x, -90, 90, true, "lat", "degrees in [-90, 90]"); });
+      o.observer.lon =
+        csv.number(f, "lon", [](double x) { check_range(x, -180, 360, false, "lon", "degrees in [-180, 360)"); });
+      o.observer.h = csv.number(f, "h", any);
+    }
     o.attitude.heading = csv.number(f, "heading", any);
     o.attitude.pitch =
       csv.number(f, "pitch", [](double x) { check_range(x, -90, 90, true, "pitch", "degrees in [-90, 90]"); });
@@ -299,10 +344,28 @@ std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view s
   return out;
 }
 
+} // namespace
+
+std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source)
+{
+  return read_observations(in, source, nullptr);
+}
+
+std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source, const Crs& observer_crs)
+{
+  return read_observations(in, source, &observer_crs);
+}
+
 std::vector<Sighting> read_observations_csv(const std::filesystem::path& file)
 {
   std::ifstream in = open_file(file);
   return read_observations_csv(in, file.string());
+}
+
+std::vector<Sighting> read_observations_csv(const std::filesystem::path& file, const Crs& observer_crs)
+{
+  std::ifstream in = open_file(file);
+  return read_observations_csv(in, file.string(), observer_crs);
 }
 
 namespace

@@ -35,4 +35,22 @@ struct GridReference
 /// the zone for its projection (GeographicLib allows some 9 degrees of longitude beyond it).
 [[nodiscard]] GridReference grid_reference(const Geodetic& position, int zone, bool north);
 
+/// The grid of a whole session that has no coordinate reference system of its own: the standard
+/// UTM zone (UPS beyond 84 N and 80 S) of its origin, the first observer position, kept for every
+/// point of the session so that no zone changes inside one survey. The one rule every front-end
+/// takes it from (targets, the survey shell, exports, the report, the viewer).
+struct SessionGrid
+{
+  int zone = 0;      ///< UTM zone 1..60, or 0 for UPS
+  bool north = true; ///< hemisphere
+  /// "52N", "UPS N" (GridReference::zone_name).
+  [[nodiscard]] std::string zone_name() const;
+  /// The grid with heights above the EGM96 geoid, as a PROJ code: "EPSG:32652+5773" (326ZZ north,
+  /// 327ZZ south; UPS EPSG:5041 or 5042, the (E,N) ones).
+  [[nodiscard]] std::string crs_code() const;
+};
+/// The SessionGrid of a session whose origin is `origin`. Throws ParseError for a latitude
+/// outside [-90, 90] or a non-finite input.
+[[nodiscard]] SessionGrid session_grid(const Geodetic& origin);
+
 } // namespace tnav

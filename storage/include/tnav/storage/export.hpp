@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <limits>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,6 +30,11 @@ struct ExportPositions
 {
   const Crs* crs = nullptr;
   const Geoid* geoid = nullptr;
+  /// Without `crs`: the CRS of each session (by name) for the CSV's `x,y,z`, e.g. the UTM zone of
+  /// its origin (ops with_session_crs).
+  std::map<std::string, const Crs*, std::less<>> session_crs;
+  /// The CRS of the targets of `session` (`crs`, else its entry of `session_crs`), none without.
+  [[nodiscard]] const Crs* crs_of(std::string_view session) const;
 };
 
 enum class ExportFormat
@@ -77,7 +83,8 @@ enum class CsvCells
 /// (RFC 4180 quoting; empty fields for unknown values; numbers round-trip).
 void write_csv(std::ostream& out, std::span<const TargetRow> targets, CsvCells cells = CsvCells::neutralised);
 /// RFC 7946 GeoJSON FeatureCollection: Point geometries `[lon, lat, h]` (WGS84, longitude in
-/// [-180, 180]), the target attributes as properties, no `crs` member.
+/// [-180, 180]), the target attributes as properties, no `crs` member; beside `h` the height above
+/// the geoid `H`, `geoid_separation` N (H = h - N) and the `geoid`'s name.
 void write_geojson(std::ostream& out, std::span<const TargetRow> targets);
 /// KML 2.2: one Placemark per target in one Folder per session. KML altitudes are above the geoid
 /// (mean sea level), so points are `absolute` at the height above the geoid H = h - N (EGM96, or
@@ -111,8 +118,10 @@ struct CotEvent
 /// One event per named target of `targets` (the named-target rows of any sessions): a name in
 /// several sessions is one uid, so its latest fix is the event. `tracks` give moving targets their
 /// course and speed.
-[[nodiscard]] std::vector<CotEvent> cot_events(
-  std::span<const TargetRow> targets, std::span<const TrackRow> tracks, std::string_view project);
+/// `detail` also has `<tnav geoid="EGM96 (egm96_15.gtx)" geoid_separation="N" height_above_geoid="H"/>`
+/// (H = hae - N, of `geoid`, EGM96 when null), which `remarks` repeats; `hae` stays ellipsoidal.
+[[nodiscard]] std::vector<CotEvent> cot_events(std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
+  std::string_view project, const Geoid* geoid = nullptr);
 /// A TAK data package at `file` (a zip): `MANIFEST/manifest.xml` (MissionPackageManifest version
 /// 2, Configuration uid and name, one Content per event carrying its uid) and `UID/UID.cot` per
 /// event. The package's uid is `cot_uid(project, "")`. Throws tnav::Error naming the file.
@@ -136,13 +145,16 @@ void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> ta
 /// - KML: in each session's Folder, a Folder "tracks" with one Placemark per track holding a
 ///   `gx:Track` (`when`, `gx:coord` lon lat H, `absolute` as the points; the ellipsoidal
 ///   height, speed and course per epoch in `gx:SimpleArrayData` of the Schema `tnav_track`).
-/// With a CRS in `positions`, the CSV has the columns `x,y,z` last: each target in the CRS, in its
-/// axis order and units (GeoJSON stays WGS84, RFC 7946).
+/// With a CRS in `positions`, the CSV has the columns `x,y,z,crs` last: each target in the CRS of
+/// its session, in its axis order and units, and that CRS's code (GeoJSON stays WGS84, RFC 7946).
+/// GeoJSON's properties and a Cursor-on-Target event's detail have the height above the geoid
+/// (`positions.geoid`, EGM96 when null) beside the ellipsoidal height.
 void write(std::ostream& out, ExportFormat format, std::span<const TargetRow> targets,
   std::span<const TrackRow> tracks, CsvCells cells = CsvCells::neutralised, const ExportPositions& positions = {});
 void write_csv(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
   CsvCells cells = CsvCells::neutralised, const ExportPositions& positions = {});
-void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks);
+void write_geojson(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
+  const ExportPositions& positions = {});
 void write_kml(std::ostream& out, std::span<const TargetRow> targets, std::span<const TrackRow> tracks,
   const ExportPositions& positions = {});
 

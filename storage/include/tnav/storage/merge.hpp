@@ -8,6 +8,7 @@
 #include <tnav/storage/project.hpp>
 
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <string_view>
 #include <filesystem>
@@ -36,6 +37,7 @@ struct MergeSource
   std::string file; ///< as messages name it
   std::string stem; ///< what a session whose name is taken is prefixed with (`STEM/NAME`)
   std::vector<SessionRecord> sessions;
+  std::optional<ProjectCrs> crs; ///< its project CRS (Project::crs), none when it has none
 };
 
 /// Every session of `project`, named as `file` (its stem: the file name without extension).
@@ -84,10 +86,25 @@ struct MatchedReference
   double distance_m = 0;
 };
 
+/// An input whose project CRS is not the one the merged file keeps.
+struct CrsDisagreement
+{
+  std::string file;  ///< the input
+  std::string code;  ///< its CRS
+  std::string kept;  ///< the merged file's CRS
+  std::string other; ///< the file that CRS comes from (the output itself, or an earlier input)
+};
+
 struct MergePlan
 {
   std::vector<MergeAction> actions;
   std::vector<MatchedReference> matched;
+  /// The project CRS the merged file gets when it has none yet: the first input's that has one
+  /// (none: the output's own stays, or there is none).
+  std::optional<ProjectCrs> crs;
+  /// The inputs whose project CRS differs from the one kept (the output's own, else the first
+  /// input's): merged all the same, their sessions shown in the kept CRS.
+  std::vector<CrsDisagreement> crs_disagreements;
   /// Whether applying it writes anything (false: every session is already there, whole).
   [[nodiscard]] bool changes() const;
 };
@@ -98,12 +115,14 @@ struct MergePlan
 /// added under its own name, or `STEM/NAME` when the name is taken (STEM: the input's file name
 /// without its extension), or `STEM/NAME#2`, `#3`... Throws Error, naming both files, the
 /// sessions and the distance, when a reference point of a session to add has the name of one of
-/// a session from another file more than kReferenceMatchTolerance away. Reads only.
+/// a session from another file more than kReferenceMatchTolerance away. The project CRS: the
+/// output's own when it has one, else the first input's that has one (`MergePlan::crs`); an input
+/// with another is a `crs_disagreements` entry, not a refusal. Reads only.
 [[nodiscard]] MergePlan plan_merge(
   const Project* out, const std::filesystem::path& out_file, std::span<const MergeSource> inputs);
 
 /// Writes `plan` into `out` (opened read-write): `write_record` of each added session,
-/// `extend_record` of each extended one.
+/// `extend_record` of each extended one, and `set_crs` of `plan.crs`.
 void apply_merge(Project& out, const MergePlan& plan);
 
 /// The names of the sensor model's 14 columns of `sessions` and `calibrations` (schema 3) and of

@@ -46,8 +46,9 @@ ExportCounts export_project(const storage::Project& project, const std::optional
 /// The Cursor-on-Target events of `session` (none: every session): one per named target, its uid
 /// made from the project's key and the name (storage `cot_events`). What `export --format cot`
 /// writes and `cot-send` sends.
+/// `geoid` gives the height above the geoid in each event's detail (EGM96 when null).
 [[nodiscard]] std::vector<storage::CotEvent> project_cot_events(
-  const storage::Project& project, const std::optional<std::string>& session);
+  const storage::Project& project, const std::optional<std::string>& session, const Geoid* geoid = nullptr);
 
 /// Writes `events` to `out`: a TAK data package when `out` ends in `.zip` or `.dpk` (through
 /// `write_file`), else a directory of `UID.cot` files (a new directory is filled beside it under a

@@ -26,6 +26,13 @@ class Crs;
 [[nodiscard]] std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source);
 /// The same, from a file; a file that cannot be opened is a tnav::Error naming it.
 [[nodiscard]] std::vector<Sighting> read_observations_csv(const std::filesystem::path& file);
+/// The same with the observer's position in `observer_crs`: columns `x, y, z` in the CRS's axis
+/// order and units in place of `lat, lon, h` (for EPSG:32652+5773 easting, northing, height above
+/// EGM96), each transformed to WGS84 (crs.hpp). The heading stays from true north. A position PROJ
+/// cannot transform, or outside the CRS's area of use (its axes swapped), is a ParseError naming
+/// the line and the axis order.
+[[nodiscard]] std::vector<Sighting> read_observations_csv(std::istream& in, std::string_view source, const Crs& observer_crs);
+[[nodiscard]] std::vector<Sighting> read_observations_csv(const std::filesystem::path& file, const Crs& observer_crs);
 
 /// Parses a reference point CSV: `name, lat, lon, h` and optionally `sigma` (metres, > 0).
 /// Names must be unique.
