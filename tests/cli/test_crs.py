@@ -263,10 +263,13 @@ class Export(unittest.TestCase):
             self.assertAlmostEqual(float(r["x"]), x, delta=1e-3, msg=r["name"])
             self.assertAlmostEqual(float(r["y"]), y, delta=1e-3, msg=r["name"])
             self.assertAlmostEqual(float(r["z"]), z, delta=1e-3, msg=r["name"])
+        self.assertEqual({r["crs"] for r in rows}, {UTM_EGM96})
+        # Without --crs (and no project CRS): the UTM zone of the session's origin, here the same one.
         plain = os.path.join(self.tmp.name, "plain.csv")
         run("export", self.project, "--format", "csv", "-o", plain)
-        with open(plain) as f:
-            self.assertNotIn(",x,y,z", f.readline())
+        with open(plain, newline="") as f:
+            self.assertEqual([(r["x"], r["y"], r["z"], r["crs"]) for r in csv.DictReader(f)],
+                             [(r["x"], r["y"], r["z"], r["crs"]) for r in rows])
         p = run("export", self.project, "--format", "geojson", "-o", os.path.join(self.tmp.name, "t.geojson"),
                 "--crs", UTM_EGM96, check=False)
         self.assertEqual(p.returncode, 2)

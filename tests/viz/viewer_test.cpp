@@ -5,6 +5,7 @@
 
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/core/geodesy.hpp>
+#include <tnav/core/geoid.hpp>
 #include <tnav/core/inverse.hpp>
 #include <tnav/viz/viewer.hpp>
 
@@ -81,6 +82,10 @@ TEST_F(ViewerTest, AClickAtATargetSelectsItAndShowsItsBalloon)
   EXPECT_NE(balloon.find(fmt::format("lat {:.8f}°", g.lat)), std::string::npos) << balloon;
   EXPECT_NE(balloon.find("MGRS 52T"), std::string::npos) << balloon;
   EXPECT_NE(balloon.find("UTM 52N"), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find("(the session's zone)"), std::string::npos) << balloon;
+  EXPECT_NE(balloon.find(fmt::format("H {:.3f} m above the geoid EGM96", g.h - Geoid::egm96().separation(g.lat, g.lon))),
+    std::string::npos)
+    << balloon;
   EXPECT_NE(balloon.find("ENU "), std::string::npos) << balloon;
   EXPECT_NE(balloon.find("CE90 "), std::string::npos) << balloon;
   EXPECT_NE(balloon.find("LE90 "), std::string::npos) << balloon;
