@@ -219,7 +219,7 @@ class ProjectCrs(unittest.TestCase):
             csv_out = os.path.join(tmp, "t.csv")
             run("export", gpkg, "--format", "csv", "-o", csv_out)
             with open(csv_out, encoding="utf-8") as f:
-                self.assertTrue(f.readline().rstrip().endswith("x,y,z"))
+                self.assertTrue(f.readline().rstrip().endswith("x,y,z,crs"))
             geojson = os.path.join(tmp, "t.geojson")
             run("export", gpkg, "--format", "geojson", "-o", geojson)  # WGS84 by definition: not refused
 
@@ -236,7 +236,8 @@ class ProjectCrs(unittest.TestCase):
             run("crs", gpkg, "--unset")
             self.assertIsNone(json.loads(run("crs", gpkg, "--json").stdout))
             self.assertNotIn(32651, srs_rows(gpkg))
-            self.assertNotIn("crs", json.loads(run("targets", gpkg, "--json").stdout)[0])
+            # Without it, the session's own grid: the UTM zone of its origin.
+            self.assertEqual(json.loads(run("targets", gpkg, "--json").stdout)[0]["crs"]["source"], "session origin")
             bad = run("new", os.path.join(tmp, "q.gpkg"), "--crs", "foo", check=False)
             self.assertEqual(bad.returncode, 2)
             self.assertIn("--crs", bad.stderr)
