@@ -6,6 +6,7 @@ restart too. A server that
 is down never holds up the shell: its events wait in the queue, `status` says so, and `quit`
 warns of what was not sent."""
 
+import json
 import os
 import socket
 import subprocess
@@ -201,7 +202,7 @@ class SurveyCot(unittest.TestCase):
         self.assertEqual(code, 0, err)  # the shots are stored; only the feed failed
         self.assertIn(f"cot: 3 events not sent to tcp://127.0.0.1:{port}", err)
         self.assertIn("connect", err)
-        self.assertEqual(len(run("targets", gpkg, "--json").stdout.split('"name"')) - 1, 3)
+        self.assertEqual(len(json.loads(run("targets", gpkg, "--json").stdout)), 3)
 
     def test_bad_options(self):
         gpkg = self.project()
