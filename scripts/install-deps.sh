@@ -41,6 +41,8 @@ packages=(
   libpq-dev postgresql-15 postgresql-15-postgis-3
   # off-screen rendering (EGL surfaceless on Mesa's llvmpipe) and windows under Xvfb
   libegl-dev libegl1-mesa-dev libgl1-mesa-dri libglvnd-dev libx11-dev xvfb xauth
+  # the viewer's window tests send it real X events (pointer, wheel, keys)
+  xdotool
 )
 
 missing=()

@@ -25,6 +25,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <chrono>
@@ -143,6 +144,16 @@ public:
     viewer_.set_scene(shared->scene, [shared](std::size_t a, std::size_t b) { return shared->difference(a, b); });
   }
   [[nodiscard]] std::size_t shown_targets() const override { return viewer_.scene().targets.size(); }
+  [[nodiscard]] std::vector<std::string> shown_labels() const override
+  {
+    std::vector<std::string> names;
+    for (const auto& [text, box] : viewer_.drawn_labels())
+    {
+      names.push_back(text);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
   void screenshot(const std::filesystem::path& png) override { viewer_.save_screenshot(png); }
   void show_stream_health(const std::string& text) override { viewer_.set_stream_health(text); }
   [[nodiscard]] std::string shown_stream_health() const override { return viewer_.stream_health_text(); }

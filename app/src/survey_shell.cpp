@@ -17,6 +17,7 @@
 #include <tnav/core/error.hpp>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -444,9 +445,11 @@ void SurveyShell::cmd_status()
     health_shown_ = {}; // the overlay's health as of now
     refresh_window();
     const std::string health = window_->shown_stream_health();
-    std::cout << fmt::format("window: {} targets shown{}\n", window_->shown_targets(),
+    const std::vector<std::string> labels = window_->shown_labels();
+    std::cout << fmt::format("window: {} targets shown{}; labels: {}\n", window_->shown_targets(),
       health.empty() ? "" : fmt::format("; the stream's health in its overlay ({} lines)",
-                                          std::count(health.begin(), health.end(), '\n') + 1));
+                                          std::count(health.begin(), health.end(), '\n') + 1),
+      labels.empty() ? std::string("none") : fmt::format("{}", fmt::join(labels, ", ")));
   }
   else
   {

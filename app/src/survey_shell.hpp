@@ -47,6 +47,8 @@ public:
   virtual void show(const ops::LoadedScene& scene) = 0;
   /// How many targets the window shows now.
   [[nodiscard]] virtual std::size_t shown_targets() const = 0;
+  /// The target and reference labels the window draws now (those its declutter kept).
+  [[nodiscard]] virtual std::vector<std::string> shown_labels() const = 0;
   /// Writes the window's picture to `png`.
   virtual void screenshot(const std::filesystem::path& png) = 0;
   /// Shows the stream's health (SurveyShell::stream_health, one line each) in the window's

@@ -32,9 +32,17 @@ find_program(TNAV_XVFB_RUN xvfb-run)
 if(TNAV_XVFB_RUN)
   add_test(NAME viz.window_xvfb
     COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=$<TARGET_FILE:tnav_viz_window_tests>
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
+      -DARGS=--gtest_filter=-WindowEvents.* -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
   set_tests_properties(viz.window_xvfb PROPERTIES ENVIRONMENT "${_viz_env}" LABELS "viz;window" TIMEOUT 300
     # Alone: under a loaded parallel run it once failed (an Xvfb start race is the likely cause).
+    RUN_SERIAL TRUE)
+  # Navigation and declutter driven by real X events (xdotool) in the viewer's own event loop. In a
+  # process of their own: VTK 9.1's X event loop crashed (in XNextEvent) when it ran after both
+  # tests above in one process.
+  add_test(NAME viz.window_events_xvfb
+    COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=$<TARGET_FILE:tnav_viz_window_tests>
+      -DARGS=--gtest_filter=WindowEvents.* -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
+  set_tests_properties(viz.window_events_xvfb PROPERTIES ENVIRONMENT "${_viz_env}" LABELS "viz;window" TIMEOUT 120
     RUN_SERIAL TRUE)
 else()
   message(STATUS "xvfb-run not found: the viewer's window test is not registered (scripts/install-deps.sh installs it)")

@@ -8,8 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace tnav::viz
 {
@@ -47,6 +52,264 @@ TEST(Window, OnScreenViewerRendersPicksAndTakesKeys)
   viewer.press_key("x");
   EXPECT_TRUE(std::filesystem::exists(dir / "tnav-1.png"));
   std::filesystem::remove_all(dir);
+}
+
+// Real X events: xdotool (XTEST) moves the pointer over the window, presses buttons and keys; the
+// viewer's own event loop (Viewer::run) handles them. Each step runs from the loop's timer and
+// waits (at most 10 s) until its effect shows before the next one starts.
+struct Step
+{
+  std::function<void()> act;
+  std::function<bool()> done;
+};
+
+void xdotool(const std::string& args)
+{
+  const std::string command = "xdotool " + args + " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+bool have_xdotool()
+{
+  return std::system("command -v xdotool >/dev/null 2>&1") == 0;
+}
+
+void drive(Viewer& viewer, std::vector<Step> steps)
+{
+  std::size_t k = 0;
+  bool waiting = false;
+  auto since = std::chrono::steady_clock::now();
+  viewer.run(
+    [&] {
+      if (waiting)
+      {
+        if (!steps[k].done())
+        {
+          if (std::chrono::steady_clock::now() - since < std::chrono::seconds(10))
+          {
+            return true;
+          }
+          ADD_FAILURE() << "step " << k + 1 << " of " << steps.size() << ": its effect did not show in 10 s";
+        }
+        waiting = false;
+        ++k;
+      }
+      if (k >= steps.size())
+      {
+        return false;
+      }
+      steps[k].act();
+      waiting = true;
+      since = std::chrono::steady_clock::now();
+      return true;
+    },
+    100);
+}
+
+// xdotool's window-relative pixel for a display position (VTK's origin is the lower left).
+std::string at(const Viewer& viewer, int height, std::array<double, 2> d)
+{
+  return "mousemove --window " + std::to_string(viewer.x_window()) + " " + std::to_string(std::lround(d[0])) +
+         " " + std::to_string(height - 1 - std::lround(d[1]));
+}
+
+class WindowEvents : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    if (!x_display_available())
+    {
+      GTEST_SKIP() << "no X display (this test runs under xvfb-run)";
+    }
+    if (!have_xdotool())
+    {
+      GTEST_SKIP() << "no xdotool (scripts/install-deps.sh installs it)";
+    }
+  }
+  static constexpr ImageSize kSize{800, 500};
+  static ViewerOptions options(ViewPreset view)
+  {
+    ViewerOptions o;
+    o.size = kSize;
+    o.scene.view = view;
+    return o;
+  }
+};
+
+TEST_F(WindowEvents, TheWheelZoomsTowardsThePointUnderTheCursor)
+{
+  const ops::LoadedScene d = demo();
+  Viewer viewer(d.scene, options(ViewPreset::iso));
+  viewer.render();
+  // A target well off the view's centre: the cursor on it, three notches in, then two out.
+  std::size_t pick = 0;
+  double far = -1;
+  for (std::size_t i = 0; i < d.scene.targets.size(); ++i)
+  {
+    const auto p = viewer.display_position(i);
+    const double off = p ? std::hypot((*p)[0] - 400, (*p)[1] - 250) : -1;
+    if (p && off > far && off < 300)
+    {
+      pick = i;
+      far = off;
+    }
+  }
+  ASSERT_GT(far, 100);
+  const std::array<double, 2> cursor{std::round((*viewer.display_position(pick))[0]), std::round((*viewer.display_position(pick))[1])};
+  const std::size_t other = pick == 0 ? 1 : 0;
+  const auto spread = [&] {
+    const auto a = viewer.display_position(pick);
+    const auto b = viewer.display_position(other);
+    return std::hypot((*a)[0] - (*b)[0], (*a)[1] - (*b)[1]);
+  };
+  const double spread0 = spread();
+  double spread_in = 0;
+  std::array<double, 2> after_in{};
+  std::array<double, 2> after_out{};
+  drive(viewer,
+    {{[&] { xdotool(at(viewer, kSize.height, cursor) + " click --repeat 3 --delay 30 4"); },
+       [&] { return spread() > 1.4 * spread0; }},
+      {[&] {
+         spread_in = spread();
+         after_in = *viewer.display_position(pick);
+         xdotool(at(viewer, kSize.height, cursor) + " click --repeat 2 --delay 30 5");
+       },
+        [&] { return spread() < 0.8 * spread_in; }},
+      {[&] { after_out = *viewer.display_position(pick); }, [] { return true; }}});
+  // Three notches of 1.25 each scale the camera's distance to the ground under the cursor by
+  // 1/1.95; two targets at other depths spread apart by less.
+  EXPECT_GT(spread_in / spread0, 1.4);
+  EXPECT_LE(std::hypot(after_in[0] - cursor[0], after_in[1] - cursor[1]), 2.0);
+  EXPECT_LE(std::hypot(after_out[0] - cursor[0], after_out[1] - cursor[1]), 2.0);
+}
+
+TEST_F(WindowEvents, FlyToCentresThePickedTarget)
+{
+  const ops::LoadedScene d = demo();
+  Viewer viewer(d.scene, options(ViewPreset::top));
+  viewer.render();
+  const std::size_t target = 4;
+  const auto p = viewer.display_position(target);
+  ASSERT_TRUE(p.has_value());
+  ASSERT_GT(std::hypot((*p)[0] - 400, (*p)[1] - 250), 50); // not already in the middle
+  drive(viewer, {{[&] { xdotool(at(viewer, kSize.height, *p) + " click 1"); }, [&] { return !viewer.selection().empty(); }},
+                  {[&] { xdotool("key f"); }, [&] { return viewer.status_text().rfind("centred on", 0) == 0; }}});
+  ASSERT_EQ(viewer.selection(), std::vector<std::size_t>{target});
+  const auto c = viewer.display_position(target);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR((*c)[0], 400, 2.0);
+  EXPECT_NEAR((*c)[1], 250, 2.0);
+}
+
+TEST_F(WindowEvents, ADragCannotFlipOrRollTheScene)
+{
+  const ops::LoadedScene d = demo();
+  Viewer viewer(d.scene, options(ViewPreset::iso));
+  viewer.render();
+  std::vector<CameraPose> poses;
+  const auto drag = [&](int x0, int y0, int x1, int y1, const std::string& modifier) {
+    std::string moves;
+    for (int k = 1; k <= 12; ++k)
+    {
+      moves += " mousemove --window " + std::to_string(viewer.x_window()) + " " + std::to_string(x0 + (x1 - x0) * k / 12) +
+               " " + std::to_string(y0 + (y1 - y0) * k / 12) + " sleep 0.02";
+    }
+    const std::string down = modifier.empty() ? "" : " keydown " + modifier;
+    const std::string up = modifier.empty() ? "" : " keyup " + modifier;
+    xdotool("mousemove --window " + std::to_string(viewer.x_window()) + " " + std::to_string(x0) + " " +
+            std::to_string(y0) + down + " mousedown 1" + moves + " mouseup 1" + up);
+  };
+  const auto changed = [&] {
+    const CameraPose c = viewer.camera_pose();
+    return poses.empty() || std::abs(c.elevation_deg - poses.back().elevation_deg) > 0.5 ||
+           std::abs(c.right[0] - poses.back().right[0]) > 1e-3;
+  };
+  const auto record = [&] { poses.push_back(viewer.camera_pose()); };
+  // A step whose effect cannot be seen (a drag that changes nothing) waits half a second.
+  auto settled = [] {
+    return [t = std::optional<std::chrono::steady_clock::time_point>()]() mutable {
+      t = t.value_or(std::chrono::steady_clock::now());
+      return std::chrono::steady_clock::now() - *t > std::chrono::milliseconds(500);
+    };
+  };
+  // X's y grows downwards: dragging down raises the camera (200 px: 36 degrees), up lowers it
+  // towards the horizon (440 px: 79 degrees).
+  drive(viewer, {{[&] { record(); drag(400, 100, 410, 300, ""); }, changed},
+                  {[&] { record(); drag(400, 100, 410, 300, ""); }, changed},
+                  {[&] { record(); drag(400, 470, 390, 30, ""); }, changed},
+                  {[&] { record(); drag(400, 470, 390, 30, ""); }, changed},
+                  {[&] { record(); drag(200, 250, 600, 250, "ctrl"); }, settled()},
+                  {[&] { record(); drag(200, 300, 700, 100, ""); }, changed},
+                  {record, [] { return true; }}});
+  ASSERT_EQ(poses.size(), 7U);
+  EXPECT_NEAR(poses[2].elevation_deg, 90, 1e-6); // down past straight down: straight down
+  EXPECT_NEAR(poses[4].elevation_deg, 3, 1e-6);  // up past the horizon: a few degrees above it
+  for (const CameraPose& c : poses)
+  {
+    EXPECT_GE(c.elevation_deg, 3 - 1e-6);
+    EXPECT_LE(c.elevation_deg, 90 + 1e-6);
+    EXPECT_NEAR(c.right[2], 0, 1e-9) << "no roll: the screen's horizontal stays level";
+    EXPECT_GE(c.up[2], -1e-9) << "the view-up points up";
+  }
+  EXPECT_NEAR(poses[5].elevation_deg, poses[4].elevation_deg, 1e-6) << "ctrl+drag (VTK's spin) does nothing";
+}
+
+TEST_F(WindowEvents, TheBalloonKeepsClearOfTheMeasurementAndTheLabels)
+{
+  const ops::LoadedScene d = demo();
+  Viewer viewer(d.scene, options(ViewPreset::top));
+  viewer.render();
+  // The second target is the one nearest the lower left, where the measurement panel is.
+  std::size_t first = 0;
+  std::size_t second = 0;
+  double low = 1e9;
+  double high = -1;
+  for (std::size_t i = 0; i < d.scene.targets.size(); ++i)
+  {
+    const auto p = viewer.display_position(i);
+    if (!p || (*p)[0] < 10 || (*p)[1] < 10 || (*p)[0] > 790 || (*p)[1] > 490)
+    {
+      continue;
+    }
+    if ((*p)[0] + (*p)[1] < low)
+    {
+      low = (*p)[0] + (*p)[1];
+      second = i;
+    }
+    if ((*p)[0] + (*p)[1] > high)
+    {
+      high = (*p)[0] + (*p)[1];
+      first = i;
+    }
+  }
+  ASSERT_NE(first, second);
+  drive(viewer,
+    {{[&] { xdotool(at(viewer, kSize.height, *viewer.display_position(first)) + " click 1"); },
+       [&] { return viewer.selection().size() == 1; }},
+      {[&] { xdotool(at(viewer, kSize.height, *viewer.display_position(second)) + " click 1"); },
+        [&] { return viewer.selection().size() == 2; }}});
+  ASSERT_EQ(viewer.selection(), (std::vector<std::size_t>{first, second}));
+  viewer.render();
+  const auto balloon = viewer.balloon_box();
+  const auto panel = viewer.measurement_box();
+  ASSERT_TRUE(balloon.has_value());
+  ASSERT_TRUE(panel.has_value());
+  EXPECT_FALSE(balloon->overlaps(*panel)) << "balloon " << balloon->x0 << "," << balloon->y0 << " - " << balloon->x1
+                                          << "," << balloon->y1 << ", measurement " << panel->x0 << "," << panel->y0
+                                          << " - " << panel->x1 << "," << panel->y1;
+  EXPECT_GE(balloon->x0, 0);
+  EXPECT_GE(balloon->y0, 0);
+  EXPECT_LE(balloon->x1, kSize.width);
+  EXPECT_LE(balloon->y1, kSize.height);
+  const auto labels = viewer.drawn_labels();
+  EXPECT_GE(labels.size(), 5U);
+  for (const auto& [text, box] : labels)
+  {
+    EXPECT_FALSE(box.overlaps(*balloon)) << text << " under the balloon";
+    EXPECT_FALSE(box.overlaps(*panel)) << text << " under the measurement";
+    EXPECT_NE(text, d.scene.targets[second].name) << "the balloon names its target";
+  }
 }
 
 TEST(Window, X11OffscreenGivesTheSamePictureAsEgl)

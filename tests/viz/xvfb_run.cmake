@@ -5,7 +5,7 @@
 foreach(attempt 1 2 3)
   # -noreset: Xvfb otherwise resets when its last client disconnects, and a client connecting
   # during the reset (tnav probes the display, closes it, then opens its window) is refused.
-  execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24 -noreset" ${TESTS}
+  execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24 -noreset" ${TESTS} ${ARGS}
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message("${out}${err}")
   if(rc EQUAL 0)

@@ -22,6 +22,7 @@
 #include <vtkSphereSource.h>
 #include <vtkStringArray.h>
 #include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <Eigen/Eigenvalues>
@@ -63,23 +64,28 @@ void SceneView::build_observers()
     const double h = data_.observers[i].heading * std::numbers::pi / 180;
     direction->InsertNextTuple3(std::sin(h), std::cos(h), 0);
   }
-  vtkNew<vtkPolyData> poly;
+  observer_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  vtkPolyData* poly = observer_poly_;
   poly->SetPoints(points);
   poly->GetPointData()->AddArray(direction);
+  // Sized in pixels: a unit cone scaled each frame (update_glyph_scales).
   vtkNew<vtkConeSource> cone;
-  cone->SetHeight(marker_ * 6);
-  cone->SetRadius(marker_ * 2.2);
+  cone->SetHeight(1);
+  cone->SetRadius(0.37);
   cone->SetResolution(24);
-  cone->SetCenter(marker_ * 1.5, 0, 0); // the apex ahead of the station, the base around it
+  cone->SetCenter(0.25, 0, 0); // the apex ahead of the station, the base around it
   vtkNew<vtkGlyph3DMapper> mapper;
   mapper->SetInputData(poly);
   mapper->SetSourceConnection(cone->GetOutputPort());
   mapper->SetOrientationArray("direction");
   mapper->SetOrientationModeToDirection();
-  mapper->ScalingOff();
+  mapper->SetScaleArray("scale");
+  mapper->SetScaleModeToScaleByMagnitude();
+  mapper->ScalingOn();
   mapper->ScalarVisibilityOff();
   vtkNew<vtkActor> actor;
   actor->SetMapper(mapper);
+  update_glyph_scales();
   set_colour(actor->GetProperty(), palette::observer);
   actor->PickableOff();
   renderer_->AddActor(actor);
@@ -115,19 +121,19 @@ void SceneView::build_references()
   {
     points->InsertNextPoint(p.x(), p.y(), p.z());
   }
-  vtkNew<vtkPolyData> poly;
-  poly->SetPoints(points);
-  vtkNew<vtkCubeSource> cube;
-  cube->SetXLength(marker_ * 2.6);
-  cube->SetYLength(marker_ * 2.6);
-  cube->SetZLength(marker_ * 2.6);
+  reference_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  reference_poly_->SetPoints(points);
+  vtkNew<vtkCubeSource> cube; // a unit cube, scaled to pixels each frame
   vtkNew<vtkGlyph3DMapper> mapper;
-  mapper->SetInputData(poly);
+  mapper->SetInputData(reference_poly_);
   mapper->SetSourceConnection(cube->GetOutputPort());
-  mapper->ScalingOff();
+  mapper->SetScaleArray("scale");
+  mapper->SetScaleModeToScaleByMagnitude();
+  mapper->ScalingOn();
   mapper->ScalarVisibilityOff();
   vtkNew<vtkActor> actor;
   actor->SetMapper(mapper);
+  update_glyph_scales();
   set_colour(actor->GetProperty(), palette::reference);
   actor->PickableOff();
   renderer_->AddActor(actor);
@@ -146,14 +152,16 @@ void SceneView::build_targets()
   targets_actor_ = vtkSmartPointer<vtkActor>::New();
   if (glyphs_)
   {
-    vtkNew<vtkSphereSource> sphere;
-    sphere->SetRadius(marker_);
+    vtkNew<vtkSphereSource> sphere; // a unit sphere, scaled to kTargetRadiusPx each frame
+    sphere->SetRadius(1);
     sphere->SetThetaResolution(20);
     sphere->SetPhiResolution(14);
     vtkNew<vtkGlyph3DMapper> mapper;
     mapper->SetInputData(targets_poly_);
     mapper->SetSourceConnection(sphere->GetOutputPort());
-    mapper->ScalingOff();
+    mapper->SetScaleArray("scale");
+    mapper->SetScaleModeToScaleByMagnitude();
+    mapper->ScalingOn();
     mapper->SetColorModeToDirectScalars();
     mapper->SetScalarModeToUsePointData();
     targets_actor_->SetMapper(mapper);
@@ -176,13 +184,15 @@ void SceneView::build_targets()
   halo_poly_->SetPoints(vtkNew<vtkPoints>());
   {
     vtkNew<vtkSphereSource> sphere;
-    sphere->SetRadius(marker_ * 3.2);
+    sphere->SetRadius(1);
     sphere->SetThetaResolution(24);
     sphere->SetPhiResolution(16);
     vtkNew<vtkGlyph3DMapper> mapper;
     mapper->SetInputData(halo_poly_);
     mapper->SetSourceConnection(sphere->GetOutputPort());
-    mapper->ScalingOff();
+    mapper->SetScaleArray("scale");
+    mapper->SetScaleModeToScaleByMagnitude();
+    mapper->ScalingOn();
     mapper->ScalarVisibilityOff();
     halo_actor_ = vtkSmartPointer<vtkActor>::New();
     halo_actor_->SetMapper(mapper);
@@ -219,15 +229,16 @@ void SceneView::build_targets()
   measure_actor_->VisibilityOff();
   renderer_->AddActor(measure_actor_);
 
-  // Labels of targets and reference points, decluttered: a label that would overlap one of higher
-  // priority is not drawn (selected > reference > target).
+  // Labels of targets and reference points, decluttered by update_labels (a label that would
+  // overlap one of higher priority, the balloon or a panel is not drawn: selected > reference >
+  // target); the placer draws the ones kept.
   label_poly_ = vtkSmartPointer<vtkPolyData>::New();
   vtkNew<vtkPointSetToLabelHierarchy> hierarchy;
   hierarchy->SetInputData(label_poly_);
   hierarchy->SetLabelArrayName("label");
   hierarchy->SetPriorityArrayName("priority");
   vtkNew<vtkTextProperty> text;
-  text->SetFontSize(14);
+  text->SetFontSize(kLabelFontSize);
   set_colour(text, palette::text);
   text->SetBold(0);
   text->SetShadow(0);
@@ -240,8 +251,8 @@ void SceneView::build_targets()
   placer->SetStyleToFilled();
   placer->SetBackgroundColor(0.03, 0.04, 0.06);
   placer->SetBackgroundOpacity(0.6);
-  placer->SetMargin(3);
-  placer->PlaceAllLabelsOff(); // declutter: a label overlapping one of higher priority is left out
+  placer->SetMargin(kLabelMargin);
+  placer->PlaceAllLabelsOn(); // update_labels has decluttered them
   label_actor_ = vtkSmartPointer<vtkActor2D>::New();
   label_actor_->SetMapper(placer);
   label_actor_->PickableOff();
@@ -380,34 +391,41 @@ void SceneView::refresh_targets()
   refresh_ellipsoids();
 
   // Labels: every target up to the label limit, the selected ones above it, the reference points.
+  // Placed and decluttered each frame (update_labels); here their texts and sizes.
   {
-    vtkNew<vtkPoints> lp;
-    vtkNew<vtkStringArray> label;
-    label->SetName("label");
-    vtkNew<vtkIntArray> priority;
-    priority->SetName("priority");
-    const double offset = marker_ * 1.3;
-    auto add = [&](const Vector3& p, const std::string& text, int rank) {
-      lp->InsertNextPoint(p.x() + offset, p.y(), p.z() + offset);
-      label->InsertNextValue(text);
-      priority->InsertNextValue(rank);
+    label_sources_.clear();
+    vtkNew<vtkTextRenderer> measure;
+    vtkNew<vtkTextProperty> text;
+    text->SetFontSize(kLabelFontSize);
+    text->SetFontFamilyToArial();
+    auto add = [&](const Vector3& p, const std::string& name, int rank, std::optional<std::size_t> target) {
+      LabelSource l{p, name, rank, target, 0, 0};
+      int bbox[4] = {0, 0, 0, 0};
+      if (!name.empty() && measure->GetBoundingBox(text, name, bbox, 72))
+      {
+        l.w = bbox[1] - bbox[0] + 1 + 2 * kLabelMargin;
+        l.h = bbox[3] - bbox[2] + 1 + 2 * kLabelMargin;
+      }
+      else
+      {
+        l.w = 8.0 * static_cast<double>(name.size()) + 2 * kLabelMargin;
+        l.h = 16 + 2 * kLabelMargin;
+      }
+      label_sources_.push_back(std::move(l));
     };
     for (std::size_t i = 0; i < reference_enu_.size(); ++i)
     {
-      add(reference_enu_[i], data_.references[i].name, 5);
+      add(reference_enu_[i], data_.references[i].name, 5, std::nullopt);
     }
     for (std::size_t i = 0; i < n; ++i)
     {
       if (n <= kLabelTargetLimit || selected_[i])
       {
-        add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1);
+        add(target_enu_[i], data_.targets[i].name, selected_[i] ? 10 : 1, i);
       }
     }
-    label_poly_->SetPoints(lp);
-    label_poly_->GetPointData()->AddArray(label);
-    label_poly_->GetPointData()->AddArray(priority);
-    label_poly_->Modified();
   }
+  update_glyph_scales();
   refresh_info();
 }
 

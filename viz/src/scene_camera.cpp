@@ -6,6 +6,8 @@
 #include <vtkMatrix4x4.h>
 #include <vtkRenderer.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -129,6 +131,149 @@ std::optional<std::size_t> SceneView::pick_target(double x, double y, double rad
     }
   }
   return best;
+}
+
+} // namespace tnav::viz::detail
+
+namespace tnav::viz::detail
+{
+namespace
+{
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+Vector3 vec(const double* v)
+{
+  return {v[0], v[1], v[2]};
+}
+
+} // namespace
+
+double SceneView::metres_per_pixel(const Vector3& enu) const
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const int* size = renderer_->GetSize();
+  const double h = std::max(1, size[1]);
+  if (camera->GetParallelProjection() != 0)
+  {
+    return 2 * camera->GetParallelScale() / h;
+  }
+  const Vector3 dop = vec(camera->GetDirectionOfProjection()).normalized();
+  const double depth = std::max(1e-6, (enu - vec(camera->GetPosition())).dot(dop));
+  return 2 * depth * std::tan(0.5 * camera->GetViewAngle() * kDegree) / h;
+}
+
+Vector3 SceneView::camera_up() const
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const Vector3 dop = vec(camera->GetDirectionOfProjection()).normalized();
+  const Vector3 up = vec(camera->GetViewUp());
+  return (up - dop * up.dot(dop)).normalized();
+}
+
+Vector3 SceneView::camera_right() const
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  return vec(camera->GetDirectionOfProjection()).normalized().cross(camera_up()).normalized();
+}
+
+double SceneView::camera_elevation() const
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const Vector3 d = vec(camera->GetPosition()) - vec(camera->GetFocalPoint());
+  return std::asin(std::clamp(d.normalized().z(), -1.0, 1.0)) / kDegree;
+}
+
+void SceneView::zoom_at(double x, double y, double factor)
+{
+  if (!(factor > 0) || !std::isfinite(factor))
+  {
+    return;
+  }
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const Vector3 eye = vec(camera->GetPosition());
+  const Vector3 focal = vec(camera->GetFocalPoint());
+  // The cursor's ray, from the near to the far clipping plane.
+  auto world = [&](double z) {
+    renderer_->SetDisplayPoint(x, y, z);
+    renderer_->DisplayToWorld();
+    double w[4];
+    renderer_->GetWorldPoint(w);
+    const double s = w[3] != 0 ? 1.0 / w[3] : 1.0;
+    return Vector3(w[0] * s, w[1] * s, w[2] * s);
+  };
+  const Vector3 near = world(0);
+  const Vector3 ray = (world(1) - near).normalized();
+  if (!ray.allFinite())
+  {
+    return;
+  }
+  // The zoom's centre: where the ray meets the ground in front of the camera, else the point of
+  // the ray at the focal point's depth. Any point of the ray would keep the cursor's point under
+  // the cursor (the camera is scaled about a point on its ray); this one sets a natural speed.
+  const Vector3 dop = vec(camera->GetDirectionOfProjection()).normalized();
+  Vector3 centre = near + ray * ((focal - near).dot(dop) / std::max(1e-9, ray.dot(dop)));
+  if (ray.z() < -1e-6)
+  {
+    const double t = (ground_ - near.z()) / ray.z();
+    if (t > 0 && std::isfinite(t))
+    {
+      centre = near + ray * t;
+    }
+  }
+  // Limits: not nearer than 0.5 m to the centre, not farther than 50 survey extents.
+  const double across = std::max(bounds_[1] - bounds_[0], bounds_[3] - bounds_[2]);
+  const double distance = (eye - centre).norm();
+  const double wanted = std::clamp(distance / factor, 0.5, 50 * across);
+  if (!(distance > 0) || std::abs(wanted - distance) < 1e-12)
+  {
+    return;
+  }
+  const double k = wanted / distance;
+  const Vector3 e = centre + (eye - centre) * k;
+  const Vector3 f = centre + (focal - centre) * k;
+  camera->SetPosition(e.x(), e.y(), e.z());
+  camera->SetFocalPoint(f.x(), f.y(), f.z());
+  renderer_->ResetCameraClippingRange();
+}
+
+void SceneView::centre_on(const Vector3& enu)
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const Vector3 offset = vec(camera->GetPosition()) - vec(camera->GetFocalPoint());
+  const Vector3 e = enu + offset;
+  camera->SetFocalPoint(enu.x(), enu.y(), enu.z());
+  camera->SetPosition(e.x(), e.y(), e.z());
+  renderer_->ResetCameraClippingRange();
+}
+
+void SceneView::orbit(double d_azimuth_deg, double d_elevation_deg)
+{
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const Vector3 focal = vec(camera->GetFocalPoint());
+  const Vector3 d = vec(camera->GetPosition()) - focal;
+  const double r = d.norm();
+  if (!(r > 0))
+  {
+    return;
+  }
+  double el = std::asin(std::clamp(d.z() / r, -1.0, 1.0));
+  // The azimuth of the camera seen from the focal point; looking straight down it is the one the
+  // view-up points away from.
+  double az = std::hypot(d.x(), d.y()) > 1e-9 * r ? std::atan2(d.x(), d.y()) : 0;
+  if (std::hypot(d.x(), d.y()) <= 1e-6 * r)
+  {
+    const Vector3 up = vec(camera->GetViewUp());
+    az = std::atan2(-up.x(), -up.y());
+  }
+  el = std::clamp(el + d_elevation_deg * kDegree, kMinElevationDeg * kDegree, std::numbers::pi / 2);
+  az += d_azimuth_deg * kDegree;
+  const Vector3 dir(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+  const Vector3 up(-std::sin(el) * std::sin(az), -std::sin(el) * std::cos(az), std::cos(el));
+  const Vector3 e = focal + dir * r;
+  camera->SetPosition(e.x(), e.y(), e.z());
+  camera->SetViewUp(up.x(), up.y(), up.z());
+  renderer_->ResetCameraClippingRange();
 }
 
 } // namespace tnav::viz::detail

@@ -9,6 +9,8 @@
 #include <vtkCaptionActor2D.h>
 #include <vtkCellArray.h>
 #include <vtkCoordinate.h>
+#include <vtkFloatArray.h>
+#include <vtkIntArray.h>
 #include <vtkLabeledDataMapper.h>
 #include <vtkLegendBoxActor.h>
 #include <vtkMatrix4x4.h>
@@ -29,6 +31,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace tnav::viz::detail
@@ -138,11 +141,18 @@ void SceneView::build_grid()
     label_points->InsertNextPoint(x0, n, ground_);
     text->InsertNextValue(fmt::format("N {}{}", n < 0 ? "-" : "", format_distance(std::abs(n))));
   }
-  vtkNew<vtkPolyData> label_poly;
-  label_poly->SetPoints(label_points);
-  label_poly->GetPointData()->AddArray(text);
+  // Drawn each frame: only the ones on the ground in front of the camera (update_grid_labels).
+  for (vtkIdType k = 0; k < label_points->GetNumberOfPoints(); ++k)
+  {
+    double q[3];
+    label_points->GetPoint(k, q);
+    grid_label_at_.emplace_back(q[0], q[1], q[2]);
+    grid_label_text_.push_back(text->GetValue(k));
+  }
+  grid_label_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  grid_label_poly_->SetPoints(vtkNew<vtkPoints>());
   vtkNew<vtkLabeledDataMapper> mapper;
-  mapper->SetInputData(label_poly);
+  mapper->SetInputData(grid_label_poly_);
   mapper->SetLabelModeToLabelFieldData();
   mapper->SetFieldDataName("text");
   vtkTextProperty* p = mapper->GetLabelTextProperty();
@@ -328,7 +338,7 @@ void SceneView::update_exaggeration(double px_per_m)
   {
     return;
   }
-  const double wanted_px = std::max(12.0, 2.5 * marker_ * px_per_m);
+  const double wanted_px = 4.5 * kTargetRadiusPx; // the target spheres are screen-sized
   const double needed = wanted_px / (ellipsoid_axis_median_ * px_per_m);
   // The smallest of 1, 2, 5 x 10^n at or above what is needed.
   double e = 1;
@@ -493,18 +503,262 @@ void SceneView::update_screen_overlays()
     scale_text_->SetVisibility(scale_bar_metres_ > 0);
   }
 
-  // Balloon next to its target.
-  if (balloon_target_ && *balloon_target_ < target_enu_.size())
-  {
-    const auto d = display_of(target_enu_[*balloon_target_]);
-    balloon_->SetVisibility(d.has_value());
-    if (d)
+  update_glyph_scales();
+  place_balloon(w, h);
+  update_labels(w, h);
+  update_grid_labels(w, h);
+}
+
+void SceneView::update_glyph_scales()
+{
+  auto scale = [this](vtkPolyData* poly, double px) {
+    if (poly == nullptr || poly->GetPoints() == nullptr)
     {
-      const int x = static_cast<int>(std::lround(std::clamp((*d)[0] + 18, 4.0, std::max(4.0, w - 380))));
-      const int y = static_cast<int>(std::lround(std::clamp((*d)[1] + 18, 4.0, std::max(4.0, h - 190))));
-      balloon_->SetDisplayPosition(x, y);
+      return;
+    }
+    const vtkIdType n = poly->GetNumberOfPoints();
+    vtkNew<vtkFloatArray> s;
+    s->SetName("scale");
+    s->SetNumberOfTuples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      double q[3];
+      poly->GetPoint(i, q);
+      s->SetValue(i, static_cast<float>(px * metres_per_pixel(Vector3(q[0], q[1], q[2]))));
+    }
+    poly->GetPointData()->AddArray(s);
+    poly->Modified();
+  };
+  if (glyphs_)
+  {
+    scale(targets_poly_, kTargetRadiusPx);
+  }
+  scale(halo_poly_, kHaloRadiusPx);
+  scale(reference_poly_, kReferenceSidePx);
+  scale(observer_poly_, kObserverConePx);
+}
+
+std::optional<ScreenRect> SceneView::text_rect(vtkTextActor* actor) const
+{
+  if (actor == nullptr || actor->GetVisibility() == 0 || actor->GetInput() == nullptr || *actor->GetInput() == '\0' ||
+      renderer_->GetRenderWindow() == nullptr)
+  {
+    return std::nullopt;
+  }
+  double b[4];
+  actor->GetBoundingBox(renderer_, b);
+  if (!(b[1] > b[0]) || !(b[3] > b[2]))
+  {
+    return std::nullopt;
+  }
+  return ScreenRect{b[0], b[2], b[1], b[3]};
+}
+
+std::optional<ScreenRect> SceneView::balloon_rect() const
+{
+  return balloon_rect_;
+}
+
+std::vector<ScreenRect> SceneView::panel_rects() const
+{
+  std::vector<ScreenRect> out;
+  if (const auto r = text_rect(info_))
+  {
+    out.push_back(*r);
+  }
+  for (vtkTextActor* p : panels_)
+  {
+    if (const auto r = text_rect(p))
+    {
+      out.push_back(*r);
     }
   }
+  if (legend_ && legend_->GetVisibility() != 0)
+  {
+    const int* a = legend_->GetPositionCoordinate()->GetComputedDisplayValue(renderer_);
+    const int* b = legend_->GetPosition2Coordinate()->GetComputedDisplayValue(renderer_);
+    out.push_back(ScreenRect{static_cast<double>(a[0]), static_cast<double>(a[1]), static_cast<double>(b[0]),
+      static_cast<double>(b[1])});
+  }
+  return out;
+}
+
+void SceneView::place_balloon(double w, double h)
+{
+  balloon_rect_.reset();
+  if (!balloon_target_ || *balloon_target_ >= target_enu_.size() || balloon_->GetInput() == nullptr)
+  {
+    return;
+  }
+  const auto d = display_of(target_enu_[*balloon_target_]);
+  balloon_->SetVisibility(d.has_value());
+  if (!d)
+  {
+    return;
+  }
+  balloon_->SetDisplayPosition(0, 0);
+  const auto size = text_rect(balloon_);
+  if (!size)
+  {
+    return;
+  }
+  const double bw = size->x1 - size->x0;
+  const double bh = size->y1 - size->y0;
+  const std::vector<ScreenRect> panels = panel_rects();
+  auto clamp_rect = [&](double x, double y) {
+    x = std::clamp(x, 4.0, std::max(4.0, w - bw - 4));
+    y = std::clamp(y, 4.0, std::max(4.0, h - bh - 4));
+    return ScreenRect{x, y, x + bw, y + bh};
+  };
+  auto hits = [&](const ScreenRect& r) {
+    return std::count_if(panels.begin(), panels.end(), [&](const ScreenRect& p) { return p.overlaps(r); });
+  };
+  auto labels_hit = [&](const ScreenRect& r) {
+    return std::count_if(drawn_labels_.begin(), drawn_labels_.end(), [&](const DrawnLabel& l) { return l.rect.overlaps(r); });
+  };
+  // Beside the target, on the side that covers no panel and the fewest labels.
+  constexpr double gap = 18;
+  const double x = (*d)[0];
+  const double y = (*d)[1];
+  const ScreenRect candidates[] = {clamp_rect(x + gap, y + gap), clamp_rect(x - gap - bw, y + gap),
+    clamp_rect(x + gap, y - gap - bh), clamp_rect(x - gap - bw, y - gap - bh)};
+  ScreenRect best = candidates[0];
+  auto best_cost = std::numeric_limits<std::ptrdiff_t>::max();
+  for (const ScreenRect& r : candidates)
+  {
+    const std::ptrdiff_t cost = hits(r) * 1000 + labels_hit(r);
+    if (cost < best_cost)
+    {
+      best = r;
+      best_cost = cost;
+    }
+  }
+  // Still over a panel (a small window): just above or beside it.
+  for (int round = 0; round < 4 && hits(best) > 0; ++round)
+  {
+    for (const ScreenRect& p : panels)
+    {
+      if (!p.overlaps(best))
+      {
+        continue;
+      }
+      const ScreenRect above = clamp_rect(best.x0, p.y1 + 4);
+      const ScreenRect right = clamp_rect(p.x1 + 4, best.y0);
+      const ScreenRect below = clamp_rect(best.x0, p.y0 - 4 - bh);
+      for (const ScreenRect& r : {above, right, below})
+      {
+        if (!r.overlaps(p))
+        {
+          best = r;
+          break;
+        }
+      }
+    }
+  }
+  balloon_->SetDisplayPosition(static_cast<int>(std::lround(best.x0)), static_cast<int>(std::lround(best.y0)));
+  balloon_rect_ = best;
+}
+
+void SceneView::update_labels(double w, double h)
+{
+  std::vector<std::size_t> order(label_sources_.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+  {
+    order[i] = i;
+  }
+  std::stable_sort(order.begin(), order.end(),
+    [this](std::size_t a, std::size_t b) { return label_sources_[a].priority > label_sources_[b].priority; });
+  std::vector<ScreenRect> taken = panel_rects();
+  if (balloon_rect_)
+  {
+    taken.push_back(*balloon_rect_);
+  }
+  const Vector3 right = camera_right();
+  const Vector3 up = camera_up();
+  constexpr double dx = kTargetRadiusPx + 3; // right of and above the glyph
+  constexpr double dy = 2;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkStringArray> texts;
+  texts->SetName("label");
+  vtkNew<vtkIntArray> priorities;
+  priorities->SetName("priority");
+  std::vector<DrawnLabel> drawn;
+  for (const std::size_t k : order)
+  {
+    const LabelSource& l = label_sources_[k];
+    if (l.target && balloon_rect_ && balloon_target_ == l.target)
+    {
+      continue; // the balloon names its target
+    }
+    const auto d = display_of(l.at);
+    if (!d)
+    {
+      continue;
+    }
+    const ScreenRect r{(*d)[0] + dx, (*d)[1] + dy, (*d)[0] + dx + l.w, (*d)[1] + dy + l.h};
+    if (r.x1 < 0 || r.x0 > w || r.y1 < 0 || r.y0 > h ||
+        std::any_of(taken.begin(), taken.end(), [&](const ScreenRect& t) { return t.overlaps(r); }))
+    {
+      continue;
+    }
+    taken.push_back(r);
+    drawn.push_back({l.text, r});
+    const double m = metres_per_pixel(l.at);
+    const Vector3 at = l.at + (right * dx + up * dy) * m;
+    points->InsertNextPoint(at.x(), at.y(), at.z());
+    texts->InsertNextValue(l.text);
+    priorities->InsertNextValue(l.priority);
+  }
+  drawn_labels_ = std::move(drawn);
+  label_poly_->SetPoints(points);
+  label_poly_->GetPointData()->AddArray(texts);
+  label_poly_->GetPointData()->AddArray(priorities);
+  label_poly_->Modified();
+}
+
+void SceneView::update_grid_labels(double w, double h)
+{
+  // A label is drawn where its point on the ground is in front of the camera and on the screen:
+  // a point behind the camera would project into the sky. Labels that would overlap a kept one
+  // (seen edge-on they crowd) are left out.
+  vtkCamera* camera = renderer_->GetActiveCamera();
+  const double* e = camera->GetPosition();
+  const double* v = camera->GetDirectionOfProjection();
+  const Vector3 eye(e[0], e[1], e[2]);
+  const Vector3 dop = Vector3(v[0], v[1], v[2]).normalized();
+  double range[2];
+  camera->GetClippingRange(range);
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkStringArray> texts;
+  texts->SetName("text");
+  std::vector<DrawnLabel> drawn;
+  for (std::size_t k = 0; k < grid_label_at_.size(); ++k)
+  {
+    const Vector3& p = grid_label_at_[k];
+    if ((p - eye).dot(dop) <= std::max(range[0], 1e-6))
+    {
+      continue;
+    }
+    const auto d = display_of(p);
+    if (!d || (*d)[0] < 0 || (*d)[0] > w || (*d)[1] < 0 || (*d)[1] > h)
+    {
+      continue;
+    }
+    // Centred under the point (font 12): about 7 px a character, 14 px high.
+    const double half = 3.5 * static_cast<double>(grid_label_text_[k].size()) + 2;
+    const ScreenRect r{(*d)[0] - half, (*d)[1] - 15, (*d)[0] + half, (*d)[1]};
+    if (std::any_of(drawn.begin(), drawn.end(), [&](const DrawnLabel& o) { return o.rect.overlaps(r); }))
+    {
+      continue;
+    }
+    drawn.push_back({grid_label_text_[k], r});
+    points->InsertNextPoint(p.x(), p.y(), p.z());
+    texts->InsertNextValue(grid_label_text_[k]);
+  }
+  drawn_grid_labels_ = std::move(drawn);
+  grid_label_poly_->SetPoints(points);
+  grid_label_poly_->GetPointData()->AddArray(texts);
+  grid_label_poly_->Modified();
 }
 
 } // namespace tnav::viz::detail

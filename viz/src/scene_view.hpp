@@ -51,6 +51,38 @@ inline constexpr Colour background_top{0.07, 0.09, 0.12};
 inline constexpr Colour background_bottom{0.20, 0.23, 0.28};
 } // namespace palette
 
+/// Glyph sizes in screen pixels: they do not grow or shrink with the zoom, so a target stays
+/// visible zoomed out and never hides its (sub-metre) ellipsoid zoomed in.
+inline constexpr double kTargetRadiusPx = 4;
+inline constexpr double kHaloRadiusPx = 11;
+inline constexpr double kReferenceSidePx = 11;
+inline constexpr double kObserverConePx = 22; ///< the observer cone's length
+
+/// The camera's elevation is kept between this (degrees above the horizontal, seen from the
+/// focal point) and straight down; it never rolls.
+inline constexpr double kMinElevationDeg = 3;
+
+/// Target and reference labels: font size and margin (pixels).
+inline constexpr int kLabelFontSize = 14;
+inline constexpr int kLabelMargin = 3;
+
+/// A rectangle on the screen: display pixels, origin lower left.
+struct ScreenRect
+{
+  double x0 = 0;
+  double y0 = 0;
+  double x1 = 0;
+  double y1 = 0;
+  [[nodiscard]] bool overlaps(const ScreenRect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+/// A label as drawn at the last render: its text and rectangle.
+struct DrawnLabel
+{
+  std::string text;
+  ScreenRect rect;
+};
+
 /// A round number (1, 2 or 5 times a power of ten) close to `x` and not above it.
 [[nodiscard]] double nice_floor(double x);
 /// "250 m", "1.5 km".
@@ -102,6 +134,31 @@ public:
   /// The distinct times of all track fixes, ascending.
   [[nodiscard]] const std::vector<double>& track_times() const { return track_times_; }
 
+  /// Navigation. Zooms by `factor` (> 1 closer) about the world point under display position
+  /// (x, y): every point on the cursor's ray stays under the cursor.
+  void zoom_at(double x, double y, double factor);
+  /// Moves the camera (same direction and distance) so that `enu` is at the view's centre.
+  void centre_on(const Vector3& enu);
+  /// Turns the camera about the focal point: azimuth about the vertical, elevation clamped
+  /// between kMinElevationDeg and straight down, no roll (the view-up stays in the vertical plane).
+  void orbit(double d_azimuth_deg, double d_elevation_deg);
+  /// The camera's elevation (degrees, seen from the focal point), and its right and up vectors.
+  [[nodiscard]] double camera_elevation() const;
+  [[nodiscard]] Vector3 camera_right() const;
+  [[nodiscard]] Vector3 camera_up() const;
+  /// Metres per display pixel at the depth of `enu`.
+  [[nodiscard]] double metres_per_pixel(const Vector3& enu) const;
+
+  /// Text panels (the viewer's measurement, ...) that the balloon and the labels keep clear of.
+  void set_panels(std::vector<vtkTextActor*> panels) { panels_ = std::move(panels); }
+  /// The balloon's rectangle at the last render, or nothing when it is hidden.
+  [[nodiscard]] std::optional<ScreenRect> balloon_rect() const;
+  /// The rectangle of a text actor as drawn now, or nothing when it is hidden or empty.
+  [[nodiscard]] std::optional<ScreenRect> text_rect(vtkTextActor* actor) const;
+  /// The target and reference labels drawn at the last render, and the grid's.
+  [[nodiscard]] const std::vector<DrawnLabel>& drawn_labels() const { return drawn_labels_; }
+  [[nodiscard]] const std::vector<DrawnLabel>& drawn_grid_labels() const { return drawn_grid_labels_; }
+
   /// Refreshes what depends on the camera: north arrow, scale bar, balloon anchor. Called before
   /// each render by an observer on the renderer.
   void update_screen_overlays();
@@ -126,10 +183,17 @@ private:
   void refresh_ellipsoids();
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
-  /// 12 px or more, and 2.5 target radii. Redraws the ellipsoids and the legend when it changes.
+  /// 4.5 target radii (18 px: the spheres are screen-sized) or more. Redraws the ellipsoids and the legend when it changes.
   void update_exaggeration(double px_per_m);
   [[nodiscard]] std::string ellipsoid_legend_text() const;
   void refresh_info();
+  /// Per frame: glyph scales (screen-sized), the balloon's place, the labels kept (decluttered
+  /// against each other, the balloon and the panels), the grid labels in front of the camera.
+  void update_glyph_scales();
+  void place_balloon(double w, double h);
+  void update_labels(double w, double h);
+  void update_grid_labels(double w, double h);
+  [[nodiscard]] std::vector<ScreenRect> panel_rects() const;
   [[nodiscard]] Colour target_colour(std::size_t i) const;
 
   SceneData data_;
@@ -151,6 +215,25 @@ private:
   double ground_ = 0;       // metres: the grid's height (up)
   double scale_bar_metres_ = 0;
   std::optional<std::size_t> balloon_target_;
+  std::optional<ScreenRect> balloon_rect_;
+  std::vector<vtkTextActor*> panels_;
+  struct LabelSource
+  {
+    Vector3 at;
+    std::string text;
+    int priority = 1;
+    std::optional<std::size_t> target; // the target it names, if any
+    double w = 0; // pixels, the text with its margin
+    double h = 0;
+  };
+  std::vector<LabelSource> label_sources_;
+  std::vector<DrawnLabel> drawn_labels_;
+  std::vector<Vector3> grid_label_at_;
+  std::vector<std::string> grid_label_text_;
+  std::vector<DrawnLabel> drawn_grid_labels_;
+  vtkSmartPointer<vtkPolyData> grid_label_poly_;
+  vtkSmartPointer<vtkPolyData> observer_poly_;
+  vtkSmartPointer<vtkPolyData> reference_poly_;
   bool glyphs_ = true;
   std::vector<std::vector<std::pair<double, Vector3>>> track_enu_;
   std::vector<double> track_times_;

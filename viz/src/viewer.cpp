@@ -36,7 +36,8 @@ struct KeyHelp
 
 constexpr KeyHelp kKeys[] = {
   {"1 2 3 4", "view from the top, iso, side, from the observer"},
-  {"r", "reset the camera to the current view"},
+  {"r", "reset: frame the whole survey in the current view"},
+  {"f", "fly to the selected target (or the one under the cursor)"},
   {"l", "labels on/off"},
   {"e", "error ellipsoids on/off"},
   {"o", "lines of sight on/off"},
@@ -60,8 +61,9 @@ std::string on_off(bool on)
 
 std::string viewer_help()
 {
-  std::string text = "mouse: left drag orbit, shift+left or middle drag pan, wheel or right drag zoom;\n"
-                     "click a target to select it, a second one to measure to it, the ground to clear\n";
+  std::string text = "mouse: left drag orbit (never below the horizon), shift+left or middle drag pan,\n"
+                     "wheel zoom towards the cursor, right drag zoom; click a target to select it,\n"
+                     "a second one to measure to it, the ground to clear\n";
   for (const KeyHelp& k : kKeys)
   {
     text += fmt::format("{:<8} {}\n", k.keys, k.what);
@@ -86,6 +88,9 @@ struct Viewer::Impl
   void set_status(std::string text);
   void save_screenshot();
   void step_track(int direction);
+  void wheel(int x, int y, int notches);
+  void fly_to();
+  void place_help();
 
   ViewerOptions options;
   std::string method;
@@ -120,6 +125,25 @@ public:
 
   std::function<void(const std::string&)> on_key;
   std::function<void(int, int)> on_click;
+  std::function<void(int, int, int)> on_wheel;       // x, y, notches (+ towards the scene)
+  std::function<void(double, double)> on_orbit;      // degrees of azimuth, of elevation
+
+  void OnMouseWheelForward() override { wheel(1); }
+  void OnMouseWheelBackward() override { wheel(-1); }
+  // A turntable instead of the trackball: azimuth about the vertical, elevation clamped, no roll.
+  void Rotate() override
+  {
+    if (!on_orbit || Interactor == nullptr || CurrentRenderer == nullptr)
+    {
+      return;
+    }
+    const int* p = Interactor->GetEventPosition();
+    const int* last = Interactor->GetLastEventPosition();
+    const int* size = CurrentRenderer->GetRenderWindow()->GetSize();
+    on_orbit((p[0] - last[0]) * 180.0 / std::max(1, size[0]), -(p[1] - last[1]) * 90.0 / std::max(1, size[1]));
+    Interactor->Render();
+  }
+  void Spin() override {} // no roll
 
   void OnChar() override {}
   void OnKeyPress() override
@@ -150,6 +174,14 @@ protected:
   ~ViewerStyle() override = default;
 
 private:
+  void wheel(int notches)
+  {
+    if (on_wheel && Interactor != nullptr)
+    {
+      const int* p = Interactor->GetEventPosition();
+      on_wheel(p[0], p[1], notches);
+    }
+  }
   int down_[2] = {0, 0};
 
 public:
@@ -189,10 +221,10 @@ Viewer::Impl::Impl(SceneData scene, ViewerOptions opts)
   hp->SetBackgroundOpacity(0.88);
   hp->SetFrame(1);
   hp->SetFrameColor(0.5, 0.55, 0.6);
-  hp->SetJustificationToCentered();
-  hp->SetVerticalJustificationToCentered();
-  help_actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  help_actor->GetPositionCoordinate()->SetValue(0.5, 0.5);
+  // Left-aligned, so that the key column lines up (monospace); the block centred by place_help.
+  hp->SetJustificationToLeft();
+  hp->SetVerticalJustificationToBottom();
+  help_actor->GetPositionCoordinate()->SetCoordinateSystemToDisplay();
   help_actor->VisibilityOff();
   view->renderer()->AddActor2D(help_actor);
 
@@ -240,6 +272,9 @@ Viewer::Impl::Impl(SceneData scene, ViewerOptions opts)
   style = vtkSmartPointer<detail::ViewerStyle>::New();
   style->on_key = [this](const std::string& k) { key(k); };
   style->on_click = [this](int x, int y) { select_at(x, y); };
+  style->on_wheel = [this](int x, int y, int notches) { wheel(x, y, notches); };
+  style->on_orbit = [this](double az, double el) { view->orbit(az, el); };
+  view->set_panels({measure_actor.Get(), stream_actor.Get(), help_actor.Get()});
   interactor->SetRenderWindow(window);
   interactor->SetInteractorStyle(style);
   interactor->Initialize();
@@ -249,6 +284,8 @@ Viewer::Impl::~Impl()
 {
   style->on_key = nullptr;
   style->on_click = nullptr;
+  style->on_wheel = nullptr;
+  style->on_orbit = nullptr;
   window->RemoveRenderer(view->renderer());
 }
 
@@ -290,6 +327,10 @@ void Viewer::Impl::key(const std::string& keysym)
   {
     preset(view->options().view);
   }
+  else if (keysym == "f")
+  {
+    fly_to();
+  }
   else if (keysym == "l")
   {
     toggle(o.labels, "labels");
@@ -325,6 +366,7 @@ void Viewer::Impl::key(const std::string& keysym)
   {
     help = !help;
     help_actor->SetVisibility(help);
+    place_help();
     set_status(fmt::format("help {}", on_off(help)));
   }
   else if (keysym == "Escape")
@@ -352,6 +394,47 @@ void Viewer::Impl::key(const std::string& keysym)
     return; // not one of ours: nothing changes
   }
   interactor->Render();
+}
+
+void Viewer::Impl::place_help()
+{
+  if (!help)
+  {
+    return;
+  }
+  help_actor->SetDisplayPosition(0, 0);
+  double b[4];
+  help_actor->GetBoundingBox(view->renderer(), b);
+  const int* size = view->renderer()->GetSize();
+  help_actor->SetDisplayPosition(static_cast<int>(std::lround(std::max(0.0, 0.5 * (size[0] - (b[1] - b[0]))))),
+    static_cast<int>(std::lround(std::max(0.0, 0.5 * (size[1] - (b[3] - b[2]))))));
+}
+
+void Viewer::Impl::wheel(int x, int y, int notches)
+{
+  view->zoom_at(x, y, std::pow(1.25, notches));
+  interactor->Render();
+}
+
+void Viewer::Impl::fly_to()
+{
+  std::optional<std::size_t> target;
+  if (!selected.empty())
+  {
+    target = selected.back();
+  }
+  else
+  {
+    const int* p = interactor->GetEventPosition();
+    target = view->pick_target(p[0], p[1]);
+  }
+  if (!target)
+  {
+    set_status("f: select a target first (or point at one)");
+    return;
+  }
+  view->centre_on(view->shown_enu(*target));
+  set_status(fmt::format("centred on {}", view->data().targets[*target].name));
 }
 
 void Viewer::Impl::select_at(int x, int y)
@@ -545,6 +628,82 @@ void Viewer::press_key(std::string_view keysym)
   impl_->interactor->InvokeEvent(vtkCommand::KeyReleaseEvent, nullptr);
 }
 
+void Viewer::wheel(int x, int y, int notches)
+{
+  impl_->interactor->SetEventInformation(x, y, 0, 0, 0, 0, nullptr);
+  for (int k = 0; k < std::abs(notches); ++k)
+  {
+    impl_->interactor->InvokeEvent(
+      notches > 0 ? vtkCommand::MouseWheelForwardEvent : vtkCommand::MouseWheelBackwardEvent, nullptr);
+  }
+}
+
+namespace
+{
+
+std::optional<ScreenBox> box(const std::optional<detail::ScreenRect>& r)
+{
+  if (!r)
+  {
+    return std::nullopt;
+  }
+  return ScreenBox{r->x0, r->y0, r->x1, r->y1};
+}
+
+std::vector<std::pair<std::string, ScreenBox>> boxes(const std::vector<detail::DrawnLabel>& labels)
+{
+  std::vector<std::pair<std::string, ScreenBox>> out;
+  for (const detail::DrawnLabel& l : labels)
+  {
+    out.emplace_back(l.text, ScreenBox{l.rect.x0, l.rect.y0, l.rect.x1, l.rect.y1});
+  }
+  return out;
+}
+
+} // namespace
+
+std::optional<ScreenBox> Viewer::balloon_box() const
+{
+  return box(impl_->view->balloon_rect());
+}
+
+std::optional<ScreenBox> Viewer::measurement_box() const
+{
+  return box(impl_->view->text_rect(impl_->measure_actor));
+}
+
+std::vector<std::pair<std::string, ScreenBox>> Viewer::drawn_labels() const
+{
+  return boxes(impl_->view->drawn_labels());
+}
+
+std::vector<std::pair<std::string, ScreenBox>> Viewer::drawn_grid_labels() const
+{
+  return boxes(impl_->view->drawn_grid_labels());
+}
+
+CameraPose Viewer::camera_pose() const
+{
+  const detail::SceneView& v = *impl_->view;
+  CameraPose c;
+  c.elevation_deg = v.camera_elevation();
+  const Vector3 r = v.camera_right();
+  const Vector3 u = v.camera_up();
+  c.right = {r.x(), r.y(), r.z()};
+  c.up = {u.x(), u.y(), u.z()};
+  return c;
+}
+
+std::optional<std::array<double, 2>> Viewer::display_of(const std::array<double, 3>& enu) const
+{
+  return impl_->view->display_of(Vector3(enu[0], enu[1], enu[2]));
+}
+
+std::uintptr_t Viewer::x_window() const
+{
+  return impl_->options.offscreen ? 0 : reinterpret_cast<std::uintptr_t>(impl_->window->GetGenericWindowId());
+}
+
 void Viewer::click(int x, int y)
 {
   impl_->interactor->SetEventInformation(x, y, 0, 0, 0, 0, nullptr);
@@ -698,6 +857,7 @@ void Viewer::set_scene(SceneData scene,
     next->renderer()->AddActor2D(actor);
   }
   p.view = std::move(next);
+  p.view->set_panels({p.measure_actor.Get(), p.stream_actor.Get(), p.help_actor.Get()});
   p.options.difference_covariance = std::move(difference_covariance);
   p.selected.clear();
   p.update_selection_texts();

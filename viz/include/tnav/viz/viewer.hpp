@@ -3,7 +3,9 @@
 /// The interactive viewer: the scene in a window with orbit/pan/zoom, view presets, picking,
 /// measuring and toggles on keys. No VTK here.
 ///
-/// Mouse: left drag orbits, shift+left or middle drag pans, wheel or right drag zooms; a left click
+/// Mouse: left drag orbits (a turntable: elevation between a few degrees above the ground and
+/// straight down, no roll), shift+left or middle drag pans, the wheel zooms towards the point
+/// under the cursor, right drag zooms; a left click
 /// without a drag selects the target under the cursor (a balloon shows its position and accuracy),
 /// a click on a second target measures from the first to it, a click on empty ground clears.
 /// Keys: see viewer_help().
@@ -14,12 +16,14 @@
 #include <tnav/viz/scene.hpp>
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace tnav::viz
@@ -34,6 +38,25 @@ struct Measurement
   /// 1-sigma uncertainty of each measure, when both targets have a covariance (core
   /// `inverse_uncertainty` of the difference's covariance).
   std::optional<InverseUncertainty> sigma;
+};
+
+/// A rectangle on the window: pixels from the lower left corner.
+struct ScreenBox
+{
+  double x0 = 0;
+  double y0 = 0;
+  double x1 = 0;
+  double y1 = 0;
+  [[nodiscard]] bool overlaps(const ScreenBox& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+/// The camera's orientation: its elevation seen from the focal point (degrees; 90 straight down)
+/// and its right and up vectors (ENU). No roll: right is horizontal.
+struct CameraPose
+{
+  double elevation_deg = 0;
+  std::array<double, 3> right{};
+  std::array<double, 3> up{};
 };
 
 struct ViewerOptions
@@ -78,6 +101,20 @@ public:
   void click(int x, int y);
   /// A left-button drag from (x0, y0) to (x1, y1) in ten mouse moves (orbits the camera).
   void drag(int x0, int y0, int x1, int y1);
+  /// Mouse-wheel notches at (x, y) (positive: towards the scene), through the interactor.
+  void wheel(int x, int y, int notches);
+
+  /// Where things are drawn at the last render (pixels from the lower left): the balloon, the
+  /// measurement panel, the target and reference labels kept by the declutter, the grid labels.
+  [[nodiscard]] std::optional<ScreenBox> balloon_box() const;
+  [[nodiscard]] std::optional<ScreenBox> measurement_box() const;
+  [[nodiscard]] std::vector<std::pair<std::string, ScreenBox>> drawn_labels() const;
+  [[nodiscard]] std::vector<std::pair<std::string, ScreenBox>> drawn_grid_labels() const;
+  [[nodiscard]] CameraPose camera_pose() const;
+  /// The display position of an ENU point now (nothing behind the camera).
+  [[nodiscard]] std::optional<std::array<double, 2>> display_of(const std::array<double, 3>& enu) const;
+  /// The X window's id (0 off-screen), for tests that send it X events.
+  [[nodiscard]] std::uintptr_t x_window() const;
 
   /// Where target `i` is drawn on the screen now, or nothing when it is behind the camera.
   [[nodiscard]] std::optional<std::array<double, 2>> display_position(std::size_t i) const;
