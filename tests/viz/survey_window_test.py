@@ -48,12 +48,19 @@ class SurveyWindow(unittest.TestCase):
             self.assertIn("window: 0 targets shown", status)
             ask("observer 45,126,200 30 2", "observer at")
             ask("shoot 1000 mast", "shot mast stored")
-            self.assertIn("window: 1 targets shown", ask("status", "window:"))
+            # The new shot is drawn with its label (the window's declutter kept it).
+            self.assertIn("window: 1 targets shown; labels: mast", ask("status", "window:"))
             ask("shoot 120 -1 700", "shot T1 stored")
             ask("undo", "removed")
             ask("shoot 200 1 500 gate", "shot gate stored")
-            self.assertIn("window: 2 targets shown", ask("status", "window:"))
-            self.assertIn("the window, 2 targets", ask(f"snapshot {png}", "wrote"))
+            self.assertIn("window: 2 targets shown; labels: gate, mast", ask("status", "window:"))
+            # Reference points stay in the project through undos: their cubes and labels together.
+            ask("reference R1 45.005,126.005,210", "reference R1 at")
+            ask("sight R1 300", "sighting of reference R1 stored")
+            ask("undo", "removed")
+            ask("undo", "removed")
+            self.assertIn("window: 1 targets shown; labels: R1, mast", ask("status", "window:"))
+            self.assertIn("the window, 1 targets", ask(f"snapshot {png}", "wrote"))
             out, err = child.communicate("quit\n", timeout=60)
         finally:
             if child.poll() is None:
@@ -79,7 +86,7 @@ class SurveyWindow(unittest.TestCase):
                               text=True, env=env, timeout=120)
         self.assertEqual(proc.returncode, 0, proc.stderr)
         self.assertIn("  fix: quality 4 (RTK fixed), 14 satellites, HDOP 0.8\n", proc.stdout)
-        self.assertIn("window: 8 targets shown; the stream's health in its overlay (8 lines)", proc.stdout)
+        self.assertIn("window: 8 targets shown; the stream's health in its overlay (8 lines); labels: ", proc.stdout)
         self.assertIn("wrote", proc.stdout)
         with open(png, "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")

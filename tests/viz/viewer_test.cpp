@@ -11,6 +11,11 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+
+#include <algorithm>
 #include <cmath>
 
 namespace tnav::viz
@@ -156,6 +161,7 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
     {"3", [](const Viewer& v) { return v.scene_options().view == ViewPreset::side; }, "view side"},
     {"4", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
     {"r", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
+    {"f", [](const Viewer& v) { return v.selection().empty(); }, "f: select a target first (or point at one)"},
     {"l", [&](const Viewer& v) { return v.scene_options().labels != before.labels; }, "labels off"},
     {"e", [&](const Viewer& v) { return v.scene_options().ellipsoids != before.ellipsoids; }, "ellipsoids on"},
     {"o", [&](const Viewer& v) { return v.scene_options().lines_of_sight != before.lines_of_sight; },
@@ -174,7 +180,7 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
   }
   // Every key the help lists was exercised here or below ([ ], x, Esc; q ends the loop).
   const std::string help = viewer_->help_text();
-  for (const char* k : {"1 2 3 4", "r ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "[ ]", "x ", "Esc", "h ", "q "})
+  for (const char* k : {"1 2 3 4", "r ", "f ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "[ ]", "x ", "Esc", "h ", "q "})
   {
     EXPECT_NE(help.find(k), std::string::npos) << k;
   }
@@ -279,6 +285,104 @@ TEST_F(ViewerTest, SetSceneShowsTheNewSceneAndKeepsTheCameraWhileAllIsInView)
   viewer_->save_screenshot(dir_ / "live.png");
   EXPECT_TRUE(std::filesystem::exists(dir_ / "live.png"));
   EXPECT_EQ(viewer_->last_screenshot(), dir_ / "live.png");
+}
+
+TEST_F(ViewerTest, FlyToCentresTheSelectedTargetAndTheWheelZoomsAtTheCursor)
+{
+  const std::size_t t05 = index_of("T05");
+  click_target(t05);
+  viewer_->press_key("f");
+  EXPECT_EQ(viewer_->status_text(), "centred on T05");
+  const auto c = viewer_->display_position(t05);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR((*c)[0], 400, 1.0);
+  EXPECT_NEAR((*c)[1], 250, 1.0);
+  // The cursor on another target, four notches in: that target stays under the cursor.
+  const std::size_t t01 = index_of("T01");
+  const auto p = viewer_->display_position(t01);
+  ASSERT_TRUE(p.has_value());
+  const int x = static_cast<int>(std::lround((*p)[0]));
+  const int y = static_cast<int>(std::lround((*p)[1]));
+  viewer_->wheel(x, y, 4);
+  viewer_->render();
+  const auto q = viewer_->display_position(t01);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_LE(std::hypot((*q)[0] - x, (*q)[1] - y), 2.0);
+  const auto c2 = viewer_->display_position(t05);
+  ASSERT_TRUE(c2.has_value());
+  EXPECT_GT(std::hypot((*c2)[0] - (*q)[0], (*c2)[1] - (*q)[1]), 1.5 * std::hypot((*c)[0] - (*p)[0], (*c)[1] - (*p)[1]))
+    << "four notches of 1.25 spread the targets apart";
+}
+
+// Seen from the observer, the grid's labels stay on the ground: every one drawn is below the
+// horizon (where a horizontal line of sight 10 000 km ahead is drawn) and none comes from a
+// point behind the camera.
+TEST_F(ViewerTest, GridLabelsFromTheObserverStayOnTheGround)
+{
+  viewer_->press_key("4");
+  viewer_->render();
+  const CameraPose pose = viewer_->camera_pose();
+  EXPECT_NEAR(pose.right[2], 0, 1e-9);
+  const std::array<double, 3> ahead{-pose.right[1] * 1e7, pose.right[0] * 1e7, 0};
+  const auto horizon = viewer_->display_of(ahead);
+  ASSERT_TRUE(horizon.has_value());
+  const auto labels = viewer_->drawn_grid_labels();
+  EXPECT_GE(labels.size(), 3U);
+  for (const auto& [text, box] : labels)
+  {
+    EXPECT_LE(box.y1, (*horizon)[1]) << text << " in the sky";
+    EXPECT_GE(box.x1, 0) << text;
+    EXPECT_LE(box.x0, 800) << text;
+  }
+  // Declutter: no two grid labels overlap.
+  for (std::size_t i = 0; i < labels.size(); ++i)
+  {
+    for (std::size_t j = i + 1; j < labels.size(); ++j)
+    {
+      EXPECT_FALSE(labels[i].second.overlaps(labels[j].second)) << labels[i].first << " / " << labels[j].first;
+    }
+  }
+}
+
+// A survey window after undos: the scene shrinks to its reference points while the camera stays.
+// Their cubes are sized in pixels, so they stay visible together with their labels.
+TEST_F(ViewerTest, ReferenceCubesAndTheirLabelsShowTogetherAtAnyScale)
+{
+  SceneData refs = loaded_.scene;
+  refs.origin = loaded_.scene.frame_origin();
+  refs.targets.clear();
+  refs.observers.clear();
+  refs.tracks.clear();
+  ASSERT_GE(refs.references.size(), 2U);
+  viewer_->set_scene(refs);
+  const auto png = dir_ / "refs.png";
+  viewer_->save_screenshot(png);
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(png.c_str());
+  reader->Update();
+  vtkImageData* image = reader->GetOutput();
+  std::vector<std::string> names;
+  for (const auto& [text, box] : viewer_->drawn_labels())
+  {
+    names.push_back(text);
+  }
+  const LocalFrame frame(refs.frame_origin());
+  for (const ScenePoint& r : refs.references)
+  {
+    const Vector3 e = frame.enu(r.position);
+    const auto d = viewer_->display_of({e.x(), e.y(), e.z()});
+    ASSERT_TRUE(d.has_value()) << r.name;
+    // The cube's yellow (palette: 0.94 0.89 0.26, shaded) at its centre.
+    const int x = static_cast<int>(std::lround((*d)[0]));
+    const int y = static_cast<int>(std::lround((*d)[1]));
+    const double red = image->GetScalarComponentAsDouble(x, y, 0, 0);
+    const double green = image->GetScalarComponentAsDouble(x, y, 0, 1);
+    const double blue = image->GetScalarComponentAsDouble(x, y, 0, 2);
+    EXPECT_GT(red, 100) << r.name;
+    EXPECT_GT(green, 90) << r.name;
+    EXPECT_LT(blue, 0.6 * red) << r.name;
+    EXPECT_NE(std::find(names.begin(), names.end(), r.name), names.end()) << r.name << " has no label";
+  }
 }
 
 } // namespace tnav::viz

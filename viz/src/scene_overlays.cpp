@@ -675,7 +675,7 @@ void SceneView::update_labels(double w, double h)
   }
   const Vector3 right = camera_right();
   const Vector3 up = camera_up();
-  constexpr double dx = kTargetRadiusPx + 3; // right of and above the glyph
+  constexpr double dx = kTargetRadiusPx + 3; // clear of the glyph
   constexpr double dy = 2;
   vtkNew<vtkPoints> points;
   vtkNew<vtkStringArray> texts;
@@ -695,16 +695,32 @@ void SceneView::update_labels(double w, double h)
     {
       continue;
     }
-    const ScreenRect r{(*d)[0] + dx, (*d)[1] + dy, (*d)[0] + dx + l.w, (*d)[1] + dy + l.h};
-    if (r.x1 < 0 || r.x0 > w || r.y1 < 0 || r.y0 > h ||
-        std::any_of(taken.begin(), taken.end(), [&](const ScreenRect& t) { return t.overlaps(r); }))
+    // Right of and above the glyph; else left of it, or below: the first place that is free.
+    const double x = (*d)[0];
+    const double y = (*d)[1];
+    const ScreenRect places[] = {{x + dx, y + dy, x + dx + l.w, y + dy + l.h},
+      {x - dx - l.w, y + dy, x - dx, y + dy + l.h}, {x + dx, y - dy - l.h, x + dx + l.w, y - dy},
+      {x - dx - l.w, y - dy - l.h, x - dx, y - dy}};
+    const ScreenRect* free = nullptr;
+    for (const ScreenRect& r : places)
+    {
+      if (r.x0 >= 0 && r.x1 <= w && r.y0 >= 0 && r.y1 <= h &&
+          std::none_of(taken.begin(), taken.end(), [&](const ScreenRect& t) { return t.overlaps(r); }))
+      {
+        free = &r;
+        break;
+      }
+    }
+    if (free == nullptr)
     {
       continue;
     }
+    const ScreenRect& r = *free;
     taken.push_back(r);
     drawn.push_back({l.text, r});
+    // The placer draws the text from its lower left corner at the anchor.
     const double m = metres_per_pixel(l.at);
-    const Vector3 at = l.at + (right * dx + up * dy) * m;
+    const Vector3 at = l.at + (right * (r.x0 - x) + up * (r.y0 - y)) * m;
     points->InsertNextPoint(at.x(), at.y(), at.z());
     texts->InsertNextValue(l.text);
     priorities->InsertNextValue(l.priority);
