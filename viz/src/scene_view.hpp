@@ -183,7 +183,8 @@ private:
   void refresh_ellipsoids();
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
-  /// 4.5 target radii (18 px: the spheres are screen-sized) or more. Redraws the ellipsoids and the legend when it changes.
+  /// 4.5 target radii (18 px: the spheres are screen-sized, so a sphere covers at most the inner
+  /// fifth of the median ellipsoid) or more. Redraws the ellipsoids and the legend when it changes.
   void update_exaggeration(double px_per_m);
   [[nodiscard]] std::string ellipsoid_legend_text() const;
   void refresh_info();
@@ -207,7 +208,7 @@ private:
   std::vector<bool> selected_;
   std::vector<std::size_t> selection_;
   std::array<double, 6> bounds_{};
-  double marker_ = 1;       // metres: the radius of a target sphere
+  double marker_ = 1;       // metres: the track playback marker's unit (the other glyphs are sized in pixels)
   double exaggeration_ = 1; // the ellipsoids' (update_exaggeration)
   double ellipsoid_axis_median_ = 0; // metres: the median largest semi-axis, unexaggerated
   int legend_ellipsoid_entry_ = -1;  // the legend's ellipsoid entry, if any

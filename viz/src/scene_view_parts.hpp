@@ -6,8 +6,10 @@
 /// - scene_actors.cpp: observers, reference points, targets, selection halo, lines of sight,
 ///   error ellipsoids, labels, the measurement line
 /// - scene_tracks.cpp: the tracks and their playback
-/// - scene_overlays.cpp: grid and its labels, axes, north arrow, scale bar, info, legend, balloon
-/// - scene_camera.cpp: the view presets, display coordinates and picking
+/// - scene_overlays.cpp: grid and its labels, axes, north arrow, scale bar, info, legend, balloon;
+///   per frame: the glyphs' pixel sizes, the balloon's place, the label declutter
+/// - scene_camera.cpp: the view presets, display coordinates, picking, and navigation (zoom to a
+///   display point, centre on a point, the turntable orbit with its limits)
 
 #include "scene_view.hpp"
 

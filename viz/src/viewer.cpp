@@ -61,9 +61,11 @@ std::string on_off(bool on)
 
 std::string viewer_help()
 {
-  std::string text = "mouse: left drag orbit (never below the horizon), shift+left or middle drag pan,\n"
-                     "wheel zoom towards the cursor, right drag zoom; click a target to select it,\n"
-                     "a second one to measure to it, the ground to clear\n";
+  std::string text = "mouse: left drag orbit (never below the horizon),\n"
+                     "       shift+left or middle drag pan, right drag zoom,\n"
+                     "       wheel zoom towards the cursor;\n"
+                     "click a target to select it, a second to measure to it,\n"
+                     "the ground to clear\n";
   for (const KeyHelp& k : kKeys)
   {
     text += fmt::format("{:<8} {}\n", k.keys, k.what);
