@@ -7,6 +7,7 @@
 #include <tnav/core/geodesy.hpp>
 #include <tnav/viz/render.hpp>
 #include <tnav/viz/scene.hpp>
+#include <tnav/viz/viewer.hpp>
 
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
@@ -66,15 +67,8 @@ inline constexpr double kMinElevationDeg = 3;
 inline constexpr int kLabelFontSize = 14;
 inline constexpr int kLabelMargin = 3;
 
-/// A rectangle on the screen: display pixels, origin lower left.
-struct ScreenRect
-{
-  double x0 = 0;
-  double y0 = 0;
-  double x1 = 0;
-  double y1 = 0;
-  [[nodiscard]] bool overlaps(const ScreenRect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
-};
+/// A rectangle on the screen: display pixels, origin lower left (the viewer's ScreenBox).
+using ScreenRect = ScreenBox;
 
 /// A label as drawn at the last render: its text and rectangle.
 struct DrawnLabel

@@ -643,21 +643,12 @@ void Viewer::wheel(int x, int y, int notches)
 namespace
 {
 
-std::optional<ScreenBox> box(const std::optional<detail::ScreenRect>& r)
-{
-  if (!r)
-  {
-    return std::nullopt;
-  }
-  return ScreenBox{r->x0, r->y0, r->x1, r->y1};
-}
-
 std::vector<std::pair<std::string, ScreenBox>> boxes(const std::vector<detail::DrawnLabel>& labels)
 {
   std::vector<std::pair<std::string, ScreenBox>> out;
   for (const detail::DrawnLabel& l : labels)
   {
-    out.emplace_back(l.text, ScreenBox{l.rect.x0, l.rect.y0, l.rect.x1, l.rect.y1});
+    out.emplace_back(l.text, l.rect);
   }
   return out;
 }
@@ -666,12 +657,12 @@ std::vector<std::pair<std::string, ScreenBox>> boxes(const std::vector<detail::D
 
 std::optional<ScreenBox> Viewer::balloon_box() const
 {
-  return box(impl_->view->balloon_rect());
+  return impl_->view->balloon_rect();
 }
 
 std::optional<ScreenBox> Viewer::measurement_box() const
 {
-  return box(impl_->view->text_rect(impl_->measure_actor));
+  return impl_->view->text_rect(impl_->measure_actor);
 }
 
 std::vector<std::pair<std::string, ScreenBox>> Viewer::drawn_labels() const
