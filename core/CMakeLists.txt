@@ -26,6 +26,7 @@ add_library(tnav_core
   src/random.cpp
   src/shot.cpp
   src/shot_sigma.cpp
+  src/terrain.cpp
   src/sighting.cpp
   src/time.cpp
   src/track.cpp

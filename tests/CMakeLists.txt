@@ -21,6 +21,7 @@ add_executable(tnav_core_tests
   core/positioning_test.cpp
   core/random_test.cpp
   core/shot_test.cpp
+  core/terrain_test.cpp
   core/simulation_test.cpp
   core/track_test.cpp
   core/uncertainty_test.cpp

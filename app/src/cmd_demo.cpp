@@ -10,6 +10,7 @@
 
 #include <tnav/ops/calibrate.hpp>
 #include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/sensor_options.hpp>
@@ -208,7 +209,9 @@ void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& d
   request.source = gpkg.string();
   request.session = kSession;
   request.model = SensorModel::paper(); // a project's covariances are under the session's own model
-  const ops::LoadedScene loaded = ops::load_scene(request);
+  ops::LoadedScene loaded = ops::load_scene(request);
+  // Over the terrain and imagery the project remembers, as `tnav snapshot` draws them.
+  ops::add_scene_ground(loaded.scene, {}, gpkg.string());
   viz::SnapshotOptions snapshot;
   snapshot.scene.view = viz::ViewPreset::iso;
   snapshot.scene.ellipsoids = true;
@@ -354,7 +357,23 @@ void run_demo(const DemoOptions& o)
       unobservable, survey.true_errors.observer_offset_enu.norm());
   }
 
-  std::vector<fs::path> written{gpkg, obs_csv, ref_csv, truth_file};
+  // 4. A synthetic ground under the survey (a height model with a few hills, an image), which the
+  //    project remembers: its snapshot, `tnav view` and `tnav report` show them.
+  const fs::path dem = dir / "demo-dem.tif";
+  const fs::path imagery = dir / "demo-imagery.tif";
+  {
+    ops::SceneRequest request;
+    request.source = gpkg.string();
+    request.session = kSession;
+    ops::write_synthetic_ground(ops::load_scene(request).scene, dem, imagery);
+    storage::Project project = storage::Project::open(gpkg, storage::OpenMode::read_write);
+    ops::GroundOptions ground;
+    ground.terrain = dem.string();
+    ground.imagery = imagery.string();
+    ground.heights = "geoid";
+    ops::remember_ground(project, ground);
+  }
+  std::vector<fs::path> written{gpkg, obs_csv, ref_csv, truth_file, dem, imagery};
   if (o.pictures)
   {
     Progress rendering("demo: rendering the snapshot and the plots");

@@ -32,9 +32,9 @@ void add_snapshot(CLI::App& app)
     }
     const ops::KeptFile keep[] = {{o.source, "the source file"}};
     ops::check_output(o.out, keep);
-    const ops::GroundRequest ground = ops::ground_request(o.ground);
+    (void)ops::ground_request(o.ground); // its usage errors before the source is read
     ops::LoadedScene loaded = ops::load_scene(request);
-    ops::add_ground(loaded.scene, ground);
+    ops::add_scene_ground(loaded.scene, o.ground, o.source);
     (void)ops::write_snapshot(loaded, o, keep);
   });
 }

@@ -59,6 +59,7 @@ struct SurveyOptions
   bool no_window = false;
   std::string size = "1024x768";
   ops::SensorOptions sensor;
+  ops::GroundOptions ground;
   std::string cot;               ///< --cot URL: the team feed
   ops::TlsOptions cot_tls;       ///< --cot-cert, --cot-key, --cot-ca, --cot-password
   std::string cot_interface;     ///< --cot-interface
@@ -236,8 +237,20 @@ void run_survey(const SurveyOptions& o)
   {
     throw UsageError("--input -: standard input is the shell's; give the stream as a file, FIFO or serial device");
   }
+  (void)ops::ground_request(o.ground); // its usage errors first
+  for (const std::string& raster : {o.ground.terrain, o.ground.imagery})
+  {
+    if (!raster.empty() && !std::filesystem::exists(raster))
+    {
+      throw Error(fmt::format("{}: no such file (expected a raster GDAL reads, e.g. a GeoTIFF)", raster));
+    }
+  }
   storage::Project project = ops::open_project(o.file, true);
   const std::string session = o.session.empty() ? default_session(project) : o.session;
+  // The terrain and imagery under the window: the options' and the project's own; the options'
+  // remembered by the project.
+  const ops::GroundRequest ground = ops::project_ground_request(project, o.ground);
+  ops::remember_ground(project, o.ground);
   if (!o.input.empty() && !is_net_url(o.input))
   {
     std::error_code ec;
@@ -275,6 +288,7 @@ void run_survey(const SurveyOptions& o)
     cot = std::make_unique<ops::CotFeed>(ops::parse_cot_url(o.cot), o.cot_tls, o.cot_interface);
   }
   SurveyShell shell(std::move(project), session, model, o.input);
+  shell.set_ground(ground);
   if (cot)
   {
     shell.set_cot_feed(cot.get());
@@ -487,6 +501,7 @@ void add_survey(CLI::App& app)
   cmd->add_option("--cot-password", opts->cot_tls.password, "--cot tls: the password of the PKCS#12 files")->type_name("P");
   cmd->add_option("--cot-interface", opts->cot_interface, "--cot udp multicast: the IPv4 address of the interface to send on")
     ->type_name("ADDR");
+  ops::add_ground_options(*cmd, opts->ground);
   ops::add_sensor_options(*cmd, opts->sensor);
   ops::add_display_options(*cmd);
   cmd->footer("\n" + SurveyShell::help_text());

@@ -46,9 +46,9 @@ void run_view(const ViewCommandOptions& o)
   request.session = o.session;
   request.references = o.references;
   request.model = ops::sensor_model_from(o.sensor);
-  const ops::GroundRequest ground = ops::ground_request(o.ground);
+  (void)ops::ground_request(o.ground); // its usage errors before the source is read
   auto loaded = std::make_shared<ops::LoadedScene>(ops::load_scene(request));
-  ops::add_ground(loaded->scene, ground);
+  ops::add_scene_ground(loaded->scene, o.ground, o.source);
 
   const std::filesystem::path source(o.source);
   options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");

@@ -323,7 +323,51 @@ std::vector<storage::TargetRow> SurveyShell::targets(bool raw) const
 
 ops::LoadedScene SurveyShell::scene(bool raw, bool covariances) const
 {
-  return ops::scene_of_session(project_, session_, raw, covariances);
+  ops::LoadedScene loaded = ops::scene_of_session(project_, session_, raw, covariances);
+  add_ground(loaded.scene);
+  return loaded;
+}
+
+void SurveyShell::set_ground(ops::GroundRequest request)
+{
+  ground_cache_.reset();
+  ground_request_.reset();
+  if (!request.terrain.empty() || !request.imagery.empty())
+  {
+    ground_request_ = std::move(request);
+  }
+  dirty_ = true;
+}
+
+void SurveyShell::add_ground(viz::SceneData& scene) const
+{
+  if (!ground_request_ || (scene.observers.empty() && scene.targets.empty() && scene.references.empty()))
+  {
+    return; // an empty survey has no frame yet
+  }
+  const Geodetic origin = scene.frame_origin();
+  const ops::GroundExtent e = ops::ground_extent(scene);
+  const bool inside = ground_cache_ && ground_cache_->origin.lat == origin.lat && ground_cache_->origin.lon == origin.lon &&
+                      ground_cache_->origin.h == origin.h && e.west >= ground_cache_->extent.west &&
+                      e.east <= ground_cache_->extent.east && e.south >= ground_cache_->extent.south &&
+                      e.north <= ground_cache_->extent.north;
+  if (!inside)
+  {
+    viz::SceneData probe = scene;
+    try
+    {
+      ops::add_ground(probe, *ground_request_);
+    }
+    catch (const Error& error)
+    {
+      std::cerr << "tnav: warning: no terrain or imagery from now on: " << error.what() << std::endl;
+      ground_request_.reset();
+      ground_cache_.reset();
+      return;
+    }
+    ground_cache_ = GroundCache{origin, e, std::move(*probe.ground)};
+  }
+  scene.ground = ground_cache_->ground;
 }
 
 void SurveyShell::cmd_list(const ops::TargetsOptions& o)

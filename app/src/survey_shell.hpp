@@ -14,6 +14,7 @@
 #include <tnav/ops/cot_send.hpp>
 #include <tnav/ops/edit.hpp>
 #include <tnav/ops/output.hpp>
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/ops/snapshot.hpp>
 #include <tnav/ops/targets.hpp>
@@ -114,6 +115,9 @@ public:
 
   /// The window to keep up to date, or none.
   void set_window(SurveyWindow* window);
+  /// The terrain and imagery under the window's and the snapshot's scene (ops ground.hpp); read
+  /// again only when the survey grows out of the area last read.
+  void set_ground(ops::GroundRequest request);
   /// The team feed (`--cot`) to give the session's targets to, or none. Setting one gives it
   /// every target of the session at once; after that each command or stream shot that changes
   /// the session gives it the targets it changed (the feed sends only what differs).
@@ -181,6 +185,7 @@ private:
   [[nodiscard]] bool session_exists() const;
   [[nodiscard]] std::vector<storage::TargetRow> targets(bool raw = false) const;
   [[nodiscard]] ops::LoadedScene scene(bool raw = false, bool covariances = true) const;
+  void add_ground(viz::SceneData& scene) const;
   /// The next free name T1, T2, ...: the session's names are read once (at the first call), then
   /// kept up to date by this shell, so a numbered shot costs the same in a session of any size.
   [[nodiscard]] std::string next_target_name();
@@ -189,6 +194,14 @@ private:
   void renamed(const std::string& from, const std::string& to);
 
   storage::Project project_;
+  mutable std::optional<ops::GroundRequest> ground_request_; ///< dropped after a failure to read it
+  struct GroundCache
+  {
+    Geodetic origin;
+    ops::GroundExtent extent;
+    viz::SceneGround ground;
+  };
+  mutable std::optional<GroundCache> ground_cache_;
   std::string session_;
   SensorModel model_;
   /// The display units of `tnav survey --units/--angle-units`, in force again at every line.

@@ -1,4 +1,5 @@
-// The project's coordinate reference system: app_meta and its gpkg_spatial_ref_sys row.
+// The project's settings in app_meta: its coordinate reference system (with its
+// gpkg_spatial_ref_sys row) and the rasters under its scenes.
 
 #include "project_impl.hpp"
 #include "schema.hpp"
@@ -168,6 +169,25 @@ void Project::set_crs(const std::optional<ProjectCrs>& crs)
   p.check_writable();
   Transaction tx(p.db);
   detail::write_project_crs(p.db, crs);
+  tx.commit();
+}
+
+ProjectGround Project::ground() const
+{
+  const Connection& db = impl_->db;
+  return {meta(db, "terrain").value_or(""), meta(db, "imagery").value_or(""), meta(db, "terrain_heights").value_or("")};
+}
+
+void Project::set_ground(const ProjectGround& ground)
+{
+  Impl& p = *impl_;
+  p.check_writable();
+  Transaction tx(p.db);
+  const auto value = [](const std::string& v) { return v.empty() ? std::nullopt : std::optional<std::string>(v); };
+  set_meta(p.db, "terrain", value(ground.terrain));
+  set_meta(p.db, "imagery", value(ground.imagery));
+  set_meta(p.db, "terrain_heights", value(ground.terrain_heights));
+  detail::touch_contents(p.db, "app_meta");
   tx.commit();
 }
 

@@ -41,3 +41,11 @@ target_link_libraries(tnav_bench_survey PRIVATE tnav::options tnav::storage benc
 add_test(NAME bench.survey_smoke COMMAND tnav_bench_survey --benchmark_min_time=0.01 --n=2000)
 set_tests_properties(bench.survey_smoke PROPERTIES LABELS bench
   PASS_REGULAR_EXPRESSION "BM_SurveyShot +[0-9.]+ +[0-9.]+ +ratio [0-9.]+")
+
+# Frame time over a 1000 x 1000 height model and a 4096 x 4096 image (docs/developer-guide.md,
+# "Performance"). Built with the tests, not run by ctest: its figures come from a run by hand
+# (LP_NUM_THREADS=0 tnav_bench_ground).
+find_package(GDAL CONFIG REQUIRED)
+add_executable(tnav_bench_ground ground_bench.cpp)
+target_link_libraries(tnav_bench_ground PRIVATE tnav::options tnav::ops tnav::viz_internal GDAL::GDAL benchmark::benchmark fmt::fmt)
+vtk_module_autoinit(TARGETS tnav_bench_ground MODULES ${VTK_LIBRARIES})

@@ -54,3 +54,4 @@ tnav_cli_test(cot_send test_cot_send.py)
 tnav_cli_test(survey_cot test_survey_cot.py)
 # tnav push and pull against a throwaway PostgreSQL + PostGIS server the test starts (a Unix socket only).
 tnav_cli_test(pg test_pg.py)
+tnav_cli_test(ground test_ground.py)

@@ -152,6 +152,47 @@ class Report(unittest.TestCase):
             west += row["lon"] < 126
         self.assertGreater(west, 0, "some targets lie west of 126 E: the one grid is tested across the boundary")
 
+    def test_snapshots_over_the_remembered_ground(self):
+        # The demo's project remembers its synthetic height model and image: the report's scene
+        # draws them and says whether any line of sight runs below the terrain (the demo's hills
+        # keep clear of them).
+        self.assertIn("terrain-note", self.report.ids)
+        with open(self.html, encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("Ground: terrain demo-dem.tif (EGM96 heights), imagery demo-imagery.tif.", text)
+        self.assertIn("Every line of sight clears the terrain.", text)
+
+    def test_coordinates_in_the_projects_crs(self):
+        # A project with a CRS of its own (UTM 51N, west of the session's zone, with EGM96 heights):
+        # the table gives each target in it, as `targets --json` does and as PROJ (osr) computes.
+        gpkg = os.path.join(self.dir, "crs.gpkg")
+        shutil.copy(self.gpkg, gpkg)
+        run("crs", gpkg, "EPSG:32651+5773")
+        out = os.path.join(self.dir, "crs.html")
+        run("report", gpkg, "-o", out, "--no-pictures")
+        rows = parse(out).tables["targets-table"]
+        targets = {t["name"]: t for t in json.loads(run("targets", gpkg, "--json").stdout)}
+        wgs84 = osr.SpatialReference()
+        wgs84.SetFromUserInput("EPSG:4979")
+        wgs84.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+        utm51 = osr.SpatialReference()
+        utm51.SetFromUserInput("EPSG:32651+5773")
+        utm51.SetAxisMappingStrategy(osr.OAMS_TRADITIONAL_GIS_ORDER)
+        to_utm51 = osr.CoordinateTransformation(wgs84, utm51)
+        self.assertEqual(len(rows), len(targets))
+        for row in rows:
+            self.assertNotIn("easting", row)
+            x, y, z = to_utm51.TransformPoint(row["lon"], row["lat"], row["h"])
+            self.assertAlmostEqual(row["crs_x"], x, delta=1e-3, msg=row["name"])
+            self.assertAlmostEqual(row["crs_y"], y, delta=1e-3, msg=row["name"])
+            self.assertAlmostEqual(row["crs_z"], z, delta=1e-3, msg=row["name"])
+            self.assertAlmostEqual(row["crs_z"], row["geoid_height"], delta=1e-3, msg=row["name"])
+            shown = targets[row["name"]]["crs"]
+            self.assertAlmostEqual(row["crs_x"], shown["x"], delta=1e-6, msg=row["name"])
+            self.assertAlmostEqual(row["crs_y"], shown["y"], delta=1e-6, msg=row["name"])
+        with open(out, encoding="utf-8") as f:
+            self.assertIn("the project&#39;s CRS", f.read().replace("'", "&#39;"))
+
     def test_calibration_is_the_stored_one(self):
         import sqlite3
         rows = {}

@@ -58,6 +58,12 @@ add_test(NAME viz.cli_snapshot_ground
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_ground.cmake)
 set_tests_properties(viz.cli_snapshot_ground PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)
 
+# The demo's own ground (demo-dem.tif, demo-imagery.tif), remembered by its project, against baselines.
+add_test(NAME viz.cli_snapshot_demo_ground
+  COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
+    -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_demo_ground.cmake)
+set_tests_properties(viz.cli_snapshot_demo_ground PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;cli" TIMEOUT 300)
+
 # tnav survey with its live window under Xvfb: a shot typed in the shell shows in the window.
 if(TNAV_XVFB_RUN)
   add_test(NAME viz.survey_window_xvfb

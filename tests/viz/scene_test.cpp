@@ -6,6 +6,8 @@
 
 #include <tnav/ops/scene_source.hpp>
 #include <tnav/core/error.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/terrain.hpp>
 #include <tnav/storage/project.hpp>
 #include <tnav/viz/render.hpp>
 
@@ -274,6 +276,72 @@ TEST_F(Render, ManyTargetsAreDrawnAsPoints)
   o.size = {320, 200};
   (void)write_snapshot(scene, o, dir_ / "many.png");
   EXPECT_GT(std::filesystem::file_size(dir_ / "many.png"), 1000u);
+}
+
+// A station at the origin, T1 400 m east at the station's height, T2 and T3 300 m north and south
+// of the ridge's line, over a ground
+// 5 m below them (x from -100 to 700 m, y from -220 to 220 m) with a ridge along x = 200 m (up +10 m,
+// falling linearly to -5 m at 180 and 220 m). The level line to T1 runs more than 0.5 m below the
+// ridge where -5 + 15 (1 - |x - 200| / 20) > 0.5, from x = 200 - 20 (1 - 5.5 / 15) = 187.33 m; T2's
+// and T3's lines reach x = 180 m only beyond the ground (|y| > 220 m): they are clear.
+SceneData ridge_scene()
+{
+  SceneData scene;
+  scene.session = "ridge";
+  const Geodetic origin{45, 126, 200};
+  scene.origin = origin;
+  scene.observers.push_back({origin, 90});
+  const LocalFrame frame(origin);
+  scene.targets.push_back({"T1", frame.geodetic({400, 0, 0}), {}, TargetState::raw, {}, 0});
+  scene.targets.push_back({"T2", frame.geodetic({200, 300, 0}), {}, TargetState::raw, {}, 0});
+  scene.targets.push_back({"T3", frame.geodetic({200, -300, 0}), {}, TargetState::raw, {}, 0});
+  SceneGround g;
+  g.columns = 41;
+  g.rows = 23;
+  g.terrain = true;
+  HeightGrid h;
+  h.west = -100;
+  h.south = -220;
+  h.dx = 20;
+  h.dy = 20;
+  h.columns = 41;
+  h.rows = 23;
+  for (int r = 0; r < 23; ++r)
+  {
+    for (int c = 0; c < 41; ++c)
+    {
+      const double x = -100 + 20 * c;
+      const double up = c == 15 ? 10.0 : -5.0;
+      g.enu.emplace_back(x, -220 + 20 * r, up);
+      h.up.push_back(up);
+    }
+  }
+  g.heights = h;
+  scene.ground = g;
+  return scene;
+}
+
+TEST(Scene, LineOfSightBelowTheTerrainIsFound)
+{
+  const detail::SceneView view(ridge_scene(), {}, {640, 400});
+  ASSERT_TRUE(view.sight_blocked_at(0).has_value());
+  EXPECT_NEAR(*view.sight_blocked_at(0), 200 - 20 * (1 - 5.5 / 15), 0.01);
+  EXPECT_FALSE(view.sight_blocked_at(1).has_value());
+  EXPECT_FALSE(view.sight_blocked_at(2).has_value());
+  const std::string info = view.info_text();
+  EXPECT_NE(info.find("line of sight blocked by terrain  T1 at 187 m"), std::string::npos) << info;
+}
+
+// The stretch under the ridge is drawn dashed red, with its legend entry (tolerance: kImageThreshold).
+TEST_F(Render, LineOfSightBelowTheTerrainIsDrawn)
+{
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.view = ViewPreset::top;
+  const auto png = dir_ / "sight_below_terrain_640.png";
+  (void)write_snapshot(ridge_scene(), o, png);
+  const std::string failure = test::compare_to_baseline(png, "sight_below_terrain_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
 }
 
 TEST(Scene, GridAndScaleAdaptToTheExtent)

@@ -376,6 +376,7 @@ void SceneView::refresh_targets()
     sight_poly_->SetLines(lines);
     sight_poly_->Modified();
   }
+  refresh_blocked_sight();
 
   refresh_ellipsoids();
 

@@ -1,13 +1,17 @@
 // The ground under the survey: the SceneGround grid as triangles, draped with its image or, with
-// none, shaded by height (scene_view.hpp).
+// none, shaded by height; and the stretches of the lines of sight below it, dashed red
+// (scene_view.hpp).
 
 #include "scene_view.hpp"
 #include "scene_view_parts.hpp"
+
+#include <tnav/core/terrain.hpp>
 
 #include <vtkActor.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
+#include <vtkLegendBoxActor.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -21,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 namespace tnav::viz::detail
 {
@@ -144,6 +149,80 @@ void SceneView::build_ground()
   {
     ground_ = std::min(ground_, low);
   }
+}
+
+void SceneView::refresh_blocked_sight()
+{
+  blocked_at_.assign(data_.targets.size(), std::nullopt);
+  if (!data_.ground || !data_.ground->heights)
+  {
+    return;
+  }
+  if (!blocked_actor_)
+  {
+    blocked_poly_ = vtkSmartPointer<vtkPolyData>::New();
+    blocked_actor_ = make_actor(blocked_poly_);
+    set_colour(blocked_actor_->GetProperty(), palette::blocked);
+    blocked_actor_->GetProperty()->SetLineWidth(3);
+    blocked_actor_->GetProperty()->LightingOff();
+    blocked_actor_->PickableOff();
+    blocked_actor_->SetVisibility(options_.lines_of_sight);
+    renderer_->AddActor(blocked_actor_);
+  }
+  const HeightGrid& heights = *data_.ground->heights;
+  // Dashes of a fixed length in metres: long enough to read from the whole survey's view.
+  const double dash = std::max(1.0, std::max(bounds_[1] - bounds_[0], bounds_[3] - bounds_[2]) / 150);
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> lines;
+  for (std::size_t i = 0; i < data_.targets.size(); ++i)
+  {
+    const std::size_t s = data_.targets[i].station;
+    if (s >= station_enu_.size() || (!glyphs_ && !selected_[i]))
+    {
+      continue; // as the lines of sight themselves (refresh_targets)
+    }
+    const Vector3& from = station_enu_[s];
+    const Vector3& to = target_enu_[i];
+    const std::vector<Obstruction> below = terrain_obstructions(heights, from, to);
+    if (below.empty())
+    {
+      continue;
+    }
+    blocked_at_[i] = below.front().from;
+    const Vector3 along = (to - from).normalized();
+    // Under the ground the stretch would be hidden: it is drawn on the surface above it, each dash
+    // as a polyline that follows the ground.
+    const double step = 0.5 * std::min(heights.dx, heights.dy);
+    for (const Obstruction& o : below)
+    {
+      for (double a = o.from; a < o.to; a += 2 * dash)
+      {
+        const double b = std::min(o.to, a + dash);
+        const int pieces = std::max(1, static_cast<int>(std::ceil((b - a) / step)));
+        std::vector<vtkIdType> ids;
+        for (int k = 0; k <= pieces; ++k)
+        {
+          const Vector3 p = from + along * (a + (b - a) * k / pieces);
+          const double ground = heights.height_at(p.x(), p.y());
+          ids.push_back(points->InsertNextPoint(p.x(), p.y(), std::isfinite(ground) ? std::max(p.z(), ground + 0.3) : p.z()));
+        }
+        lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+      }
+    }
+  }
+  blocked_poly_->SetPoints(points);
+  blocked_poly_->SetLines(lines);
+  blocked_poly_->Modified();
+  const bool any = std::any_of(blocked_at_.begin(), blocked_at_.end(), [](const auto& b) { return b.has_value(); });
+  if (legend_ && any != legend_blocked_ && options_.lines_of_sight)
+  {
+    build_legend(); // it lists what is drawn
+  }
+}
+
+std::optional<double> SceneView::sight_blocked_at(std::size_t i) const
+{
+  return i < blocked_at_.size() ? blocked_at_[i] : std::nullopt;
 }
 
 } // namespace tnav::viz::detail

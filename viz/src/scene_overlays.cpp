@@ -265,6 +265,11 @@ void SceneView::build_legend()
   if (!data_.targets.empty() && !data_.observers.empty() && options_.lines_of_sight)
   {
     entries.push_back({line_symbol(), "line of sight", palette::sight});
+    legend_blocked_ = std::any_of(blocked_at_.begin(), blocked_at_.end(), [](const auto& b) { return b.has_value(); });
+    if (legend_blocked_)
+    {
+      entries.push_back({line_symbol(), "line of sight below terrain", palette::blocked});
+    }
   }
   legend_ellipsoid_entry_ = -1;
   if (any_covariance && options_.ellipsoids)
@@ -386,6 +391,20 @@ std::string SceneView::info_text() const
   if (data_.targets_in_session > data_.targets.size())
   {
     counts += fmt::format("\ndrawn  {}", data_.thinned);
+  }
+  std::string blocked;
+  std::size_t n_blocked = 0;
+  for (std::size_t i = 0; i < blocked_at_.size(); ++i)
+  {
+    if (blocked_at_[i] && ++n_blocked <= 3)
+    {
+      blocked += fmt::format("{}{} at {:.0f} m", n_blocked == 1 ? "" : ", ", data_.targets[i].name, *blocked_at_[i]);
+    }
+  }
+  if (n_blocked > 0)
+  {
+    counts += fmt::format("\nline of sight blocked by terrain  {}{}", blocked,
+      n_blocked > 3 ? fmt::format(" and {} more", n_blocked - 3) : std::string());
   }
   // An empty session has no frame yet: its origin is the first observer position to come.
   const bool empty = data_.targets.empty() && data_.references.empty() && data_.observers.empty();

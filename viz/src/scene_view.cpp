@@ -218,6 +218,10 @@ void SceneView::set_options(const SceneOptions& options)
   grid_labels_->SetVisibility(options_.grid);
   label_actor_->SetVisibility(options_.labels);
   sight_actor_->SetVisibility(options_.lines_of_sight);
+  if (blocked_actor_)
+  {
+    blocked_actor_->SetVisibility(options_.lines_of_sight);
+  }
   ellipsoid_actor_->SetVisibility(options_.ellipsoids);
   legend_->SetVisibility(options_.legend);
   info_->SetVisibility(options_.info);

@@ -45,6 +45,7 @@ inline constexpr Colour selected{0.937, 0.231, 0.173};   // red
 inline constexpr Colour reference{0.941, 0.894, 0.259};  // yellow
 inline constexpr Colour observer{0.337, 0.706, 0.914};   // sky blue
 inline constexpr Colour sight{0.80, 0.82, 0.86};         // light grey
+inline constexpr Colour blocked{0.95, 0.10, 0.08};       // red: a line of sight below the terrain
 inline constexpr Colour grid{0.42, 0.45, 0.50};
 inline constexpr Colour text{0.93, 0.94, 0.95};
 inline constexpr Colour background_top{0.07, 0.09, 0.12};
@@ -110,6 +111,9 @@ public:
   /// The factor the ellipsoids are drawn enlarged by in the view now (the legend says it).
   [[nodiscard]] double ellipsoid_exaggeration() const { return exaggeration_; }
   [[nodiscard]] std::string info_text() const;
+  /// How far from its station the line of sight to target `i` (as drawn) first runs below the
+  /// terrain (core terrain_obstructions), or nothing when it clears it or there is no terrain.
+  [[nodiscard]] std::optional<double> sight_blocked_at(std::size_t i) const;
 
 private:
   void build_frame_and_extent();
@@ -124,6 +128,7 @@ private:
   void build_legend();
   void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
   void refresh_ellipsoids();
+  void refresh_blocked_sight(); // the stretches of the lines of sight below the terrain (scene_ground.cpp)
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
   /// 12 px or more, and 2.5 target radii. Redraws the ellipsoids and the legend when it changes.
@@ -173,6 +178,10 @@ private:
   vtkSmartPointer<vtkActor> halo_actor_;
   vtkSmartPointer<vtkPolyData> sight_poly_;
   vtkSmartPointer<vtkActor> sight_actor_;
+  vtkSmartPointer<vtkPolyData> blocked_poly_;
+  vtkSmartPointer<vtkActor> blocked_actor_;
+  std::vector<std::optional<double>> blocked_at_; // per target: sight_blocked_at
+  bool legend_blocked_ = false; // the legend has the "below terrain" entry
   vtkSmartPointer<vtkPolyData> ellipsoid_poly_;
   vtkSmartPointer<vtkActor> ellipsoid_actor_;
   vtkSmartPointer<vtkPolyData> label_poly_;

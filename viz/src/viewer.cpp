@@ -404,6 +404,10 @@ void Viewer::Impl::update_selection_texts()
       const Accuracy a = accuracy(*t.covariance_enu);
       balloon += fmt::format("\nCE90 {:.2f} m  LE90 {:.2f} m", a.ce90, a.le90);
     }
+    if (const std::optional<double> blocked = view->sight_blocked_at(i))
+    {
+      balloon += fmt::format("\nline of sight blocked by terrain at {:.0f} m", *blocked);
+    }
   }
   if (selected.size() == 2)
   {

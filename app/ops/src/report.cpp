@@ -3,6 +3,8 @@
 #include "svg_plot.hpp"
 
 #include <tnav/ops/calibration_report.hpp>
+#include <tnav/ops/crs_output.hpp>
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/output.hpp>
 #include <tnav/ops/project_io.hpp>
 #include <tnav/ops/scene_source.hpp>
@@ -11,7 +13,9 @@
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geoid.hpp>
+#include <tnav/core/geodesy.hpp>
 #include <tnav/core/grid.hpp>
+#include <tnav/core/terrain.hpp>
 #include <tnav/core/time.hpp>
 #include <tnav/viz/render.hpp>
 
@@ -161,7 +165,21 @@ struct ReportContext
   std::vector<storage::TargetRow> rows;
   std::vector<storage::NamedTarget> targets;
   GridReference origin_grid;
+  /// The project's CRS (with_project_crs): the targets' coordinates are in it; none: in the
+  /// origin's UTM zone.
+  const CrsOutput& crs;
 };
+
+// The grid the targets' coordinates are given in, for the set-up and the targets' note.
+std::string grid_text(const ReportContext& c)
+{
+  if (c.crs.crs() != nullptr)
+  {
+    return fmt::format("{} ({}), the project's CRS; axes {}", c.crs.crs()->name(), c.crs.crs()->code(),
+      c.crs.crs()->axis_order());
+  }
+  return fmt::format("UTM zone {} (the zone of the origin, for every point of the session)", c.origin_grid.zone_name());
+}
 
 std::string facts_row(const std::string& what, const std::string& value)
 {
@@ -191,9 +209,8 @@ std::string setup_section(const ReportContext& c, const viz::SceneData& scene)
   html += facts_row("reference points", fmt::format("{}", s.references));
   html += facts_row("frame origin (first observer position)",
     fmt::format("{:.9f} N, {:.9f} E, h {:.3f} m (WGS84 ellipsoid)", s.origin.lat, s.origin.lon, s.origin.h));
-  html += facts_row("grid", fmt::format("UTM zone {} (the zone of the origin, for every point of the session); "
-                                        "WGS84 (EPSG:4979) for latitude, longitude and ellipsoidal height",
-                              c.origin_grid.zone_name()));
+  html += facts_row("grid", fmt::format("{}; WGS84 (EPSG:4979) for latitude, longitude and ellipsoidal height",
+                              grid_text(c)));
   html += "</table>\n";
   html += "<h3>Stations (observer set-ups)</h3>\n<table id=\"stations-table\">\n<thead><tr><th>station</th><th>lat "
           "(deg)</th><th>lon (deg)</th><th>h (m)</th><th>first heading (deg)</th></tr></thead>\n<tbody>\n";
@@ -325,16 +342,27 @@ std::string calibration_section(const ReportContext& c, std::vector<std::string>
 
 std::string targets_section(const ReportContext& c, std::vector<std::string>& plots)
 {
-  const Geoid& geoid = Geoid::egm96();
+  const Geoid& geoid = c.crs.geoid();
+  const Crs* crs = c.crs.crs();
   std::string html = "<section id=\"targets\">\n<h2>Targets</h2>\n";
   html += fmt::format("<p>One row per named target: a static one at the position adjusted from all its shots, a "
-                      "moving one at its latest smoothed fix. Grid: UTM zone {}; heights above the WGS84 ellipsoid "
+                      "moving one at its latest smoothed fix. Grid: {}; heights above the WGS84 ellipsoid "
                       "(h) and above the geoid ({}: H = h - N). CE90 and LE90 are the horizontal radius and vertical "
                       "half-interval holding the target with 90 % probability.</p>\n",
-    c.origin_grid.zone_name(), html_escape(geoid.name()));
+    html_escape(grid_text(c)), html_escape(geoid.name()));
   html += "<table id=\"targets-table\" class=\"wide\">\n<thead><tr><th>name</th><th>motion</th><th>shots</th><th>lat (deg)</th>"
           "<th>lon (deg)</th><th>h (m)</th><th>H geoid (m)</th>";
-  html += fmt::format("<th>E {0} (m)</th><th>N {0} (m)</th>", c.origin_grid.zone_name());
+  if (crs != nullptr)
+  {
+    for (const CrsAxis& a : crs->axes())
+    {
+      html += fmt::format("<th>{} ({})</th>", html_escape(a.abbreviation), html_escape(a.unit));
+    }
+  }
+  else
+  {
+    html += fmt::format("<th>E {0} (m)</th><th>N {0} (m)</th>", c.origin_grid.zone_name());
+  }
   html += "<th>CE90 (m)</th><th>LE90 (m)</th><th>calibrated</th><th>last shot (UTC)</th></tr></thead>\n<tbody>\n";
   SvgSeries statics{"static", {}, {}, {}};
   SvgSeries movers{"moving (latest fix)", {}, {}, {}};
@@ -345,15 +373,29 @@ std::string targets_section(const ReportContext& c, std::vector<std::string>& pl
     const double lon = j["lon"].get<double>();
     const double h = j["h"].get<double>();
     const double separation = geoid.separation(lat, lon);
-    const GridReference g = grid_reference({lat, lon, h}, c.origin_grid.zone, c.origin_grid.north);
+    std::string grid_cells;
+    if (crs != nullptr)
+    {
+      const Vector3 xyz = crs->from_wgs84({lat, lon, h});
+      const char* keys[3] = {"crs_x", "crs_y", "crs_z"};
+      for (std::size_t i = 0; i < crs->axes().size() && i < 3; ++i)
+      {
+        const bool angle = crs->axes()[i].unit.find("degree") != std::string::npos;
+        grid_cells += number_cell(keys[i], xyz[static_cast<Eigen::Index>(i)], angle ? 9 : 3);
+      }
+    }
+    else
+    {
+      const GridReference g = grid_reference({lat, lon, h}, c.origin_grid.zone, c.origin_grid.north);
+      grid_cells = number_cell("easting", g.easting, 3) + number_cell("northing", g.northing, 3);
+    }
     const std::string shots =
       t.estimate.used == t.estimate.shots ? fmt::format("{}", t.estimate.shots)
                                           : fmt::format("{} of {}", t.estimate.used, t.estimate.shots);
-    html += fmt::format("<tr data-name=\"{}\">{}{}{}{}{}{}{}{}{}{}{}{}{}</tr>\n", html_escape(t.name),
+    html += fmt::format("<tr data-name=\"{}\">{}{}{}{}{}{}{}{}{}{}{}{}</tr>\n", html_escape(t.name),
       text_cell("name", t.name), text_cell("motion", j["motion"].get<std::string>()), text_cell("shots", shots),
       number_cell("lat", lat, 8), number_cell("lon", lon, 8), number_cell("h", h, 3),
-      number_cell("geoid_height", h - separation, 3), number_cell("easting", g.easting, 3),
-      number_cell("northing", g.northing, 3), number_cell("ce90", number_or_nan(j, "ce90"), 3),
+      number_cell("geoid_height", h - separation, 3), grid_cells, number_cell("ce90", number_or_nan(j, "ce90"), 3),
       number_cell("le90", number_or_nan(j, "le90"), 3), text_cell("calibrated", t.calibrated ? "yes" : "no"),
       text_cell("last_time", j["last_time"].get<std::string>()));
     double range = 0;
@@ -435,6 +477,36 @@ std::string tracks_section(const ReportContext& c, std::vector<std::string>& plo
   return html + "</tbody></table>\n</section>\n";
 }
 
+// Under a height model: the targets whose line of sight runs below it (core terrain_obstructions,
+// as the scene draws them), with where it first goes under.
+std::string terrain_note(const viz::SceneData& scene)
+{
+  if (!scene.ground || !scene.ground->heights)
+  {
+    return "";
+  }
+  const LocalFrame frame(scene.frame_origin());
+  std::string blocked;
+  for (const viz::SceneTarget& t : scene.targets)
+  {
+    if (t.station >= scene.observers.size())
+    {
+      continue;
+    }
+    const std::vector<Obstruction> below = terrain_obstructions(
+      *scene.ground->heights, frame.enu(scene.observers[t.station].position), frame.enu(t.position));
+    if (!below.empty())
+    {
+      blocked += fmt::format("{}<span class=\"blocked\" data-name=\"{}\" data-value=\"{:.17g}\">{} (line of sight blocked "
+                             "by terrain at {:.0f} m)</span>",
+        blocked.empty() ? "" : ", ", html_escape(t.name), below.front().from, html_escape(t.name), below.front().from);
+    }
+  }
+  return fmt::format("<p id=\"terrain-note\">Ground: {}. {}</p>\n", html_escape(scene.ground->description),
+    blocked.empty() ? std::string("Every line of sight clears the terrain.")
+                    : "Lines of sight below the terrain (drawn dashed red): " + blocked + ".");
+}
+
 std::string pictures_section(const LoadedScene& loaded, const ReportOptions& o, std::size_t& count)
 {
   std::string html = "<section id=\"pictures\">\n<h2>Scene</h2>\n";
@@ -462,6 +534,7 @@ std::string pictures_section(const LoadedScene& loaded, const ReportOptions& o, 
       fs::remove_all(dir, ec);
     }
   } cleanup{dir};
+  html += terrain_note(loaded.scene);
   for (const viz::ViewPreset view : {viz::ViewPreset::top, viz::ViewPreset::iso})
   {
     viz::SnapshotOptions options;
@@ -493,9 +566,15 @@ std::string pictures_section(const LoadedScene& loaded, const ReportOptions& o, 
 std::string report_html(const storage::Project& project, const storage::SessionInfo& session,
   const ReportOptions& options, const std::string& project_checksum, ReportSummary& summary)
 {
-  ReportContext c{project, session, project.targets(session.name, false), {}, grid_reference(session.origin)};
+  const CrsOutput crs(with_project_crs({}, project));
+  ReportContext c{project, session, project.targets(session.name, false), {}, grid_reference(session.origin), crs};
   c.targets = storage::name_targets(c.rows);
-  const LoadedScene loaded = scene_of_session(project, session, false, true);
+  LoadedScene loaded = scene_of_session(project, session, false, true);
+  if (options.pictures)
+  {
+    // The terrain and imagery the project remembers, under its snapshots.
+    add_ground(loaded.scene, project_ground_request(project, {}));
+  }
   std::vector<std::string> plots;
   std::string body;
   body += setup_section(c, loaded.scene);

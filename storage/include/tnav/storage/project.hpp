@@ -295,6 +295,16 @@ struct ProjectCrs
   std::int64_t srs_id = 0; ///< its gpkg_spatial_ref_sys row (set when read back)
 };
 
+/// The rasters a project shows under its scenes (`snapshot`, `view`, `survey`, `report`), kept in
+/// `app_meta` (keys `terrain`, `imagery`, `terrain_heights`) as given: the app stores the paths
+/// relative to the project file's folder. Empty: none.
+struct ProjectGround
+{
+  std::string terrain;         ///< a height model
+  std::string imagery;         ///< an image draped over the ground
+  std::string terrain_heights; ///< what the height model's heights are above ("geoid", "ellipsoid"), or empty
+};
+
 struct CreateOptions
 {
   /// Project title, kept in `app_meta` and as the GeoPackage description.
@@ -457,6 +467,10 @@ public:
   /// other the first free srs_id from 100000 (organization NONE). The row of the CRS it replaces
   /// goes, unless a layer uses it. One transaction.
   void set_crs(const std::optional<ProjectCrs>& crs);
+  /// The rasters the project remembers for its scenes (ProjectGround); all empty when none.
+  [[nodiscard]] ProjectGround ground() const;
+  /// Remembers them (an empty field removes its key). One transaction.
+  void set_ground(const ProjectGround& ground);
   /// A column of one of the project's tables: its name and declared type, upper case (INTEGER,
   /// DOUBLE, TEXT, DATETIME, BOOLEAN, POINT, LINESTRING).
   struct Column

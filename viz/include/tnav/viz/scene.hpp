@@ -4,6 +4,7 @@
 /// observations or from a project file, and the viz library draws it in the local East-North-Up
 /// frame at the session's origin. No VTK here.
 
+#include <tnav/core/terrain.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
 
@@ -89,6 +90,9 @@ struct SceneGround
   std::vector<std::uint8_t> rgb;
   /// The heights come from a height model (else the ground is flat, under an image).
   bool terrain = false;
+  /// With a height model: its heights (up, ENU metres) on the grid's regular layout in the scene's
+  /// frame, which the lines of sight are tested against (core terrain_obstructions).
+  std::optional<HeightGrid> heights;
   /// What it was made of, e.g. "terrain dem.tif (EGM96 heights), imagery ortho.tif".
   std::string description;
 };
