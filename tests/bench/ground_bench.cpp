@@ -9,8 +9,8 @@
 //   LP_NUM_THREADS=0 build/release/tests/bench/tnav_bench_ground
 //
 // Cases: ground/load (add_ground: warp of both rasters to the survey's area, as a command pays
-// once), ground/frame/<grid> (one frame with the height model resampled to that many points a
-// side: 512, the default, and 1000, the model's own).
+// once), ground/frame/<grid> (one frame with the height model resampled to at most that many
+// points a side: 512 is the default; 0: the same scene without a ground).
 
 #include "render_window.hpp"
 #include "scene_view.hpp"
@@ -156,7 +156,10 @@ void load(benchmark::State& state)
 void frame(benchmark::State& state)
 {
   SceneData s = survey();
-  tnav::ops::add_ground(s, request(static_cast<int>(state.range(0))));
+  if (state.range(0) > 0)
+  {
+    tnav::ops::add_ground(s, request(static_cast<int>(state.range(0))));
+  }
   auto window = tnav::viz::detail::make_offscreen_window(kSize);
   tnav::viz::detail::SceneView view(s, {}, kSize);
   window->AddRenderer(view.renderer());
@@ -169,8 +172,9 @@ void frame(benchmark::State& state)
     window->Render();
   }
   window->RemoveRenderer(view.renderer());
-  state.SetLabel(fmt::format("grid {}x{}, texture {}x{}", s.ground->columns, s.ground->rows, s.ground->image_width,
-    s.ground->image_height));
+  state.SetLabel(s.ground ? fmt::format("grid {}x{}, texture {}x{}", s.ground->columns, s.ground->rows,
+                             s.ground->image_width, s.ground->image_height)
+                         : std::string("no ground"));
 }
 
 } // namespace
@@ -192,7 +196,7 @@ int main(int argc, char** argv)
     return 1;
   }
   benchmark::RegisterBenchmark("ground/load", load)->Unit(benchmark::kMillisecond)->Iterations(2);
-  benchmark::RegisterBenchmark("ground/frame", frame)->Arg(512)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(10);
+  benchmark::RegisterBenchmark("ground/frame", frame)->Arg(0)->Arg(128)->Arg(256)->Arg(512)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(10);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
