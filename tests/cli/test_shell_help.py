@@ -23,8 +23,10 @@ SHARED = {"calibrate": "calibrate", "delete": "delete", "export": "export", "lis
 # What only the subcommand has: the shell supplies the project and the session, and reads no CSV.
 SUBCOMMAND_ONLY = {"--session", "--references", "--references-crs"}
 # calibrate's --strict-crs is for its --references-crs, so the subcommand's alone.
-# snapshot's ground options are the subcommand's: the shell draws its session without a ground.
-SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"}, "snapshot": {"--terrain", "--imagery", "--terrain-heights"}}
+# snapshot's ground options are the subcommand's: the shell draws its session over the survey's
+# ground (tnav survey's options, or the project's remembered rasters).
+SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"},
+                      "snapshot": {"--terrain", "--imagery", "--terrain-heights", "--no-terrain", "--no-imagery"}}
 COLUMN = 30  # CLI11's default column width: descriptions start there
 
 
