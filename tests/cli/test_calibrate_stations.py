@@ -36,10 +36,12 @@ TARGETS = {  # name: (station, truth)
 }
 
 
-def row(t, kind, name, station, point):
+def row(t, kind, name, station, point, gnss=(0.0, 0.0)):
+    """An observation from `station` whose GNSS reads `gnss` (east, north metres) off the truth."""
     (lat0, lon0, h0), dh, dp = STATIONS[station]
     az, el, rng = pymap3d.geodetic2aer(*point, lat0, lon0, h0)
-    return f"{t},{kind},{name},{lat0!r},{lon0!r},{h0!r},{(az + dh) % 360!r},{el + dp!r},0,{rng!r},{station}\n"
+    mlat, mlon, mh = pymap3d.enu2geodetic(gnss[0], gnss[1], 0.0, lat0, lon0, h0)
+    return f"{t},{kind},{name},{mlat!r},{mlon!r},{mh!r},{(az + dh) % 360!r},{el + dp!r},0,{rng!r},{station}\n"
 
 
 def error_m(fix, truth):
@@ -49,6 +51,8 @@ def error_m(fix, truth):
 
 @unittest.skipIf(pymap3d is None, "python3-pymap3d is not installed")
 class PerStation(unittest.TestCase):
+    GNSS = {}  # station: its GNSS error (east, north metres)
+
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
         d = self.tmp.name
@@ -65,11 +69,11 @@ class PerStation(unittest.TestCase):
             for station in ("S1", "S2", "S3"):
                 if station != "S3":
                     for name, point in REFERENCES.items():
-                        f.write(row(t, "reference", name, station, point))
+                        f.write(row(t, "reference", name, station, point, self.GNSS.get(station, (0.0, 0.0))))
                         t += 5
                 for name, (at, point) in TARGETS.items():
                     if at == station:
-                        f.write(row(t, "target", name, station, point))
+                        f.write(row(t, "target", name, station, point, self.GNSS.get(station, (0.0, 0.0))))
                         t += 5
                 t += 1000
         run("new", self.gpkg)
@@ -145,6 +149,32 @@ class PerStation(unittest.TestCase):
         run("calibrate", self.gpkg, "--session", "S", "--per-station")
         run("calibrate", self.gpkg, "--session", "S")
         self.assertGreater(error_m(self.targets()["T2"], TARGETS["T2"][1]), 1.0)
+
+
+@unittest.skipIf(pymap3d is None, "python3-pymap3d is not installed")
+class PerStationOffsets(PerStation):
+    """The GNSS at S2 reads 2 m east of the truth: S2's own offset removes it, and the scene's
+    observer at S2 is where S2's shots start (each set-up's own offset)."""
+    GNSS = {"S2": (2.0, 0.0)}
+
+    def test_each_set_up_gets_its_own_offset(self):
+        c = run_json("calibrate", self.gpkg, "--session", "S", "--per-station", "--estimate", "offset")
+        own = {s["station"]: s for s in c["station_calibrations"]}
+        self.assertAlmostEqual(own[2]["observer_offset_enu_m"][0], -2.0, delta=1e-3)
+        self.assertAlmostEqual(own[2]["observer_offset_enu_m"][1], 0.0, delta=1e-3)
+        self.assertAlmostEqual(own[1]["observer_offset_enu_m"][0], 0.0, delta=1e-3)
+        self.assertAlmostEqual(own[2]["heading_bias_deg"], -0.30, delta=1e-5)
+        t = self.targets()
+        self.assertLess(error_m(t["T1"], TARGETS["T1"][1]), 1e-3)
+        self.assertLess(error_m(t["T2"], TARGETS["T2"][1]), 1e-3)
+        png = os.path.join(self.tmp.name, "top.png")
+        run("snapshot", self.gpkg, "--session", "S", "--view", "top", "-o", png)
+        self.assertTrue(os.path.getsize(png) > 0)
+
+    # The cases of the parent class hold with the offset too; one is enough here.
+    test_each_set_up_gets_its_own_calibration = None
+    test_without_per_station_the_second_set_up_is_off = None
+    test_calibrating_again_without_it_drops_the_set_ups = None
 
 
 if __name__ == "__main__":

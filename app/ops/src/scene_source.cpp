@@ -302,8 +302,10 @@ LoadedScene scene_of_session(
   if (calibration)
   {
     const Calibration& c = calibration->calibration;
-    scene.calibration = fmt::format("{}: heading {:+.3f}°, pitch {:+.3f}°, range x{:.5f}, RMS {:.2f} m",
-      calibration->method, c.heading_bias, c.pitch_bias, c.range_scale, calibration->residual_rms_m);
+    scene.calibration = fmt::format("{}: heading {:+.3f}°, pitch {:+.3f}°, range x{:.5f}, RMS {:.2f} m{}",
+      calibration->method, c.heading_bias, c.pitch_bias, c.range_scale, calibration->residual_rms_m,
+      c.stations.empty() ? std::string()
+                         : fmt::format("; {} set-up(s) with their own", c.stations.size()));
   }
   else
   {
@@ -314,11 +316,19 @@ LoadedScene scene_of_session(
   // Stations from every observation of the session (targets and references), where the observer
   // stood after the calibration's position offset (unless raw).
   // Read a chunk at a time: a large session's observations are not held.
+  // A calibration with set-ups of its own moves each set-up's observer by its own offset: the
+  // set-up of each observation, in the order the chunks read them (every one, deleted or not).
+  const std::vector<std::int64_t> setups = corrected && !calibration->calibration.stations.empty()
+                                             ? project.observation_stations(session.name, true)
+                                             : std::vector<std::int64_t>{};
+  std::size_t read = 0;
   StationFinder stations(scene);
   project.for_each_observation_chunk(session.name, [&](std::span<const Sighting> sightings) {
     for (const Sighting& s : sightings)
     {
-      (void)stations.add(corrected ? apply(calibration->calibration, s.observation) : s.observation);
+      const std::int64_t setup = read < setups.size() ? setups[read] : 0;
+      ++read;
+      (void)stations.add(corrected ? apply(calibration->calibration, s.observation, setup) : s.observation);
     }
     return true;
   });
