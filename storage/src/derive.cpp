@@ -77,7 +77,8 @@ bool reported_anything(const ShotSigma& r)
 
 // The figures of the shots whose stream reported 1-sigmas, each under its own model (core
 // `shot_model`: the session's, with those in place of its random parts), one at a time; of every
-// shot when the model depends on the shot's time (a tracked calibration). `reported` may be
+// shot when the model depends on the shot's time or set-up (a tracked calibration, one with set-ups
+// of their own: `stations` gives each shot's, empty when none is known). `reported` may be
 // shorter than `corrected` (no sigmas for the rest).
 void apply_reported(std::span<const Observation> corrected, std::span<const ShotSigma> reported,
   std::span<const std::int64_t> stations, const SessionModels& models, bool calibrated, std::span<Figures> figures)
