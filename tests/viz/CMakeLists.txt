@@ -6,8 +6,13 @@ set(_viz_dirs
   TNAV_VIZ_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   TNAV_VIZ_OUTPUT_DIR="${CMAKE_BINARY_DIR}/Testing/Temporary")
 # Mesa's llvmpipe and fontconfig keep process-lifetime allocations that LeakSanitizer reports;
-# the suppressions name only those libraries (see lsan.supp).
-set(_viz_env "LIBGL_ALWAYS_SOFTWARE=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+# the suppressions name only those libraries (see lsan.supp). Under the sanitizer the rendering
+# tests run without the leak check itself: LeakSanitizer's tracer crashes now and then (signal 11,
+# after the test passed) while it stops llvmpipe's threads at exit, in any test that rendered
+# (seen in viz.survey_window_xvfb and viz.EglWindow); the address and undefined-behaviour checks
+# stay on, and the leak check stays on for every other test. Without the sanitizer the variable is
+# unused.
+set(_viz_env "LIBGL_ALWAYS_SOFTWARE=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 
 # The scene loading of the operations layer (CSV and project file, app/ops) is tested here too:
 # tnav_ops links the storage library beside viz, as the tnav executable does (viz itself does not
@@ -77,11 +82,9 @@ if(TNAV_XVFB_RUN)
   add_test(NAME viz.survey_window_xvfb
     COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${TNAV_XVFB_RUN} -DTESTS=${CMAKE_CURRENT_SOURCE_DIR}/survey_window_test.py
       -P ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.cmake)
-  # Under the sanitizer, LeakSanitizer's own tracer crashes (signal 11) stopping this process's
-  # threads at exit (the window's and llvmpipe's); with leak detection off the run is clean, and
-  # the address and undefined-behaviour checks stay on. Without the sanitizer the variable is unused.
+  # Without the leak check under the sanitizer, as every rendering test (_viz_env).
   set_tests_properties(viz.survey_window_xvfb PROPERTIES
-    ENVIRONMENT "${_viz_env};TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1"
+    ENVIRONMENT "${_viz_env};TNAV=$<TARGET_FILE:tnav>;PYTHONDONTWRITEBYTECODE=1"
     LABELS "viz;window;survey" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
