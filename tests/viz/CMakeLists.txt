@@ -27,8 +27,11 @@ vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
 add_executable(tnav_viz_tests consistency_test.cpp egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp)
 target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing tnav::simulation GTest::gtest_main)
 vtk_module_autoinit(TARGETS tnav_viz_tests MODULES ${VTK_LIBRARIES})
-gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl" LABELS "viz;render" TIMEOUT 300)
+gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# Their environment and labels are set after the discovery (viz_gtest_env.cmake): gtest_discover_tests
+# writes each item of a PROPERTIES list as a word of its own, so only the first variable of an
+# ENVIRONMENT list reached the tests (LIBGL_ALWAYS_SOFTWARE, the one they have rendered with).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/viz_gtest_env.cmake)
 
 add_executable(tnav_viz_window_tests window_test.cpp)
 target_link_libraries(tnav_viz_window_tests PRIVATE tnav_viz_testing GTest::gtest_main)
