@@ -220,6 +220,32 @@ std::ifstream open_file(const std::filesystem::path& file)
 
 void any(double) {}
 
+// A row's x, y, z in `crs` (columns x, y, z, in its axis order and units, `axes` naming them in
+// messages) as WGS84; `what` names the point in the message of one the CRS cannot take.
+Geodetic crs_point(const CsvReader& csv, const std::vector<std::string>& f, const Crs& crs, const std::string& axes,
+  const std::string& what)
+{
+  const auto coordinate = [&](std::string_view column) {
+    try
+    {
+      return csv.number(f, column, any);
+    }
+    catch (const ParseError& e)
+    {
+      throw ParseError(fmt::format("{} ({})", e.what(), axes));
+    }
+  };
+  const Vector3 xyz(coordinate("x"), coordinate("y"), coordinate("z"));
+  try
+  {
+    return crs.to_wgs84(xyz);
+  }
+  catch (const Error& e)
+  {
+    throw ParseError(fmt::format("{}: {}: {}", csv.where("x, y, z"), what, e.what()));
+  }
+}
+
 } // namespace
 
 std::vector<std::string> split_csv_record(std::string_view line, std::string_view where)
@@ -288,25 +314,7 @@ std::vector<Sighting> read_observations(std::istream& in, std::string_view sourc
     Observation& o = s.observation;
     if (crs != nullptr)
     {
-      const auto coordinate = [&](std::string_view column) {
-        try
-        {
-          return csv.number(f, column, any);
-        }
-        catch (const ParseError& e)
-        {
-          throw ParseError(fmt::format("{} ({})", e.what(), axes));
-        }
-      };
-      const Vector3 xyz(coordinate("x"), coordinate("y"), coordinate("z"));
-      try
-      {
-        o.observer = crs->to_wgs84(xyz);
-      }
-      catch (const Error& e)
-      {
-        throw ParseError(fmt::format("{}: the observer of {}: {}", csv.where("x, y, z"), quoted_value(s.name), e.what()));
-      }
+      o.observer = crs_point(csv, f, *crs, axes, fmt::format("the observer of {}", quoted_value(s.name)));
     }
     else
     {
@@ -444,25 +452,7 @@ std::vector<ReferencePoint> read_references_csv(std::istream& in, std::string_vi
   {
     ReferencePoint r;
     r.name = reference_name(csv, f, names);
-    const auto coordinate = [&](std::string_view column) {
-      try
-      {
-        return csv.number(f, column, any);
-      }
-      catch (const ParseError& e)
-      {
-        throw ParseError(fmt::format("{} ({})", e.what(), axes));
-      }
-    };
-    const Vector3 xyz(coordinate("x"), coordinate("y"), coordinate("z"));
-    try
-    {
-      r.position = crs.to_wgs84(xyz);
-    }
-    catch (const Error& e)
-    {
-      throw ParseError(fmt::format("{}: reference point {}: {}", csv.where("x, y, z"), quoted_value(r.name), e.what()));
-    }
+    r.position = crs_point(csv, f, crs, axes, fmt::format("reference point {}", quoted_value(r.name)));
     if (csv.has("sigma") && !csv.text(f, "sigma").empty())
     {
       r.sigma = csv.number(f, "sigma", [](double x) { check_positive(x, "sigma", "metres > 0"); });
