@@ -39,6 +39,7 @@ struct SimulateOptions
   bool no_references = false;
   int seeds = 200;
   double baseline = 500;
+  std::vector<double> station_height_errors;
 };
 
 // Writes `text` to `dir/name` through ops::write_file: an interrupted run never leaves a
@@ -250,6 +251,13 @@ void run_survey(const SimulateOptions& o)
   options.stations = o.stations;
   options.references = !o.no_references;
   options.baseline = o.baseline;
+  if (o.station_height_errors.size() > static_cast<std::size_t>(o.stations))
+  {
+    throw UsageError(fmt::format("--station-height-errors: {} values for {} station(s) (expected at most one per "
+                                 "station, --stations N)",
+      o.station_height_errors.size(), o.stations));
+  }
+  options.station_height_errors = o.station_height_errors;
   if (o.stations > 1)
   {
     options.static_targets = 6; // common targets, each shot three times from every station
@@ -265,7 +273,8 @@ void run_survey(const SimulateOptions& o)
     {"truth", (dir / "truth.csv").string()}, {"sightings", survey.sightings.size()},
     {"stations", survey.true_stations.size()}, {"reference_points", survey.references.size()},
     {"true_errors", {{"heading_bias_deg", e.heading_bias}, {"pitch_bias_deg", e.pitch_bias}, {"range_scale", e.range_scale},
-                      {"observer_offset_enu_m", ops::json_array(e.observer_offset_enu)}}}};
+                      {"observer_offset_enu_m", ops::json_array(e.observer_offset_enu)},
+                      {"station_height_errors_m", o.station_height_errors}}}};
   if (o.json)
   {
     ops::print_json(j);
@@ -284,7 +293,9 @@ nlohmann::ordered_json figures_json(const StudyFigures& f)
     {"range_scale_error_rms", f.scale_rms}, {"heading_sigma_deg", f.heading_sigma}, {"pitch_sigma_deg", f.pitch_sigma},
     {"range_scale_sigma", f.scale_sigma}, {"within_fraction", f.within},
     {"target_error_less_common_gnss_rms_m", f.target_rms}, {"target_error_less_common_gnss_p95_m", f.target_p95},
-    {"target_error_less_common_gnss_max_m", f.target_max}, {"target_error_total_rms_m", f.target_total_rms}};
+    {"target_error_less_common_gnss_max_m", f.target_max},
+    {"target_error_less_common_gnss_horizontal_max_m", f.target_horizontal_max},
+    {"target_error_less_common_gnss_vertical_max_m", f.target_vertical_max}, {"target_error_total_rms_m", f.target_total_rms}};
 }
 
 // tnav simulate selfcal: self-calibration over many seeds, beside a reference point.
@@ -332,6 +343,8 @@ void run_selfcal(const SimulateOptions& o)
   row("target error less the common GNSS error, RMS, m", a.target_rms, b.target_rms, 3);
   row("target error less the common GNSS error, p95, m", a.target_p95, b.target_p95, 3);
   row("target error less the common GNSS error, max, m", a.target_max, b.target_max, 3);
+  row("  its horizontal part, max, m", a.target_horizontal_max, b.target_horizontal_max, 3);
+  row("  its vertical part, max, m", a.target_vertical_max, b.target_vertical_max, 3);
   row("target error (total), RMS, m", a.target_total_rms, b.target_total_rms, 3);
   std::cout << t << fmt::format("\nwrote {}\n", (dir / "selfcal.json").string());
 }
@@ -434,6 +447,11 @@ void add_simulate(CLI::App& app)
   cmd->add_option("--baseline", opts->baseline, "survey, selfcal: distance between neighbouring stations (metres)")
     ->type_name("M")
     ->check(CLI::Range(0.0, 5000.0));
+  cmd->add_option("--station-height-errors", opts->station_height_errors,
+       "survey: each station's own GNSS height error, measured - true (metres, comma-separated, S1 first; the "
+       "stations beyond the list have none): a survey for calibrate --method self --estimate offset-up")
+    ->type_name("H,H,...")
+    ->delimiter(',');
   cmd->add_flag("--no-references", opts->no_references,
     "survey: no reference points and no reference sightings (ref.csv has the header only)");
   cmd->callback([opts] { run_simulate(*opts); });

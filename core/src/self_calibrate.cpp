@@ -53,7 +53,7 @@ enum Global : int
   kGnssEast, // nuisance: the GNSS error common to every station (metres, ENU of the frame)
   kGnssNorth,
   kGnssUp,
-  kGlobals
+  kGlobals // then, with offset-up and several stations, each station's height offset but the first's
 };
 constexpr const char* kGlobalNames[kGlobals] = {"heading_bias_deg", "pitch_bias_deg", "range_scale", "offset_east_m",
   "offset_north_m", "offset_up_m", "range_constant_bias_m", "range_scale_bias", "gnss_east_m", "gnss_north_m",
@@ -79,6 +79,7 @@ struct Shot
   std::size_t point = 0;
   Vec3 observer = Vec3::Zero();            // measured observer, frame ENU
   Mat3 to_observer_enu = Mat3::Identity(); // frame ENU -> the observer's ENU
+  int up_column = -1; // its station's own height offset in the unknowns (-1: none)
   bool used = true;
   double removed_w = 0; // the w it had when data snooping left it out
 };
@@ -88,12 +89,13 @@ struct Shot
 struct Linear
 {
   Vec3 r = Vec3::Zero();
-  Eigen::Matrix<double, 3, kGlobals> ag = Eigen::Matrix<double, 3, kGlobals>::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> ag;
   Mat3 ap = Mat3::Zero();
   Mat3 d = Mat3::Zero();
 };
 
-using Globals = Eigen::Matrix<double, kGlobals, 1>;
+// The fixed globals, then the stations' own height offsets.
+using Globals = Eigen::VectorXd;
 
 Linear linearise(const Shot& s, const Point& pt, const Globals& x, const SensorModel& m)
 {
@@ -102,13 +104,15 @@ Linear linearise(const Shot& s, const Point& pt, const Globals& x, const SensorM
   // (both in the frame's ENU); v is the target from it, in the observer's own ENU, where the unit
   // measures its attitude.
   const Mat3& t = s.to_observer_enu;
-  const Vec3 v = t * (pt.p - s.observer - x.segment<3>(kEast) - x.segment<3>(kGnssEast));
+  const double own_up = s.up_column >= 0 ? x[s.up_column] : 0.0;
+  const Vec3 v = t * (pt.p - s.observer - x.segment<3>(kEast) - x.segment<3>(kGnssEast) - Vec3(0, 0, own_up));
   const double h2 = v.x() * v.x() + v.y() * v.y();
   const double h = std::sqrt(h2);
   const double s2 = h2 + v.z() * v.z();
   const double dist = std::sqrt(s2);
   const double scale = 1 + x[kScale] + x[kRangeProportional];
   Linear l;
+  l.ag = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, x.size());
   l.r[0] = GeographicLib::Math::AngDiff(std::atan2(v.x(), v.y()) / kDeg + x[kHeading] / kDeg, o.attitude.heading) * kDeg;
   l.r[1] = o.attitude.pitch * kDeg - (std::atan2(v.z(), h) + x[kPitch]);
   l.r[2] = o.range - (scale * dist + x[kRangeConstant]);
@@ -127,6 +131,10 @@ Linear linearise(const Shot& s, const Point& pt, const Globals& x, const SensorM
   l.ag(2, kRangeConstant) = 1;
   l.ag(2, kRangeProportional) = dist;
   l.ag.block<3, 3>(0, kGnssEast) = -l.ap;
+  if (s.up_column >= 0)
+  {
+    l.ag.col(s.up_column) = -l.ap.col(2);
+  }
   // The random parts, the observer position's carried into the three observations, and the
   // resolution floor of calibrate.cpp.
   l.d.diagonal() << std::pow(m.heading.sigma * kDeg, 2) + std::pow(kResolutionDeg * kDeg, 2),
@@ -156,7 +164,7 @@ std::string join(const std::vector<std::string>& items)
 // the tests.
 struct Solution
 {
-  Globals x = Globals::Zero();
+  Globals x;
   Eigen::MatrixXd q_gg;                  // over the columns in `columns`
   std::vector<Eigen::MatrixXd> q_gp;     // per point: columns x 3
   std::vector<Mat3> q_pp;                // per point
@@ -168,9 +176,17 @@ struct Solution
 class Adjustment
 {
 public:
-  Adjustment(std::vector<Point>& points, std::vector<Shot>& shots, const Unknowns& u, const SensorModel& m)
-    : points_(points), shots_(shots), model_(m)
+  // `own_up`: the stations whose own height offset is an unknown (column kGlobals + its index);
+  // `common_up`: the height offset common to every station is one too (only a known point sees it).
+  Adjustment(std::vector<Point>& points, std::vector<Shot>& shots, const Unknowns& u, const SensorModel& m,
+    const std::vector<std::int64_t>& own_up, bool common_up)
+    : points_(points), shots_(shots), model_(m), unknowns_(kGlobals + static_cast<int>(own_up.size()))
   {
+    names_.assign(std::begin(kGlobalNames), std::end(kGlobalNames));
+    for (const std::int64_t station : own_up)
+    {
+      names_.push_back(fmt::format("offset_up_m_station_{}", station));
+    }
     columns_ = {kHeading, kPitch};
     if (u.scale)
     {
@@ -181,10 +197,15 @@ public:
       columns_.push_back(kEast);
       columns_.push_back(kNorth);
     }
-    if (u.offset_up)
+    if (u.offset_up && common_up)
     {
       columns_.push_back(kUp);
     }
+    for (int k = 0; k < static_cast<int>(own_up.size()); ++k)
+    {
+      columns_.push_back(kGlobals + k);
+    }
+    calibration_columns_ = static_cast<int>(columns_.size());
     // The systematic parts that are not estimated, with their prior 1-sigma.
     const auto nuisance = [&](Global g, double sigma) {
       if (sigma > 0)
@@ -203,21 +224,22 @@ public:
       nuisance(kGnssEast, m.east.bias);
       nuisance(kGnssNorth, m.north.bias);
     }
-    if (!u.offset_up)
+    if (!(u.offset_up && common_up))
     {
       nuisance(kGnssUp, m.up.bias);
     }
-    calibration_columns_ = 2 + (u.scale ? 1 : 0) + (u.offset ? 2 : 0) + (u.offset_up ? 1 : 0);
   }
 
   [[nodiscard]] const std::vector<int>& columns() const { return columns_; }
   [[nodiscard]] int calibration_columns() const { return calibration_columns_; }
+  [[nodiscard]] const std::string& name(int g) const { return names_[static_cast<std::size_t>(g)]; }
 
   // Solves from the points' current positions and x = 0; throws when the geometry cannot
   // separate an unknown.
   Solution solve()
   {
     Solution sol;
+    sol.x = Globals::Zero(unknowns_);
     for (sol.iterations = 1; sol.iterations <= 30; ++sol.iterations)
     {
       const bool converged = step(sol, sol.iterations == 1);
@@ -371,7 +393,7 @@ private:
       {
         if (std::abs(null[c]) > 0.3)
         {
-          involved.emplace_back(kGlobalNames[columns_[static_cast<std::size_t>(c)]]);
+          involved.emplace_back(name(columns_[static_cast<std::size_t>(c)]));
         }
       }
       throw ParseError(fmt::format("cannot self-calibrate: the geometry of the stations and targets cannot tell {} "
@@ -387,8 +409,61 @@ private:
   const SensorModel& model_;
   std::vector<int> columns_;
   std::map<int, double> prior_;
+  int unknowns_ = kGlobals;
+  std::vector<std::string> names_;
   int calibration_columns_ = 2;
 };
+
+// Each station's own calibration when each has its own height offset: the common heading, pitch
+// and scale, and its offset (the common one plus its own; the first station has none of its own).
+// The 1-sigma of its height offset: with known points, that of the common offset and its own
+// together; without, its own against the first station's and the GNSS height error common to all
+// (which no shot sees), so the first station's is left to the sensor model.
+std::vector<StationCalibration> station_offsets(const CalibrationResult& r, const Globals& x,
+  const std::vector<std::int64_t>& stations, const std::vector<std::int64_t>& own_up, bool common_up,
+  const SensorModel& model)
+{
+  const auto index = [&r](const std::string& name) -> Eigen::Index {
+    const auto it = std::ranges::find(r.parameters, name);
+    return it == r.parameters.end() ? -1 : static_cast<Eigen::Index>(it - r.parameters.begin());
+  };
+  const Eigen::Index common = common_up ? index("offset_up_m") : -1;
+  std::vector<StationCalibration> out;
+  for (const std::int64_t station : stations)
+  {
+    StationCalibration sc;
+    sc.station = station;
+    sc.heading_bias = r.calibration.heading_bias;
+    sc.pitch_bias = r.calibration.pitch_bias;
+    sc.range_scale = r.calibration.range_scale;
+    sc.observer_offset_enu = r.calibration.observer_offset_enu;
+    const auto at = std::ranges::find(own_up, station);
+    const Eigen::Index own = at == own_up.end() ? -1 : index(fmt::format("offset_up_m_station_{}", station));
+    if (own >= 0)
+    {
+      sc.observer_offset_enu.z() += x[kGlobals + (at - own_up.begin())];
+    }
+    for (const std::string& p : r.parameters)
+    {
+      if (p != "offset_up_m" && !p.starts_with("offset_up_m_station_"))
+      {
+        sc.sigmas.emplace_back(p, r.sigma_of(p));
+      }
+    }
+    double variance = common >= 0 ? r.covariance(common, common) : 0.0;
+    if (own >= 0)
+    {
+      variance += r.covariance(own, own) + (common >= 0 ? 2 * r.covariance(common, own) : 0.0);
+      variance += common >= 0 ? 0.0 : model.up.bias * model.up.bias;
+    }
+    if (common >= 0 || own >= 0)
+    {
+      sc.sigmas.emplace_back("offset_up_m", std::sqrt(variance));
+    }
+    out.push_back(std::move(sc));
+  }
+  return out;
+}
 
 } // namespace
 
@@ -458,12 +533,13 @@ SelfCalibration self_calibrate(
                                    "stations each saw other targets; shoot the same targets from every station)",
         all.size()));
     }
-    if (unknowns.offset || unknowns.offset_up)
+    if (unknowns.offset)
     {
-      throw ParseError("cannot estimate offset without a reference point: an observer offset common to every station "
-                       "moves the whole survey and leaves every shot as it was, and an offset that differs between "
-                       "stations cannot be told from a heading bias (or a range scale) over their baseline (sight a "
-                       "reference point, or leave offset out of --estimate)");
+      throw ParseError("cannot estimate offset without a reference point: a horizontal observer offset common to "
+                       "every station moves the whole survey and leaves every shot as it was, and one that differs "
+                       "between stations cannot be told from a heading bias (or a range scale) over their baseline "
+                       "(sight a reference point, or leave offset out of --estimate; offset-up, each station's height "
+                       "against the first's, is seen without one)");
     }
   }
   // The frame: ENU at the first kept shot's observer.
@@ -506,6 +582,22 @@ SelfCalibration self_calibrate(
     p.p /= static_cast<double>(p.shots);
   }
   out.stations = station_sum.size();
+  // With offset-up and several stations, each station's own height offset is an unknown: every
+  // station's but the first's without a known point (a height offset common to all moves the whole
+  // survey up or down; the first station is the datum), on top of the common one with known points.
+  std::vector<std::int64_t> own_up;
+  if (unknowns.offset_up && station_sum.size() >= 2)
+  {
+    for (auto it = std::next(station_sum.begin()); it != station_sum.end(); ++it)
+    {
+      own_up.push_back(it->first);
+    }
+    for (Shot& sh : adj)
+    {
+      const auto at = std::ranges::find(own_up, sh.in->station);
+      sh.up_column = at == own_up.end() ? -1 : kGlobals + static_cast<int>(at - own_up.begin());
+    }
+  }
   out.reference_points = static_cast<std::size_t>(std::ranges::count_if(points, [](const Point& p) { return p.reference; }));
   if (!has_references)
   {
@@ -573,7 +665,7 @@ SelfCalibration self_calibrate(
     }
   }
 
-  Adjustment adjustment(points, adj, unknowns, model);
+  Adjustment adjustment(points, adj, unknowns, model, own_up, has_references);
   const auto ng = static_cast<Eigen::Index>(adjustment.columns().size());
   const int nc = adjustment.calibration_columns();
   std::vector<Point> start = points;
@@ -599,10 +691,19 @@ SelfCalibration self_calibrate(
     for (int c = 0; c < nc; ++c)
     {
       const int g = adjustment.columns()[static_cast<std::size_t>(c)];
-      r.parameters.emplace_back(kGlobalNames[g]);
+      r.parameters.emplace_back(adjustment.name(g));
       const double unit = g <= kPitch ? 1 / kDeg : 1.0;
       r.covariance.row(c) *= unit;
       r.covariance.col(c) *= unit;
+    }
+    if (!own_up.empty())
+    {
+      std::vector<std::int64_t> ids;
+      for (const auto& [station, sum] : station_sum)
+      {
+        ids.push_back(station);
+      }
+      r.calibration.stations = station_offsets(r, sol.x, ids, own_up, has_references, model);
     }
     const bool global_fails = sol.dof > 0 && r.chi_square > r.chi_square_limit;
     // Per shot: the residuals, Baarda's w of each observation, and the corrected shot's target
@@ -624,7 +725,7 @@ SelfCalibration self_calibrate(
       sr.heading_deg = l.r[0] / kDeg;
       sr.pitch_deg = l.r[1] / kDeg;
       sr.range_m = l.r[2];
-      const TargetFix fix = locate(apply(r.calibration, s.in->observation));
+      const TargetFix fix = locate(apply(r.calibration, s.in->observation, s.in->station));
       sr.position_enu = LocalFrame(s.in->observation.observer).rotate_to_enu(fix.ecef - frame.ecef_from_enu(p.p));
       if (!s.used)
       {
@@ -728,7 +829,7 @@ SelfCalibration self_calibrate(
       // to every station, which no shot sees without a reference point.
       const Mat3 common = out.reference_points == 0 && !unknowns.offset
                             ? Vec3(model.east.bias * model.east.bias, model.north.bias * model.north.bias,
-                                unknowns.offset_up ? 0.0 : model.up.bias * model.up.bias)
+                                model.up.bias * model.up.bias)
                                 .asDiagonal()
                                 .toDenseMatrix()
                             : Mat3::Zero();

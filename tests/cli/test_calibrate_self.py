@@ -94,6 +94,60 @@ class SelfCalibrationTest(unittest.TestCase):
             self.assertIn("cannot estimate offset without a reference point", proc.stderr)
 
 
+@unittest.skipIf(pymap3d is None, "pymap3d is not installed")
+class StationHeightsTest(unittest.TestCase):
+    """Each station's GNSS height off by its own amount (S2 reads 0.3 m high, S3 0.25 m low): the
+    static adjustment holds the shots together only with a height systematic per set-up in the
+    sensor model; the self-calibration without offset-up fails its test, with it finds each
+    station's height against the first's and puts the targets back within 0.15 m of the truth."""
+
+    HEIGHTS = (0.0, 0.3, -0.25)
+
+    def test_offset_up_finds_each_stations_height(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            sim = simulate(tmp, "--stations", "3", "--station-height-errors", ",".join(map(str, self.HEIGHTS)))
+            self.assertEqual(sim["true_errors"]["station_height_errors_m"], list(self.HEIGHTS))
+            gpkg = os.path.join(tmp, "survey.gpkg")
+            run("new", gpkg)
+            run("import", gpkg, sim["observations"], "--session", "s", *SENSOR, "--bias-position", "0.2,0.2,0.3")
+            without = json.loads(run("calibrate", gpkg, "--session", "s", "--method", "self", "--estimate", "scale",
+                                     "--json").stdout)
+            self.assertGreater(without["chi_square"], without["chi_square_limit_99"])
+            self.assertNotIn("station_calibrations", without)
+            c = json.loads(run("calibrate", gpkg, "--session", "s", "--method", "self", "--estimate",
+                               "scale,offset-up", "--json").stdout)
+            self.assertLess(c["chi_square"], c["chi_square_limit_99"])
+            self.assertEqual(c["verdict"], "ok")
+            self.assertAlmostEqual(c["heading_bias_deg"], sim["true_errors"]["heading_bias_deg"], delta=0.02)
+            self.assertAlmostEqual(c["pitch_bias_deg"], sim["true_errors"]["pitch_bias_deg"], delta=0.02)
+            self.assertNotIn("offset_up_m", c["parameters"])  # the common height is not seen
+            stations = {s["station"]: s for s in c["station_calibrations"]}
+            self.assertEqual(sorted(stations), [1, 2, 3])
+            self.assertEqual(stations[1]["observer_offset_enu_m"][2], 0)
+            for k, height in ((2, self.HEIGHTS[1]), (3, self.HEIGHTS[2])):
+                own = stations[k]["observer_offset_enu_m"][2]
+                sigma = c["sigma"]["offset_up_m_station_%d" % k]
+                # The correction is true - measured, against the first station's.
+                self.assertAlmostEqual(own, -(height - self.HEIGHTS[0]), delta=max(0.06, 3 * sigma))
+                self.assertLess(sigma, 0.05)
+                # Its figures keep the GNSS height error common to every station (0.3 m).
+                self.assertGreater(stations[k]["sigmas"]["offset_up_m"], 0.3)
+            truth = {}
+            with open(sim["truth"]) as f:
+                for row in csv.DictReader(f):
+                    truth[row["name"]] = (float(row["lat"]), float(row["lon"]), float(row["h"]))
+            targets = json.loads(run("targets", gpkg, "--session", "s", "--json").stdout)
+            static = [t for t in targets if t["name"].startswith("T")]
+            self.assertEqual(len(static), 6)
+            for t in static:
+                self.assertEqual(t["motion"], "static")
+                e, n, u = pymap3d.geodetic2enu(t["lat"], t["lon"], t["h"], *truth[t["name"]])
+                self.assertLess(((e - 0.2) ** 2 + (n - 0.2) ** 2 + u ** 2) ** 0.5, 0.15, t["name"])
+            text = run("calibrate", gpkg, "--session", "s", "--method", "self", "--estimate", "scale,offset-up").stdout
+            self.assertIn("station 2 own U", text)
+            self.assertIn("each station's own height offset", text)
+
+
 class SelfCalibrationStudyTest(unittest.TestCase):
     def test_simulate_selfcal_and_the_demo(self):
         with tempfile.TemporaryDirectory() as tmp:

@@ -278,3 +278,60 @@ TEST(SelfCalibrate, RefusesStationsOnOneLineThroughTheTargets)
   EXPECT_NEAR(r.calibration.range_scale, 1.0015, 4 * r.sigma_of("range_scale"));
   EXPECT_EQ(r.verdict, "ok");
 }
+
+// Each station's GNSS height off by its own amount (S2 0.3 m high, S3 0.25 m low): with
+// offset-up each station but the first gets its own height offset against the first's, found
+// within 3 sigma over seeds; with the two reference points (shot from S1) the common height is
+// an unknown too and each station's offset is absolute. The shots' residuals are then as small as
+// the noise, and each station's calibration corrects its own shots.
+TEST(SelfCalibrate, FindsEachStationsHeightWithOffsetUp)
+{
+  const std::vector<double> heights{0.0, 0.3, -0.25};
+  for (const bool references : {false, true})
+  {
+    int within = 0;
+    constexpr int kSeeds = 20;
+    for (int seed = 1; seed <= kSeeds; ++seed)
+    {
+      tnav::SurveySimulationOptions o = three_stations(static_cast<std::uint64_t>(seed));
+      o.station_height_errors = heights;
+      o.references = references;
+      const tnav::SimulatedSurvey survey = tnav::simulate_survey(o);
+      tnav::SensorModel model = survey.model;
+      model.up.bias = 0.3;
+      const tnav::SelfCalibration c =
+        tnav::self_calibrate(shots_of(survey), survey.references, {.scale = true, .offset_up = true}, model);
+      const tnav::CalibrationResult& r = c.result;
+      ASSERT_EQ(r.calibration.stations.size(), 3U);
+      const bool common = std::ranges::find(r.parameters, "offset_up_m") != r.parameters.end();
+      EXPECT_EQ(common, references);
+      EXPECT_NE(std::ranges::find(r.parameters, "offset_up_m_station_2"), r.parameters.end());
+      EXPECT_NE(std::ranges::find(r.parameters, "offset_up_m_station_3"), r.parameters.end());
+      EXPECT_EQ(std::ranges::find(r.parameters, "offset_up_m_station_1"), r.parameters.end());
+      bool all = true;
+      for (std::size_t k = 0; k < 3; ++k)
+      {
+        const tnav::StationCalibration& st = r.calibration.stations[k];
+        EXPECT_EQ(st.station, static_cast<std::int64_t>(k + 1));
+        EXPECT_DOUBLE_EQ(st.heading_bias, r.calibration.heading_bias);
+        // The correction (true - measured): without a reference, against the first station's.
+        const double truth = references ? -heights[k] : -(heights[k] - heights[0]);
+        const double own = st.observer_offset_enu.z();
+        if (k == 0 && !references)
+        {
+          EXPECT_EQ(own, 0.0);
+          continue;
+        }
+        const std::string name = k == 0 ? "offset_up_m" : "offset_up_m_station_" + std::to_string(k + 1);
+        const double sigma = k == 0 ? r.sigma_of("offset_up_m")
+                                    : std::sqrt(r.sigma_of(name) * r.sigma_of(name) +
+                                                (references ? r.sigma_of("offset_up_m") * r.sigma_of("offset_up_m") : 0.0));
+        all = all && std::abs(own - truth) < 3 * sigma + 0.01;
+        EXPECT_LT(std::abs(own - truth), 0.15) << "seed " << seed << " station " << k + 1;
+      }
+      within += all ? 1 : 0;
+      EXPECT_LT(r.chi_square, 1.5 * r.chi_square_limit) << "seed " << seed;
+    }
+    EXPECT_GE(within, kSeeds - 2) << (references ? "with" : "without") << " reference points";
+  }
+}

@@ -83,16 +83,13 @@ void calibrate_stations(std::span<const Sighting> sightings, std::span<const std
       const CalibrationResult r = calibrate(pairs, method, unknowns, out.model);
       const StationCalibration sc = station_calibration(station, r);
       out.result.calibration.stations.push_back(sc);
-      nlohmann::ordered_json sigmas = nlohmann::ordered_json::object();
-      for (const auto& [name, sigma] : sc.sigmas)
-      {
-        sigmas[name] = sigma;
-      }
-      own.push_back({{"station", station}, {"sightings", pairs.size()}, {"heading_bias_deg", sc.heading_bias},
-        {"pitch_bias_deg", sc.pitch_bias}, {"range_scale", sc.range_scale},
-        {"observer_offset_enu_m", {sc.observer_offset_enu.x(), sc.observer_offset_enu.y(), sc.observer_offset_enu.z()}},
-        {"sigmas", sigmas}, {"residual_rms_m", r.residual_rms_m}, {"chi_square", r.chi_square},
-        {"degrees_of_freedom", r.degrees_of_freedom}, {"verdict", r.verdict}});
+      nlohmann::ordered_json j = to_json(sc);
+      j["sightings"] = pairs.size();
+      j["residual_rms_m"] = r.residual_rms_m;
+      j["chi_square"] = r.chi_square;
+      j["degrees_of_freedom"] = r.degrees_of_freedom;
+      j["verdict"] = r.verdict;
+      own.push_back(std::move(j));
     }
     catch (const ParseError& e)
     {
@@ -205,8 +202,8 @@ void define_calibrate(CLI::App& cmd, CalibrateOptions& o, Front front)
        "without known points, from the static targets shot from two or more stations (a project file)")
     ->type_name("paper|exact|full|track|self");
   cmd.add_option("--estimate", o.estimate,
-       "Unknowns beyond heading and pitch, with --method full (self: scale; offset only with reference points): "
-       "scale, offset (east, north), offset-up")
+       "Unknowns beyond heading and pitch, with --method full (self: scale; offset only with reference points; "
+       "offset-up: each station's own height): scale, offset (east, north), offset-up")
     ->type_name("LIST");
   cmd.add_flag("--per-station", o.per_station,
     "Also calibrate each observer set-up (station) from its own reference sightings alone, where they determine the "
@@ -324,7 +321,10 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
   }
   if (c.extra.contains("station_calibrations"))
   {
-    std::cout << "\n  per station (each from its own reference sightings; the others keep the session's):\n";
+    std::cout << (c.result.method == CalibrationMethod::self
+                    ? "\n  per station (one heading, pitch and scale; each station's own height offset, the first's "
+                      "the datum):\n"
+                    : "\n  per station (each from its own reference sightings; the others keep the session's):\n");
     for (const StationCalibration& sc : c.result.calibration.stations)
     {
       const auto sigma = [&](std::string_view name) {
@@ -332,11 +332,11 @@ void run_calibrate(storage::Project& project, const std::string& session, const 
         return it == sc.sigmas.end() ? std::string("-") : fmt::format("{:.4f}", it->second);
       };
       std::cout << fmt::format("    station {:>3}: heading {:+.4f} deg (+/- {}), pitch {:+.4f} deg (+/- {}), range x{:.6f}, "
-                               "offset {:+.3f} {:+.3f} {:+.3f} m\n",
+                               "offset {:+.3f} {:+.3f} {:+.3f} m (up +/- {})\n",
         sc.station, sc.heading_bias, sigma("heading_bias_deg"), sc.pitch_bias, sigma("pitch_bias_deg"), sc.range_scale,
-        sc.observer_offset_enu.x(), sc.observer_offset_enu.y(), sc.observer_offset_enu.z());
+        sc.observer_offset_enu.x(), sc.observer_offset_enu.y(), sc.observer_offset_enu.z(), sigma("offset_up_m"));
     }
-    for (const auto& n : c.extra["stations_not_calibrated"])
+    for (const auto& n : c.extra.value("stations_not_calibrated", nlohmann::ordered_json::array()))
     {
       std::cout << fmt::format("    station {:>3}: the session's calibration ({} sighting(s): {})\n",
         n["station"].is_null() ? std::string("?") : std::to_string(n["station"].get<std::int64_t>()),

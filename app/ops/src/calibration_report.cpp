@@ -101,6 +101,17 @@ nlohmann::ordered_json to_json(const CalibrationResult& r)
   return j;
 }
 
+nlohmann::ordered_json to_json(const StationCalibration& sc)
+{
+  nlohmann::ordered_json sigmas = nlohmann::ordered_json::object();
+  for (const auto& [name, sigma] : sc.sigmas)
+  {
+    sigmas[name] = sigma;
+  }
+  return {{"station", sc.station}, {"heading_bias_deg", sc.heading_bias}, {"pitch_bias_deg", sc.pitch_bias},
+    {"range_scale", sc.range_scale}, {"observer_offset_enu_m", json_array(sc.observer_offset_enu)}, {"sigmas", sigmas}};
+}
+
 void print_report(const CalibrationResult& r)
 {
   const auto with_sigma = [&r](double value, std::string_view name, std::string_view unit, int digits) {
@@ -109,14 +120,24 @@ void print_report(const CalibrationResult& r)
                          : fmt::format("{:.{}f} +- {:.{}f} {}", value, digits, s, digits, unit);
   };
   const Vector3& o = r.calibration.observer_offset_enu;
-  Table(fmt::format("calibration ({} method; corrected = measured - bias)", to_string(r.method)))
-    .row("heading bias", with_sigma(r.calibration.heading_bias, "heading_bias_deg", "deg", 5))
+  Table summary(fmt::format("calibration ({} method; corrected = measured - bias)", to_string(r.method)));
+  summary.row("heading bias", with_sigma(r.calibration.heading_bias, "heading_bias_deg", "deg", 5))
     .row("pitch bias", with_sigma(r.calibration.pitch_bias, "pitch_bias_deg", "deg", 5))
     .row("range scale", with_sigma(r.calibration.range_scale, "range_scale", "(measured / true)", 6))
     .row("observer offset E", with_sigma(o.x(), "offset_east_m", "m", 3))
     .row("observer offset N", with_sigma(o.y(), "offset_north_m", "m", 3))
-    .row("observer offset U", with_sigma(o.z(), "offset_up_m", "m", 3))
-    .row("residual RMS", metres(r.residual_rms_m))
+    .row("observer offset U", with_sigma(o.z(), "offset_up_m", "m", 3));
+  // A station's own height offset (calibrate --method self --estimate offset-up): beside the
+  // common one (the first station's, or none without a known point).
+  for (const StationCalibration& st : r.calibration.stations)
+  {
+    const std::string name = fmt::format("offset_up_m_station_{}", st.station);
+    if (std::ranges::find(r.parameters, name) != r.parameters.end())
+    {
+      summary.row(fmt::format("  station {} own U", st.station), with_sigma(st.observer_offset_enu.z() - o.z(), name, "m", 3));
+    }
+  }
+  summary.row("residual RMS", metres(r.residual_rms_m))
     .row("test", r.degrees_of_freedom > 0 ? fmt::format("chi-square {:.2f} with {} dof (99 % limit {:.2f}), variance factor {:.3f}",
                                               r.chi_square, r.degrees_of_freedom, r.chi_square_limit, r.variance_factor)
                                           : std::string("no redundancy"))

@@ -283,6 +283,16 @@ std::string calibration_section(const ReportContext& c, std::vector<std::string>
   html += "<tr><th>observer offset east</th>" + with_sigma(k.observer_offset_enu.x(), "offset_east_m", "m", 3) + "</tr>\n";
   html += "<tr><th>observer offset north</th>" + with_sigma(k.observer_offset_enu.y(), "offset_north_m", "m", 3) + "</tr>\n";
   html += "<tr><th>observer offset up</th>" + with_sigma(k.observer_offset_enu.z(), "offset_up_m", "m", 3) + "</tr>\n";
+  for (const StationCalibration& st : k.stations)
+  {
+    // A station's own height offset (self-calibration with offset-up), beside the common one.
+    const std::string key = fmt::format("offset_up_m_station_{}", st.station);
+    if (sigma.contains(key))
+    {
+      html += fmt::format("<tr><th>station {} own height offset</th>", st.station) +
+              with_sigma(st.observer_offset_enu.z() - k.observer_offset_enu.z(), key.c_str(), "m", 3) + "</tr>\n";
+    }
+  }
   html += fmt::format("<tr><th>residual RMS</th><td class=\"num\" data-key=\"residual_rms_m\" "
                       "data-value=\"{:.17g}\">{:.3f} m</td></tr>\n",
     cal->residual_rms_m, cal->residual_rms_m);

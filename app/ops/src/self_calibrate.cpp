@@ -117,6 +117,16 @@ SessionCalibration self_calibrate_session(storage::Project& project, const std::
       {"ce90_m", f.ce90}, {"le90_m", f.le90}, {"shots", t.shots}, {"stations", t.stations}, {"reference", t.reference}});
   }
   out.extra["targets"] = targets;
+  if (!out.result.calibration.stations.empty())
+  {
+    // Each station with its own height offset: storage corrects each shot by its station's.
+    nlohmann::ordered_json own = nlohmann::ordered_json::array();
+    for (const StationCalibration& sc : out.result.calibration.stations)
+    {
+      own.push_back(to_json(sc));
+    }
+    out.extra["station_calibrations"] = own;
+  }
   store_session_calibration(project, session, out);
   return out;
 }

@@ -20,6 +20,7 @@ namespace
 struct Tally
 {
   std::vector<double> dh, dp, dk, sh, sp, sk, target, total;
+  double horizontal_max = 0, vertical_max = 0;
   int within = 0;
 
   void add(const CalibrationResult& r, const Calibration& truth)
@@ -38,7 +39,10 @@ struct Tally
   {
     const Vector3 e = LocalFrame(truth).enu(estimate);
     total.push_back(e.norm());
-    target.push_back((e + offset).norm());
+    const Vector3 less = e + offset;
+    target.push_back(less.norm());
+    horizontal_max = std::max(horizontal_max, less.head<2>().norm());
+    vertical_max = std::max(vertical_max, std::abs(less.z()));
   }
 
   static double rms(const std::vector<double>& v)
@@ -67,6 +71,8 @@ struct Tally
     f.target_p95 = sorted.empty() ? std::nan("") : sorted[sorted.size() * 95 / 100];
     f.target_max = sorted.empty() ? std::nan("") : sorted.back();
     f.target_total_rms = rms(total);
+    f.target_horizontal_max = horizontal_max;
+    f.target_vertical_max = vertical_max;
     return f;
   }
 };

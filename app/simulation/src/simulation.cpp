@@ -465,7 +465,10 @@ SimulatedSurvey simulate_survey(const SurveySimulationOptions& options)
     s.kind = kind;
     s.name = name;
     s.observation.time = time;
-    s.observation.observer = here.geodetic(gnss_bias + kGnssNoise * Vector3(z(rng), z(rng), z(rng)));
+    const auto k = static_cast<std::size_t>(station);
+    const double own_height = k < options.station_height_errors.size() ? options.station_height_errors[k] : 0.0;
+    s.observation.observer =
+      here.geodetic(gnss_bias + Vector3(0, 0, own_height) + kGnssNoise * Vector3(z(rng), z(rng), z(rng)));
     s.observation.attitude = {GeographicLib::Math::AngNormalize(truth.azimuth + kHeadingError + kHeadingNoise * z(rng)) + 0.0,
       truth.elevation + kPitchError + kPitchNoise * z(rng), 0.5 * z(rng)};
     if (s.observation.attitude.heading < 0)

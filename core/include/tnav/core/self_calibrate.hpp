@@ -10,7 +10,9 @@
 /// targets seen from at least two stations, and of the sightings of reference points when there
 /// are any (a reference point is a target whose position has a prior: its known coordinates, with
 /// their 1-sigma). The unknowns are the heading and pitch bias, the range scale when asked, the
-/// observer offset when asked (only with reference points), and the position of every target.
+/// horizontal observer offset when asked (only with reference points), with `offset_up` each
+/// station's height offset (against the first station's without reference points, where the
+/// common one is invisible; every station's with them), and the position of every target.
 /// The observations' covariance is the sensor model's random parts per shot (the observer
 /// position's random part carried into heading, pitch and range) with a resolution floor, and the
 /// systematic parts that are not estimated as nuisance parameters with their prior: the range's
@@ -21,8 +23,10 @@
 /// What the adjustment cannot see: a GNSS error common to every station moves the whole survey,
 /// targets and stations together, and leaves every shot as it was; without a known point it is
 /// not estimated, and it stays in every target's uncertainty (its nuisance parameter keeps its
-/// prior). A GNSS error that differs between stations looks like a heading bias (or a range
-/// scale) over the baseline, which is why per-station offsets are not among the unknowns.
+/// prior). A horizontal GNSS error that differs between stations looks like a heading bias (or a
+/// range scale) over the baseline, which is why per-station horizontal offsets are not among the
+/// unknowns; a height error that differs between stations is seen (it lifts every target seen
+/// from a station alike, where a pitch bias lifts each by its distance), and `offset_up` finds it.
 
 #include <tnav/core/calibrate.hpp>
 #include <tnav/core/sighting.hpp>
@@ -64,7 +68,11 @@ struct SelfTarget
 /// could not see.
 struct SelfCalibration
 {
-  CalibrationResult result; ///< method self; residuals one per shot used, in the order given
+  /// method self; residuals one per shot used, in the order given. With `offset_up` and several
+  /// stations, `parameters` gains `offset_up_m_station_N` for each station N but the first (or
+  /// every station but the first beside `offset_up_m` with reference points), and
+  /// `result.calibration.stations` holds every station's own calibration.
+  CalibrationResult result;
   std::vector<SelfTarget> targets;
   /// Names of the targets left out: shot from one station only (they say nothing of the unit).
   std::vector<std::string> single_station;
@@ -78,8 +86,8 @@ struct SelfCalibration
 /// Self-calibrates from `shots` (target shots and reference sightings; those named like one of
 /// `references` are its sightings). Throws ParseError with the reason when the geometry cannot
 /// separate an unknown: fewer than two stations, no target shot from two stations, stations that
-/// stand at one horizontal place, the observer offset asked for without a reference point (a
-/// common offset is invisible, a relative one is a heading bias in disguise), or a rank or
+/// stand at one horizontal place, the horizontal observer offset asked for without a reference
+/// point (a common offset is invisible, a relative one is a heading bias in disguise), or a rank or
 /// condition defect of the reduced normal equations (naming the unknowns involved).
 [[nodiscard]] SelfCalibration self_calibrate(std::span<const SelfShot> shots, std::span<const ReferencePoint> references,
   Unknowns unknowns, const SensorModel& model);

@@ -25,6 +25,11 @@ namespace tnav::ops
 /// observer_offset_enu_m, residual_rms_m) and the covariance, sigmas, test and residuals.
 [[nodiscard]] nlohmann::ordered_json to_json(const CalibrationResult& result);
 
+/// One set-up's own calibration as the report's `station_calibrations` lists it (storage reads
+/// those back to correct each shot by its set-up's values): station, heading_bias_deg,
+/// pitch_bias_deg, range_scale, observer_offset_enu_m and sigmas.
+[[nodiscard]] nlohmann::ordered_json to_json(const StationCalibration& station);
+
 /// Prints the report as a readable table.
 void print_report(const CalibrationResult& result);
 

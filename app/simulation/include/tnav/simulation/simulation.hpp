@@ -111,6 +111,9 @@ struct SurveySimulationOptions
   int shots_per_station = 3;
   bool references = true; ///< with the two reference points (false: none, no reference sightings)
   double baseline = 500; ///< several stations: the distance between neighbours (metres)
+  /// Each station's own GNSS height error (measured - true, metres; stations beyond the list:
+  /// none), on top of the error common to every station: what `--estimate offset-up` finds.
+  std::vector<double> station_height_errors;
 };
 
 struct SimulatedSurvey
@@ -168,6 +171,8 @@ struct StudyFigures
   /// Targets' errors against the truth less the GNSS error common to every station (metres):
   /// RMS, 95th percentile, largest; and the total error (with it) RMS.
   double target_rms = 0, target_p95 = 0, target_max = 0, target_total_rms = 0;
+  /// The largest of those errors' horizontal and vertical parts (metres).
+  double target_horizontal_max = 0, target_vertical_max = 0;
 };
 
 struct SelfCalibrationStudy
