@@ -488,10 +488,21 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
     }
   }
   std::vector<TargetRow> rows;
-  for (const std::string& name : estimated)
+  if (whole)
   {
-    std::vector<TargetRow> some = target_rows("WHERE t.session_id = ? AND t.name = ?", session, false, name);
-    std::move(some.begin(), some.end(), std::back_inserter(rows));
+    // One pass over the session's shots in observation order (a query a name would read each
+    // name's shots from pages all over the file: a survey's shots of one target are far apart).
+    rows = target_rows("WHERE t.session_id = ?1 AND t.name IN (SELECT name FROM shots WHERE session_id = ?1 GROUP BY "
+                       "name HAVING count(*) > 1)",
+      session, false);
+  }
+  else
+  {
+    for (const std::string& name : estimated)
+    {
+      std::vector<TargetRow> some = target_rows("WHERE t.session_id = ? AND t.name = ?", session, false, name);
+      std::move(some.begin(), some.end(), std::back_inserter(rows));
+    }
   }
   const std::vector<NamedTarget> named = name_targets(rows);
   Statement insert = db.prepare(

@@ -1038,9 +1038,15 @@ ImportResult Project::import(
   constexpr std::size_t kBulk = 256;
   const bool bulk = sightings.size() + references.size() >= kBulk;
   std::optional<detail::ForeignKeysOff> unchecked;
+  // A bulk import's index entries land all over its indexes (a survey shoots its targets in turn,
+  // so consecutive shots go to other names' places in the name indexes), and its R-trees' nodes
+  // are touched again and again while they are filled: a larger page cache for the whole import
+  // (64 MiB), restored after it, or each insert past the default 2 MiB reads its pages back.
+  std::optional<detail::PageCache> cache;
   if (bulk)
   {
     unchecked.emplace(p.db);
+    cache.emplace(p.db, 64 * 1024);
   }
   Transaction tx(p.db);
   const ImportSession session = p.import_session(in);
@@ -1079,12 +1085,7 @@ ImportResult Project::import(
         d.known = true;
       }
     }
-    // The R-trees' nodes are touched again and again while they are filled: a larger page cache
-    // for that (64 MiB; the rows themselves are written once and gain nothing from it).
-    const std::int64_t cache = p.db.query_int("PRAGMA cache_size").value_or(-2000);
-    p.db.exec("PRAGMA cache_size = -65536", "growing the page cache");
     detail::resume_rtree_inserts(p.db, deferred);
-    p.db.exec(fmt::format("PRAGMA cache_size = {}", cache), "restoring the page cache");
   }
   // A calibration with set-ups of its own corrects each shot by its set-up's, known only now that
   // the rows are written (TargetChunks applied the session's).

@@ -418,6 +418,17 @@ ForeignKeysOff::~ForeignKeysOff()
   sqlite3_exec(db_.handle(), "PRAGMA foreign_keys = ON", nullptr, nullptr, nullptr);
 }
 
+PageCache::PageCache(Connection& db, std::int64_t kib)
+  : db_(db), was_(db.query_int("PRAGMA cache_size").value_or(-2000))
+{
+  db_.exec(fmt::format("PRAGMA cache_size = {}", -kib), "growing the page cache");
+}
+
+PageCache::~PageCache()
+{
+  sqlite3_exec(db_.handle(), fmt::format("PRAGMA cache_size = {}", was_).c_str(), nullptr, nullptr, nullptr);
+}
+
 Transaction::Transaction(Connection& db, Kind kind)
   : db_(db)
 {

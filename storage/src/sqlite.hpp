@@ -164,6 +164,21 @@ private:
   Connection& db_;
 };
 
+/// The connection's page cache grown to `kib` KiB while it lives, back to what it was in the
+/// destructor (for a bulk write whose index and R-tree pages are touched again and again).
+class PageCache
+{
+public:
+  PageCache(Connection& db, std::int64_t kib);
+  ~PageCache();
+  PageCache(const PageCache&) = delete;
+  PageCache& operator=(const PageCache&) = delete;
+
+private:
+  Connection& db_;
+  std::int64_t was_ = -2000;
+};
+
 /// `BEGIN IMMEDIATE` (or `BEGIN` for reads) in the constructor; `ROLLBACK` in the destructor unless
 /// `commit()` ran.
 class Transaction

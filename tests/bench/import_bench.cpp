@@ -22,6 +22,8 @@
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <unistd.h>
@@ -57,6 +59,51 @@ const std::vector<tnav::Sighting>& sightings(std::size_t n)
       s.line = i + 2;
       s.observation = {1.8e9 + 0.5 * static_cast<double>(i), {45 + 0.01 * u(rng), 126 + 0.01 * u(rng), 200},
         {360 * u(rng), 10 * u(rng) - 5, 0}, 50 + 1950 * u(rng)};
+    }
+    it = cache.emplace(n, std::move(v)).first;
+  }
+  return it->second;
+}
+
+// A survey's shape: the same number of observations of static targets, each shot 200 times,
+// from set-ups of 10000 shots each (a tripod for 5000 s, its GNSS within 2 cm), the targets 100 m
+// to 1 km away: an import writes an observation, an observer position and a shot a row, and one
+// target and one station a name and a set-up.
+const std::vector<tnav::Sighting>& survey_sightings(std::size_t n)
+{
+  static std::map<std::size_t, std::vector<tnav::Sighting>> cache;
+  auto it = cache.find(n);
+  if (it == cache.end())
+  {
+    std::mt19937_64 rng(2027);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::normal_distribution<double> z;
+    const tnav::LocalFrame frame({45, 126, 200});
+    const std::size_t n_targets = std::max<std::size_t>(1, n / 200);
+    std::vector<tnav::Geodetic> targets;
+    for (std::size_t k = 0; k < n_targets; ++k)
+    {
+      const double a = 2 * 3.141592653589793 * u(rng);
+      const double d = 100 + 900 * u(rng);
+      targets.push_back(frame.geodetic({d * std::sin(a), d * std::cos(a), 40 * u(rng) - 20}));
+    }
+    std::vector<tnav::Sighting> v(n);
+    tnav::Geodetic station;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (i % 10'000 == 0)
+      {
+        station = frame.geodetic({200 * u(rng) - 100, 200 * u(rng) - 100, 0});
+      }
+      const tnav::Geodetic& target = targets[i % n_targets];
+      const tnav::Inverse truth = tnav::inverse(station, target);
+      tnav::Sighting& s = v[i];
+      s.name = "T" + std::to_string(i % n_targets);
+      s.line = i + 2;
+      s.observation.time = 1.8e9 + 0.5 * static_cast<double>(i) + (i / 10'000) * 600.0;
+      s.observation.observer = tnav::LocalFrame(station).geodetic({0.02 * z(rng), 0.02 * z(rng), 0.02 * z(rng)});
+      s.observation.attitude = {std::fmod(truth.azimuth + 0.01 * z(rng) + 360, 360), truth.elevation + 0.01 * z(rng), 0};
+      s.observation.range = truth.slant_range + 0.02 * z(rng);
     }
     it = cache.emplace(n, std::move(v)).first;
   }
@@ -343,9 +390,9 @@ void BM_BareSqliteInsertProjectRowsWithoutRtree(benchmark::State& state)
   bare_project_rows(state, true, false);
 }
 
-void tnav_import(benchmark::State& state, bool uncertainty)
+void tnav_import(benchmark::State& state, bool uncertainty, bool survey = false)
 {
-  const auto& rows = sightings(g_n);
+  const auto& rows = survey ? survey_sightings(g_n) : sightings(g_n);
   for (auto _ : state)
   {
     state.PauseTiming();
@@ -355,6 +402,15 @@ void tnav_import(benchmark::State& state, bool uncertainty)
     options.session = "bench";
     options.source = "bench.csv";
     options.uncertainty = uncertainty;
+    if (survey)
+    {
+      // The unit's random parts, as the survey was shot: its targets are found static.
+      tnav::SensorModel m = tnav::SensorModel::paper();
+      m.heading.sigma = m.pitch.sigma = 0.01;
+      m.range.constant.sigma = 0.02;
+      m.east.sigma = m.north.sigma = m.up.sigma = 0.02;
+      options.sensor_model = m;
+    }
     state.ResumeTiming();
     benchmark::DoNotOptimize(project.import(rows, {}, options));
   }
@@ -369,6 +425,11 @@ void BM_TnavImport(benchmark::State& state)
 void BM_TnavImportWithoutUncertainty(benchmark::State& state)
 {
   tnav_import(state, false);
+}
+
+void BM_TnavImportSurvey(benchmark::State& state)
+{
+  tnav_import(state, true, true);
 }
 
 // What `tnav measure --all` computes for 1e3 targets (499500 pairs, each an inverse and its
@@ -439,6 +500,7 @@ BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutForeignKeys)->Unit(benchmark::kMi
 BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutRtree)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TnavImportSurvey)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeasureAll1000PairByPair)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_MeasureAll1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
@@ -461,6 +523,7 @@ int main(int argc, char** argv)
   const double rows_no_rtree = reporter.rate["BM_BareSqliteInsertProjectRowsWithoutRtree/real_time"];
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
+  const double survey = reporter.rate["BM_TnavImportSurvey/real_time"];
   const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
   const double pairs_1 = reporter.rate["BM_MeasureAll1000/1/iterations:1/real_time"];
   const double pairs_2 = reporter.rate["BM_MeasureAll1000/2/iterations:1/real_time"];
@@ -481,6 +544,7 @@ int main(int argc, char** argv)
     line("the same rows without the R-trees (tables and indexes only)", rows_no_rtree);
     line("tnav import without uncertainty", plain);
     line("tnav import with uncertainty (what `tnav import` does)", full);
+    line("the same, a survey's shape (200 shots a target, 10000 a set-up)", survey);
     for (const auto& [what, base] : {std::pair{"the observation rows alone", bare},
            std::pair{"the rows an import writes (R-trees by trigger)", rows},
            std::pair{"the rows without the R-trees", rows_no_rtree}})
@@ -489,6 +553,10 @@ int main(int argc, char** argv)
       {
         std::printf("  import with uncertainty / bare insert of %s: %.3f\n", what, full / base);
       }
+    }
+    if (survey > 0 && bare > 0)
+    {
+      std::printf("  import of the survey's shape / bare insert of the observation rows alone: %.3f\n", survey / bare);
     }
   }
   if (pairs_1 > 0)
