@@ -2,7 +2,10 @@
 // targets' uncertainty included, and without the uncertainty), beside bare SQLite inserts in one
 // transaction with one prepared statement a table, under the same journal and sync settings
 // (DELETE, FULL): of the same three rows an import writes (into the project's own tables and
-// indexes), and of the observation rows alone. Also `measure --all` (every pair's inverse and its
+// indexes), and of the observation rows alone. The import's sightings are each its own target
+// from its own place (five rows an observation: the worst case); BM_TnavImportSurvey imports as
+// many in a survey's shape (200 shots a target, 10000 a set-up, static targets: the static
+// adjustment of each from its shots). Also `measure --all` (every pair's inverse and its
 // uncertainty) for 1e3 targets. Prints the ratios, from one run: on a shared machine, with
 // repetitions interleaved at random and their medians,
 //
