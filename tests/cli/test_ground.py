@@ -138,6 +138,25 @@ class RememberedGround(unittest.TestCase, UsageErrors):
         self.assertEqual(meta(gpkg), {"terrain": "demo-dem.tif", "imagery": "rasters/ortho.tif",
                                       "terrain_heights": "geoid"})
 
+    def test_merge_carries_the_rasters_rewritten_for_its_output(self):
+        folder = self.copy("merged")
+        os.mkdir(os.path.join(folder, "out"))
+        out = os.path.join(folder, "out", "merged.gpkg")
+        run("merge", out, os.path.join(folder, "demo.gpkg"))
+        # The same rasters, now relative to the output's folder; the picture is the input's.
+        self.assertEqual(meta(out), {"terrain": "../demo-dem.tif", "imagery": "../demo-imagery.tif",
+                                     "terrain_heights": "geoid"})
+        run("snapshot", out, "-o", self.path("merged.png"), *SIZE)
+        run("snapshot", self.gpkg, "-o", self.path("merged-original.png"), *SIZE)
+        self.assertEqual(changed(self.path("merged.png"), self.path("merged-original.png")), 0)
+        # An output that remembers its own keeps them.
+        other = os.path.join(folder, "out", "own.gpkg")
+        run("new", other)
+        with sqlite3.connect(other) as db:
+            db.execute("INSERT OR REPLACE INTO app_meta (key, value) VALUES ('imagery', 'own.tif')")
+        run("merge", other, os.path.join(folder, "demo.gpkg"))
+        self.assertEqual(meta(other), {"imagery": "own.tif"})
+
     def test_a_missing_remembered_raster_is_a_warning(self):
         folder = self.copy("missing")
         gpkg = os.path.join(folder, "demo.gpkg")

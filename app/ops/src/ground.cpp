@@ -80,17 +80,27 @@ namespace
 
 namespace fs = std::filesystem;
 
-fs::path project_folder(const storage::Project& project)
+fs::path folder_of(const fs::path& file)
 {
-  return fs::absolute(project.file()).lexically_normal().parent_path();
+  return fs::absolute(file).lexically_normal().parent_path();
 }
 
-// A path as a project keeps it: relative to the project file's folder, absolute on another root.
-std::string kept_path(const std::string& raster, const storage::Project& project)
+fs::path project_folder(const storage::Project& project)
+{
+  return folder_of(project.file());
+}
+
+// A path as a project in `folder` keeps it: relative to that folder, absolute on another root.
+std::string kept_path(const fs::path& raster, const fs::path& folder)
 {
   const fs::path path = fs::absolute(raster).lexically_normal();
-  const fs::path relative = path.lexically_relative(project_folder(project));
+  const fs::path relative = path.lexically_relative(folder);
   return (relative.empty() ? path : relative).generic_string();
+}
+
+std::string kept_path(const std::string& raster, const storage::Project& project)
+{
+  return kept_path(fs::path(raster), project_folder(project));
 }
 
 // A remembered raster's path, or empty (with a warning) when it is not there.
@@ -134,6 +144,21 @@ GroundRequest project_ground_request(const storage::Project& project, const Grou
     r.imagery = remembered_path(kept.imagery, project, "image");
   }
   return r;
+}
+
+storage::ProjectGround moved_ground(const storage::Project& from, const std::filesystem::path& to)
+{
+  storage::ProjectGround kept = from.ground();
+  const auto move = [&](std::string& path) {
+    if (!path.empty())
+    {
+      const fs::path p(path);
+      path = kept_path(p.is_absolute() ? p : project_folder(from) / p, folder_of(to));
+    }
+  };
+  move(kept.terrain);
+  move(kept.imagery);
+  return kept;
 }
 
 void remember_ground(storage::Project& project, const GroundOptions& options)

@@ -1,3 +1,4 @@
+#include <tnav/ops/ground.hpp>
 #include <tnav/ops/merge.hpp>
 #include <tnav/ops/write_file.hpp>
 
@@ -12,8 +13,14 @@ namespace tnav::ops
 namespace
 {
 
-storage::MergePlan merge_into(
-  const std::filesystem::path& out, std::span<const storage::MergeSource> sources, std::span<const KeptFile> keep)
+bool remembers(const storage::ProjectGround& g)
+{
+  return !g.terrain.empty() || !g.imagery.empty();
+}
+
+// `ground`: the rasters an input remembers, for an output that remembers none.
+storage::MergePlan merge_into(const std::filesystem::path& out, std::span<const storage::MergeSource> sources,
+  std::span<const KeptFile> keep, const std::optional<storage::ProjectGround>& ground = std::nullopt)
 {
   std::error_code ec;
   const bool exists = std::filesystem::exists(out, ec);
@@ -47,6 +54,10 @@ storage::MergePlan merge_into(
       }
       storage::Project merged = storage::Project::open(building, storage::OpenMode::read_write);
       storage::apply_merge(merged, plan);
+      if (ground && !remembers(merged.ground()))
+      {
+        merged.set_ground(*ground);
+      }
       const storage::IntegrityReport check = merged.check_integrity();
       if (!check.ok)
       {
@@ -67,17 +78,23 @@ storage::MergePlan merge_files(const std::filesystem::path& out, std::span<const
   const bool exists = std::filesystem::exists(out, ec);
   std::vector<storage::MergeSource> sources;
   std::vector<KeptFile> keep;
+  // The rasters of the first input that remembers any, for an output that remembers none.
+  std::optional<storage::ProjectGround> ground;
   for (const std::filesystem::path& file : inputs)
   {
     // A file that is not a GeoPackage, or not a tnav project, is refused here, by its name.
     const storage::Project project = storage::Project::open(file, storage::OpenMode::read_only);
     sources.push_back(storage::source_of(project, file));
+    if (!ground && remembers(project.ground()))
+    {
+      ground = moved_ground(project, out);
+    }
     if (!(exists && std::filesystem::equivalent(file, out, ec)))
     {
       keep.push_back({file, "an input of the merge"});
     }
   }
-  return merge_into(out, sources, keep);
+  return merge_into(out, sources, keep, ground);
 }
 
 storage::MergePlan merge_sources(const std::filesystem::path& out, std::span<const storage::MergeSource> sources)

@@ -77,6 +77,10 @@ void add_ground_options(CLI::App& cmd, GroundOptions& options);
 /// when they name none.
 void remember_ground(storage::Project& project, const GroundOptions& options);
 
+/// The rasters `from` remembers, their paths as a project file at `to` keeps them (relative to its
+/// folder): what a merge into `to` carries when `to` remembers none.
+[[nodiscard]] storage::ProjectGround moved_ground(const storage::Project& from, const std::filesystem::path& to);
+
 /// What `snapshot`, `view` and `survey` do with the ground of a scene of `source`: for a project
 /// file (FILE.gpkg), the project's request (project_ground_request) drawn under `scene`, and then
 /// the rasters the options named remembered by it (a warning when the file cannot be written); for
