@@ -431,24 +431,13 @@ std::vector<StationCalibration> station_offsets(const CalibrationResult& r, cons
   std::vector<StationCalibration> out;
   for (const std::int64_t station : stations)
   {
-    StationCalibration sc;
-    sc.station = station;
-    sc.heading_bias = r.calibration.heading_bias;
-    sc.pitch_bias = r.calibration.pitch_bias;
-    sc.range_scale = r.calibration.range_scale;
-    sc.observer_offset_enu = r.calibration.observer_offset_enu;
+    StationCalibration sc = station_calibration(station, r);
+    std::erase_if(sc.sigmas, [](const auto& s) { return s.first.starts_with("offset_up_m"); });
     const auto at = std::ranges::find(own_up, station);
     const Eigen::Index own = at == own_up.end() ? -1 : index(fmt::format("offset_up_m_station_{}", station));
     if (own >= 0)
     {
       sc.observer_offset_enu.z() += x[kGlobals + (at - own_up.begin())];
-    }
-    for (const std::string& p : r.parameters)
-    {
-      if (p != "offset_up_m" && !p.starts_with("offset_up_m_station_"))
-      {
-        sc.sigmas.emplace_back(p, r.sigma_of(p));
-      }
     }
     double variance = common >= 0 ? r.covariance(common, common) : 0.0;
     if (own >= 0)

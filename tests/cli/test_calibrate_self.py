@@ -26,6 +26,15 @@ def simulate(tmp, *extra):
                           "--json").stdout)
 
 
+def truth_of(sim):
+    """truth.csv: each target's true lat, lon, h by name."""
+    truth = {}
+    with open(sim["truth"]) as f:
+        for row in csv.DictReader(f):
+            truth[row["name"]] = (float(row["lat"]), float(row["lon"]), float(row["h"]))
+    return truth
+
+
 def project(tmp, sim):
     gpkg = os.path.join(tmp, "survey.gpkg")
     run("new", gpkg)
@@ -59,10 +68,7 @@ class SelfCalibrationTest(unittest.TestCase):
             self.assertEqual(len(c["residuals"]), 54)
             # The session's targets were recomputed with it: against the truth, less the GNSS
             # error common to every station (the survey reads 0.2 m east and north).
-            truth = {}
-            with open(sim["truth"]) as f:
-                for row in csv.DictReader(f):
-                    truth[row["name"]] = (float(row["lat"]), float(row["lon"]), float(row["h"]))
+            truth = truth_of(sim)
             targets = json.loads(run("targets", gpkg, "--session", "s", "--json").stdout)
             static = [t for t in targets if t["name"].startswith("T")]
             self.assertEqual(len(static), 6)
@@ -132,10 +138,7 @@ class StationHeightsTest(unittest.TestCase):
                 self.assertLess(sigma, 0.05)
                 # Its figures keep the GNSS height error common to every station (0.3 m).
                 self.assertGreater(stations[k]["sigmas"]["offset_up_m"], 0.3)
-            truth = {}
-            with open(sim["truth"]) as f:
-                for row in csv.DictReader(f):
-                    truth[row["name"]] = (float(row["lat"]), float(row["lon"]), float(row["h"]))
+            truth = truth_of(sim)
             targets = json.loads(run("targets", gpkg, "--session", "s", "--json").stdout)
             static = [t for t in targets if t["name"].startswith("T")]
             self.assertEqual(len(static), 6)
