@@ -513,6 +513,14 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
     "INSERT INTO tracks (geom, session_id, session, name, start_time, end_time, shots, gated, mean_speed, max_speed, "
     "last_speed, last_course) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Statement residual = db.prepare("UPDATE shots SET residual_m = ?, test = ?, flag = ? WHERE fid = ?");
+  struct Outcome
+  {
+    std::int64_t fid = 0;
+    double residual = 0;
+    double test = 0;
+    std::string_view flag;
+  };
+  std::vector<Outcome> outcomes;
   detail::Bounds target_bounds;
   detail::Bounds track_bounds;
   for (const NamedTarget& t : named)
@@ -551,8 +559,8 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
       for (std::size_t k = 0; k < t.rows.size(); ++k)
       {
         const ShotOutcome& o = e.outcomes[k];
-        const std::string_view flag = o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used";
-        residual.bind(1, o.residual_enu.norm()).bind(2, o.test).bind(3, flag).bind(4, rows[t.rows[k]].fid).run();
+        outcomes.push_back({rows[t.rows[k]].fid, o.residual_enu.norm(), o.test,
+          o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used"});
       }
     }
     if (e.track && !e.track->smoothed.empty())
@@ -589,6 +597,14 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
       }
       track.run();
     }
+  }
+  // Each shot's residual, in the shots' order: a survey shoots its targets in turn, so one target's
+  // shots are far apart in the table, and updated target by target every update would land on
+  // another page.
+  std::ranges::sort(outcomes, {}, &Outcome::fid);
+  for (const Outcome& o : outcomes)
+  {
+    residual.bind(1, o.residual).bind(2, o.test).bind(3, o.flag).bind(4, o.fid).run();
   }
   // The deleted shots keep their rows in `shots`, flagged (no residual: they are in no estimate).
   Statement deleted = db.prepare(fmt::format(
