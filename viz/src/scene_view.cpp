@@ -129,6 +129,7 @@ SceneView::SceneView(SceneData data, SceneOptions options, ImageSize size)
   on_start_ = vtkSmartPointer<vtkCallbackCommand>::New();
   on_start_->SetClientData(this);
   on_start_->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    static_cast<SceneView*>(self)->update_ground_detail();
     static_cast<SceneView*>(self)->update_screen_overlays();
   });
   renderer_->AddObserver(vtkCommand::StartEvent, on_start_);

@@ -23,6 +23,7 @@ class vtkAxesActor;
 class vtkCallbackCommand;
 class vtkLegendBoxActor;
 class vtkPolyData;
+class vtkPolyDataMapper;
 class vtkRenderer;
 class vtkTextActor;
 
@@ -165,6 +166,14 @@ public:
   /// How far from its station the line of sight to target `i` (as drawn) first runs below the
   /// terrain (core terrain_obstructions), or nothing when it clears it or there is no terrain.
   [[nodiscard]] std::optional<double> sight_blocked_at(std::size_t i) const;
+  /// The ground's level of detail (scene_ground.cpp): each tile is drawn at the coarsest of its
+  /// resolutions whose largest departure from the full grid spans at most `pixels` on the screen
+  /// (0: the full grid everywhere). 0.5 unless set.
+  void set_ground_tolerance(double pixels) { ground_tolerance_px_ = pixels; }
+  /// The ground's triangles drawn at the last render (tiles in the view at their chosen level),
+  /// and the full grid's.
+  [[nodiscard]] std::size_t ground_triangles_drawn() const { return ground_drawn_; }
+  [[nodiscard]] std::size_t ground_triangles_full() const { return ground_full_; }
 
 private:
   void build_frame_and_extent();
@@ -179,6 +188,7 @@ private:
   void build_legend();
   void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
   void refresh_ellipsoids();
+  void update_ground_detail(); // per frame: each ground tile's level (scene_ground.cpp)
   void refresh_blocked_sight(); // the stretches of the lines of sight below the terrain (scene_ground.cpp)
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
@@ -243,7 +253,20 @@ private:
 
   vtkNew<vtkRenderer> renderer_;
   vtkSmartPointer<vtkCallbackCommand> on_start_;
-  vtkSmartPointer<vtkActor> ground_actor_;
+  /// The ground in tiles, each with its resolutions (scene_ground.cpp).
+  struct GroundTile
+  {
+    std::array<double, 6> bounds{}; // of its surface, skirts left out
+    std::vector<double> error;      // metres, per level: its largest departure from the full grid
+    std::vector<std::size_t> triangles; // per level, skirts left out
+    std::vector<vtkSmartPointer<vtkPolyDataMapper>> mappers; // per level
+    vtkSmartPointer<vtkActor> actor;
+    std::size_t level = 0;
+  };
+  std::vector<GroundTile> ground_tiles_;
+  double ground_tolerance_px_ = 0.5;
+  std::size_t ground_drawn_ = 0;
+  std::size_t ground_full_ = 0;
   vtkSmartPointer<vtkActor> grid_actor_;
   vtkSmartPointer<vtkActor2D> grid_labels_;
   vtkSmartPointer<vtkAxesActor> axes_;
