@@ -10,7 +10,8 @@
 //   LP_NUM_THREADS=0 build/release/tests/bench/tnav_bench_ground
 //
 // Cases: ground/load (add_ground: warp of both rasters to the survey's area, as a command pays
-// once), ground/frame/<grid> (one frame with the height model resampled to at most that many
+// once), ground/first/1000 (the scene built over the 1000 x 1000 grid and its first frame, once
+// too), ground/frame/<grid> (one frame with the height model resampled to at most that many
 // points a side: 1000 is the default, the height model's own 1000 x 1000 points and the
 // 4096 x 4096 texture; 0: the same scene without a ground), ground/close/1000 (the same ground,
 // the camera 8 times nearer, over it), and ground/ortho/load and ground/ortho/frame: the height
@@ -270,6 +271,24 @@ void frames(benchmark::State& state, int grid, double nearer, bool orthophoto)
   state.SetLabel(label(s));
 }
 
+// The scene built over the ground of `grid` points a side and its first frame in a new window
+// (the tiles and their levels, the texture's upload and mipmaps, the shaders), as a command pays
+// once after add_ground.
+void first(benchmark::State& state)
+{
+  SceneData s = survey();
+  tnav::ops::add_ground(s, request(static_cast<int>(state.range(0))));
+  for (auto _ : state)
+  {
+    auto window = tnav::viz::detail::make_offscreen_window(kSize);
+    tnav::viz::detail::SceneView view(s, {}, kSize);
+    window->AddRenderer(view.renderer());
+    window->Render();
+    window->RemoveRenderer(view.renderer());
+  }
+  state.SetLabel(label(s));
+}
+
 void frame(benchmark::State& state)
 {
   frames(state, static_cast<int>(state.range(0)), 1, false);
@@ -294,6 +313,7 @@ int main(int argc, char** argv)
     return 1;
   }
   benchmark::RegisterBenchmark("ground/load", load, false)->Unit(benchmark::kMillisecond)->Iterations(2);
+  benchmark::RegisterBenchmark("ground/first", first)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(2);
   benchmark::RegisterBenchmark("ground/frame", frame)->Arg(1000)->Arg(0)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->Iterations(10);
   benchmark::RegisterBenchmark("ground/close/1000", frames, 1000, 8.0, false)->Unit(benchmark::kMillisecond)->Iterations(10);
   benchmark::RegisterBenchmark("ground/ortho/load", load, true)->Unit(benchmark::kMillisecond)->Iterations(2);

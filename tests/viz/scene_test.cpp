@@ -18,7 +18,10 @@
 #include <vtkPNGReader.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkUnsignedCharArray.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -342,6 +345,160 @@ TEST_F(Render, LineOfSightBelowTheTerrainIsDrawn)
   (void)write_snapshot(ridge_scene(), o, png);
   const std::string failure = test::compare_to_baseline(png, "sight_below_terrain_640.png");
   EXPECT_TRUE(failure.empty()) << failure;
+}
+
+// Hills of +-20 m on a 301 x 301 grid 5 m apart (1.5 km a side, centred on the station), no image:
+// the ground is drawn in 5 x 5 tiles of 64 cells, each with 7 levels.
+SceneData hills_scene()
+{
+  SceneData scene;
+  scene.session = "hills";
+  const Geodetic origin{45, 126, 200};
+  scene.origin = origin;
+  scene.observers.push_back({origin, 0});
+  const LocalFrame frame(origin);
+  scene.targets.push_back({"T1", frame.geodetic({0, 400, 30}), {}, TargetState::raw, {}, 0});
+  SceneGround g;
+  g.columns = 301;
+  g.rows = 301;
+  g.terrain = true;
+  for (int r = 0; r < g.rows; ++r)
+  {
+    for (int c = 0; c < g.columns; ++c)
+    {
+      const double x = -750 + 5.0 * c;
+      const double y = -750 + 5.0 * r;
+      g.enu.emplace_back(x, y, 20 * std::sin(x / 40) * std::cos(y / 55) - 10);
+    }
+  }
+  scene.ground = g;
+  return scene;
+}
+
+struct GroundFrame
+{
+  std::vector<unsigned char> rgb;
+  std::size_t drawn = 0;
+  std::size_t full = 0;
+};
+
+// One frame of `scene` at 640x400, the camera 250 m up at 600 m south of the station looking
+// north and down over the hills, the ground's tolerance `pixels` (negative: the default).
+GroundFrame ground_frame(const SceneData& scene, double pixels, double dolly = 1, const SceneOptions& options = {})
+{
+  constexpr ImageSize size{640, 400};
+  auto window = detail::make_offscreen_window(size);
+  detail::SceneView view(scene, options, size);
+  if (pixels >= 0)
+  {
+    view.set_ground_tolerance(pixels);
+  }
+  window->AddRenderer(view.renderer());
+  vtkCamera* camera = view.renderer()->GetActiveCamera();
+  camera->SetPosition(0, -600, 250);
+  camera->SetFocalPoint(0, 100, 0);
+  camera->SetViewUp(0, 0, 1);
+  camera->SetViewAngle(30);
+  camera->Dolly(dolly);
+  view.renderer()->ResetCameraClippingRange();
+  window->Render();
+  vtkNew<vtkUnsignedCharArray> pixels_read;
+  EXPECT_EQ(window->GetPixelData(0, 0, size.width - 1, size.height - 1, 0, pixels_read.Get(), 0), 1);
+  GroundFrame out;
+  out.rgb.assign(pixels_read->GetPointer(0), pixels_read->GetPointer(0) + 3 * size.width * size.height);
+  out.drawn = view.ground_triangles_drawn();
+  out.full = view.ground_triangles_full();
+  window->RemoveRenderer(view.renderer());
+  return out;
+}
+
+// The share of pixels whose colour differs by more than 24 in a channel.
+double differing(const GroundFrame& a, const GroundFrame& b)
+{
+  std::size_t n = 0;
+  for (std::size_t i = 0; i + 2 < a.rgb.size(); i += 3)
+  {
+    bool differs = false;
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+      differs = differs || std::abs(int(a.rgb[i + k]) - int(b.rgb[i + k])) > 24;
+    }
+    n += differs ? 1 : 0;
+  }
+  return static_cast<double>(n) / static_cast<double>(a.rgb.size() / 3);
+}
+
+// The levels of detail draw far fewer triangles than the full grid and look as it does, far and
+// near: at most 0.5 % of the pixels change.
+TEST(Scene, GroundLevelsOfDetailDrawFewerTrianglesAndLookTheSame)
+{
+  const SceneData scene = hills_scene();
+  const GroundFrame full = ground_frame(scene, 0);
+  const GroundFrame lod = ground_frame(scene, -1);
+  EXPECT_EQ(lod.full, 2u * 300 * 300);
+  EXPECT_GT(full.drawn, lod.full / 3) << "the full grid, less the tiles out of view";
+  EXPECT_LT(lod.drawn, full.drawn / 2);
+  EXPECT_LT(differing(full, lod), 0.005);
+  const GroundFrame full_near = ground_frame(scene, 0, 4);
+  const GroundFrame lod_near = ground_frame(scene, -1, 4);
+  EXPECT_LT(full_near.drawn, full.drawn) << "tiles out of view are not counted";
+  EXPECT_LT(lod_near.drawn, full_near.drawn);
+  EXPECT_LT(differing(full_near, lod_near), 0.005);
+}
+
+// Tiles of very different levels side by side (a tolerance of 8 pixels) leave no crack: no pixel
+// shows the background (as drawn without the ground) between two that show the ground, above and
+// below it or left and right of it within 4 pixels, where the full grid shows the ground there and
+// in the 12 pixels above (the skirts fill the gaps; the ground's outline against the sky does
+// change, far tiles being flatter). The ground alone: no station, target, label, grid or panel,
+// and the scale bar's rows left out.
+TEST(Scene, GroundTilesOfDifferentLevelsLeaveNoCrack)
+{
+  SceneData scene = hills_scene();
+  scene.observers.clear();
+  scene.targets.clear();
+  SceneData bare = scene;
+  bare.ground.reset();
+  SceneOptions o;
+  o.labels = false;
+  o.lines_of_sight = false;
+  o.grid = false;
+  o.legend = false;
+  o.info = false;
+  const GroundFrame none = ground_frame(bare, -1, 1, o);
+  const GroundFrame full = ground_frame(scene, 0, 1, o);
+  const GroundFrame coarse = ground_frame(scene, 8, 1, o);
+  EXPECT_LT(coarse.drawn, full.drawn / 10);
+  constexpr int w = 640;
+  constexpr int h = 400;
+  const auto background = [&](const GroundFrame& f, int x, int y) {
+    const std::size_t i = 3 * (static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x));
+    return std::abs(int(f.rgb[i]) - int(none.rgb[i])) + std::abs(int(f.rgb[i + 1]) - int(none.rgb[i + 1])) +
+             std::abs(int(f.rgb[i + 2]) - int(none.rgb[i + 2])) <= 6;
+  };
+  std::size_t ground = 0;
+  std::size_t cracks = 0;
+  for (int y = 64; y < h - 12; ++y) // above the scale bar (its length follows the view)
+  {
+    for (int x = 4; x < w - 4; ++x)
+    {
+      bool inside = true; // the full grid's ground here and in the 12 pixels above
+      for (int up = 0; up <= 12 && inside; ++up)
+      {
+        inside = !background(full, x, y + up);
+      }
+      if (!inside)
+      {
+        continue;
+      }
+      ++ground;
+      const bool between = (!background(coarse, x, y - 4) && !background(coarse, x, y + 4)) ||
+                           (!background(coarse, x - 4, y) && !background(coarse, x + 4, y));
+      cracks += background(coarse, x, y) && between ? 1 : 0;
+    }
+  }
+  EXPECT_GT(ground, static_cast<std::size_t>(w * h / 2)) << "the ground fills most of the view";
+  EXPECT_EQ(cracks, 0u);
 }
 
 TEST(Scene, GridAndScaleAdaptToTheExtent)

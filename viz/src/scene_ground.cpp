@@ -41,7 +41,7 @@ namespace
 
 // The ground's tiles: at most this many a side, each at least kTileMin cells a side (a power of 2,
 // so that its levels halve it down to one cell).
-constexpr int kTilesASide = 16;
+constexpr int kTilesASide = 8;
 constexpr int kTileMin = 32;
 
 // The indices of one level along a tile's side: every `stride`-th from `first`, and `last`.
