@@ -16,7 +16,7 @@
 // 4096 x 4096 texture; 0: the same scene without a ground), ground/close/1000 (the same ground,
 // the camera 8 times nearer, over it), and ground/ortho/load and ground/ortho/frame: the height
 // model under a 20000 x 20000 orthophoto (a tiled, DEFLATE-compressed GeoTIFF with overviews,
-// written once too: a minute or so), its reading and one frame.
+// written once too: under a minute), its reading and one frame.
 
 #include "render_window.hpp"
 #include "scene_view.hpp"
