@@ -12,6 +12,8 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace tnav::app
 {
@@ -20,8 +22,8 @@ namespace
 
 struct ViewCommandOptions
 {
-  std::string source;
-  std::string session;
+  std::vector<std::string> sources;
+  std::vector<std::string> sessions;
   std::string references;
   std::string size = "1280x800";
   std::string view = "iso";
@@ -42,15 +44,13 @@ void run_view(const ViewCommandOptions& o)
     throw UsageError(e.what());
   }
   ops::SceneRequest request;
-  request.source = o.source;
-  request.session = o.session;
   request.references = o.references;
   request.model = ops::sensor_model_from(o.sensor);
   (void)ops::ground_request(o.ground); // its usage errors before the source is read
-  auto loaded = std::make_shared<ops::LoadedScene>(ops::load_scene(request));
-  ops::add_scene_ground(loaded->scene, o.ground, o.source);
+  auto loaded = std::make_shared<ops::LoadedScene>(ops::load_scenes(o.sources, o.sessions, request));
+  ops::add_scene_ground(loaded->scene, o.ground, ops::ground_source(o.sources));
 
-  const std::filesystem::path source(o.source);
+  const std::filesystem::path source(o.sources.front());
   options.screenshot_dir = source.has_parent_path() ? source.parent_path() : std::filesystem::path(".");
   options.screenshot_stem = source.stem().string();
   // The difference of two targets' derived shots (core shot.hpp): what `tnav measure` gives.
@@ -66,10 +66,16 @@ void add_view(CLI::App& app)
   auto opts = std::make_shared<ViewCommandOptions>();
   CLI::App* cmd = app.add_subcommand("view",
     "Show a session in an interactive 3D window (needs an X display; press h in the window for the keys)");
-  cmd->add_option("SOURCE", opts->source, "Project file (FILE.gpkg) or observation file (OBS.csv)")
-    ->type_name("FILE.gpkg|OBS.csv")
+  cmd->add_option("SOURCE", opts->sources,
+       "Project file (FILE.gpkg) or observation file (OBS.csv); several: their sessions in one window, each in its "
+       "own colour")
+    ->type_name("FILE.gpkg|OBS.csv ...")
     ->required();
-  cmd->add_option("--session", opts->session, "Project: the session to show (default: the only one). CSV: the name shown (default: the file's stem)")->type_name("S");
+  cmd->add_option("--session", opts->sessions,
+       "Project: the session to show (default: the only one); may repeat, each name looked up in every project "
+       "given. One CSV: the name shown (default: the file's stem)")
+    ->type_name("S")
+    ->allow_extra_args(false);
   cmd->add_option("--references", opts->references, "CSV only: reference points with known positions (CSV name,lat,lon,h)")
     ->type_name("REF.csv");
   cmd->add_option("--size", opts->size, "Window size in pixels (default 1280x800)")->type_name("WxH");

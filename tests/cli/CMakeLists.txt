@@ -41,6 +41,7 @@ tnav_cli_test(calibrate_stations test_calibrate_stations.py)
 tnav_cli_test(merge test_merge.py)
 tnav_cli_test(crs test_crs.py)
 tnav_cli_test(crs_units test_crs_units.py)
+tnav_cli_test(view_sessions test_view_sessions.py)
 
 # The installed tool (cmake --install into a temporary prefix: the binary, its man pages, the
 # examples of the docs run as written) and the .deb that cpack makes: label install, so that

@@ -26,7 +26,8 @@ SUBCOMMAND_ONLY = {"--session", "--references", "--references-crs"}
 # snapshot's ground options are the subcommand's: the shell draws its session over the survey's
 # ground (tnav survey's options, or the project's remembered rasters).
 SUBCOMMAND_ONLY_OF = {"calibrate": {"--strict-crs"},
-                      "snapshot": {"--terrain", "--imagery", "--terrain-heights", "--no-terrain", "--no-imagery"}}
+                      "snapshot": {"--terrain", "--imagery", "--terrain-heights", "--no-terrain", "--no-imagery",
+                                   "--json"}}
 COLUMN = 30  # CLI11's default column width: descriptions start there
 
 

@@ -24,7 +24,8 @@ target_link_libraries(tnav_viz_testing PUBLIC tnav::options tnav::ops tnav::viz_
   nlohmann_json::nlohmann_json GTest::gtest)
 vtk_module_autoinit(TARGETS tnav_viz_testing MODULES ${VTK_LIBRARIES})
 
-add_executable(tnav_viz_tests consistency_test.cpp egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp)
+add_executable(tnav_viz_tests consistency_test.cpp egl_window_test.cpp plot_test.cpp project_scene_test.cpp scene_test.cpp viewer_test.cpp
+  sessions_test.cpp)
 target_link_libraries(tnav_viz_tests PRIVATE tnav_viz_testing tnav::simulation GTest::gtest_main)
 vtk_module_autoinit(TARGETS tnav_viz_tests MODULES ${VTK_LIBRARIES})
 gtest_discover_tests(tnav_viz_tests TEST_PREFIX "viz." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -97,4 +98,11 @@ add_test(NAME viz.cli_snapshot_project
   COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
     -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot_project.cmake)
 set_tests_properties(viz.cli_snapshot_project PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl"
+  LABELS "viz;cli" TIMEOUT 300)
+
+# tnav snapshot of two projects in one picture, each session in its own colour, against a baseline.
+add_test(NAME viz.cli_snapshot_sessions
+  COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
+    -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot_sessions.cmake)
+set_tests_properties(viz.cli_snapshot_sessions PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl"
   LABELS "viz;cli" TIMEOUT 300)

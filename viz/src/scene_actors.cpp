@@ -5,6 +5,7 @@
 #include <vtkActor.h>
 #include <vtkActor2D.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkConeSource.h>
 #include <vtkCubeSource.h>
 #include <vtkDoubleArray.h>
@@ -89,6 +90,50 @@ void SceneView::build_observers()
   set_colour(actor->GetProperty(), palette::observer);
   actor->PickableOff();
   renderer_->AddActor(actor);
+
+  if (several_sessions())
+  {
+    // Each session's stations in its colour, and its own path between them.
+    vtkNew<vtkUnsignedCharArray> colours;
+    colours->SetName("colour");
+    colours->SetNumberOfComponents(3);
+    for (const ObserverStation& s : data_.observers)
+    {
+      const auto c = bytes(colour_of_session(s.session));
+      colours->InsertNextTypedTuple(c.data());
+    }
+    poly->GetPointData()->SetScalars(colours);
+    mapper->ScalarVisibilityOn();
+    mapper->SetColorModeToDirectScalars();
+    mapper->SetScalarModeToUsePointData();
+    for (std::size_t k = 0; k < data_.sessions.size(); ++k)
+    {
+      vtkNew<vtkCellArray> line;
+      std::vector<vtkIdType> ids;
+      for (std::size_t i = 0; i < station_enu_.size(); ++i)
+      {
+        if (data_.observers[i].session == k)
+        {
+          ids.push_back(static_cast<vtkIdType>(i));
+        }
+      }
+      if (ids.size() < 2)
+      {
+        continue;
+      }
+      line->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+      vtkNew<vtkPolyData> path;
+      path->SetPoints(points);
+      path->SetLines(line);
+      auto path_actor = make_actor(path);
+      set_colour(path_actor->GetProperty(), colour_of_session(k));
+      path_actor->GetProperty()->SetLineWidth(2);
+      path_actor->GetProperty()->SetOpacity(0.6);
+      path_actor->PickableOff();
+      renderer_->AddActor(path_actor);
+    }
+    return;
+  }
 
   if (station_enu_.size() > 1)
   {
@@ -205,6 +250,12 @@ void SceneView::build_targets()
   sight_poly_ = vtkSmartPointer<vtkPolyData>::New();
   sight_actor_ = make_actor(sight_poly_);
   set_colour(sight_actor_->GetProperty(), palette::sight);
+  if (several_sessions())
+  {
+    auto* smapper = vtkPolyDataMapper::SafeDownCast(sight_actor_->GetMapper());
+    smapper->SetColorModeToDirectScalars();
+    smapper->SetScalarModeToUseCellData();
+  }
   sight_actor_->GetProperty()->SetOpacity(0.45);
   sight_actor_->GetProperty()->LightingOff();
   sight_actor_->PickableOff();
@@ -265,11 +316,21 @@ Colour SceneView::target_colour(std::size_t i) const
   {
     return palette::selected;
   }
+  if (several_sessions())
+  {
+    return colour_of_session(data_.targets[i].session);
+  }
   if (data_.targets[i].state == TargetState::calibrated && !target_raw_[i])
   {
     return palette::calibrated;
   }
   return palette::raw;
+}
+
+Colour SceneView::colour_of_session(std::size_t session)
+{
+  const std::array<double, 3> c = session_colour(session);
+  return {c[0], c[1], c[2]};
 }
 
 bool SceneView::shown_raw(std::size_t i) const
@@ -370,6 +431,9 @@ void SceneView::refresh_targets()
   {
     vtkNew<vtkPoints> lp;
     vtkNew<vtkCellArray> lines;
+    vtkNew<vtkUnsignedCharArray> line_colours; // several sessions: each line in its session's colour
+    line_colours->SetName("colour");
+    line_colours->SetNumberOfComponents(3);
     for (std::size_t i = 0; i < n; ++i)
     {
       const std::size_t s = data_.targets[i].station;
@@ -382,9 +446,18 @@ void SceneView::refresh_targets()
       const vtkIdType b = lp->InsertNextPoint(target_enu_[i].x(), target_enu_[i].y(), target_enu_[i].z());
       const vtkIdType ids[2] = {a, b};
       lines->InsertNextCell(2, ids);
+      if (several_sessions())
+      {
+        const auto c = bytes(colour_of_session(data_.targets[i].session));
+        line_colours->InsertNextTypedTuple(c.data());
+      }
     }
     sight_poly_->SetPoints(lp);
     sight_poly_->SetLines(lines);
+    if (several_sessions())
+    {
+      sight_poly_->GetCellData()->SetScalars(line_colours);
+    }
     sight_poly_->Modified();
   }
   refresh_blocked_sight();

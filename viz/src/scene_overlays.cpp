@@ -257,7 +257,16 @@ void SceneView::build_legend()
     [](const SceneTarget& t) { return t.state == TargetState::calibrated; });
   const bool any_covariance = std::any_of(
     data_.targets.begin(), data_.targets.end(), [](const SceneTarget& t) { return t.covariance_enu.has_value(); });
-  if (!data_.observers.empty())
+  if (several_sessions())
+  {
+    // One entry a session: its observers, targets, lines of sight and tracks are in its colour.
+    for (std::size_t k = 0; k < data_.sessions.size(); ++k)
+    {
+      const SceneSession& s = data_.sessions[k];
+      entries.push_back({polygon_symbol(24, true), fmt::format("{} ({})", s.name, s.file), colour_of_session(k)});
+    }
+  }
+  else if (!data_.observers.empty())
   {
     entries.push_back({polygon_symbol(3, true), "observer (heading)", palette::observer});
   }
@@ -265,8 +274,11 @@ void SceneView::build_legend()
   {
     entries.push_back({polygon_symbol(4, true), "reference point", palette::reference});
   }
-  entries.push_back({polygon_symbol(24, true), "target, raw", palette::raw});
-  if (any_calibrated)
+  if (!several_sessions())
+  {
+    entries.push_back({polygon_symbol(24, true), "target, raw", palette::raw});
+  }
+  if (any_calibrated && !several_sessions())
   {
     entries.push_back({polygon_symbol(24, true), "target, calibrated", palette::calibrated});
   }
@@ -274,7 +286,8 @@ void SceneView::build_legend()
   // What is switched off is not in the legend: it shows what the picture shows.
   if (!data_.targets.empty() && !data_.observers.empty() && options_.lines_of_sight)
   {
-    entries.push_back({line_symbol(), "line of sight", palette::sight});
+    entries.push_back(
+      {line_symbol(), several_sessions() ? "line of sight (its session's colour)" : "line of sight", palette::sight});
     legend_blocked_ = std::any_of(blocked_at_.begin(), blocked_at_.end(), [](const auto& b) { return b.has_value(); });
     if (legend_blocked_)
     {
@@ -285,11 +298,14 @@ void SceneView::build_legend()
   if (any_covariance && options_.ellipsoids)
   {
     legend_ellipsoid_entry_ = static_cast<int>(entries.size());
-    entries.push_back({polygon_symbol(24, false), ellipsoid_legend_text(), palette::raw});
+    entries.push_back(
+      {polygon_symbol(24, false), ellipsoid_legend_text(), several_sessions() ? palette::sight : palette::raw});
   }
   if (!data_.tracks.empty())
   {
-    entries.push_back({line_symbol(), "track (violet early, yellow late)", Colour{0.129, 0.569, 0.549}});
+    entries.push_back(several_sessions()
+                        ? Entry{line_symbol(), "track (its session's colour)", palette::sight}
+                        : Entry{line_symbol(), "track (violet early, yellow late)", Colour{0.129, 0.569, 0.549}});
   }
   if (data_.ground)
   {
@@ -421,8 +437,27 @@ std::string SceneView::info_text() const
   const std::string origin = empty ? std::string("ENU origin  none yet (the session's first observer position)")
                                    : fmt::format("ENU origin  {:.7f}°{} {:.7f}°{} h {:.2f} m", std::abs(o.lat),
                                        o.lat < 0 ? "S" : "N", std::abs(o.lon), o.lon < 0 ? "W" : "E", o.h);
+  std::string session = data_.session.empty() ? "(unnamed)" : data_.session;
+  std::string calibration = data_.calibration;
+  if (several_sessions())
+  {
+    // "sessions  2: A (a.gpkg), B (b.gpkg)", and a calibration line for each.
+    session.clear();
+    calibration.clear();
+    for (const SceneSession& s : data_.sessions)
+    {
+      session += fmt::format("{}{} ({})", session.empty() ? "" : ", ", s.name, s.file);
+      calibration += fmt::format("\n  {}: {}", s.name, s.calibration);
+    }
+    return fmt::format("sessions  {}: {}\n{}\ncalibration{}{}\n{}\ngrid {}   view {}{}", data_.sessions.size(), session,
+      counts, calibration, options_.raw ? " (showing raw positions)" : "", origin, format_distance(grid_spacing_),
+      to_string(options_.view),
+      data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)"
+      : data_.targets.size() > kLabelTargetLimit ? "   (labels: selected targets)"
+                                                 : "");
+  }
   return fmt::format("session  {}\n{}\ncalibration  {}{}\n{}\ngrid {}   view {}{}",
-    data_.session.empty() ? "(unnamed)" : data_.session, counts, data_.calibration,
+    session, counts, calibration,
     options_.raw ? " (showing raw positions)" : "", origin, format_distance(grid_spacing_), to_string(options_.view),
     data_.targets.size() > kGlyphTargetLimit ? "   (targets as points)"
     : data_.targets.size() > kLabelTargetLimit ? "   (labels: selected targets)"

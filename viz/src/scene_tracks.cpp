@@ -3,6 +3,7 @@
 
 #include <vtkActor.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkFloatArray.h>
 #include <vtkGlyph3DMapper.h>
 #include <vtkLookupTable.h>
@@ -13,8 +14,10 @@
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
 #include <vtkSphereSource.h>
+#include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace tnav::viz::detail
@@ -55,9 +58,17 @@ void SceneView::build_tracks()
   lut->Build();
   auto actor = make_actor(track_poly_);
   auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
-  mapper->SetLookupTable(lut);
-  mapper->SetScalarRange(0, 1);
-  mapper->InterpolateScalarsBeforeMappingOn();
+  if (several_sessions())
+  {
+    mapper->SetColorModeToDirectScalars(); // each track in its session's colour (set_track_time)
+    mapper->SetScalarModeToUseCellData();
+  }
+  else
+  {
+    mapper->SetLookupTable(lut);
+    mapper->SetScalarRange(0, 1);
+    mapper->InterpolateScalarsBeforeMappingOn();
+  }
   actor->GetProperty()->SetLineWidth(3);
   actor->GetProperty()->LightingOff();
   actor->PickableOff();
@@ -97,8 +108,12 @@ void SceneView::set_track_time(std::optional<double> time)
   scalars->SetName("time");
   vtkNew<vtkCellArray> lines;
   vtkNew<vtkPoints> cursor;
-  for (const auto& fixes : track_enu_)
+  vtkNew<vtkUnsignedCharArray> track_colours; // several sessions: a cell's colour, its session's
+  track_colours->SetName("colour");
+  track_colours->SetNumberOfComponents(3);
+  for (std::size_t n = 0; n < track_enu_.size(); ++n)
   {
+    const auto& fixes = track_enu_[n];
     std::vector<vtkIdType> ids;
     std::optional<Vector3> at;
     for (std::size_t k = 0; k < fixes.size(); ++k)
@@ -123,6 +138,10 @@ void SceneView::set_track_time(std::optional<double> time)
     if (ids.size() >= 2)
     {
       lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+      const Colour c = colour_of_session(data_.tracks[n].session);
+      const auto byte = [](double v) { return static_cast<unsigned char>(std::lround(std::clamp(v, 0.0, 1.0) * 255)); };
+      const unsigned char rgb[3] = {byte(c.r), byte(c.g), byte(c.b)};
+      track_colours->InsertNextTypedTuple(rgb);
     }
     if (time && at && *time >= fixes.front().first)
     {
@@ -132,6 +151,10 @@ void SceneView::set_track_time(std::optional<double> time)
   track_poly_->SetPoints(points);
   track_poly_->SetLines(lines);
   track_poly_->GetPointData()->SetScalars(scalars);
+  if (several_sessions())
+  {
+    track_poly_->GetCellData()->SetScalars(track_colours);
+  }
   track_poly_->Modified();
   track_cursor_poly_->SetPoints(cursor);
   track_cursor_poly_->Modified();

@@ -43,6 +43,21 @@ Geodetic SceneData::frame_origin() const
   return {};
 }
 
+std::array<double, 3> session_colour(std::size_t i)
+{
+  // Okabe-Ito's sky blue, orange, reddish purple and bluish green, then a light grey and a light
+  // blue: none is the selection's red or the reference points' yellow.
+  static constexpr std::array<std::array<double, 3>, 6> kColours{{
+    {0.337, 0.706, 0.914},
+    {0.902, 0.624, 0.0},
+    {0.800, 0.475, 0.655},
+    {0.0, 0.620, 0.451},
+    {0.85, 0.86, 0.88},
+    {0.55, 0.62, 1.0},
+  }};
+  return kColours[i % kColours.size()];
+}
+
 ViewPreset parse_view_preset(std::string_view text, std::string_view field)
 {
   for (const ViewPreset v : {ViewPreset::top, ViewPreset::iso, ViewPreset::side, ViewPreset::observer})

@@ -195,6 +195,9 @@ private:
   void update_grid_labels(double w, double h);
   [[nodiscard]] std::vector<ScreenRect> panel_rects() const;
   [[nodiscard]] Colour target_colour(std::size_t i) const;
+  /// A scene of several sessions (SceneData::sessions), each drawn in its own colour.
+  [[nodiscard]] bool several_sessions() const { return data_.sessions.size() > 1; }
+  [[nodiscard]] static Colour colour_of_session(std::size_t session);
 
   SceneData data_;
   SceneOptions options_;

@@ -474,6 +474,10 @@ void Viewer::Impl::update_selection_texts()
     const Vector3& e = view->shown_enu(i);
     balloon = fmt::format("{}  ({})\nlat {:.8f}°  lon {:.8f}°  h {:.3f} m\n", t.name,
       view->shown_raw(i) || t.state != TargetState::calibrated ? "raw" : "calibrated", g.lat, g.lon, g.h);
+    if (const auto& sessions = view->data().sessions; sessions.size() > 1 && t.session < sessions.size())
+    {
+      balloon += fmt::format("session {} ({})\n", sessions[t.session].name, sessions[t.session].file);
+    }
     try
     {
       const Geoid& geoid = Geoid::egm96();

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -186,6 +187,300 @@ LoadedScene load_scene(const SceneRequest& request)
   throw UsageError(fmt::format("{}: unknown kind of source (expected an observation file OBS.csv or a project "
                                "file FILE.gpkg)",
     request.source));
+}
+
+namespace
+{
+
+// "'a', 'b'": a project's sessions, as the messages list them.
+std::string session_list(const storage::Project& project)
+{
+  std::string names;
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    names += (names.empty() ? "'" : ", '") + s.name + "'";
+  }
+  return names.empty() ? "none" : names;
+}
+
+} // namespace
+
+LoadedScene load_scenes(
+  const std::vector<std::string>& sources, const std::vector<std::string>& sessions, const SceneRequest& common)
+{
+  if (sources.empty())
+  {
+    throw UsageError("no source to show (expected FILE.gpkg or OBS.csv)");
+  }
+  if (sources.size() == 1 && sessions.size() <= 1)
+  {
+    SceneRequest one = common;
+    one.source = sources.front();
+    one.session = sessions.empty() ? std::string() : sessions.front();
+    return load_scene(one);
+  }
+  if (!common.references.empty() && sources.size() > 1)
+  {
+    throw UsageError("--references: goes with one observation CSV as the only source (a project keeps its own "
+                     "reference points)");
+  }
+  for (std::size_t i = 0; i < sources.size(); ++i)
+  {
+    const std::string ext = lower_extension(sources[i]);
+    if (ext != ".csv" && ext != ".gpkg")
+    {
+      throw UsageError(fmt::format("{}: unknown kind of source (expected an observation file OBS.csv or a project "
+                                   "file FILE.gpkg)",
+        sources[i]));
+    }
+    for (std::size_t j = 0; j < i; ++j)
+    {
+      std::error_code ec;
+      if (sources[i] == sources[j] || std::filesystem::equivalent(sources[i], sources[j], ec))
+      {
+        throw UsageError(fmt::format("{}: given twice (each source once; --session S may repeat)", sources[i]));
+      }
+    }
+  }
+  std::vector<std::string> names;
+  for (const std::string& s : sessions)
+  {
+    if (std::find(names.begin(), names.end(), s) == names.end())
+    {
+      names.push_back(s);
+    }
+  }
+  const bool any_project =
+    std::any_of(sources.begin(), sources.end(), [](const std::string& f) { return lower_extension(f) == ".gpkg"; });
+  if (!names.empty() && !any_project)
+  {
+    throw UsageError("--session: names sessions of the project files given (with several sources a CSV is shown "
+                     "under its file's stem), and there is none");
+  }
+
+  // Every project is opened (and each name looked up) before any scene is read: an error names
+  // what is missing before anything is drawn.
+  struct Source
+  {
+    std::string file;
+    std::optional<storage::Project> project;
+    std::vector<storage::SessionInfo> shown;
+  };
+  std::vector<Source> opened;
+  std::vector<bool> found(names.size(), false);
+  for (const std::string& file : sources)
+  {
+    Source src{file, std::nullopt, {}};
+    if (lower_extension(file) == ".gpkg")
+    {
+      src.project.emplace(open_project(file, false));
+      if (names.empty())
+      {
+        src.shown.push_back(choose_session(*src.project, ""));
+      }
+      else
+      {
+        const std::vector<storage::SessionInfo> all = src.project->sessions();
+        for (std::size_t k = 0; k < names.size(); ++k)
+        {
+          const auto it =
+            std::find_if(all.begin(), all.end(), [&](const storage::SessionInfo& s) { return s.name == names[k]; });
+          if (it != all.end())
+          {
+            src.shown.push_back(*it);
+            found[k] = true;
+          }
+        }
+      }
+    }
+    opened.push_back(std::move(src));
+  }
+  for (std::size_t k = 0; k < names.size(); ++k)
+  {
+    if (!found[k])
+    {
+      std::string where;
+      for (const Source& src : opened)
+      {
+        if (src.project)
+        {
+          where += fmt::format("{}{} (its sessions: {})", where.empty() ? "" : "; ", src.file, session_list(*src.project));
+        }
+      }
+      throw Error(fmt::format("--session: no session named '{}' in {}", names[k], where));
+    }
+  }
+  for (const Source& src : opened)
+  {
+    if (src.project && src.shown.empty())
+    {
+      std::string given;
+      for (const std::string& n : names)
+      {
+        given += (given.empty() ? "'" : ", '") + n + "'";
+      }
+      throw Error(fmt::format("{}: none of the sessions named by --session ({}) is in this project (its sessions: {})",
+        src.file, given, session_list(*src.project)));
+    }
+  }
+
+  std::vector<LoadedScene> scenes;
+  std::vector<std::string> files;
+  for (const Source& src : opened)
+  {
+    if (!src.project)
+    {
+      SceneRequest csv = common;
+      csv.source = src.file;
+      csv.session.clear();
+      scenes.push_back(scene_from_observations_csv(csv));
+      files.push_back(src.file);
+      continue;
+    }
+    for (const storage::SessionInfo& session : src.shown)
+    {
+      scenes.push_back(scene_of_session(*src.project, session, common.raw, common.model.has_value()));
+      files.push_back(src.file);
+    }
+  }
+  return merge_scenes(std::move(scenes), files);
+}
+
+std::string ground_source(const std::vector<std::string>& sources)
+{
+  for (const std::string& s : sources)
+  {
+    if (lower_extension(s) == ".gpkg")
+    {
+      return s;
+    }
+  }
+  return sources.empty() ? std::string() : sources.front();
+}
+
+LoadedScene merge_scenes(std::vector<LoadedScene> scenes, const std::vector<std::string>& files)
+{
+  LoadedScene out;
+  if (scenes.empty())
+  {
+    return out;
+  }
+  viz::SceneData& scene = out.scene;
+  scene.session = scenes.front().scene.session;
+  scene.origin = scenes.front().scene.frame_origin();
+  scene.calibration = scenes.front().scene.calibration;
+
+  // Labels: a session's own name, with its file's when two sessions shown have that name.
+  std::vector<std::string> label(scenes.size());
+  std::map<std::string, int> session_names;
+  for (const LoadedScene& s : scenes)
+  {
+    ++session_names[s.scene.session];
+  }
+  for (std::size_t k = 0; k < scenes.size(); ++k)
+  {
+    const std::string file = k < files.size() ? std::filesystem::path(files[k]).filename().string() : std::string();
+    label[k] = session_names[scenes[k].scene.session] > 1 ? fmt::format("{}, {}", scenes[k].scene.session, file)
+                                                           : scenes[k].scene.session;
+    scene.sessions.push_back({scenes[k].scene.session, file, scenes[k].scene.calibration});
+  }
+  // The names that occur in more than one session (counted once a session).
+  const auto repeated = [&](auto&& names_of) {
+    std::map<std::string, int> count;
+    for (const LoadedScene& s : scenes)
+    {
+      std::set<std::string> own;
+      names_of(s.scene, own);
+      for (const std::string& n : own)
+      {
+        ++count[n];
+      }
+    }
+    std::set<std::string> out_names;
+    for (const auto& [n, c] : count)
+    {
+      if (c > 1)
+      {
+        out_names.insert(n);
+      }
+    }
+    return out_names;
+  };
+  const std::set<std::string> repeated_targets = repeated([](const viz::SceneData& d, std::set<std::string>& own) {
+    for (const viz::SceneTarget& t : d.targets)
+    {
+      own.insert(t.name);
+    }
+    for (const viz::SceneTrack& t : d.tracks)
+    {
+      own.insert(t.name);
+    }
+  });
+  const std::set<std::string> repeated_references = repeated([](const viz::SceneData& d, std::set<std::string>& own) {
+    for (const viz::ScenePoint& r : d.references)
+    {
+      own.insert(r.name);
+    }
+  });
+
+  std::map<std::pair<std::size_t, std::int64_t>, std::int64_t> setups; // (session, set-up) -> new set-up
+  for (std::size_t k = 0; k < scenes.size(); ++k)
+  {
+    viz::SceneData& d = scenes[k].scene;
+    const auto shown = [&](const std::string& name, const std::set<std::string>& repeats) {
+      return repeats.contains(name) ? fmt::format("{} ({})", name, label[k]) : name;
+    };
+    const std::size_t station_base = scene.observers.size();
+    for (viz::ObserverStation& o : d.observers)
+    {
+      o.session = k;
+      scene.observers.push_back(o);
+    }
+    for (viz::ScenePoint& r : d.references)
+    {
+      r.session = k;
+      r.name = shown(r.name, repeated_references);
+      scene.references.push_back(std::move(r));
+    }
+    for (viz::SceneTarget& t : d.targets)
+    {
+      t.session = k;
+      t.name = shown(t.name, repeated_targets);
+      t.station = t.station < d.observers.size() ? station_base + t.station : std::numeric_limits<std::size_t>::max();
+      scene.targets.push_back(std::move(t));
+    }
+    for (viz::SceneTrack& t : d.tracks)
+    {
+      t.session = k;
+      t.name = shown(t.name, repeated_targets);
+      scene.tracks.push_back(std::move(t));
+    }
+    for (EstimateErrors& e : scenes[k].target_errors)
+    {
+      for (SharedError& x : e.shared)
+      {
+        const auto [it, inserted] =
+          setups.emplace(std::pair(k, x.setup), static_cast<std::int64_t>(setups.size()) + 1);
+        x.setup = it->second;
+      }
+      out.target_errors.push_back(std::move(e));
+    }
+  }
+  // A thinned session (large): the scene says how many targets the sessions hold together.
+  std::size_t in_sessions = 0;
+  for (const LoadedScene& s : scenes)
+  {
+    in_sessions += std::max(s.scene.targets_in_session, s.scene.targets.size());
+    if (s.scene.targets_in_session > s.scene.targets.size() && scene.thinned.empty())
+    {
+      scene.thinned = s.scene.thinned;
+    }
+  }
+  if (in_sessions > scene.targets.size())
+  {
+    scene.targets_in_session = in_sessions;
+  }
+  return out;
 }
 
 LoadedScene scene_from_observations_csv(const SceneRequest& request)

@@ -1,9 +1,13 @@
 #include <tnav/ops/snapshot.hpp>
 
+#include <tnav/ops/output.hpp>
+
 #include <tnav/core/error.hpp>
+#include <tnav/core/uncertainty.hpp>
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 
 namespace tnav::ops
@@ -31,8 +35,10 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& o, Front front)
   cmd.description("Render a session to a PNG off-screen (EGL, no window or X server needed)");
   if (front == Front::subcommand)
   {
-    cmd.add_option("SOURCE", o.source, "Project file (FILE.gpkg) or observation file (OBS.csv)")
-      ->type_name("FILE.gpkg|OBS.csv")
+    cmd.add_option("SOURCE", o.sources,
+         "Project file (FILE.gpkg) or observation file (OBS.csv); several: their sessions in one picture, each in "
+         "its own colour")
+      ->type_name("FILE.gpkg|OBS.csv ...")
       ->required();
   }
   else
@@ -45,9 +51,11 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& o, Front front)
   if (front == Front::subcommand)
   {
     out->required();
-    cmd.add_option("--session", o.session,
-         "Project: the session to show (default: the only one). CSV: the name shown (default: the file's stem)")
-      ->type_name("S");
+    cmd.add_option("--session", o.sessions,
+         "Project: the session to show (default: the only one); may repeat, each name looked up in every project "
+         "given. One CSV: the name shown (default: the file's stem)")
+      ->type_name("S")
+      ->allow_extra_args(false);
     cmd.add_option("--references", o.references,
          "CSV only: reference points with known positions (CSV name,lat,lon,h)")
       ->type_name("REF.csv");
@@ -62,6 +70,9 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& o, Front front)
   cmd.add_flag("-v,--verbose", o.verbose, "Print the timings and the renderer");
   if (front == Front::subcommand)
   {
+    cmd.add_flag("--json", o.json,
+      "Print what the picture shows, one object: its sessions and each target drawn (name as labelled, session, "
+      "file, lat, lon, h, and with --ellipsoids ce90, le90)");
     add_ground_options(cmd, o.ground);
   }
   add_sensor_options(cmd, o.sensor);
@@ -97,6 +108,48 @@ bool picture_options_given(const SnapshotCommandOptions& o)
 {
   return !o.size.empty() || !o.view.empty() || !o.view_word.empty() || o.ellipsoids || o.one_sigma || o.raw ||
          o.no_labels || o.verbose || given(o.sensor);
+}
+
+nlohmann::ordered_json snapshot_json(const LoadedScene& loaded, const viz::SnapshotOptions& options,
+  const std::filesystem::path& out, const std::vector<std::string>& files)
+{
+  const viz::SceneData& scene = loaded.scene;
+  std::vector<viz::SceneSession> sessions = scene.sessions;
+  if (sessions.empty())
+  {
+    sessions.push_back({scene.session, files.empty() ? std::string() : std::filesystem::path(files.front()).filename().string(),
+      scene.calibration});
+  }
+  nlohmann::ordered_json j;
+  j["out"] = out.string();
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < sessions.size(); ++k)
+  {
+    const auto count = [k](const auto& items) {
+      return std::count_if(items.begin(), items.end(), [k](const auto& x) { return x.session == k; });
+    };
+    list.push_back({{"name", sessions[k].name}, {"file", sessions[k].file}, {"targets", count(scene.targets)},
+      {"stations", count(scene.observers)}, {"references", count(scene.references)}, {"tracks", count(scene.tracks)}});
+  }
+  j["sessions"] = std::move(list);
+  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
+  for (const viz::SceneTarget& t : scene.targets)
+  {
+    const bool raw = options.scene.raw && t.raw_position.has_value();
+    const Geodetic& g = raw ? *t.raw_position : t.position;
+    const viz::SceneSession& s = sessions[t.session < sessions.size() ? t.session : 0];
+    nlohmann::ordered_json o{{"name", t.name}, {"session", s.name}, {"file", s.file}, {"lat", g.lat}, {"lon", g.lon},
+      {"h", g.h}, {"calibrated", t.state == viz::TargetState::calibrated && !raw}};
+    if (t.covariance_enu)
+    {
+      const Accuracy a = accuracy(*t.covariance_enu);
+      o["ce90"] = a.ce90;
+      o["le90"] = a.le90;
+    }
+    targets.push_back(std::move(o));
+  }
+  j["targets"] = std::move(targets);
+  return j;
 }
 
 viz::SnapshotOptions write_snapshot(

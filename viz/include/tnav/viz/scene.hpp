@@ -32,6 +32,7 @@ struct ObserverStation
 {
   Geodetic position;
   double heading = 0; ///< degrees clockwise from true north
+  std::size_t session = 0; ///< index into SceneData::sessions (a scene of several sessions)
 };
 
 /// A point whose position is known (a surveyed reference point).
@@ -39,6 +40,7 @@ struct ScenePoint
 {
   std::string name;
   Geodetic position;
+  std::size_t session = 0; ///< index into SceneData::sessions (a scene of several sessions)
 };
 
 /// One target.
@@ -53,6 +55,7 @@ struct SceneTarget
   /// Index into SceneData::observers of the station it was shot from: its line of sight starts
   /// there. Out of range: no line of sight.
   std::size_t station = 0;
+  std::size_t session = 0; ///< index into SceneData::sessions (a scene of several sessions)
 };
 
 /// One fix of a moving target.
@@ -67,7 +70,22 @@ struct SceneTrack
 {
   std::string name;
   std::vector<TrackPoint> points; ///< in time order
+  std::size_t session = 0; ///< index into SceneData::sessions (a scene of several sessions)
 };
+
+/// One of the sessions of a scene that shows several (`tnav view A.gpkg B.gpkg`): each is drawn in
+/// its own colour (session_colour) and has its own legend entry, "NAME (FILE)".
+struct SceneSession
+{
+  std::string name;
+  std::string file;        ///< the file it was read from, as given
+  std::string calibration; ///< its line of the info overlay (SceneData::calibration of one session)
+};
+
+/// The colour of session `i` of a scene of several: a fixed palette of six, distinguishable on the
+/// dark background and from the selection's red and the reference points' yellow (components in
+/// [0, 1]); the seventh session takes the first's colour again.
+[[nodiscard]] std::array<double, 3> session_colour(std::size_t i);
 
 /// The ground under the survey (`--terrain`, `--imagery`): a regular grid of surface points in the
 /// scene's ENU frame, and optionally an image draped over it. The app reads the rasters (GDAL) and
@@ -117,6 +135,10 @@ struct SceneData
   std::optional<SceneGround> ground;
   /// How they were thinned, for the info panel (e.g. "all within 100 m of a station, every 20th beyond").
   std::string thinned;
+  /// Two or more: the scene shows several sessions, in one frame (`origin`, the first's); every
+  /// observer, reference point, target and track says whose it is (its `session`), and each
+  /// session's are drawn in its own colour. Empty (or one): one session, as `session` names it.
+  std::vector<SceneSession> sessions;
 
   /// The origin of the ENU frame the scene is drawn in (see `origin`).
   [[nodiscard]] Geodetic frame_origin() const;

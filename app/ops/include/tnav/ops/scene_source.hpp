@@ -58,6 +58,36 @@ struct LoadedScene
 /// of source is not known or not available in this build.
 [[nodiscard]] LoadedScene load_scene(const SceneRequest& request);
 
+/// The scene of several sources, or of several sessions (`tnav view A.gpkg B.gpkg`, `--session`
+/// repeated); `common` gives the references, the model and `raw` (its source and session are not
+/// used). One source and at most one session is load_scene's scene, unchanged. Otherwise each
+/// session is found by the one pairing rule, with no parsing of the paths:
+/// - no --session: each project shows its only session (choose_session: with several, a
+///   UsageError naming the file and listing them), each CSV its own (named by the file's stem);
+/// - --session S...: every name is looked up in every project given, and a project shows those of
+///   the names it holds, in the order they were given; a name no project holds, or a project that
+///   holds none of the names, is an error naming the file(s) and their sessions. A CSV is named by
+///   its stem (--session names project sessions), and --session with no project is a UsageError.
+/// Sources come in the order given (a file given twice is a UsageError); --references goes with
+/// one CSV only. The sessions are then joined by merge_scenes.
+[[nodiscard]] LoadedScene load_scenes(
+  const std::vector<std::string>& sources, const std::vector<std::string>& sessions, const SceneRequest& common);
+
+/// The source whose rasters a scene of several shows (add_scene_ground): the first project given,
+/// else the first source.
+[[nodiscard]] std::string ground_source(const std::vector<std::string>& sources);
+
+/// Several sessions' scenes as one (`files[k]` the file scene k was read from): one ENU frame, the
+/// first's origin (every position is geodetic, so each is put in it by the frame's own
+/// conversion, not shifted); every observer, reference point, target and track tagged with its
+/// session (SceneData::sessions: name, file, calibration line); a target's station index moved
+/// with its session's stations. A name that occurs in more than one session, among targets (and
+/// their tracks) or among reference points, is shown as "NAME (SESSION)" in each of them, or
+/// "NAME (SESSION, FILE)" when two sessions of that name are shown. The target errors keep their
+/// order and each session's set-ups are renumbered apart, so two targets of different sessions
+/// share no error in core `difference_covariance` (sessions share no set-up or fix).
+[[nodiscard]] LoadedScene merge_scenes(std::vector<LoadedScene> scenes, const std::vector<std::string>& files);
+
 /// The scene of an observation CSV: one station per distinct observer position (its heading that
 /// of its first shot); each target name becomes one target, and a name shot at
 /// several times also a track (its shots through the Kalman filter and RTS smoother of

@@ -11,9 +11,12 @@
 
 #include <tnav/viz/render.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace tnav::ops
 {
@@ -21,8 +24,8 @@ namespace tnav::ops
 /// The options of `snapshot`, as typed.
 struct SnapshotCommandOptions
 {
-  std::string source;     ///< subcommand: FILE.gpkg or OBS.csv
-  std::string session;    ///< subcommand
+  std::vector<std::string> sources;  ///< subcommand: FILE.gpkg or OBS.csv, one or more
+  std::vector<std::string> sessions; ///< subcommand: --session, may repeat (load_scenes's rule)
   std::string references; ///< subcommand, with an observation CSV
   std::string out;        ///< -o, --out
   std::string size;       ///< --size (empty: the default)
@@ -34,13 +37,14 @@ struct SnapshotCommandOptions
   bool raw = false;
   bool no_labels = false;
   bool verbose = false;
+  bool json = false;      ///< subcommand: --json, what the picture shows (snapshot_json)
   SensorOptions sensor;
   GroundOptions ground;
 };
 
 /// The definition of `snapshot`: -o/--out, --size, --view, --ellipsoids, --one-sigma, --raw,
-/// --no-labels, -v and the sensor options; the subcommand adds its SOURCE, --session and
-/// --references, the shell takes the file and the view as words too (`snapshot OUT.png top`).
+/// --no-labels, -v and the sensor options; the subcommand adds its SOURCE... (several: one scene,
+/// scene_source.hpp load_scenes), --session (may repeat) and --references, the shell takes the file and the view as words too (`snapshot OUT.png top`).
 void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& options, Front front);
 
 /// The PNG to write (-o or the shell's word; a UsageError when there is none or both).
@@ -50,6 +54,14 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& options, Front front
 /// Whether any option beyond the output was given (the shell's window takes none: its picture is
 /// the window as shown).
 [[nodiscard]] bool picture_options_given(const SnapshotCommandOptions& options);
+
+/// What a picture shows, as `snapshot --json` prints it: {"out", "sessions": [{"name", "file",
+/// "targets", "stations", "references", "tracks"}], "targets": [{"name" (as labelled), "session",
+/// "file", "lat", "lon", "h" (the position drawn), "calibrated", and with a covariance "ce90",
+/// "le90"}]}. `files`: the sources, for a scene of one session (SceneData::sessions empty).
+[[nodiscard]] nlohmann::ordered_json snapshot_json(
+  const LoadedScene& scene, const viz::SnapshotOptions& options, const std::filesystem::path& out,
+  const std::vector<std::string>& files);
 
 /// Renders `scene` and writes it to the output through `write_file` (never over a file of `keep`);
 /// with -v, prints the timings and the renderer. Returns the picture's options.
