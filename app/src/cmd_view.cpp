@@ -64,12 +64,12 @@ void run_view(const ViewCommandOptions& o)
 void add_view(CLI::App& app)
 {
   auto opts = std::make_shared<ViewCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("view",
-    "Show a session in an interactive 3D window (needs an X display; press h in the window for the keys)");
+  CLI::App* cmd = app.add_subcommand("view", "Show a session, or several in one scene, in an interactive 3D window "
+                                             "(needs an X display; press h in the window for the keys)");
   cmd->add_option("SOURCE", opts->sources,
        "Project file (FILE.gpkg) or observation file (OBS.csv); several: their sessions in one window, each in its "
        "own colour")
-    ->type_name("FILE.gpkg|OBS.csv ...")
+    ->type_name("FILE.gpkg|OBS.csv")
     ->required();
   cmd->add_option("--session", opts->sessions,
        "Project: the session to show (default: the only one); may repeat, each name looked up in every project "

@@ -38,7 +38,7 @@ void define_snapshot(CLI::App& cmd, SnapshotCommandOptions& o, Front front)
     cmd.add_option("SOURCE", o.sources,
          "Project file (FILE.gpkg) or observation file (OBS.csv); several: their sessions in one picture, each in "
          "its own colour")
-      ->type_name("FILE.gpkg|OBS.csv ...")
+      ->type_name("FILE.gpkg|OBS.csv")
       ->required();
   }
   else
