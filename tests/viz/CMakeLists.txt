@@ -99,10 +99,3 @@ add_test(NAME viz.cli_snapshot_project
     -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot_project.cmake)
 set_tests_properties(viz.cli_snapshot_project PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl"
   LABELS "viz;cli" TIMEOUT 300)
-
-# tnav snapshot of two projects in one picture, each session in its own colour, against a baseline.
-add_test(NAME viz.cli_snapshot_sessions
-  COMMAND ${CMAKE_COMMAND} -DTNAV=$<TARGET_FILE:tnav> -DCOMPARE=$<TARGET_FILE:tnav_image_compare>
-    -DOUT=${CMAKE_BINARY_DIR}/Testing/Temporary -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_snapshot_sessions.cmake)
-set_tests_properties(viz.cli_snapshot_sessions PROPERTIES ENVIRONMENT "${_viz_env};TNAV_OFFSCREEN=egl"
-  LABELS "viz;cli" TIMEOUT 300)

@@ -2,8 +2,8 @@
 # project, imported with its reference points, calibrated, then rendered from the project and
 # compared with the baselines (the tolerance of image_compare.hpp: vtkImageDifference, no shift,
 # no averaging, thresholded error at most 1). Then the errors: an unknown session, several
-# sessions without --session, a file that is not a project. Last, the plots of tnav simulate
-# paper against theirs.
+# sessions without --session, a file that is not a project. Then two projects in one picture.
+# Last, the plots of tnav simulate paper against theirs.
 set(dir ${OUT}/cli_project)
 file(REMOVE_RECURSE ${dir})
 file(MAKE_DIRECTORY ${dir})
@@ -51,6 +51,28 @@ tnav_fails(1 "notes.gpkg" snapshot ${dir}/notes.gpkg -o ${dir}/x.png)
 tnav_fails(1 "missing.gpkg" snapshot ${dir}/missing.gpkg -o ${dir}/x.png)
 tnav_ok(new ${dir}/empty.gpkg)
 tnav_fails(1 "the project has no session yet" snapshot ${dir}/empty.gpkg -o ${dir}/x.png)
+if(EXISTS ${dir}/x.png)
+  message(FATAL_ERROR "a failed snapshot left ${dir}/x.png")
+endif()
+
+# Two projects in one picture: the survey's morning (its afternoon left out by --session) and a
+# small survey 600 m away written here, with a target of the same name (T01). Each session's
+# observer, targets, lines of sight and track in its own colour, one legend entry per session
+# ("NAME (FILE)"), the info panel counting two sessions, T01 labelled with its session in both.
+file(WRITE ${dir}/ridge.csv "time,kind,name,lat,lon,h,heading,pitch,roll,range
+2026-12-14T12:00:00.000Z,target,T01,45.004,126.006,205,30,1.0,0,500
+2026-12-14T12:00:10.000Z,target,B1,45.004,126.006,205,120,-0.5,0,800
+2026-12-14T12:00:20.000Z,target,B2,45.004,126.006,205,200,0.8,0,650
+2026-12-14T12:00:30.000Z,target,B2,45.004,126.006,205,200.02,0.81,0,650.3
+2026-12-14T12:01:00.000Z,target,B3,45.0045,126.0065,206,250,0.2,0,420
+")
+tnav_ok(new ${dir}/ridge.gpkg)
+tnav_ok(import ${dir}/ridge.gpkg ${dir}/ridge.csv --session ridge)
+tnav_ok(snapshot ${dir}/survey.gpkg ${dir}/ridge.gpkg --session morning --session ridge -o ${dir}/sessions_top.png
+  --view top --size 800x640 -v)
+compare(${dir}/sessions_top.png sessions_top_800.png)
+tnav_fails(1 "ridge.gpkg: none of the sessions named by --session \\('morning'\\)"
+  snapshot ${dir}/survey.gpkg ${dir}/ridge.gpkg --session morning -o ${dir}/x.png)
 if(EXISTS ${dir}/x.png)
   message(FATAL_ERROR "a failed snapshot left ${dir}/x.png")
 endif()
