@@ -167,6 +167,7 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
     {"4", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
     {"r", [](const Viewer& v) { return v.scene_options().view == ViewPreset::observer; }, "view observer"},
     {"f", [](const Viewer& v) { return v.selection().empty(); }, "f: select a target first (or point at one)"},
+    {"m", [](const Viewer& v) { return !v.measurement(); }, "m: select a target first"},
     {"l", [&](const Viewer& v) { return v.scene_options().labels != before.labels; }, "labels off"},
     {"e", [&](const Viewer& v) { return v.scene_options().ellipsoids != before.ellipsoids; }, "ellipsoids on"},
     {"o", [&](const Viewer& v) { return v.scene_options().lines_of_sight != before.lines_of_sight; },
@@ -185,7 +186,7 @@ TEST_F(ViewerTest, EveryDocumentedKeyChangesWhatItSays)
   }
   // Every key the help lists was exercised here or below ([ ], x, Esc; q ends the loop).
   const std::string help = viewer_->help_text();
-  for (const char* k : {"1 2 3 4", "r ", "f ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "[ ]", "x ", "Esc", "h ", "q "})
+  for (const char* k : {"1 2 3 4", "r ", "f ", "m ", "l ", "e ", "o ", "g ", "c ", "k ", "i ", "[ ]", "x ", "Esc", "h ", "q "})
   {
     EXPECT_NE(help.find(k), std::string::npos) << k;
   }

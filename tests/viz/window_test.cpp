@@ -8,11 +8,15 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -310,6 +314,181 @@ TEST_F(WindowEvents, TheBalloonKeepsClearOfTheMeasurementAndTheLabels)
     EXPECT_FALSE(box.overlaps(*panel)) << text << " under the measurement";
     EXPECT_NE(text, d.scene.targets[second].name) << "the balloon names its target";
   }
+}
+
+// The output of a shell command (GeographicLib's tools: CartConvert, GeodSolve).
+std::string output_of(const std::string& command)
+{
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr)
+  {
+    return out;
+  }
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
+  {
+    out += buffer;
+  }
+  pclose(pipe);
+  return out;
+}
+
+std::vector<double> numbers_of(const std::string& text)
+{
+  std::vector<double> v;
+  std::istringstream in(text);
+  double x = 0;
+  while (in >> x)
+  {
+    v.push_back(x);
+  }
+  return v;
+}
+
+std::string geodetic_words(const Geodetic& g)
+{
+  return fmt::format("{:.12f} {:.12f} {:.9f}", g.lat, g.lon, g.h);
+}
+
+// `to` in the local cartesian frame at `from` (GeographicLib's CartConvert -l): east, north, up.
+std::array<double, 3> local_of(const Geodetic& from, const Geodetic& to)
+{
+  const std::vector<double> v =
+    numbers_of(output_of("echo " + geodetic_words(to) + " | CartConvert -p 9 -l " + geodetic_words(from)));
+  EXPECT_EQ(v.size(), 3U);
+  return v.size() == 3 ? std::array<double, 3>{v[0], v[1], v[2]} : std::array<double, 3>{};
+}
+
+// The figures of a measurement against GeographicLib: the slant range, azimuth and elevation from
+// `to` in `from`'s local frame (CartConvert), the horizontal range the geodesic (GeodSolve), the
+// height difference that of the two heights; and the panel shows the same slant range.
+void expect_independent_figures(const Measurement& m, const std::string& panel)
+{
+  const std::array<double, 3> l = local_of(m.from_position, m.to_position);
+  const double slant = std::hypot(l[0], l[1], l[2]);
+  const double pi = 3.14159265358979323846;
+  double azimuth = std::atan2(l[0], l[1]) * 180 / pi;
+  azimuth += azimuth < 0 ? 360 : 0;
+  const double elevation = std::atan2(l[2], std::hypot(l[0], l[1])) * 180 / pi;
+  const std::vector<double> g = numbers_of(output_of(fmt::format("echo {:.12f} {:.12f} {:.12f} {:.12f} | GeodSolve -i -p 9",
+    m.from_position.lat, m.from_position.lon, m.to_position.lat, m.to_position.lon)));
+  ASSERT_EQ(g.size(), 3U);
+  EXPECT_NEAR(m.inverse.slant_range, slant, 1e-6);
+  EXPECT_NEAR(m.inverse.horizontal_range, g[2], 1e-6);
+  EXPECT_NEAR(m.inverse.height_difference, m.to_position.h - m.from_position.h, 1e-9);
+  EXPECT_NEAR(m.inverse.azimuth, azimuth, 1e-7);
+  EXPECT_NEAR(m.inverse.elevation, elevation, 1e-7);
+  // The panel's figures (6 decimals) are those.
+  const auto shown = [&](const std::string& label) {
+    const std::size_t at = panel.find(label);
+    return at == std::string::npos ? std::nan("") : std::stod(panel.substr(at + label.size()));
+  };
+  EXPECT_NEAR(shown("slant range"), slant, 1.5e-6) << panel;
+  EXPECT_NEAR(shown("horizontal range"), g[2], 1.5e-6) << panel;
+  EXPECT_NEAR(shown("height difference"), m.to_position.h - m.from_position.h, 1.5e-6) << panel;
+  EXPECT_NEAR(shown("azimuth"), azimuth, 1e-7) << panel;
+}
+
+TEST_F(WindowEvents, MeasuresFromTheObserverAndToAPointPickedOnTheGround)
+{
+  if (std::system("command -v CartConvert >/dev/null 2>&1 && command -v GeodSolve >/dev/null 2>&1") != 0)
+  {
+    GTEST_SKIP() << "no GeographicLib tools (scripts/install-deps.sh installs geographiclib-tools)";
+  }
+  const ops::LoadedScene d = demo();
+  Viewer viewer(d.scene, options(ViewPreset::iso));
+  viewer.render();
+  const std::size_t target = 4;
+  const auto p = viewer.display_position(target);
+  ASSERT_TRUE(p.has_value());
+  // A ground pixel away from every target and panel.
+  std::array<double, 2> ground_px{};
+  for (const std::array<double, 2> c : {std::array<double, 2>{300, 330}, {520, 300}, {450, 160}, {250, 200}})
+  {
+    bool clear = viewer.ground_at(static_cast<int>(c[0]), static_cast<int>(c[1])).has_value();
+    for (std::size_t i = 0; clear && i < d.scene.targets.size(); ++i)
+    {
+      const auto q = viewer.display_position(i);
+      clear = !q || std::hypot((*q)[0] - c[0], (*q)[1] - c[1]) > 20;
+    }
+    if (clear)
+    {
+      ground_px = c;
+      break;
+    }
+  }
+  ASSERT_GT(ground_px[0], 0) << "no clear ground pixel";
+  const std::string ctrl_click = at(viewer, kSize.height, ground_px) + " keydown ctrl click 1 keyup ctrl";
+  std::optional<Measurement> observer_target;
+  std::optional<Measurement> target_ground;
+  std::optional<Measurement> observer_ground;
+  std::string panel_observer_target;
+  std::string panel_target_ground;
+  std::string panel_observer_ground;
+  const auto kinds = [&](MeasureEnd from, MeasureEnd to) {
+    return [&viewer, from, to] {
+      const auto m = viewer.measurement();
+      return m && m->from_kind == from && m->to_kind == to;
+    };
+  };
+  drive(viewer,
+    {{[&] { xdotool(at(viewer, kSize.height, *p) + " click 1"); }, [&] { return viewer.selection().size() == 1; }},
+      {[&] { xdotool("key m"); }, kinds(MeasureEnd::observer, MeasureEnd::target)},
+      {[&] {
+         observer_target = viewer.measurement();
+         panel_observer_target = viewer.measurement_text();
+         xdotool("key m"); // off again: the target alone
+       },
+        [&] { return !viewer.measurement(); }},
+      {[&] { xdotool(ctrl_click); }, kinds(MeasureEnd::target, MeasureEnd::ground)},
+      {[&] {
+         target_ground = viewer.measurement();
+         panel_target_ground = viewer.measurement_text();
+         xdotool("key Escape");
+       },
+        [&] { return viewer.selection().empty() && !viewer.measurement(); }},
+      {[&] { xdotool(ctrl_click); }, kinds(MeasureEnd::observer, MeasureEnd::ground)},
+      {[&] {
+         observer_ground = viewer.measurement();
+         panel_observer_ground = viewer.measurement_text();
+       },
+        [] { return true; }}});
+  ASSERT_TRUE(observer_target && target_ground && observer_ground);
+  const SceneTarget& t = d.scene.targets[target];
+  const Geodetic& station = d.scene.observers.at(t.station).position;
+  // The ends: the target's station, the target as shown, the same ground point twice.
+  EXPECT_EQ(observer_target->from, t.station);
+  EXPECT_EQ(observer_target->to, target);
+  EXPECT_DOUBLE_EQ(observer_target->from_position.lat, station.lat);
+  EXPECT_DOUBLE_EQ(observer_target->from_position.h, station.h);
+  EXPECT_DOUBLE_EQ(observer_target->to_position.lat, t.position.lat);
+  EXPECT_DOUBLE_EQ(target_ground->from_position.lat, t.position.lat);
+  EXPECT_DOUBLE_EQ(observer_ground->from_position.lon, d.scene.observers.front().position.lon);
+  EXPECT_DOUBLE_EQ(observer_ground->to_position.lat, target_ground->to_position.lat);
+  const std::string observer_name =
+    d.scene.observers.size() > 1 ? fmt::format("observer {}", t.station + 1) : std::string("observer");
+  EXPECT_EQ(panel_observer_target.rfind(observer_name + " -> " + t.name + "\n", 0), 0U) << panel_observer_target;
+  EXPECT_EQ(panel_target_ground.rfind(t.name + " -> ground point", 0), 0U) << panel_target_ground;
+  // The ground point is where the click was: in the scene's frame (GeographicLib's local
+  // cartesian frame at the scene's origin), it is drawn under the clicked pixel, on the ground.
+  const Geodetic origin = viewer.frame().geodetic(Vector3(0, 0, 0));
+  const std::array<double, 3> e = local_of(origin, target_ground->to_position);
+  const auto drawn = viewer.display_of(e);
+  ASSERT_TRUE(drawn.has_value());
+  EXPECT_NEAR((*drawn)[0], ground_px[0], 1.0);
+  EXPECT_NEAR((*drawn)[1], ground_px[1], 1.0);
+  const auto picked = viewer.ground_at(static_cast<int>(ground_px[0]), static_cast<int>(ground_px[1]));
+  ASSERT_TRUE(picked.has_value());
+  EXPECT_NEAR(e[0], (*picked)[0], 1e-3);
+  EXPECT_NEAR(e[1], (*picked)[1], 1e-3);
+  EXPECT_NEAR(e[2], (*picked)[2], 1e-3);
+  expect_independent_figures(*observer_target, panel_observer_target);
+  expect_independent_figures(*target_ground, panel_target_ground);
+  expect_independent_figures(*observer_ground, panel_observer_ground);
+  // A measure to the observer has the target's own uncertainty; ground points are taken as known.
+  EXPECT_EQ(observer_target->sigma.has_value(), t.covariance_enu.has_value());
+  EXPECT_FALSE(observer_ground->sigma.has_value());
 }
 
 TEST(Window, X11OffscreenGivesTheSamePictureAsEgl)

@@ -224,6 +224,7 @@ void SceneView::build_targets()
   measure_actor_ = make_actor(measure_poly_);
   measure_actor_->GetProperty()->SetColor(1, 1, 1);
   measure_actor_->GetProperty()->SetLineWidth(3);
+  measure_actor_->GetProperty()->SetPointSize(7);
   measure_actor_->GetProperty()->LightingOff();
   measure_actor_->PickableOff();
   measure_actor_->VisibilityOff();
@@ -298,24 +299,30 @@ void SceneView::set_selection(const std::vector<std::size_t>& targets)
   refresh_targets();
 }
 
-void SceneView::set_measurement_line(std::optional<std::array<std::size_t, 2>> targets)
+void SceneView::set_measurement_line(std::optional<std::array<Vector3, 2>> ends, bool mark_to)
 {
-  if (!targets || (*targets)[0] >= data_.targets.size() || (*targets)[1] >= data_.targets.size())
+  if (!ends || !(*ends)[0].allFinite() || !(*ends)[1].allFinite())
   {
     measure_actor_->VisibilityOff();
     return;
   }
   vtkNew<vtkPoints> points;
-  for (const std::size_t i : *targets)
+  for (const Vector3& p : *ends)
   {
-    const Vector3& p = target_enu_[i];
     points->InsertNextPoint(p.x(), p.y(), p.z());
   }
   vtkNew<vtkCellArray> line;
   const vtkIdType ids[2] = {0, 1};
   line->InsertNextCell(2, ids);
+  // A dot where a point picked on the ground is.
+  vtkNew<vtkCellArray> dots;
+  if (mark_to)
+  {
+    dots->InsertNextCell(1, &ids[1]);
+  }
   measure_poly_->SetPoints(points);
   measure_poly_->SetLines(line);
+  measure_poly_->SetVerts(dots);
   measure_poly_->Modified();
   measure_actor_->VisibilityOn();
 }

@@ -6,12 +6,15 @@
 #include <vtkMatrix4x4.h>
 #include <vtkRenderer.h>
 
+#include <tnav/core/terrain.hpp>
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 namespace tnav::viz::detail
 {
@@ -147,6 +150,20 @@ Vector3 vec(const double* v)
   return {v[0], v[1], v[2]};
 }
 
+// The ray under display position (x, y), from the near to the far clipping plane (world points).
+std::pair<Vector3, Vector3> cursor_ray(vtkRenderer* renderer, double x, double y)
+{
+  auto world = [&](double z) {
+    renderer->SetDisplayPoint(x, y, z);
+    renderer->DisplayToWorld();
+    double w[4];
+    renderer->GetWorldPoint(w);
+    const double s = w[3] != 0 ? 1.0 / w[3] : 1.0;
+    return Vector3(w[0] * s, w[1] * s, w[2] * s);
+  };
+  return {world(0), world(1)};
+}
+
 } // namespace
 
 double SceneView::metres_per_pixel(const Vector3& enu) const
@@ -193,17 +210,8 @@ void SceneView::zoom_at(double x, double y, double factor)
   vtkCamera* camera = renderer_->GetActiveCamera();
   const Vector3 eye = vec(camera->GetPosition());
   const Vector3 focal = vec(camera->GetFocalPoint());
-  // The cursor's ray, from the near to the far clipping plane.
-  auto world = [&](double z) {
-    renderer_->SetDisplayPoint(x, y, z);
-    renderer_->DisplayToWorld();
-    double w[4];
-    renderer_->GetWorldPoint(w);
-    const double s = w[3] != 0 ? 1.0 / w[3] : 1.0;
-    return Vector3(w[0] * s, w[1] * s, w[2] * s);
-  };
-  const Vector3 near = world(0);
-  const Vector3 ray = (world(1) - near).normalized();
+  const auto [near, far] = cursor_ray(renderer_, x, y);
+  const Vector3 ray = (far - near).normalized();
   if (!ray.allFinite())
   {
     return;
@@ -235,6 +243,35 @@ void SceneView::zoom_at(double x, double y, double factor)
   camera->SetPosition(e.x(), e.y(), e.z());
   camera->SetFocalPoint(f.x(), f.y(), f.z());
   renderer_->ResetCameraClippingRange();
+}
+
+std::optional<Vector3> SceneView::pick_ground(double x, double y) const
+{
+  const auto [near, far] = cursor_ray(renderer_, x, y);
+  const Vector3 ray = far - near;
+  if (!ray.allFinite() || !(ray.norm() > 0))
+  {
+    return std::nullopt;
+  }
+  if (data_.ground && data_.ground->heights)
+  {
+    // The first stretch of the ray below the height model starts where it meets the surface.
+    const std::vector<Obstruction> below = terrain_obstructions(*data_.ground->heights, near, far, 0.0);
+    if (!below.empty())
+    {
+      return near + ray.normalized() * below.front().from;
+    }
+  }
+  if (ray.z() >= -1e-12)
+  {
+    return std::nullopt; // level or upwards: it never meets the plane in front of the camera
+  }
+  const double t = (ground_ - near.z()) / ray.z();
+  if (!(t >= 0) || !std::isfinite(t))
+  {
+    return std::nullopt;
+  }
+  return near + ray * t;
 }
 
 void SceneView::centre_on(const Vector3& enu)

@@ -119,8 +119,15 @@ public:
   void set_selection(const std::vector<std::size_t>& targets);
   /// A callout next to a target, or none.
   void set_balloon(std::optional<std::size_t> target, const std::string& text);
-  /// The line between two targets, or none.
-  void set_measurement_line(std::optional<std::array<std::size_t, 2>> targets);
+  /// The measurement's line between two ENU points (targets, the observer, a picked ground
+  /// point), with a dot at its second end when `mark_to` (a ground point), or none.
+  void set_measurement_line(std::optional<std::array<Vector3, 2>> ends, bool mark_to = false);
+  /// Station `i`'s position in the scene's frame.
+  [[nodiscard]] const Vector3& station_enu(std::size_t i) const { return station_enu_.at(i); }
+  /// Where the ray under display position (x, y) first meets the ground: the height model's
+  /// surface (core terrain_obstructions along the ray), else (without one, or off it) the grid's
+  /// plane; nothing when the ray does not meet it in front of the camera.
+  [[nodiscard]] std::optional<Vector3> pick_ground(double x, double y) const;
 
   /// Track playback: the tracks drawn up to `time` (seconds, the tracks' epoch) with a marker
   /// where each moving target is then; nothing: the whole tracks, no markers.

@@ -39,6 +39,7 @@ constexpr KeyHelp kKeys[] = {
   {"1 2 3 4", "view from the top, iso, side, from the observer"},
   {"r", "reset: frame the whole survey in the current view"},
   {"f", "fly to the selected target (or the one under the cursor)"},
+  {"m", "measure from the observer to the selected target (again: off)"},
   {"l", "labels on/off"},
   {"e", "error ellipsoids on/off"},
   {"o", "lines of sight on/off"},
@@ -66,7 +67,8 @@ std::string viewer_help()
                      "       shift+left or middle drag pan, right drag zoom,\n"
                      "       wheel zoom towards the cursor;\n"
                      "click a target to select it, a second to measure to it,\n"
-                     "the ground to clear\n";
+                     "the ground to clear; ctrl+click the ground to measure to it\n"
+                     "from the selected target (else, or after m, the observer)\n";
   for (const KeyHelp& k : kKeys)
   {
     text += fmt::format("{:<8} {}\n", k.keys, k.what);
@@ -86,7 +88,8 @@ struct Viewer::Impl
   ~Impl();
 
   void key(const std::string& keysym);
-  void select_at(int x, int y);
+  void select_at(int x, int y, bool ctrl);
+  void measure_from_observer();
   void update_selection_texts();
   void set_status(std::string text);
   void save_screenshot();
@@ -103,6 +106,8 @@ struct Viewer::Impl
   std::unique_ptr<detail::SceneView> view;
   std::vector<std::size_t> selected;
   std::optional<Measurement> measured;
+  std::optional<std::size_t> observer_end; ///< `m`: the measurement starts at this station
+  std::optional<Vector3> ground_end;       ///< ctrl+click: the measurement ends at this ground point
   std::string balloon;
   std::string measurement;
   std::string status;
@@ -127,7 +132,7 @@ public:
   vtkTypeMacro(ViewerStyle, vtkInteractorStyleTrackballCamera)
 
   std::function<void(const std::string&)> on_key;
-  std::function<void(int, int)> on_click;
+  std::function<void(int, int, bool)> on_click; // x, y, ctrl held
   std::function<void(int, int, int)> on_wheel;       // x, y, notches (+ towards the scene)
   std::function<void(double, double)> on_orbit;      // degrees of azimuth, of elevation
 
@@ -168,7 +173,7 @@ public:
     Interactor->GetEventPosition(up);
     if (on_click && std::abs(up[0] - down_[0]) <= 3 && std::abs(up[1] - down_[1]) <= 3)
     {
-      on_click(up[0], up[1]);
+      on_click(up[0], up[1], Interactor->GetControlKey() != 0);
     }
   }
 
@@ -274,7 +279,7 @@ Viewer::Impl::Impl(SceneData scene, ViewerOptions opts)
 
   style = vtkSmartPointer<detail::ViewerStyle>::New();
   style->on_key = [this](const std::string& k) { key(k); };
-  style->on_click = [this](int x, int y) { select_at(x, y); };
+  style->on_click = [this](int x, int y, bool ctrl) { select_at(x, y, ctrl); };
   style->on_wheel = [this](int x, int y, int notches) { wheel(x, y, notches); };
   style->on_orbit = [this](double az, double el) { view->orbit(az, el); };
   view->set_panels({measure_actor.Get(), stream_actor.Get(), help_actor.Get()});
@@ -334,6 +339,10 @@ void Viewer::Impl::key(const std::string& keysym)
   {
     fly_to();
   }
+  else if (keysym == "m")
+  {
+    measure_from_observer();
+  }
   else if (keysym == "l")
   {
     toggle(o.labels, "labels");
@@ -375,6 +384,8 @@ void Viewer::Impl::key(const std::string& keysym)
   else if (keysym == "Escape")
   {
     selected.clear();
+    observer_end.reset();
+    ground_end.reset();
     update_selection_texts();
     set_status("selection cleared");
   }
@@ -440,9 +451,31 @@ void Viewer::Impl::fly_to()
   set_status(fmt::format("centred on {}", view->data().targets[*target].name));
 }
 
-void Viewer::Impl::select_at(int x, int y)
+void Viewer::Impl::select_at(int x, int y, bool ctrl)
 {
+  if (ctrl)
+  {
+    const std::optional<Vector3> ground = view->pick_ground(x, y);
+    if (!ground)
+    {
+      set_status("ctrl+click: no ground there");
+    }
+    else if (selected.empty() && view->data().observers.empty())
+    {
+      set_status("ctrl+click: select a target to measure from first");
+    }
+    else
+    {
+      ground_end = ground;
+      update_selection_texts();
+      set_status("measured to the ground point");
+    }
+    interactor->Render();
+    return;
+  }
   const std::optional<std::size_t> hit = view->pick_target(x, y);
+  observer_end.reset();
+  ground_end.reset();
   if (!hit)
   {
     selected.clear();
@@ -458,6 +491,36 @@ void Viewer::Impl::select_at(int x, int y)
   update_selection_texts();
   set_status(hit ? fmt::format("selected {}", view->data().targets[*hit].name) : "selection cleared");
   interactor->Render();
+}
+
+void Viewer::Impl::measure_from_observer()
+{
+  if (observer_end)
+  {
+    observer_end.reset();
+    update_selection_texts();
+    set_status("measure from the observer off");
+    return;
+  }
+  if (selected.empty())
+  {
+    set_status("m: select a target first");
+    return;
+  }
+  const std::size_t stations = view->data().observers.size();
+  if (stations == 0)
+  {
+    set_status("m: no observer in this scene");
+    return;
+  }
+  // From the station the target was shot from (its line of sight starts there).
+  const std::size_t target = selected.back();
+  const std::size_t station = view->data().targets[target].station;
+  observer_end = station < stations ? station : 0;
+  selected = {target};
+  ground_end.reset();
+  update_selection_texts();
+  set_status(fmt::format("measured from the observer to {}", view->data().targets[target].name));
 }
 
 void Viewer::Impl::update_selection_texts()
@@ -506,24 +569,80 @@ void Viewer::Impl::update_selection_texts()
       balloon += fmt::format("\nline of sight blocked by terrain at {:.0f} m", *blocked);
     }
   }
-  if (selected.size() == 2)
+  // The measurement's ends: a target, the observer's station (`m`, or a ground point picked with
+  // nothing selected), a ground point (ctrl+click).
+  struct End
+  {
+    MeasureEnd kind = MeasureEnd::target;
+    std::size_t index = 0;
+    Vector3 enu;
+    Geodetic position;
+    std::string name;
+  };
+  const SceneData& data = view->data();
+  auto target_end = [&](std::size_t i) { return End{MeasureEnd::target, i, view->shown_enu(i), view->shown_geodetic(i), data.targets[i].name}; };
+  auto observer_at = [&](std::size_t s) {
+    return End{MeasureEnd::observer, s, view->station_enu(s), data.observers[s].position,
+      data.observers.size() > 1 ? fmt::format("observer {}", s + 1) : std::string("observer")};
+  };
+  std::optional<End> from;
+  std::optional<End> to;
+  if (ground_end)
+  {
+    const Geodetic g = view->frame().geodetic(*ground_end);
+    const bool terrain = data.ground && data.ground->heights;
+    to = End{MeasureEnd::ground, 0, *ground_end, g,
+      fmt::format("{} point {:.8f}° {:.8f}° h {:.3f} m", terrain ? "terrain" : "ground", g.lat, g.lon, g.h)};
+    if (observer_end || selected.empty())
+    {
+      from = observer_at(observer_end.value_or(0));
+    }
+    else
+    {
+      from = target_end(selected.back());
+    }
+  }
+  else if (observer_end && !selected.empty())
+  {
+    from = observer_at(*observer_end);
+    to = target_end(selected.back());
+  }
+  else if (selected.size() == 2)
+  {
+    from = target_end(selected[0]);
+    to = target_end(selected[1]);
+  }
+  if (from && to)
   {
     Measurement m;
-    m.from = selected[0];
-    m.to = selected[1];
-    const Geodetic a = view->shown_geodetic(m.from);
-    const Geodetic b = view->shown_geodetic(m.to);
+    m.from = from->index;
+    m.to = to->index;
+    m.from_kind = from->kind;
+    m.to_kind = to->kind;
+    m.from_position = from->position;
+    m.to_position = to->position;
+    const Geodetic& a = m.from_position;
+    const Geodetic& b = m.to_position;
     m.inverse = inverse(a, b);
-    const auto& ca = view->data().targets[m.from].covariance_enu;
-    const auto& cb = view->data().targets[m.to].covariance_enu;
     std::optional<Covariance3> cov;
-    if (options.difference_covariance)
+    const bool targets = from->kind == MeasureEnd::target && to->kind == MeasureEnd::target;
+    if (targets)
     {
-      cov = options.difference_covariance(m.from, m.to);
+      const auto& ca = data.targets[m.from].covariance_enu;
+      const auto& cb = data.targets[m.to].covariance_enu;
+      if (options.difference_covariance)
+      {
+        cov = options.difference_covariance(m.from, m.to);
+      }
+      if (!cov && ca && cb)
+      {
+        cov = *ca + *cb; // independent errors: the caller knows better when they share a set-up
+      }
     }
-    if (!cov && ca && cb)
+    else if (from->kind == MeasureEnd::target || to->kind == MeasureEnd::target)
     {
-      cov = *ca + *cb; // independent errors: the caller knows better when they share a set-up
+      // The station and the picked point are taken as known: the target's own error is the measure's.
+      cov = data.targets[from->kind == MeasureEnd::target ? m.from : m.to].covariance_enu;
     }
     if (cov)
     {
@@ -532,14 +651,13 @@ void Viewer::Impl::update_selection_texts()
     auto pm = [&](double s, const char* unit, int digits) {
       return m.sigma && std::isfinite(s) ? fmt::format("  ± {:.{}f} {}", s, digits, unit) : std::string();
     };
-    const auto& names = view->data().targets;
     measurement = fmt::format("{} -> {}\n"
                               "slant range        {:.6f} m{}\n"
                               "horizontal range   {:.6f} m{}\n"
                               "height difference  {:.6f} m{}\n"
                               "azimuth            {:.10f} deg{}\n"
                               "elevation          {:.10f} deg{}",
-      names[m.from].name, names[m.to].name, m.inverse.slant_range, pm(m.sigma ? m.sigma->slant_range : 0, "m", 3),
+      from->name, to->name, m.inverse.slant_range, pm(m.sigma ? m.sigma->slant_range : 0, "m", 3),
       m.inverse.horizontal_range, pm(m.sigma ? m.sigma->horizontal_range : 0, "m", 3), m.inverse.height_difference,
       pm(m.sigma ? m.sigma->height_difference : 0, "m", 3), m.inverse.azimuth,
       pm(m.sigma ? m.sigma->azimuth : 0, "deg", 4), m.inverse.elevation, pm(m.sigma ? m.sigma->elevation : 0, "deg", 4));
@@ -548,7 +666,7 @@ void Viewer::Impl::update_selection_texts()
       measurement += "\n(± 1 sigma)";
     }
     measured = m;
-    view->set_measurement_line(std::array<std::size_t, 2>{m.from, m.to});
+    view->set_measurement_line(std::array<Vector3, 2>{from->enu, to->enu}, to->kind == MeasureEnd::ground);
   }
   else
   {
@@ -713,9 +831,9 @@ std::uintptr_t Viewer::x_window() const
   return impl_->options.offscreen ? 0 : reinterpret_cast<std::uintptr_t>(impl_->window->GetGenericWindowId());
 }
 
-void Viewer::click(int x, int y)
+void Viewer::click(int x, int y, bool ctrl)
 {
-  impl_->interactor->SetEventInformation(x, y, 0, 0, 0, 0, nullptr);
+  impl_->interactor->SetEventInformation(x, y, ctrl ? 1 : 0, 0, 0, 0, nullptr);
   impl_->interactor->InvokeEvent(vtkCommand::LeftButtonPressEvent, nullptr);
   impl_->interactor->InvokeEvent(vtkCommand::LeftButtonReleaseEvent, nullptr);
 }
@@ -740,6 +858,21 @@ std::optional<std::array<double, 2>> Viewer::display_position(std::size_t i) con
     return std::nullopt;
   }
   return impl_->view->display_of(impl_->view->shown_enu(i));
+}
+
+std::optional<std::array<double, 3>> Viewer::ground_at(int x, int y) const
+{
+  const std::optional<Vector3> g = impl_->view->pick_ground(x, y);
+  if (!g)
+  {
+    return std::nullopt;
+  }
+  return std::array<double, 3>{g->x(), g->y(), g->z()};
+}
+
+const LocalFrame& Viewer::frame() const
+{
+  return impl_->view->frame();
 }
 
 std::vector<std::size_t> Viewer::selection() const
@@ -869,6 +1002,8 @@ void Viewer::set_scene(SceneData scene,
   p.view->set_panels({p.measure_actor.Get(), p.stream_actor.Get(), p.help_actor.Get()});
   p.options.difference_covariance = std::move(difference_covariance);
   p.selected.clear();
+  p.observer_end.reset();
+  p.ground_end.reset();
   p.update_selection_texts();
   p.window->Render();
 }

@@ -10,6 +10,7 @@
 /// a click on a second target measures from the first to it, a click on empty ground clears.
 /// Keys: see viewer_help().
 
+#include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
 #include <tnav/core/uncertainty.hpp>
 #include <tnav/viz/render.hpp>
@@ -30,14 +31,28 @@ namespace tnav::viz
 {
 
 /// What separates two selected targets, computed as `tnav inverse` does (core `inverse`).
+/// What an end of a measurement is: a target, the observer's station, a point picked on the
+/// ground (the terrain, or the grid's plane without a height model).
+enum class MeasureEnd
+{
+  target,
+  observer,
+  ground,
+};
+
 struct Measurement
 {
-  std::size_t from = 0; ///< target index
-  std::size_t to = 0;   ///< target index
+  std::size_t from = 0; ///< target index (an observer end: its station's index; a ground end: 0)
+  std::size_t to = 0;   ///< target index (the same)
   Inverse inverse;
   /// 1-sigma uncertainty of each measure, when both targets have a covariance (core
-  /// `inverse_uncertainty` of the difference's covariance).
+  /// `inverse_uncertainty` of the difference's covariance); from or to the observer or a ground
+  /// point, that of the target's covariance alone (the station and the picked point taken as known).
   std::optional<InverseUncertainty> sigma;
+  MeasureEnd from_kind = MeasureEnd::target;
+  MeasureEnd to_kind = MeasureEnd::target;
+  Geodetic from_position; ///< the two ends as measured (a ground point from the scene's ENU frame)
+  Geodetic to_position;
 };
 
 /// A rectangle on the window: pixels from the lower left corner.
@@ -97,8 +112,9 @@ public:
   /// A key press with this X keysym ("1", "h", "Escape", ...) sent through the interactor.
   void press_key(std::string_view keysym);
   /// A left click (press and release, no motion) at display position (x, y), pixels from the
-  /// lower left corner, sent through the interactor.
-  void click(int x, int y);
+  /// lower left corner, sent through the interactor; with `ctrl` held (a ctrl+click: measure to
+  /// the ground point there).
+  void click(int x, int y, bool ctrl = false);
   /// A left-button drag from (x0, y0) to (x1, y1) in ten mouse moves (orbits the camera).
   void drag(int x0, int y0, int x1, int y1);
   /// Mouse-wheel notches at (x, y) (positive: towards the scene), through the interactor.
@@ -118,6 +134,11 @@ public:
 
   /// Where target `i` is drawn on the screen now, or nothing when it is behind the camera.
   [[nodiscard]] std::optional<std::array<double, 2>> display_position(std::size_t i) const;
+  /// The point on the ground (the terrain, else the grid's plane) under display position (x, y),
+  /// in the scene's ENU frame, as a ctrl+click picks it.
+  [[nodiscard]] std::optional<std::array<double, 3>> ground_at(int x, int y) const;
+  /// The scene's ENU frame (ground points' geodetic positions come from it).
+  [[nodiscard]] const LocalFrame& frame() const;
   /// Selected targets, in the order they were clicked (at most two).
   [[nodiscard]] std::vector<std::size_t> selection() const;
   [[nodiscard]] std::optional<Measurement> measurement() const;
