@@ -344,6 +344,62 @@ TEST_F(Render, LineOfSightBelowTheTerrainIsDrawn)
   EXPECT_TRUE(failure.empty()) << failure;
 }
 
+// With the ellipsoids, each target's CE90 disc lies on the ground under it: on the ridge's top
+// (up 10 m), on the ground beside it (-5 m), on the grid's plane off the height model; a round
+// error of sigma 2 m has a CE90 of 2 sqrt(-2 ln 0.1) = 4.29193 m, drawn times the exaggeration.
+SceneData ridge_scene_with_errors()
+{
+  SceneData scene = ridge_scene();
+  const LocalFrame frame(*scene.origin);
+  scene.targets.push_back({"T4", frame.geodetic({200, 100, 30}), {}, TargetState::raw, {}, 0});
+  Covariance3 round = Covariance3::Zero();
+  round.diagonal() << 4, 4, 1;
+  Covariance3 long_east = Covariance3::Zero();
+  long_east.diagonal() << 36, 1, 1;
+  scene.targets[0].covariance_enu = round;     // T1 over the ground at -5 m
+  scene.targets[1].covariance_enu = long_east; // T2 off the height model
+  scene.targets[3].covariance_enu = round;     // T4 over the ridge's top
+  return scene;
+}
+
+TEST(Scene, CE90DiscsLieOnTheGroundUnderTheTargets)
+{
+  SceneOptions o;
+  o.ellipsoids = true;
+  const detail::SceneView view(ridge_scene_with_errors(), o, {640, 400});
+  const auto& discs = view.ground_discs();
+  ASSERT_EQ(discs.size(), 3U);
+  const double e = view.ellipsoid_exaggeration();
+  const double ce90_round = 2 * std::sqrt(-2 * std::log(0.1));
+  EXPECT_EQ(discs[0].target, 0U);
+  EXPECT_NEAR(discs[0].centre.x(), 400, 1e-6);
+  EXPECT_NEAR(discs[0].centre.z(), -5, 1e-6);
+  EXPECT_NEAR(discs[0].radius, ce90_round * e, 1e-6 * e);
+  EXPECT_EQ(discs[2].target, 3U);
+  EXPECT_NEAR(discs[2].centre.z(), 10, 1e-6);
+  EXPECT_NEAR(discs[2].radius, ce90_round * e, 1e-6 * e);
+  // T2's CE90 is that of a 6 m by 1 m error: between 1.6449 x 6 (its east error alone) and the
+  // round figure of 6 m (12.88 m).
+  EXPECT_GT(discs[1].radius, 1.6449 * 6 * e);
+  EXPECT_LT(discs[1].radius, 6 * std::sqrt(-2 * std::log(0.1)) * e);
+  EXPECT_LE(discs[1].centre.z(), -5 + 1e-9); // the grid's plane, at the lowest ground
+  SceneOptions off;
+  EXPECT_TRUE(detail::SceneView(ridge_scene_with_errors(), off, {640, 400}).ground_discs().size() == 3U)
+    << "computed with the ellipsoids hidden too (shown with them)";
+}
+
+TEST_F(Render, CE90DiscsOnTheTerrainMatchBaseline)
+{
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.view = ViewPreset::iso;
+  o.scene.ellipsoids = true;
+  const auto png = dir_ / "ce90_discs_terrain_640.png";
+  (void)write_snapshot(ridge_scene_with_errors(), o, png);
+  const std::string failure = test::compare_to_baseline(png, "ce90_discs_terrain_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
+}
+
 TEST(Scene, GridAndScaleAdaptToTheExtent)
 {
   EXPECT_EQ(detail::nice_floor(0.7), 0.5);

@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 namespace tnav::viz::detail
 {
@@ -219,6 +220,27 @@ void SceneView::build_targets()
   ellipsoid_actor_->GetProperty()->BackfaceCullingOn();
   ellipsoid_actor_->PickableOff();
   renderer_->AddActor(ellipsoid_actor_);
+
+  // CE90 discs on the ground under the targets (with the ellipsoids): a translucent fill and its
+  // rim, drawn over the ground and the grid they lie on.
+  disc_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  disc_actor_ = make_actor(disc_poly_);
+  rim_poly_ = vtkSmartPointer<vtkPolyData>::New();
+  rim_actor_ = make_actor(rim_poly_);
+  for (vtkActor* a : {disc_actor_.Get(), rim_actor_.Get()})
+  {
+    auto* m = vtkPolyDataMapper::SafeDownCast(a->GetMapper());
+    m->SetColorModeToDirectScalars();
+    m->SetScalarModeToUsePointData();
+    m->SetRelativeCoincidentTopologyPolygonOffsetParameters(-2, -4);
+    m->SetRelativeCoincidentTopologyLineOffsetParameters(-2, -6);
+    a->GetProperty()->LightingOff();
+    a->PickableOff();
+    renderer_->AddActor(a);
+  }
+  disc_actor_->GetProperty()->SetOpacity(0.28);
+  rim_actor_->GetProperty()->SetOpacity(0.9);
+  rim_actor_->GetProperty()->SetLineWidth(2);
 
   measure_poly_ = vtkSmartPointer<vtkPolyData>::New();
   measure_actor_ = make_actor(measure_poly_);
@@ -510,6 +532,7 @@ void SceneView::refresh_ellipsoids()
     ellipsoid_poly_->GetPointData()->SetScalars(ecol);
     ellipsoid_poly_->Modified();
   }
+  refresh_discs();
   if (largest.empty())
   {
     ellipsoid_axis_median_ = 0;
@@ -518,6 +541,101 @@ void SceneView::refresh_ellipsoids()
   {
     std::nth_element(largest.begin(), largest.begin() + static_cast<std::ptrdiff_t>(largest.size() / 2), largest.end());
     ellipsoid_axis_median_ = largest[largest.size() / 2];
+  }
+}
+
+double SceneView::ground_height_at(double east, double north) const
+{
+  if (data_.ground)
+  {
+    const SceneGround& g = *data_.ground;
+    if (g.heights)
+    {
+      const double h = g.heights->height_at(east, north);
+      if (std::isfinite(h))
+      {
+        return h;
+      }
+    }
+    else if (g.columns > 1 && g.rows > 1 && g.enu.size() == static_cast<std::size_t>(g.columns) * g.rows)
+    {
+      // A flat ground (an image without a height model) follows the ellipsoid: the height of its
+      // grid point nearest (east, north), found from the grid's corners.
+      const Vector3& sw = g.enu.front();
+      const Vector3& ne = g.enu.back();
+      if (ne.x() > sw.x() && ne.y() > sw.y())
+      {
+        const auto c = std::lround((east - sw.x()) / (ne.x() - sw.x()) * (g.columns - 1));
+        const auto r = std::lround((north - sw.y()) / (ne.y() - sw.y()) * (g.rows - 1));
+        if (c >= 0 && c < g.columns && r >= 0 && r < g.rows)
+        {
+          const double h = g.enu[static_cast<std::size_t>(r * g.columns + c)].z();
+          if (std::isfinite(h))
+          {
+            return h;
+          }
+        }
+      }
+    }
+  }
+  return ground_;
+}
+
+void SceneView::refresh_discs()
+{
+  constexpr int kSides = 48;
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkUnsignedCharArray> colours;
+  colours->SetNumberOfComponents(3);
+  vtkNew<vtkCellArray> fills;
+  vtkNew<vtkCellArray> rims;
+  discs_.clear();
+  for (std::size_t i = 0; i < data_.targets.size(); ++i)
+  {
+    const auto& cov = data_.targets[i].covariance_enu;
+    if (!cov || !cov->allFinite() || (!glyphs_ && !selected_[i]))
+    {
+      continue;
+    }
+    // The target's CE90 (core target_figures: the figure `targets` prints), exaggerated as the
+    // ellipsoids are.
+    const double radius = target_figures(*cov).ce90 * exaggeration_;
+    if (!(radius > 0) || !std::isfinite(radius))
+    {
+      continue;
+    }
+    const Vector3& t = target_enu_[i];
+    const double z = ground_height_at(t.x(), t.y());
+    discs_.push_back({i, Vector3(t.x(), t.y(), z), radius});
+    const auto c = bytes(target_colour(i));
+    const vtkIdType centre = points->InsertNextPoint(t.x(), t.y(), z);
+    colours->InsertNextTypedTuple(c.data());
+    rims->InsertNextCell(kSides + 1);
+    for (int k = 0; k < kSides; ++k)
+    {
+      const double a = 2 * std::numbers::pi * k / kSides;
+      points->InsertNextPoint(t.x() + radius * std::cos(a), t.y() + radius * std::sin(a), z);
+      colours->InsertNextTypedTuple(c.data());
+      rims->InsertCellPoint(centre + 1 + k);
+      const vtkIdType tri[3] = {centre, centre + 1 + k, centre + 1 + (k + 1) % kSides};
+      fills->InsertNextCell(3, tri);
+    }
+    rims->InsertCellPoint(centre + 1);
+  }
+  for (const auto& [poly, cells, lines] :
+    {std::tuple{disc_poly_.Get(), fills.Get(), false}, std::tuple{rim_poly_.Get(), rims.Get(), true}})
+  {
+    poly->SetPoints(points);
+    poly->GetPointData()->SetScalars(colours);
+    if (lines)
+    {
+      poly->SetLines(cells);
+    }
+    else
+    {
+      poly->SetPolys(cells);
+    }
+    poly->Modified();
   }
 }
 

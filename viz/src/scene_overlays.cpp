@@ -282,10 +282,13 @@ void SceneView::build_legend()
     }
   }
   legend_ellipsoid_entry_ = -1;
+  legend_disc_entry_ = -1;
   if (any_covariance && options_.ellipsoids)
   {
     legend_ellipsoid_entry_ = static_cast<int>(entries.size());
     entries.push_back({polygon_symbol(24, false), ellipsoid_legend_text(), palette::raw});
+    legend_disc_entry_ = static_cast<int>(entries.size());
+    entries.push_back({polygon_symbol(24, true), disc_legend_text(), palette::raw});
   }
   if (!data_.tracks.empty())
   {
@@ -331,6 +334,11 @@ void SceneView::build_legend()
   renderer_->AddActor2D(legend_);
 }
 
+std::string SceneView::disc_legend_text() const
+{
+  return exaggeration_ > 1 ? fmt::format("CE90 on the ground, x{:g}", exaggeration_) : std::string("CE90 on the ground");
+}
+
 std::string SceneView::ellipsoid_legend_text() const
 {
   const std::string what = options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma";
@@ -367,6 +375,10 @@ void SceneView::update_exaggeration(double px_per_m)
   if (legend_ellipsoid_entry_ >= 0)
   {
     legend_->SetEntryString(legend_ellipsoid_entry_, ellipsoid_legend_text().c_str());
+  }
+  if (legend_disc_entry_ >= 0)
+  {
+    legend_->SetEntryString(legend_disc_entry_, disc_legend_text().c_str());
   }
 }
 

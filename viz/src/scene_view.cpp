@@ -223,6 +223,8 @@ void SceneView::set_options(const SceneOptions& options)
     blocked_actor_->SetVisibility(options_.lines_of_sight);
   }
   ellipsoid_actor_->SetVisibility(options_.ellipsoids);
+  disc_actor_->SetVisibility(options_.ellipsoids);
+  rim_actor_->SetVisibility(options_.ellipsoids);
   legend_->SetVisibility(options_.legend);
   info_->SetVisibility(options_.info);
   refresh_targets();

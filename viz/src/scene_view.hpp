@@ -172,6 +172,15 @@ public:
   /// How far from its station the line of sight to target `i` (as drawn) first runs below the
   /// terrain (core terrain_obstructions), or nothing when it clears it or there is no terrain.
   [[nodiscard]] std::optional<double> sight_blocked_at(std::size_t i) const;
+  /// A target's CE90 disc as drawn (with the ellipsoids): on the ground under it, its radius the
+  /// target's CE90 times the exaggeration.
+  struct GroundDisc
+  {
+    std::size_t target = 0;
+    Vector3 centre;
+    double radius = 0; ///< metres, exaggerated
+  };
+  [[nodiscard]] const std::vector<GroundDisc>& ground_discs() const { return discs_; }
 
 private:
   void build_frame_and_extent();
@@ -186,6 +195,10 @@ private:
   void build_legend();
   void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
   void refresh_ellipsoids();
+  void refresh_discs(); // the CE90 discs under the targets, exaggerated as the ellipsoids
+  /// The ground's height (ENU up) under (east, north): the height model's, a flat image's, else
+  /// the grid's.
+  [[nodiscard]] double ground_height_at(double east, double north) const;
   void refresh_blocked_sight(); // the stretches of the lines of sight below the terrain (scene_ground.cpp)
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
@@ -193,6 +206,7 @@ private:
   /// fifth of the median ellipsoid) or more. Redraws the ellipsoids and the legend when it changes.
   void update_exaggeration(double px_per_m);
   [[nodiscard]] std::string ellipsoid_legend_text() const;
+  [[nodiscard]] std::string disc_legend_text() const;
   void refresh_info();
   /// Per frame: glyph scales (screen-sized), the balloon's place, the labels kept (decluttered
   /// against each other, the balloon and the panels), the grid labels in front of the camera.
@@ -269,6 +283,12 @@ private:
   bool legend_blocked_ = false; // the legend has the "below terrain" entry
   vtkSmartPointer<vtkPolyData> ellipsoid_poly_;
   vtkSmartPointer<vtkActor> ellipsoid_actor_;
+  vtkSmartPointer<vtkPolyData> disc_poly_;
+  vtkSmartPointer<vtkActor> disc_actor_;
+  vtkSmartPointer<vtkPolyData> rim_poly_;
+  vtkSmartPointer<vtkActor> rim_actor_;
+  int legend_disc_entry_ = -1; // the legend's CE90 disc entry, if any
+  std::vector<GroundDisc> discs_;
   vtkSmartPointer<vtkPolyData> label_poly_;
   vtkSmartPointer<vtkActor2D> label_actor_;
   vtkSmartPointer<vtkPolyData> measure_poly_;
