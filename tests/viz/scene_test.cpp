@@ -258,6 +258,56 @@ TEST_F(Render, OneTarget)
   EXPECT_TRUE(failure.empty()) << failure;
 }
 
+// No label is drawn under the info panel, the legend or the scale bar: a target label there is
+// left out (or moved), a grid label too.
+TEST_F(Render, LabelsKeepClearOfThePanelsTheLegendAndTheScaleBar)
+{
+  ops::SceneRequest request;
+  request.source = (kData / "one_target.csv").string();
+  request.model = SensorModel::paper();
+  const ops::LoadedScene one = ops::load_scene(request);
+  for (const ViewPreset preset : {ViewPreset::top, ViewPreset::iso})
+  {
+    const ImageSize size{640, 400};
+    auto window = detail::make_offscreen_window(size);
+    SceneOptions options;
+    options.ellipsoids = true;
+    options.view = preset;
+    detail::SceneView view(one.scene, options, size);
+    window->AddRenderer(view.renderer());
+    window->Render();
+    const auto info = view.info_rect();
+    const auto scale = view.scale_bar_rect();
+    ASSERT_TRUE(info.has_value());
+    ASSERT_TRUE(scale.has_value());
+    // Where the panel is drawn: its upper left corner at 1.2 % and 98.2 % of the window.
+    EXPECT_LT(info->x0, 0.012 * size.width + 1);
+    EXPECT_GT(info->y1, 0.982 * size.height - 1);
+    EXPECT_GT(info->x1 - info->x0, 300);
+    std::vector<detail::ScreenRect> clear = view.legend_rects();
+    clear.push_back(*scale);
+    EXPECT_GE(clear.size(), 3U);
+    for (const detail::DrawnLabel& l : view.drawn_labels())
+    {
+      EXPECT_FALSE(l.rect.overlaps(*info)) << to_string(preset) << ": " << l.text << " under the info panel at "
+                                           << l.rect.x0 << "," << l.rect.y0 << " (panel " << info->x0 << ","
+                                           << info->y0 << " - " << info->x1 << "," << info->y1 << ")";
+    }
+    std::size_t grid = 0;
+    for (const detail::DrawnLabel& l : view.drawn_grid_labels())
+    {
+      ++grid;
+      for (const detail::ScreenRect& r : clear)
+      {
+        EXPECT_FALSE(l.rect.overlaps(r)) << to_string(preset) << ": grid label " << l.text << " at " << l.rect.x0 << ","
+                                         << l.rect.y0 << " under " << r.x0 << "," << r.y0 << " - " << r.x1 << "," << r.y1;
+      }
+    }
+    EXPECT_GE(grid, 4U) << to_string(preset);
+    window->RemoveRenderer(view.renderer());
+  }
+}
+
 TEST_F(Render, ManyTargetsAreDrawnAsPoints)
 {
   SceneData scene;

@@ -487,6 +487,8 @@ void SceneView::update_screen_overlays()
     north_poly_->Modified();
     north_text_->SetDisplayPosition(
       static_cast<int>(std::lround(cx + ux * (len + 14))), static_cast<int>(std::lround(cy + uy * (len + 14))));
+    // The arrow turns within a circle of its length; the N beyond its tip.
+    north_rect_ = ScreenRect{cx - len - 24, cy - len - 24, cx + len + 24, cy + len + 24};
   }
 
   // Scale bar: pixels per metre along the screen's horizontal at the focal point.
@@ -499,6 +501,7 @@ void SceneView::update_screen_overlays()
     const auto a = display_of(focal);
     const auto b = display_of(focal + right * grid_spacing_);
     scale_bar_metres_ = 0;
+    scale_rect_.reset();
     vtkNew<vtkPoints> p;
     vtkNew<vtkCellArray> lines;
     if (a && b)
@@ -526,6 +529,8 @@ void SceneView::update_screen_overlays()
         seg(x0 + len / 2, y0 - 3, x0 + len / 2, y0 + 3);
         scale_text_->SetInput(format_distance(scale_bar_metres_).c_str());
         scale_text_->SetDisplayPosition(static_cast<int>(std::lround(x0 + len / 2)), static_cast<int>(y0 + 8));
+        // The bar, its ticks and its text above it (font 14: some 18 px high).
+        scale_rect_ = ScreenRect{x0 - 4, y0 - 8, x0 + len + 4, y0 + 28};
       }
     }
     scale_poly_->SetPoints(p);
@@ -582,7 +587,20 @@ std::optional<ScreenRect> SceneView::text_rect(vtkTextActor* actor) const
   {
     return std::nullopt;
   }
-  return ScreenRect{b[0], b[2], b[1], b[3]};
+  // VTK 9.1 places the box at the position's raw value, whatever its coordinate system: an actor
+  // placed in normalized viewport coordinates (the info panel, the stream's health) came out at the
+  // lower left corner. Moved to where the position is on the display.
+  vtkCoordinate* at = actor->GetPositionCoordinate();
+  const double* raw = at->GetValue();
+  const int* shown = at->GetComputedDisplayValue(renderer_);
+  const double dx = shown[0] - raw[0];
+  const double dy = shown[1] - raw[1];
+  return ScreenRect{b[0] + dx, b[2] + dy, b[1] + dx, b[3] + dy};
+}
+
+std::optional<ScreenRect> SceneView::info_rect() const
+{
+  return text_rect(info_);
 }
 
 std::optional<ScreenRect> SceneView::balloon_rect() const
@@ -779,6 +797,15 @@ void SceneView::update_grid_labels(double w, double h)
   vtkNew<vtkStringArray> texts;
   texts->SetName("text");
   std::vector<DrawnLabel> drawn;
+  // Clear of the panels, the legend, the balloon, the scale bar and the north arrow too.
+  std::vector<ScreenRect> taken = panel_rects();
+  for (const auto& r : {balloon_rect_, scale_rect_, north_rect_})
+  {
+    if (r)
+    {
+      taken.push_back(*r);
+    }
+  }
   for (std::size_t k = 0; k < grid_label_at_.size(); ++k)
   {
     const Vector3& p = grid_label_at_[k];
@@ -794,7 +821,8 @@ void SceneView::update_grid_labels(double w, double h)
     // Centred under the point (font 12): about 7 px a character, 14 px high.
     const double half = 3.5 * static_cast<double>(grid_label_text_[k].size()) + 2;
     const ScreenRect r{(*d)[0] - half, (*d)[1] - 15, (*d)[0] + half, (*d)[1]};
-    if (std::any_of(drawn.begin(), drawn.end(), [&](const DrawnLabel& o) { return o.rect.overlaps(r); }))
+    if (std::any_of(drawn.begin(), drawn.end(), [&](const DrawnLabel& o) { return o.rect.overlaps(r); }) ||
+        std::any_of(taken.begin(), taken.end(), [&](const ScreenRect& t) { return t.overlaps(r); }))
     {
       continue;
     }

@@ -160,6 +160,11 @@ public:
   /// The target and reference labels drawn at the last render, and the grid's.
   [[nodiscard]] const std::vector<DrawnLabel>& drawn_labels() const { return drawn_labels_; }
   [[nodiscard]] const std::vector<DrawnLabel>& drawn_grid_labels() const { return drawn_grid_labels_; }
+  /// The rectangles the labels keep clear of at the last render: the info panel, the viewer's
+  /// panels, the legend (panel_rects), and the scale bar with its text and the north arrow.
+  [[nodiscard]] std::optional<ScreenRect> info_rect() const;
+  [[nodiscard]] std::optional<ScreenRect> scale_bar_rect() const { return scale_rect_; }
+  [[nodiscard]] std::vector<ScreenRect> legend_rects() const { return panel_rects(); }
 
   /// Refreshes what depends on the camera: north arrow, scale bar, balloon anchor. Called before
   /// each render by an observer on the renderer.
@@ -235,6 +240,8 @@ private:
   double grid_spacing_ = 10; // metres
   double ground_ = 0;       // metres: the grid's height (up)
   double scale_bar_metres_ = 0;
+  std::optional<ScreenRect> scale_rect_;  // the scale bar and its text at the last render
+  std::optional<ScreenRect> north_rect_;  // the north arrow and its N
   std::optional<std::size_t> balloon_target_;
   std::optional<ScreenRect> balloon_rect_;
   std::vector<vtkTextActor*> panels_;
