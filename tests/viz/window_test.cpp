@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -204,6 +205,22 @@ TEST_F(WindowEvents, FlyToCentresThePickedTarget)
   ASSERT_TRUE(c.has_value());
   EXPECT_NEAR((*c)[0], 400, 2.0);
   EXPECT_NEAR((*c)[1], 250, 2.0);
+  // It flew there: several frames, each nearer the target than the one before, the last on it.
+  const auto flight = viewer.last_flight();
+  ASSERT_GE(flight.size(), 5U);
+  const std::array<double, 3> end = flight.back();
+  double before = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < flight.size(); ++k)
+  {
+    const double left = std::hypot(flight[k][0] - end[0], flight[k][1] - end[1], flight[k][2] - end[2]);
+    EXPECT_LT(left, before) << "frame " << k;
+    EXPECT_GT(left, 0) << "frame " << k;
+    before = left;
+  }
+  const auto drawn = viewer.display_of(end);
+  ASSERT_TRUE(drawn.has_value());
+  EXPECT_NEAR((*drawn)[0], (*c)[0], 1e-6);
+  EXPECT_NEAR((*drawn)[1], (*c)[1], 1e-6);
 }
 
 TEST_F(WindowEvents, ADragCannotFlipOrRollTheScene)

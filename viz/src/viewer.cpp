@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace tnav::viz
 {
@@ -106,6 +107,8 @@ struct Viewer::Impl
   std::unique_ptr<detail::SceneView> view;
   std::vector<std::size_t> selected;
   std::optional<Measurement> measured;
+  static constexpr int kFlightFrames = 8;      ///< frames of the `f` flight in the window
+  std::vector<std::array<double, 3>> flight;   ///< the focal points of the last flight (ENU)
   std::optional<std::size_t> observer_end; ///< `m`: the measurement starts at this station
   std::optional<Vector3> ground_end;       ///< ctrl+click: the measurement ends at this ground point
   std::string balloon;
@@ -447,7 +450,26 @@ void Viewer::Impl::fly_to()
     set_status("f: select a target first (or point at one)");
     return;
   }
-  view->centre_on(view->shown_enu(*target));
+  const Vector3 to = view->shown_enu(*target);
+  flight.clear();
+  if (!options.offscreen)
+  {
+    // In the window, a short flight: the focal point eased from where it is to the target over a
+    // few frames (scripts and tests off-screen jump there).
+    double fp[3];
+    view->renderer()->GetActiveCamera()->GetFocalPoint(fp);
+    const Vector3 from(fp[0], fp[1], fp[2]);
+    for (int k = 1; k < kFlightFrames; ++k)
+    {
+      const double s = 0.5 - 0.5 * std::cos(std::numbers::pi * k / kFlightFrames);
+      const Vector3 at = from + (to - from) * s;
+      view->centre_on(at);
+      flight.push_back({at.x(), at.y(), at.z()});
+      window->Render();
+    }
+  }
+  view->centre_on(to);
+  flight.push_back({to.x(), to.y(), to.z()});
   set_status(fmt::format("centred on {}", view->data().targets[*target].name));
 }
 
@@ -873,6 +895,11 @@ std::optional<std::array<double, 3>> Viewer::ground_at(int x, int y) const
 const LocalFrame& Viewer::frame() const
 {
   return impl_->view->frame();
+}
+
+std::vector<std::array<double, 3>> Viewer::last_flight() const
+{
+  return impl_->flight;
 }
 
 std::vector<std::size_t> Viewer::selection() const

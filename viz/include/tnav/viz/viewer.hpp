@@ -139,6 +139,9 @@ public:
   [[nodiscard]] std::optional<std::array<double, 3>> ground_at(int x, int y) const;
   /// The scene's ENU frame (ground points' geodetic positions come from it).
   [[nodiscard]] const LocalFrame& frame() const;
+  /// The focal points (ENU) of the frames the last `f` drew: in the window a few, eased from where
+  /// the view was to the target (the last one); off-screen the target alone.
+  [[nodiscard]] std::vector<std::array<double, 3>> last_flight() const;
   /// Selected targets, in the order they were clicked (at most two).
   [[nodiscard]] std::vector<std::size_t> selection() const;
   [[nodiscard]] std::optional<Measurement> measurement() const;
