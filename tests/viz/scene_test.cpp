@@ -438,6 +438,38 @@ TEST(Scene, CE90DiscsLieOnTheGroundUnderTheTargets)
     << "computed with the ellipsoids hidden too (shown with them)";
 }
 
+// A ground point picked under the cursor lies on the height model where there is one (the
+// ridge's top at x = 200 m is 10 m up, the ground beside it -5 m), else on the grid's plane.
+TEST_F(Render, TheGroundIsPickedOnTheTerrain)
+{
+  const ImageSize size{640, 400};
+  auto window = detail::make_offscreen_window(size);
+  SceneOptions options;
+  options.view = ViewPreset::iso;
+  detail::SceneView view(ridge_scene(), options, size);
+  window->AddRenderer(view.renderer());
+  window->Render();
+  for (const Vector3& p : {Vector3(200, 0, 10), Vector3(400, 100, -5), Vector3(560, -150, -5)})
+  {
+    const auto d = view.display_of(p);
+    ASSERT_TRUE(d.has_value());
+    const auto g = view.pick_ground((*d)[0], (*d)[1]);
+    ASSERT_TRUE(g.has_value());
+    // Within the pixel's footprint (about a metre here) and on the surface.
+    EXPECT_NEAR(g->x(), p.x(), 3) << p.transpose();
+    EXPECT_NEAR(g->y(), p.y(), 3) << p.transpose();
+    EXPECT_NEAR(g->z(), ridge_scene().ground->heights->height_at(g->x(), g->y()), 0.05) << p.transpose();
+  }
+  // Off the height model (y > 220 m): the grid's plane, at the lowest ground.
+  const auto d = view.display_of(Vector3(300, 320, -5));
+  ASSERT_TRUE(d.has_value());
+  const auto g = view.pick_ground((*d)[0], (*d)[1]);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->z(), -5, 1e-6);
+  EXPECT_NEAR(g->y(), 320, 3);
+  window->RemoveRenderer(view.renderer());
+}
+
 TEST_F(Render, CE90DiscsOnTheTerrainMatchBaseline)
 {
   SnapshotOptions o;

@@ -259,7 +259,27 @@ std::optional<Vector3> SceneView::pick_ground(double x, double y) const
     const std::vector<Obstruction> below = terrain_obstructions(*data_.ground->heights, near, far, 0.0);
     if (!below.empty())
     {
-      return near + ray.normalized() * below.front().from;
+      // Found between samples a quarter of a cell apart (linearly interpolated): refined by
+      // bisection on the height above the surface within a cell of there.
+      const HeightGrid& grid = *data_.ground->heights;
+      const Vector3 dir = ray.normalized();
+      const double cell = std::min(grid.dx, grid.dy);
+      auto above = [&](double t) {
+        const Vector3 q = near + dir * t;
+        return q.z() - grid.height_at(q.x(), q.y());
+      };
+      double a = std::max(0.0, below.front().from - cell);
+      double b = below.front().from + cell;
+      if (above(a) > 0 && above(b) < 0)
+      {
+        for (int k = 0; k < 50; ++k)
+        {
+          const double m = 0.5 * (a + b);
+          (above(m) > 0 ? a : b) = m;
+        }
+        return near + dir * (0.5 * (a + b));
+      }
+      return near + dir * below.front().from;
     }
   }
   if (ray.z() >= -1e-12)
