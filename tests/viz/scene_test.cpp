@@ -261,6 +261,56 @@ TEST_F(Render, OneTarget)
   EXPECT_TRUE(failure.empty()) << failure;
 }
 
+// No label is drawn under the info panel, the legend or the scale bar: a target label there is
+// left out (or moved), a grid label too.
+TEST_F(Render, LabelsKeepClearOfThePanelsTheLegendAndTheScaleBar)
+{
+  ops::SceneRequest request;
+  request.source = (kData / "one_target.csv").string();
+  request.model = SensorModel::paper();
+  const ops::LoadedScene one = ops::load_scene(request);
+  for (const ViewPreset preset : {ViewPreset::top, ViewPreset::iso})
+  {
+    const ImageSize size{640, 400};
+    auto window = detail::make_offscreen_window(size);
+    SceneOptions options;
+    options.ellipsoids = true;
+    options.view = preset;
+    detail::SceneView view(one.scene, options, size);
+    window->AddRenderer(view.renderer());
+    window->Render();
+    const auto info = view.info_rect();
+    const auto scale = view.scale_bar_rect();
+    ASSERT_TRUE(info.has_value());
+    ASSERT_TRUE(scale.has_value());
+    // Where the panel is drawn: its upper left corner at 1.2 % and 98.2 % of the window.
+    EXPECT_LT(info->x0, 0.012 * size.width + 1);
+    EXPECT_GT(info->y1, 0.982 * size.height - 1);
+    EXPECT_GT(info->x1 - info->x0, 300);
+    std::vector<detail::ScreenRect> clear = view.legend_rects();
+    clear.push_back(*scale);
+    EXPECT_GE(clear.size(), 3U);
+    for (const detail::DrawnLabel& l : view.drawn_labels())
+    {
+      EXPECT_FALSE(l.rect.overlaps(*info)) << to_string(preset) << ": " << l.text << " under the info panel at "
+                                           << l.rect.x0 << "," << l.rect.y0 << " (panel " << info->x0 << ","
+                                           << info->y0 << " - " << info->x1 << "," << info->y1 << ")";
+    }
+    std::size_t grid = 0;
+    for (const detail::DrawnLabel& l : view.drawn_grid_labels())
+    {
+      ++grid;
+      for (const detail::ScreenRect& r : clear)
+      {
+        EXPECT_FALSE(l.rect.overlaps(r)) << to_string(preset) << ": grid label " << l.text << " at " << l.rect.x0 << ","
+                                         << l.rect.y0 << " under " << r.x0 << "," << r.y0 << " - " << r.x1 << "," << r.y1;
+      }
+    }
+    EXPECT_GE(grid, 4U) << to_string(preset);
+    window->RemoveRenderer(view.renderer());
+  }
+}
+
 TEST_F(Render, ManyTargetsAreDrawnAsPoints)
 {
   SceneData scene;
@@ -499,6 +549,92 @@ TEST(Scene, GroundTilesOfDifferentLevelsLeaveNoCrack)
   }
   EXPECT_GT(ground, static_cast<std::size_t>(w * h / 2)) << "the ground fills most of the view";
   EXPECT_EQ(cracks, 0u);
+// With the ellipsoids, each target's CE90 disc lies on the ground under it: on the ridge's top
+// (up 10 m), on the ground beside it (-5 m), on the grid's plane off the height model; a round
+// error of sigma 2 m has a CE90 of 2 sqrt(-2 ln 0.1) = 4.29193 m, drawn times the exaggeration.
+SceneData ridge_scene_with_errors()
+{
+  SceneData scene = ridge_scene();
+  const LocalFrame frame(*scene.origin);
+  scene.targets.push_back({"T4", frame.geodetic({200, 100, 30}), {}, TargetState::raw, {}, 0});
+  Covariance3 round = Covariance3::Zero();
+  round.diagonal() << 4, 4, 1;
+  Covariance3 long_east = Covariance3::Zero();
+  long_east.diagonal() << 36, 1, 1;
+  scene.targets[0].covariance_enu = round;     // T1 over the ground at -5 m
+  scene.targets[1].covariance_enu = long_east; // T2 off the height model
+  scene.targets[3].covariance_enu = round;     // T4 over the ridge's top
+  return scene;
+}
+
+TEST(Scene, CE90DiscsLieOnTheGroundUnderTheTargets)
+{
+  SceneOptions o;
+  o.ellipsoids = true;
+  const detail::SceneView view(ridge_scene_with_errors(), o, {640, 400});
+  const auto& discs = view.ground_discs();
+  ASSERT_EQ(discs.size(), 3U);
+  const double e = view.ellipsoid_exaggeration();
+  const double ce90_round = 2 * std::sqrt(-2 * std::log(0.1));
+  EXPECT_EQ(discs[0].target, 0U);
+  EXPECT_NEAR(discs[0].centre.x(), 400, 1e-6);
+  EXPECT_NEAR(discs[0].centre.z(), -5, 1e-6);
+  EXPECT_NEAR(discs[0].radius, ce90_round * e, 1e-6 * e);
+  EXPECT_EQ(discs[2].target, 3U);
+  EXPECT_NEAR(discs[2].centre.z(), 10, 1e-6);
+  EXPECT_NEAR(discs[2].radius, ce90_round * e, 1e-6 * e);
+  // T2's CE90 is that of a 6 m by 1 m error: between 1.6449 x 6 (its east error alone) and the
+  // round figure of 6 m (12.88 m).
+  EXPECT_GT(discs[1].radius, 1.6449 * 6 * e);
+  EXPECT_LT(discs[1].radius, 6 * std::sqrt(-2 * std::log(0.1)) * e);
+  EXPECT_LE(discs[1].centre.z(), -5 + 1e-9); // the grid's plane, at the lowest ground
+  SceneOptions off;
+  EXPECT_TRUE(detail::SceneView(ridge_scene_with_errors(), off, {640, 400}).ground_discs().size() == 3U)
+    << "computed with the ellipsoids hidden too (shown with them)";
+}
+
+// A ground point picked under the cursor lies on the height model where there is one (the
+// ridge's top at x = 200 m is 10 m up, the ground beside it -5 m), else on the grid's plane.
+TEST_F(Render, TheGroundIsPickedOnTheTerrain)
+{
+  const ImageSize size{640, 400};
+  auto window = detail::make_offscreen_window(size);
+  SceneOptions options;
+  options.view = ViewPreset::iso;
+  detail::SceneView view(ridge_scene(), options, size);
+  window->AddRenderer(view.renderer());
+  window->Render();
+  for (const Vector3& p : {Vector3(200, 0, 10), Vector3(400, 100, -5), Vector3(560, -150, -5)})
+  {
+    const auto d = view.display_of(p);
+    ASSERT_TRUE(d.has_value());
+    const auto g = view.pick_ground((*d)[0], (*d)[1]);
+    ASSERT_TRUE(g.has_value());
+    // Within the pixel's footprint (about a metre here) and on the surface.
+    EXPECT_NEAR(g->x(), p.x(), 3) << p.transpose();
+    EXPECT_NEAR(g->y(), p.y(), 3) << p.transpose();
+    EXPECT_NEAR(g->z(), ridge_scene().ground->heights->height_at(g->x(), g->y()), 0.05) << p.transpose();
+  }
+  // Off the height model (y > 220 m): the grid's plane, at the lowest ground.
+  const auto d = view.display_of(Vector3(300, 320, -5));
+  ASSERT_TRUE(d.has_value());
+  const auto g = view.pick_ground((*d)[0], (*d)[1]);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->z(), -5, 1e-6);
+  EXPECT_NEAR(g->y(), 320, 3);
+  window->RemoveRenderer(view.renderer());
+}
+
+TEST_F(Render, CE90DiscsOnTheTerrainMatchBaseline)
+{
+  SnapshotOptions o;
+  o.size = {640, 400};
+  o.scene.view = ViewPreset::iso;
+  o.scene.ellipsoids = true;
+  const auto png = dir_ / "ce90_discs_terrain_640.png";
+  (void)write_snapshot(ridge_scene_with_errors(), o, png);
+  const std::string failure = test::compare_to_baseline(png, "ce90_discs_terrain_640.png");
+  EXPECT_TRUE(failure.empty()) << failure;
 }
 
 TEST(Scene, GridAndScaleAdaptToTheExtent)

@@ -295,11 +295,14 @@ void SceneView::build_legend()
     }
   }
   legend_ellipsoid_entry_ = -1;
+  legend_disc_entry_ = -1;
   if (any_covariance && options_.ellipsoids)
   {
     legend_ellipsoid_entry_ = static_cast<int>(entries.size());
-    entries.push_back(
-      {polygon_symbol(24, false), ellipsoid_legend_text(), several_sessions() ? palette::sight : palette::raw});
+    const Colour symbol = several_sessions() ? palette::sight : palette::raw;
+    entries.push_back({polygon_symbol(24, false), ellipsoid_legend_text(), symbol});
+    legend_disc_entry_ = static_cast<int>(entries.size());
+    entries.push_back({polygon_symbol(24, true), disc_legend_text(), symbol});
   }
   if (!data_.tracks.empty())
   {
@@ -347,6 +350,11 @@ void SceneView::build_legend()
   renderer_->AddActor2D(legend_);
 }
 
+std::string SceneView::disc_legend_text() const
+{
+  return exaggeration_ > 1 ? fmt::format("CE90 on the ground, x{:g}", exaggeration_) : std::string("CE90 on the ground");
+}
+
 std::string SceneView::ellipsoid_legend_text() const
 {
   const std::string what = options_.ellipsoid_scale == EllipsoidScale::p90 ? "error ellipsoid, 90 %" : "error ellipsoid, 1 sigma";
@@ -383,6 +391,10 @@ void SceneView::update_exaggeration(double px_per_m)
   if (legend_ellipsoid_entry_ >= 0)
   {
     legend_->SetEntryString(legend_ellipsoid_entry_, ellipsoid_legend_text().c_str());
+  }
+  if (legend_disc_entry_ >= 0)
+  {
+    legend_->SetEntryString(legend_disc_entry_, disc_legend_text().c_str());
   }
 }
 
@@ -510,6 +522,8 @@ void SceneView::update_screen_overlays()
     north_poly_->Modified();
     north_text_->SetDisplayPosition(
       static_cast<int>(std::lround(cx + ux * (len + 14))), static_cast<int>(std::lround(cy + uy * (len + 14))));
+    // The arrow turns within a circle of its length; the N beyond its tip.
+    north_rect_ = ScreenRect{cx - len - 24, cy - len - 24, cx + len + 24, cy + len + 24};
   }
 
   // Scale bar: pixels per metre along the screen's horizontal at the focal point.
@@ -522,6 +536,7 @@ void SceneView::update_screen_overlays()
     const auto a = display_of(focal);
     const auto b = display_of(focal + right * grid_spacing_);
     scale_bar_metres_ = 0;
+    scale_rect_.reset();
     vtkNew<vtkPoints> p;
     vtkNew<vtkCellArray> lines;
     if (a && b)
@@ -549,6 +564,8 @@ void SceneView::update_screen_overlays()
         seg(x0 + len / 2, y0 - 3, x0 + len / 2, y0 + 3);
         scale_text_->SetInput(format_distance(scale_bar_metres_).c_str());
         scale_text_->SetDisplayPosition(static_cast<int>(std::lround(x0 + len / 2)), static_cast<int>(y0 + 8));
+        // The bar, its ticks and its text above it (font 14: some 18 px high).
+        scale_rect_ = ScreenRect{x0 - 4, y0 - 8, x0 + len + 4, y0 + 28};
       }
     }
     scale_poly_->SetPoints(p);
@@ -605,7 +622,20 @@ std::optional<ScreenRect> SceneView::text_rect(vtkTextActor* actor) const
   {
     return std::nullopt;
   }
-  return ScreenRect{b[0], b[2], b[1], b[3]};
+  // VTK 9.1 places the box at the position's raw value, whatever its coordinate system: an actor
+  // placed in normalized viewport coordinates (the info panel, the stream's health) came out at the
+  // lower left corner. Moved to where the position is on the display.
+  vtkCoordinate* at = actor->GetPositionCoordinate();
+  const double* raw = at->GetValue();
+  const int* shown = at->GetComputedDisplayValue(renderer_);
+  const double dx = shown[0] - raw[0];
+  const double dy = shown[1] - raw[1];
+  return ScreenRect{b[0] + dx, b[2] + dy, b[1] + dx, b[3] + dy};
+}
+
+std::optional<ScreenRect> SceneView::info_rect() const
+{
+  return text_rect(info_);
 }
 
 std::optional<ScreenRect> SceneView::balloon_rect() const
@@ -802,6 +832,15 @@ void SceneView::update_grid_labels(double w, double h)
   vtkNew<vtkStringArray> texts;
   texts->SetName("text");
   std::vector<DrawnLabel> drawn;
+  // Clear of the panels, the legend, the balloon, the scale bar and the north arrow too.
+  std::vector<ScreenRect> taken = panel_rects();
+  for (const auto& r : {balloon_rect_, scale_rect_, north_rect_})
+  {
+    if (r)
+    {
+      taken.push_back(*r);
+    }
+  }
   for (std::size_t k = 0; k < grid_label_at_.size(); ++k)
   {
     const Vector3& p = grid_label_at_[k];
@@ -817,7 +856,8 @@ void SceneView::update_grid_labels(double w, double h)
     // Centred under the point (font 12): about 7 px a character, 14 px high.
     const double half = 3.5 * static_cast<double>(grid_label_text_[k].size()) + 2;
     const ScreenRect r{(*d)[0] - half, (*d)[1] - 15, (*d)[0] + half, (*d)[1]};
-    if (std::any_of(drawn.begin(), drawn.end(), [&](const DrawnLabel& o) { return o.rect.overlaps(r); }))
+    if (std::any_of(drawn.begin(), drawn.end(), [&](const DrawnLabel& o) { return o.rect.overlaps(r); }) ||
+        std::any_of(taken.begin(), taken.end(), [&](const ScreenRect& t) { return t.overlaps(r); }))
     {
       continue;
     }

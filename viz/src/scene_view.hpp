@@ -120,8 +120,15 @@ public:
   void set_selection(const std::vector<std::size_t>& targets);
   /// A callout next to a target, or none.
   void set_balloon(std::optional<std::size_t> target, const std::string& text);
-  /// The line between two targets, or none.
-  void set_measurement_line(std::optional<std::array<std::size_t, 2>> targets);
+  /// The measurement's line between two ENU points (targets, the observer, a picked ground
+  /// point), with a dot at its second end when `mark_to` (a ground point), or none.
+  void set_measurement_line(std::optional<std::array<Vector3, 2>> ends, bool mark_to = false);
+  /// Station `i`'s position in the scene's frame.
+  [[nodiscard]] const Vector3& station_enu(std::size_t i) const { return station_enu_.at(i); }
+  /// Where the ray under display position (x, y) first meets the ground: the height model's
+  /// surface (core terrain_obstructions along the ray), else (without one, or off it) the grid's
+  /// plane; nothing when the ray does not meet it in front of the camera.
+  [[nodiscard]] std::optional<Vector3> pick_ground(double x, double y) const;
 
   /// Track playback: the tracks drawn up to `time` (seconds, the tracks' epoch) with a marker
   /// where each moving target is then; nothing: the whole tracks, no markers.
@@ -154,6 +161,11 @@ public:
   /// The target and reference labels drawn at the last render, and the grid's.
   [[nodiscard]] const std::vector<DrawnLabel>& drawn_labels() const { return drawn_labels_; }
   [[nodiscard]] const std::vector<DrawnLabel>& drawn_grid_labels() const { return drawn_grid_labels_; }
+  /// The rectangles the labels keep clear of at the last render: the info panel, the viewer's
+  /// panels, the legend (panel_rects), and the scale bar with its text and the north arrow.
+  [[nodiscard]] std::optional<ScreenRect> info_rect() const;
+  [[nodiscard]] std::optional<ScreenRect> scale_bar_rect() const { return scale_rect_; }
+  [[nodiscard]] std::vector<ScreenRect> legend_rects() const { return panel_rects(); }
 
   /// Refreshes what depends on the camera: north arrow, scale bar, balloon anchor. Called before
   /// each render by an observer on the renderer.
@@ -174,6 +186,15 @@ public:
   /// and the full grid's.
   [[nodiscard]] std::size_t ground_triangles_drawn() const { return ground_drawn_; }
   [[nodiscard]] std::size_t ground_triangles_full() const { return ground_full_; }
+  /// A target's CE90 disc as drawn (with the ellipsoids): on the ground under it, its radius the
+  /// target's CE90 times the exaggeration.
+  struct GroundDisc
+  {
+    std::size_t target = 0;
+    Vector3 centre;
+    double radius = 0; ///< metres, exaggerated
+  };
+  [[nodiscard]] const std::vector<GroundDisc>& ground_discs() const { return discs_; }
 
 private:
   void build_frame_and_extent();
@@ -189,6 +210,10 @@ private:
   void refresh_targets(); // positions, colours, lines of sight, ellipsoids, labels
   void refresh_ellipsoids();
   void update_ground_detail(); // per frame: each ground tile's level (scene_ground.cpp)
+  void refresh_discs(); // the CE90 discs under the targets, exaggerated as the ellipsoids
+  /// The ground's height (ENU up) under (east, north): the height model's, a flat image's, else
+  /// the grid's.
+  [[nodiscard]] double ground_height_at(double east, double north) const;
   void refresh_blocked_sight(); // the stretches of the lines of sight below the terrain (scene_ground.cpp)
   /// The ellipsoids' exaggeration for the view now (pixels per metre at the focal point): the
   /// smallest of 1, 2, 5, 10, 20, 50, ... that draws the median ellipsoid's largest semi-axis at
@@ -196,6 +221,7 @@ private:
   /// fifth of the median ellipsoid) or more. Redraws the ellipsoids and the legend when it changes.
   void update_exaggeration(double px_per_m);
   [[nodiscard]] std::string ellipsoid_legend_text() const;
+  [[nodiscard]] std::string disc_legend_text() const;
   void refresh_info();
   /// Per frame: glyph scales (screen-sized), the balloon's place, the labels kept (decluttered
   /// against each other, the balloon and the panels), the grid labels in front of the camera.
@@ -227,6 +253,8 @@ private:
   double grid_spacing_ = 10; // metres
   double ground_ = 0;       // metres: the grid's height (up)
   double scale_bar_metres_ = 0;
+  std::optional<ScreenRect> scale_rect_;  // the scale bar and its text at the last render
+  std::optional<ScreenRect> north_rect_;  // the north arrow and its N
   std::optional<std::size_t> balloon_target_;
   std::optional<ScreenRect> balloon_rect_;
   std::vector<vtkTextActor*> panels_;
@@ -288,6 +316,12 @@ private:
   bool legend_blocked_ = false; // the legend has the "below terrain" entry
   vtkSmartPointer<vtkPolyData> ellipsoid_poly_;
   vtkSmartPointer<vtkActor> ellipsoid_actor_;
+  vtkSmartPointer<vtkPolyData> disc_poly_;
+  vtkSmartPointer<vtkActor> disc_actor_;
+  vtkSmartPointer<vtkPolyData> rim_poly_;
+  vtkSmartPointer<vtkActor> rim_actor_;
+  int legend_disc_entry_ = -1; // the legend's CE90 disc entry, if any
+  std::vector<GroundDisc> discs_;
   vtkSmartPointer<vtkPolyData> label_poly_;
   vtkSmartPointer<vtkActor2D> label_actor_;
   vtkSmartPointer<vtkPolyData> measure_poly_;
