@@ -549,6 +549,8 @@ TEST(Scene, GroundTilesOfDifferentLevelsLeaveNoCrack)
   }
   EXPECT_GT(ground, static_cast<std::size_t>(w * h / 2)) << "the ground fills most of the view";
   EXPECT_EQ(cracks, 0u);
+}
+
 // With the ellipsoids, each target's CE90 disc lies on the ground under it: on the ridge's top
 // (up 10 m), on the ground beside it (-5 m), on the grid's plane off the height model; a round
 // error of sigma 2 m has a CE90 of 2 sqrt(-2 ln 0.1) = 4.29193 m, drawn times the exaggeration.
