@@ -103,15 +103,30 @@ storage::SessionInfo choose_session(const storage::Project& project, const std::
   }
   if (sessions.size() > 1)
   {
-    std::string names;
-    for (const storage::SessionInfo& s : sessions)
-    {
-      names += (names.empty() ? "'" : ", '") + s.name + "'";
-    }
-    throw UsageError(
-      fmt::format("{}: the project has {} sessions ({}): choose one with --session S", file, sessions.size(), names));
+    throw UsageError(fmt::format(
+      "{}: the project has {} sessions ({}): choose one with --session S", file, sessions.size(), session_list(project)));
   }
   return std::move(sessions.front());
+}
+
+std::string quoted_list(const std::vector<std::string>& names)
+{
+  std::string out;
+  for (const std::string& n : names)
+  {
+    out += (out.empty() ? "'" : ", '") + n + "'";
+  }
+  return out;
+}
+
+std::string session_list(const storage::Project& project)
+{
+  std::vector<std::string> names;
+  for (const storage::SessionInfo& s : project.sessions())
+  {
+    names.push_back(s.name);
+  }
+  return names.empty() ? "none" : quoted_list(names);
 }
 
 std::vector<NamedTrack> tracks_of(std::span<const Sighting> sightings, std::span<const SensorModel> models,

@@ -189,22 +189,6 @@ LoadedScene load_scene(const SceneRequest& request)
     request.source));
 }
 
-namespace
-{
-
-// "'a', 'b'": a project's sessions, as the messages list them.
-std::string session_list(const storage::Project& project)
-{
-  std::string names;
-  for (const storage::SessionInfo& s : project.sessions())
-  {
-    names += (names.empty() ? "'" : ", '") + s.name + "'";
-  }
-  return names.empty() ? "none" : names;
-}
-
-} // namespace
-
 LoadedScene load_scenes(
   const std::vector<std::string>& sources, const std::vector<std::string>& sessions, const SceneRequest& common)
 {
@@ -314,13 +298,8 @@ LoadedScene load_scenes(
   {
     if (src.project && src.shown.empty())
     {
-      std::string given;
-      for (const std::string& n : names)
-      {
-        given += (given.empty() ? "'" : ", '") + n + "'";
-      }
       throw Error(fmt::format("{}: none of the sessions named by --session ({}) is in this project (its sessions: {})",
-        src.file, given, session_list(*src.project)));
+        src.file, quoted_list(names), session_list(*src.project)));
     }
   }
 

@@ -142,9 +142,9 @@ nlohmann::ordered_json snapshot_json(const LoadedScene& loaded, const viz::Snaps
       {"h", g.h}, {"calibrated", t.state == viz::TargetState::calibrated && !raw}};
     if (t.covariance_enu)
     {
-      const Accuracy a = accuracy(*t.covariance_enu);
-      o["ce90"] = a.ce90;
-      o["le90"] = a.le90;
+      const TargetFigures f = target_figures(*t.covariance_enu); // the figures `targets` prints
+      o["ce90"] = f.ce90;
+      o["le90"] = f.le90;
     }
     targets.push_back(std::move(o));
   }

@@ -44,6 +44,12 @@ struct NamedTrack
 /// several, a tnav::Error when there is none. One rule for every command.
 [[nodiscard]] storage::SessionInfo choose_session(const storage::Project& project, const std::string& requested);
 
+/// `'a', 'b'`: names as the messages list them (empty: an empty string).
+[[nodiscard]] std::string quoted_list(const std::vector<std::string>& names);
+
+/// The names of `project`'s sessions as `quoted_list` gives them, or `none`.
+[[nodiscard]] std::string session_list(const storage::Project& project);
+
 /// The tracks among `sightings`: every moving target (core `estimate_target`: the motion given,
 /// or decided from its shots), names in order of first appearance, tracked in the frame at
 /// `origin`, each shot under its model (`models`, one per sighting, or empty: the paper's) and
