@@ -190,6 +190,108 @@ bool TargetChunks::claim()
   return true;
 }
 
+void estimate_named(NamedTarget& target, std::span<const TargetShot> shots, const LocalFrame& frame)
+{
+  target.estimate = estimate_target(shots, frame);
+  target.enu = frame.enu_from_ecef(target.estimate.fix.ecef);
+}
+
+std::vector<ShotResult> shot_results(std::span<const NamedTarget> named, std::span<const std::int64_t> fids)
+{
+  std::vector<ShotResult> out;
+  for (const NamedTarget& t : named)
+  {
+    if (t.rows.size() < 2)
+    {
+      continue; // a name shot once is its shot: no residual
+    }
+    for (std::size_t k = 0; k < t.rows.size(); ++k)
+    {
+      const ShotOutcome& o = t.estimate.outcomes[k];
+      out.push_back({fids[t.rows[k]], o.residual_enu.norm(), o.test,
+        o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used"});
+    }
+  }
+  return out;
+}
+
+void write_named(Connection& db, std::span<const NamedTarget> named, const LocalFrame& frame, Bounds& target_bounds,
+  Bounds& track_bounds)
+{
+  Statement insert = db.prepare(
+    "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, last_time, "
+    "lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, chi_square_limit) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement track = db.prepare(
+    "INSERT INTO tracks (geom, session_id, session, name, start_time, end_time, shots, gated, mean_speed, max_speed, "
+    "last_speed, last_course) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  for (const NamedTarget& t : named)
+  {
+    const TargetEstimate& e = t.estimate;
+    const Geodetic& g = e.fix.geodetic;
+    target_bounds.add(g.lon, g.lat);
+    bind_point(insert, 1, g);
+    insert.bind(2, t.session_id).bind(3, t.session).bind(4, t.name).bind(5, to_string(e.motion));
+    insert.bind(6, e.motion_given ? 1 : 0).bind(7, static_cast<std::int64_t>(e.shots));
+    insert.bind(8, static_cast<std::int64_t>(e.used));
+    insert.bind(9, format_time_iso8601(e.first_time)).bind(10, format_time_iso8601(e.last_time));
+    insert.bind(11, g.lat).bind(12, g.lon).bind(13, g.h);
+    insert.bind(14, t.enu.x()).bind(15, t.enu.y()).bind(16, t.enu.z());
+    if (t.has_figures)
+    {
+      insert.bind(17, e.figures.ce90).bind(18, e.figures.le90).bind(19, e.figures.sep50);
+    }
+    else
+    {
+      insert.bind_null(17).bind_null(18).bind_null(19);
+    }
+    insert.bind(20, t.calibrated ? 1 : 0);
+    if (t.calibration_id)
+    {
+      insert.bind(21, *t.calibration_id);
+    }
+    else
+    {
+      insert.bind_null(21);
+    }
+    insert.bind(22, e.chi_square).bind(23, static_cast<std::int64_t>(e.dof)).bind(24, e.chi_square_limit);
+    insert.run();
+    if (e.track && !e.track->smoothed.empty())
+    {
+      std::vector<Geodetic> line;
+      double sum = 0;
+      double max = 0;
+      for (const TrackEpoch& epoch : e.track->smoothed)
+      {
+        line.push_back(to_geodetic(frame.ecef_from_enu(epoch.position_enu())));
+        track_bounds.add(line.back().lon, line.back().lat);
+        sum += epoch.speed();
+        max = std::max(max, epoch.speed());
+      }
+      if (line.size() == 1)
+      {
+        line.push_back(line.front()); // a LineString has at least two points
+      }
+      const auto blob = line_string_z_blob(line);
+      track.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
+      track.bind(2, t.session_id).bind(3, t.session).bind(4, t.name);
+      track.bind(5, format_time_iso8601(e.first_time)).bind(6, format_time_iso8601(e.last_time));
+      track.bind(7, static_cast<std::int64_t>(e.shots)).bind(8, static_cast<std::int64_t>(e.track->gated));
+      const TrackEpoch& last = e.track->smoothed.back();
+      track.bind(9, sum / static_cast<double>(e.track->smoothed.size())).bind(10, max).bind(11, last.speed());
+      if (std::isfinite(last.course()))
+      {
+        track.bind(12, last.course());
+      }
+      else
+      {
+        track.bind_null(12);
+      }
+      track.run();
+    }
+  }
+}
+
 } // namespace detail
 
 std::int64_t Project::Impl::recompute(std::int64_t session)
@@ -433,9 +535,7 @@ std::vector<NamedTarget> name_targets(std::span<const TargetRow> rows)
       const TargetRow& r = rows[i];
       shots.push_back({r.shot, r.setup, r.observation_id > 0 ? static_cast<std::size_t>(r.observation_id) : 0, r.motion});
     }
-    const LocalFrame frame(rows[t.rows.front()].session_origin);
-    e = estimate_target(shots, frame);
-    t.enu = frame.enu_from_ecef(e.fix.ecef);
+    detail::estimate_named(t, shots, LocalFrame(rows[t.rows.front()].session_origin));
   }
   return out;
 }
@@ -505,104 +605,22 @@ void Project::Impl::refresh_named(std::int64_t session, const std::optional<std:
     }
   }
   const std::vector<NamedTarget> named = name_targets(rows);
-  Statement insert = db.prepare(
-    "INSERT INTO targets (geom, session_id, session, name, motion, motion_given, shots, used, first_time, last_time, "
-    "lat, lon, h, e, n, u, ce90, le90, sep, calibrated, calibration_id, chi_square, dof, chi_square_limit) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  Statement track = db.prepare(
-    "INSERT INTO tracks (geom, session_id, session, name, start_time, end_time, shots, gated, mean_speed, max_speed, "
-    "last_speed, last_course) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  Statement residual = db.prepare("UPDATE shots SET residual_m = ?, test = ?, flag = ? WHERE fid = ?");
-  struct Outcome
+  std::vector<std::int64_t> fids;
+  fids.reserve(rows.size());
+  for (const TargetRow& r : rows)
   {
-    std::int64_t fid = 0;
-    double residual = 0;
-    double test = 0;
-    std::string_view flag;
-  };
-  std::vector<Outcome> outcomes;
+    fids.push_back(r.fid);
+  }
   detail::Bounds target_bounds;
   detail::Bounds track_bounds;
-  for (const NamedTarget& t : named)
-  {
-    const TargetEstimate& e = t.estimate;
-    const Geodetic& g = e.fix.geodetic;
-    target_bounds.add(g.lon, g.lat);
-    bind_point(insert, 1, g);
-    insert.bind(2, t.session_id).bind(3, t.session).bind(4, t.name).bind(5, to_string(e.motion));
-    insert.bind(6, e.motion_given ? 1 : 0).bind(7, static_cast<std::int64_t>(e.shots));
-    insert.bind(8, static_cast<std::int64_t>(e.used));
-    insert.bind(9, format_time_iso8601(e.first_time)).bind(10, format_time_iso8601(e.last_time));
-    insert.bind(11, g.lat).bind(12, g.lon).bind(13, g.h);
-    insert.bind(14, t.enu.x()).bind(15, t.enu.y()).bind(16, t.enu.z());
-    if (t.has_figures)
-    {
-      insert.bind(17, e.figures.ce90).bind(18, e.figures.le90).bind(19, e.figures.sep50);
-    }
-    else
-    {
-      insert.bind_null(17).bind_null(18).bind_null(19);
-    }
-    insert.bind(20, t.calibrated ? 1 : 0);
-    if (t.calibration_id)
-    {
-      insert.bind(21, *t.calibration_id);
-    }
-    else
-    {
-      insert.bind_null(21);
-    }
-    insert.bind(22, e.chi_square).bind(23, static_cast<std::int64_t>(e.dof)).bind(24, e.chi_square_limit);
-    insert.run();
-    if (t.rows.size() > 1)
-    {
-      for (std::size_t k = 0; k < t.rows.size(); ++k)
-      {
-        const ShotOutcome& o = e.outcomes[k];
-        outcomes.push_back({rows[t.rows[k]].fid, o.residual_enu.norm(), o.test,
-          o.use == ShotUse::blunder ? "blunder" : o.use == ShotUse::gated ? "gated" : "used"});
-      }
-    }
-    if (e.track && !e.track->smoothed.empty())
-    {
-      const LocalFrame frame(rows[t.rows.front()].session_origin);
-      std::vector<Geodetic> line;
-      double sum = 0;
-      double max = 0;
-      for (const TrackEpoch& epoch : e.track->smoothed)
-      {
-        line.push_back(to_geodetic(frame.ecef_from_enu(epoch.position_enu())));
-        track_bounds.add(line.back().lon, line.back().lat);
-        sum += epoch.speed();
-        max = std::max(max, epoch.speed());
-      }
-      if (line.size() == 1)
-      {
-        line.push_back(line.front()); // a LineString has at least two points
-      }
-      const auto blob = line_string_z_blob(line);
-      track.bind_blob(1, blob.data(), static_cast<int>(blob.size()));
-      track.bind(2, t.session_id).bind(3, t.session).bind(4, t.name);
-      track.bind(5, format_time_iso8601(e.first_time)).bind(6, format_time_iso8601(e.last_time));
-      track.bind(7, static_cast<std::int64_t>(e.shots)).bind(8, static_cast<std::int64_t>(e.track->gated));
-      const TrackEpoch& last = e.track->smoothed.back();
-      track.bind(9, sum / static_cast<double>(e.track->smoothed.size())).bind(10, max).bind(11, last.speed());
-      if (std::isfinite(last.course()))
-      {
-        track.bind(12, last.course());
-      }
-      else
-      {
-        track.bind_null(12);
-      }
-      track.run();
-    }
-  }
+  detail::write_named(db, named, LocalFrame(session_origin(session)), target_bounds, track_bounds);
+  std::vector<detail::ShotResult> results = detail::shot_results(named, fids);
   // Each shot's residual, in the shots' order: a survey shoots its targets in turn, so one target's
   // shots are far apart in the table, and updated target by target every update would land on
   // another page.
-  std::ranges::sort(outcomes, {}, &Outcome::fid);
-  for (const Outcome& o : outcomes)
+  std::ranges::sort(results, {}, &detail::ShotResult::fid);
+  Statement residual = db.prepare("UPDATE shots SET residual_m = ?, test = ?, flag = ? WHERE fid = ?");
+  for (const detail::ShotResult& o : results)
   {
     residual.bind(1, o.residual).bind(2, o.test).bind(3, o.flag).bind(4, o.fid).run();
   }

@@ -600,14 +600,19 @@ std::vector<std::int64_t> assign_stations(
   return out;
 }
 
-// The target sightings that are their name's only shot, in this input and in the session: each
-// is its named target (name_targets makes a name shot once its shot), which write_import writes
-// beside the shot instead of reading it back. `others`: the names of the rest, sorted and unique,
-// for refresh_named. When those are more than refresh_named takes one by one, it rewrites the whole
-// session anyway, so no target is written beside its shot then.
+// The named targets an import touches, in three kinds. `alone`: the target sightings that are
+// their name's only shot, in this input and in the session; each is its named target (name_targets
+// makes a name shot once its shot), which write_import writes beside the shot instead of reading it
+// back. `fresh`: the names shot several times in this input and never before in the session, each
+// the indices of its sightings in input order (the order of their observation ids), sorted by
+// name; write_import estimates them from the shots it derived, as name_targets would from the rows
+// it writes, and writes each shot with its residual. `others`: the names the session had shots (or
+// a target row) of, sorted and unique, for refresh_named. When those are more than refresh_named
+// takes one by one, it rewrites the whole session anyway, so none is alone or fresh then.
 struct NamedSplit
 {
   std::vector<char> alone; // one a sighting
+  std::vector<std::vector<std::size_t>> fresh;
   std::vector<std::string> others;
 };
 
@@ -657,20 +662,28 @@ NamedSplit split_names(const Connection& db, const ImportSession& session, std::
       {
         ++d;
       }
-      bool alone = d - c == 1;
-      if (alone && has_shots)
+      bool before = false;
+      if (has_shots)
       {
         shot_named.bind(1, session.id).bind(2, name_at(c));
-        alone = !shot_named.step();
+        before = shot_named.step();
         shot_named.reset();
       }
-      if (alone)
+      if (before)
+      {
+        out.others.emplace_back(name_at(c));
+      }
+      else if (d - c == 1)
       {
         out.alone[order[c].second] = 1;
       }
       else
       {
-        out.others.emplace_back(name_at(c));
+        std::vector<std::size_t>& shots = out.fresh.emplace_back();
+        for (std::size_t k = c; k < d; ++k)
+        {
+          shots.push_back(order[k].second); // in input order: the sort's tie-break
+        }
       }
       c = d;
     }
@@ -679,6 +692,7 @@ NamedSplit split_names(const Connection& db, const ImportSession& session, std::
   if (out.others.size() > detail::kRefreshByName)
   {
     out.alone.assign(sightings.size(), 0);
+    out.fresh.clear();
     out.others.clear();
     for (std::size_t k = 0; k < order.size(); ++k)
     {
@@ -689,6 +703,9 @@ NamedSplit split_names(const Connection& db, const ImportSession& session, std::
     }
   }
   std::sort(out.others.begin(), out.others.end());
+  std::ranges::sort(out.fresh, {}, [&](const std::vector<std::size_t>& shots) {
+    return std::string_view(sightings[shots.front()].name);
+  });
   return out;
 }
 
@@ -711,14 +728,59 @@ struct ImportedEntries
   std::vector<detail::RtreeEntry> targets;
 };
 
+// The named targets of the fresh names (split_names) from their shots, derived as target_rows
+// derives the rows written for them (the raw observation, the reported sigmas, the
+// session's models, the shot's set-up), and estimated as name_targets estimates them. Their `rows`
+// index the sightings of all the fresh names, group after group.
+std::vector<NamedTarget> estimate_fresh(const ImportSession& session, const ImportInput& in,
+  std::span<const std::vector<std::size_t>> fresh, std::span<const std::int64_t> stations, std::int64_t first_id)
+{
+  const std::span<const Sighting> sightings = in.sightings;
+  const ImportOptions& options = in.options;
+  const auto& cal = session.calibration;
+  const LocalFrame frame(session.origin);
+  std::vector<NamedTarget> out;
+  out.reserve(fresh.size());
+  std::vector<TargetShot> shots;
+  std::size_t row = 0;
+  for (const std::vector<std::size_t>& group : fresh)
+  {
+    NamedTarget& t = out.emplace_back();
+    t.session_id = session.id;
+    t.session = options.session;
+    t.name = sightings[group.front()].name;
+    t.calibrated = cal.has_value();
+    if (cal)
+    {
+      t.calibration_id = cal->first;
+    }
+    t.has_figures = options.uncertainty;
+    shots.clear();
+    for (const std::size_t i : group)
+    {
+      // Validated: each finite, or NaN (stored as NULL, read back as NaN).
+      const ShotSigma reported = i < options.reported.size() ? options.reported[i] : ShotSigma{};
+      const Sighting& s = sightings[i];
+      shots.push_back({derive_shot(s.observation, reported, session.models, t.calibrated, stations[i]),
+        setup_key(session.id, stations[i]), static_cast<std::size_t>(first_id + static_cast<std::int64_t>(i)),
+        s.motion});
+      t.rows.push_back(row++);
+    }
+    detail::estimate_named(t, shots, frame);
+  }
+  return out;
+}
+
 // Stage 6, write: the new reference points, the observations and their observer positions, then
-// the shots as the worker finishes them with the named targets of the sightings `alone` marks
-// (split_names), and the layers' extents grown by the rows added. The point rows get their fids
-// here, and their R-tree entries go to `entries`.
+// the shots as the worker finishes them with the named targets of the sightings `split.alone`
+// marks, each shot of a fresh name with its residual, then the fresh names' targets (and tracks),
+// and the layers' extents grown by the rows added. The point rows get their fids here, and their
+// R-tree entries go to `entries`.
 ImportResult write_import(Connection& db, const ImportSession& session, const ImportInput& in,
-  std::span<const ReferencePoint* const> new_references, TargetChunks& derived, std::span<const char> alone,
+  std::span<const ReferencePoint* const> new_references, TargetChunks& derived, const NamedSplit& split,
   ImportedEntries& entries)
 {
+  const std::span<const char> alone = split.alone;
   const std::span<const Sighting> sightings = in.sightings;
   const ImportOptions& options = in.options;
   ImportResult result;
@@ -828,10 +890,37 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const std::vector<std::int64_t> stations = assign_stations(db, session, sightings);
   const std::int64_t first_shot = next_fid(db, "shots");
   const std::int64_t first_named = next_fid(db, "targets");
+  // The fresh names' estimates, and what became of each of their shots, by the shot's place among
+  // the shots written here (the results' `fid` is that place until the shot is written).
+  const std::vector<NamedTarget> fresh = estimate_fresh(session, in, split.fresh, stations, first_id);
+  std::vector<const detail::ShotResult*> result_of(target_count, nullptr);
+  std::vector<detail::ShotResult> results;
+  if (!fresh.empty())
+  {
+    std::vector<std::int64_t> shot_of(sightings.size(), 0); // a target sighting's place among the shots
+    for (std::size_t i = 0, k = 0; i < sightings.size(); ++i)
+    {
+      shot_of[i] = static_cast<std::int64_t>(k);
+      k += sightings[i].kind == SightingKind::target ? 1 : 0;
+    }
+    std::vector<std::int64_t> places;
+    for (const std::vector<std::size_t>& group : split.fresh)
+    {
+      for (const std::size_t i : group)
+      {
+        places.push_back(shot_of[i]);
+      }
+    }
+    results = detail::shot_results(fresh, places);
+    for (const detail::ShotResult& r : results)
+    {
+      result_of[static_cast<std::size_t>(r.fid)] = &r;
+    }
+  }
   BatchInsert target(db,
     "INSERT OR ROLLBACK INTO shots (fid, geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
-    "calibrated, calibration_id, ce90, le90, sep, station)",
-    19, target_count);
+    "calibrated, calibration_id, ce90, le90, sep, station, residual_m, test, flag)",
+    22, target_count);
   // A name shot once is its shot, with the numbers stored for it, as refresh_named writes it.
   BatchInsert named(db,
     "INSERT OR ROLLBACK INTO targets (fid, geom, session_id, session, name, motion, motion_given, shots, used, "
@@ -880,6 +969,14 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
       target.bind_null(16).bind_null(17).bind_null(18);
     }
     target.bind(19, stations[i]);
+    if (const detail::ShotResult* r = result_of[static_cast<std::size_t>(shot_fid - first_shot)])
+    {
+      target.bind(20, r->residual).bind(21, r->test).bind_static(22, r->flag);
+    }
+    else
+    {
+      target.bind_null(20).bind_null(21).bind_null(22);
+    }
     target.next();
     ++result.targets;
     if (alone[i] == 0)
@@ -915,7 +1012,10 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
     named.bind(23, 0.0).bind(24, 0).bind(25, 0.0);
     named.next();
   }
+  detail::Bounds track_bounds;
+  detail::write_named(db, fresh, frame, named_bounds, track_bounds);
   detail::touch_contents_added(db, "targets", named_bounds);
+  detail::touch_contents_added(db, "tracks", track_bounds);
   // The layers' extents grow by the rows added (no scan of the tables).
   detail::touch_contents_added(db, "shots", target_bounds);
   detail::touch_contents_added(db, "observer_positions", observer_bounds);
@@ -1069,7 +1169,7 @@ ImportResult Project::import(
   // others estimated from all their shots.
   const NamedSplit split = split_names(p.db, session, sightings);
   ImportedEntries entries;
-  const ImportResult result = write_import(p.db, session, in, new_references, derived, split.alone, entries);
+  const ImportResult result = write_import(p.db, session, in, new_references, derived, split, entries);
   p.refresh_named(session.id, split.others);
   if (!deferred.empty())
   {

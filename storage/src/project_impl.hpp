@@ -13,6 +13,8 @@
 #include "sqlite.hpp"
 
 #include <tnav/core/calibration.hpp>
+#include <tnav/core/geodesy.hpp>
+#include <tnav/core/named_target.hpp>
 #include <tnav/core/shot.hpp>
 #include <tnav/core/types.hpp>
 #include <tnav/core/uncertainty.hpp>
@@ -63,6 +65,28 @@ struct ImportSession;
 
 /// More names than this, and refresh_named rewrites the whole session's named targets.
 inline constexpr std::size_t kRefreshByName = 256;
+
+/// The estimate of a named target of several shots (core `estimate_target`), and its position in
+/// the session frame: what `name_targets` makes of its rows and an import of the shots it derived.
+void estimate_named(NamedTarget& target, std::span<const TargetShot> shots, const LocalFrame& frame);
+
+/// What became of a shot in its named target's estimate: the shots layer's residual_m, test and flag.
+struct ShotResult
+{
+  std::int64_t fid = 0;
+  double residual = 0;
+  double test = 0;
+  std::string_view flag;
+};
+
+/// What became of each shot of the targets of several shots of `named`; `fids[k]`: the shot fid of
+/// row k of what `named` was made from.
+[[nodiscard]] std::vector<ShotResult> shot_results(std::span<const NamedTarget> named, std::span<const std::int64_t> fids);
+
+/// Writes the `targets` rows of `named` (one session's; `frame`: the session frame) and the `tracks`
+/// rows of the moving ones, their extents added to the bounds.
+void write_named(Connection& db, std::span<const NamedTarget> named, const LocalFrame& frame, Bounds& target_bounds,
+  Bounds& track_bounds);
 
 } // namespace detail
 

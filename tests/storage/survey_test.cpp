@@ -219,4 +219,88 @@ TEST_F(ProjectTest, ShotByShotUndoAndRename)
   EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
 }
 
+// An import estimates the names it shoots several times, and never before in the session, from
+// the shots it derived (without reading them back), and writes each shot with its residual: the
+// targets layer, the tracks and the shots' residuals and flags are those the whole session's
+// refresh makes from the stored rows (recompute_targets), to the last bit. A static target shot
+// with a blunder, a moving one from two set-ups, a name shot once, reported sigmas on some shots,
+// then a second import adding to a name of the first and a new name.
+TEST_F(ProjectTest, AnImportEstimatesItsNewNamesAsTheRefreshDoes)
+{
+  Project p = Project::create(path("p.gpkg"));
+  std::vector<tnav::Sighting> rows;
+  std::vector<tnav::ShotSigma> reported;
+  std::size_t line = 2;
+  const auto add = [&](const std::string& name, double heading, double range, tnav::Geodetic observer) {
+    rows.push_back(sighting(name, heading, range, line++));
+    rows.back().observation.observer = observer;
+    reported.push_back({});
+  };
+  const tnav::Geodetic west{45, 126, 200};
+  const tnav::Geodetic east{45, 126.004, 201}; // 315 m away: another set-up
+  for (int k = 0; k < 3; ++k)
+  {
+    add("M", 30 + 0.001 * k, 1000, west);
+    add("V", 100 + 1.5 * k, 600 + 20 * k, west); // 15 m/s across the line of sight
+  }
+  for (int k = 3; k < 12; ++k)
+  {
+    add("V", 100 + 1.5 * k, 600 + 20 * k, east);
+  }
+  add("M", 38.2, 1000, west); // 5 deg off: a blunder (one among five)
+  add("M", 30.0005, 1000.01, west);
+  add("S", 200, 400, east);
+  reported[1].heading = 0.02;
+  reported[2].up = 0.05;
+  rows.push_back(sighting("R1", 200, 400, line++, tnav::SightingKind::reference));
+  reported.push_back({});
+  auto first = options();
+  first.reported = reported;
+  p.import(rows, references(), first);
+
+  RawDb db(path("p.gpkg"));
+  const auto layers = [&] {
+    return db.text("SELECT group_concat(r, ';') FROM (SELECT name || '|' || motion || '|' || shots || '|' || used || "
+                   "'|' || first_time || '|' || last_time || '|' || printf('%!.17g|%!.17g|%!.17g|%!.17g|%!.17g|%!.17g',"
+                   " lat, lon, h, e, n, u) || '|' || printf('%!.17g|%!.17g|%!.17g', ce90, le90, sep) || '|' || "
+                   "calibrated || '|' || printf('%!.17g|%d|%!.17g', chi_square, dof, chi_square_limit) || '|' || "
+                   "hex(geom) AS r FROM targets ORDER BY name)") +
+           "\n" +
+           db.text("SELECT group_concat(r, ';') FROM (SELECT fid || '|' || coalesce(printf('%!.17g', residual_m), '-') "
+                   "|| '|' || coalesce(printf('%!.17g', test), '-') || '|' || coalesce(flag, '-') || '|' || station AS r "
+                   "FROM shots ORDER BY fid)") +
+           "\n" +
+           db.text("SELECT group_concat(r, ';') FROM (SELECT name || '|' || shots || '|' || gated || '|' || "
+                   "printf('%!.17g|%!.17g|%!.17g', mean_speed, max_speed, last_speed) || '|' || hex(geom) AS r FROM "
+                   "tracks ORDER BY name)");
+  };
+  const std::string imported = layers();
+  EXPECT_EQ(db.text("SELECT motion || used || '/' || shots FROM targets WHERE name = 'M'"), "static4/5");
+  EXPECT_EQ(db.text("SELECT flag FROM shots WHERE name = 'M' AND residual_m > 50"), "blunder");
+  EXPECT_EQ(db.text("SELECT motion || shots FROM targets WHERE name = 'V'"), "moving12");
+  EXPECT_EQ(db.integer("SELECT count(*) FROM tracks WHERE name = 'V'"), 1);
+  EXPECT_EQ(db.integer("SELECT count(DISTINCT station) FROM shots WHERE name = 'V'"), 2);
+  EXPECT_EQ(db.text("SELECT coalesce(flag, '-') || coalesce(residual_m, '-') FROM shots WHERE name = 'S'"), "--");
+  p.recompute_targets("s1");
+  EXPECT_EQ(layers(), imported);
+
+  // Into the same session: a name it had (refreshed from the stored rows) and a new one.
+  std::vector<tnav::Sighting> more;
+  for (int k = 0; k < 3; ++k)
+  {
+    more.push_back(sighting("M", 30.0002 + 0.0001 * k, 1000.005, 100 + static_cast<std::size_t>(k)));
+    more.push_back(sighting("N", 300 - 0.0005 * k, 700, 200 + static_cast<std::size_t>(k)));
+  }
+  auto second = options();
+  second.source = "more.csv";
+  second.allow_duplicates = true;
+  p.import(more, {}, second);
+  const std::string added = layers();
+  EXPECT_EQ(db.text("SELECT shots FROM targets WHERE name = 'M'"), "8");
+  EXPECT_EQ(db.text("SELECT motion || shots FROM targets WHERE name = 'N'"), "static3");
+  p.recompute_targets("s1");
+  EXPECT_EQ(layers(), added);
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+}
+
 } // namespace
