@@ -77,6 +77,12 @@ class SelfCalibrationTest(unittest.TestCase):
                 e, n, u = pymap3d.geodetic2enu(t["lat"], t["lon"], t["h"], *truth[t["name"]])
                 error = ((e - 0.2) ** 2 + (n - 0.2) ** 2 + u ** 2) ** 0.5
                 self.assertLess(error, 0.15, t["name"])
+            # One truth: the calibration's own list of the targets is what `targets` prints after
+            # it, the same objects (position, CE90, LE90, shots), with the stations each was shot from.
+            self.assertEqual([t["name"] for t in c["targets"]], [t["name"] for t in targets])
+            for mine, theirs in zip(c["targets"], targets):
+                self.assertEqual(mine.pop("stations"), 3 if mine["name"].startswith("T") else 0, mine["name"])
+                self.assertEqual(mine, theirs)
             raw = {t["name"]: t for t in json.loads(run("targets", gpkg, "--session", "s", "--raw", "--json").stdout)}
             raw_error = max(((lambda enu: (enu[0] ** 2 + enu[1] ** 2 + enu[2] ** 2) ** 0.5)(
                 pymap3d.geodetic2enu(raw[k]["lat"], raw[k]["lon"], raw[k]["h"], *truth[k]))) for k in truth if k.startswith("T"))

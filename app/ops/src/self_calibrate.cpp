@@ -5,6 +5,8 @@
 
 #include <tnav/ops/calibration_report.hpp>
 #include <tnav/ops/output.hpp>
+#include <tnav/ops/crs_output.hpp>
+#include <tnav/ops/targets.hpp>
 
 #include <tnav/core/error.hpp>
 #include <tnav/core/geodesy.hpp>
@@ -107,16 +109,6 @@ SessionCalibration self_calibrate_session(storage::Project& project, const std::
   out.extra["single_station_targets"] = self.single_station;
   out.extra["moving_targets"] = moving;
   out.extra["unobservable"] = self.unobservable;
-  // The targets as the adjustment has them, with the GNSS error common to every station in their
-  // figures (the session's stored targets come from its static adjustment, as every method's).
-  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
-  for (const SelfTarget& t : self.targets)
-  {
-    const TargetFigures f = target_figures(t.covariance);
-    targets.push_back({{"name", t.name}, {"lat", t.position.lat}, {"lon", t.position.lon}, {"h", t.position.h},
-      {"ce90_m", f.ce90}, {"le90_m", f.le90}, {"shots", t.shots}, {"stations", t.stations}, {"reference", t.reference}});
-  }
-  out.extra["targets"] = targets;
   if (!out.result.calibration.stations.empty())
   {
     // Each station with its own height offset: storage corrects each shot by its station's.
@@ -128,6 +120,27 @@ SessionCalibration self_calibrate_session(storage::Project& project, const std::
     out.extra["station_calibrations"] = own;
   }
   store_session_calibration(project, session, out);
+  // The session's targets under the calibration just stored, each with the stations it was shot
+  // from: the objects `targets --json` prints, from the same estimate (storage name_targets), and
+  // not the adjustment's own estimates of them, so that every door gives one position and one CE90
+  // a target. (Left out of the stored report: the targets change with every later import.)
+  std::map<std::string, std::size_t> stations_of;
+  for (const SelfTarget& t : self.targets)
+  {
+    if (!t.reference)
+    {
+      stations_of[t.name] = t.stations;
+    }
+  }
+  const CrsOutput crs(with_session_crs({}, project, project.session(session)));
+  nlohmann::ordered_json targets =
+    targets_json(project.named_targets(session, false), crs.active() ? &crs : nullptr);
+  for (nlohmann::ordered_json& j : targets)
+  {
+    const auto it = stations_of.find(j["name"].get<std::string>());
+    j["stations"] = it == stations_of.end() ? 0 : it->second;
+  }
+  out.extra["targets"] = std::move(targets);
   return out;
 }
 
