@@ -16,9 +16,12 @@ namespace tnav
 namespace
 {
 
-using MatrixX = Eigen::MatrixXd;
-using VectorX = Eigen::VectorXd;
-using Matrix3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+// Sized by a set-up's systematic parameters (at most kErrorParameters): on the stack, for an
+// adjustment runs these a shot at a time (a heap allocation each was a tenth of an import's time).
+using MatrixK = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kErrorParameters, kErrorParameters>;
+using MatrixK3 = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kErrorParameters, 3>;
+using VectorK = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kErrorParameters, 1>;
+using Matrix3K = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kErrorParameters>;
 
 // A floor under each shot's noise (square metres): a model with no error at all would make the
 // weights infinite.
@@ -31,7 +34,8 @@ struct ShotModel
   Matrix3 weight;     // D_i^-1
   Matrix3 test_noise; // the random parts, a source with none counting its systematic one (the tests)
   Matrix3 test_weight;
-  Matrix3X shared;    // M_i restricted to the set-up's systematic parameters
+  Matrix3K shared;    // M_i restricted to the set-up's systematic parameters
+  Matrix3 rotation;   // ENU to ECEF at the observer
 };
 
 // The shots of one set-up: their systematic parameters with a prior, and the Woodbury terms.
@@ -39,7 +43,7 @@ struct Setup
 {
   std::vector<std::size_t> shots;
   std::vector<int> parameters; // indices into the error vector with a systematic variance
-  VectorX prior;               // their variances
+  VectorK prior;               // their variances
 };
 
 Matrix3 inverse3(const Matrix3& m)
@@ -93,10 +97,11 @@ StaticAdjustment adjust_static(
       }
       model[i].noise = r * t.own * r.transpose() + kNoiseFloor * Matrix3::Identity();
       model[i].weight = inverse3(model[i].noise);
+      model[i].rotation = r;
       model[i].test_noise =
         r * (t.jacobian * noise.asDiagonal() * t.jacobian.transpose()) * r.transpose() + kNoiseFloor * Matrix3::Identity();
       model[i].test_weight = inverse3(model[i].test_noise);
-      const Matrix3X m = r * t.jacobian;
+      const TargetJacobian m = r * t.jacobian;
       model[i].shared.resize(3, static_cast<Eigen::Index>(setup.parameters.size()));
       for (std::size_t k = 0; k < setup.parameters.size(); ++k)
       {
@@ -123,10 +128,10 @@ StaticAdjustment adjust_static(
     {
       const auto k = static_cast<Eigen::Index>(setup.parameters.size());
       Matrix3 s0 = Matrix3::Zero();
-      MatrixX g = MatrixX::Zero(k, 3);
-      MatrixX kk = MatrixX::Zero(k, k);
+      MatrixK3 g = MatrixK3::Zero(k, 3);
+      MatrixK kk = MatrixK::Zero(k, k);
       Vector3 v = Vector3::Zero();
-      VectorX w = VectorX::Zero(k);
+      VectorK w = VectorK::Zero(k);
       bool any = false;
       for (const std::size_t i : setup.shots)
       {
@@ -137,7 +142,7 @@ StaticAdjustment adjust_static(
         any = true;
         ++count;
         const Vector3 y = target_ecef[i] - origin;
-        const MatrixX mtw = model[i].shared.transpose() * model[i].weight;
+        const MatrixK3 mtw = model[i].shared.transpose() * model[i].weight;
         s0 += model[i].weight;
         g += mtw;
         kk += mtw * model[i].shared;
@@ -149,7 +154,7 @@ StaticAdjustment adjust_static(
         continue;
       }
       kk.diagonal() += setup.prior.cwiseInverse();
-      const Eigen::LDLT<MatrixX> solve(kk);
+      const Eigen::LDLT<MatrixK> solve(kk);
       normal += s0 - g.transpose() * solve.solve(g);
       rhs += v - g.transpose() * solve.solve(w);
     }
@@ -162,8 +167,8 @@ StaticAdjustment adjust_static(
     for (auto& [key, setup] : setups)
     {
       const auto k = static_cast<Eigen::Index>(setup.parameters.size());
-      VectorX mtwr = VectorX::Zero(k);
-      MatrixX kk = MatrixX::Zero(k, k);
+      VectorK mtwr = VectorK::Zero(k);
+      MatrixK kk = MatrixK::Zero(k, k);
       bool any = false;
       for (const std::size_t i : setup.shots)
       {
@@ -173,7 +178,7 @@ StaticAdjustment adjust_static(
         }
         any = true;
         const Vector3 r = target_ecef[i] - origin - x;
-        const MatrixX mtw = model[i].shared.transpose() * model[i].test_weight;
+        const MatrixK3 mtw = model[i].shared.transpose() * model[i].test_weight;
         chi_square += r.dot(model[i].test_weight * r);
         mtwr += mtw * r;
         kk += mtw * model[i].shared;
@@ -183,7 +188,7 @@ StaticAdjustment adjust_static(
         continue;
       }
       kk.diagonal() += setup.prior.cwiseInverse();
-      chi_square -= mtwr.dot(Eigen::LDLT<MatrixX>(kk).solve(mtwr));
+      chi_square -= mtwr.dot(Eigen::LDLT<MatrixK>(kk).solve(mtwr));
     }
     const Vector3 ecef = origin + x;
     const Geodetic position = to_geodetic(ecef);
@@ -192,7 +197,7 @@ StaticAdjustment adjust_static(
     double worst_test = 0;
     for (auto& [key, setup] : setups)
     {
-      const MatrixX prior = setup.prior.asDiagonal();
+      const MatrixK prior = setup.prior.asDiagonal();
       for (const std::size_t i : setup.shots)
       {
         const Vector3 r = target_ecef[i] - ecef;
@@ -215,7 +220,6 @@ StaticAdjustment adjust_static(
     out.position = position;
     out.covariance = r_at.transpose() * q * r_at;
     out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
-    out.figures = target_figures(out.covariance);
     out.used = count;
     out.chi_square = std::max(0.0, chi_square);
     out.dof = 3 * (static_cast<int>(count) - 1);
@@ -230,13 +234,15 @@ StaticAdjustment adjust_static(
     ++left_out;
   }
 
+  out.figures = target_figures(out.covariance); // of the last pass, the one kept
   // What the estimate shares with others, over the shots it used.
   out.errors.covariance_ecef = q_used;
+  out.errors.shared.reserve(setups.size() + n);
   for (auto& [key, setup] : setups)
   {
     const auto k = static_cast<Eigen::Index>(setup.parameters.size());
-    MatrixX g = MatrixX::Zero(k, 3);
-    MatrixX kk = MatrixX::Zero(k, k);
+    MatrixK3 g = MatrixK3::Zero(k, 3);
+    MatrixK kk = MatrixK::Zero(k, k);
     bool any = false;
     for (const std::size_t i : setup.shots)
     {
@@ -252,11 +258,11 @@ StaticAdjustment adjust_static(
       continue;
     }
     kk.diagonal() += setup.prior.cwiseInverse();
-    const Eigen::LDLT<MatrixX> solve(kk);
-    const MatrixX kinv_g = solve.solve(g); // K^-1 g (k x 3)
+    const Eigen::LDLT<MatrixK> solve(kk);
+    const MatrixK3 kinv_g = solve.solve(g); // K^-1 g (k x 3)
     if (k > 0)
     {
-      const MatrixX gain = q_used * kinv_g.transpose() * setup.prior.cwiseInverse().asDiagonal();
+      const Matrix3K gain = q_used * kinv_g.transpose() * setup.prior.cwiseInverse().asDiagonal();
       SharedError systematic;
       systematic.setup = key;
       for (Eigen::Index c = 0; c < k; ++c)
@@ -276,7 +282,7 @@ StaticAdjustment adjust_static(
       // D_i^-1 - g^T K^-1 M_i^T D_i^-1 = (I - (K^-1 g)^T M_i^T) D_i^-1
       const Matrix3 through = q_used * (Matrix3::Identity() - kinv_g.transpose() * model[i].shared.transpose()) *
                               model[i].weight;
-      const Matrix3 r = enu_to_ecef_rotation(to_geodetic(t.observer_ecef));
+      const Matrix3& r = model[i].rotation;
       SharedError fix;
       fix.setup = key;
       fix.fix = true;
