@@ -221,9 +221,15 @@ void register_st_functions(sqlite3* db)
 // and, the observer having moved, its station, with the geometry blobs, into the project's own
 // tables, indexes, R-trees and foreign keys), written by hand row by row with positions computed
 // before the clock starts.
-void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = true)
+//
+// `survey`: the rows an import of survey_sightings writes, an observation, its observer position
+// and its shot (with its residual, test and flag) a sighting, a named target a name (at its first
+// shot) and a station a set-up.
+void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = true, bool survey = false)
 {
-  const auto& rows = sightings(g_n);
+  const auto& rows = survey ? survey_sightings(g_n) : sightings(g_n);
+  const std::size_t names = survey ? std::max<std::size_t>(1, g_n / 200) : rows.size();
+  const std::size_t setup = survey ? 10'000 : 1;
   std::vector<tnav::TargetFix> fixes(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
   {
@@ -265,9 +271,12 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = 
             -1, &pos, nullptr),
       db);
     check(sqlite3_prepare_v2(db,
-            "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
-            "calibrated, calibration_id, ce90, le90, sep, station) "
-            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            survey ? "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                     "calibrated, calibration_id, ce90, le90, sep, station, residual_m, test, flag) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0.01, 0.5, 'used')"
+                   : "INSERT INTO shots (geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
+                     "calibrated, calibration_id, ce90, le90, sep, station) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             -1, &tgt, nullptr),
       db);
     sqlite3_stmt* named = nullptr;
@@ -336,23 +345,34 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = 
       sqlite3_bind_null(tgt, 15);
       sqlite3_bind_null(tgt, 16);
       sqlite3_bind_null(tgt, 17);
-      sqlite3_bind_int64(tgt, 18, static_cast<sqlite3_int64>(i + 1));
+      sqlite3_bind_int64(tgt, 18, static_cast<sqlite3_int64>(i / setup + 1));
       check(sqlite3_step(tgt), db);
       sqlite3_reset(tgt);
-      sqlite3_bind_blob(named, 1, target_blob.data(), 37, SQLITE_TRANSIENT);
-      sqlite3_bind_text(named, 2, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
-      sqlite3_bind_text(named, 3, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
-      sqlite3_bind_text(named, 4, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
-      sqlite3_bind_double(named, 5, f.geodetic.lat);
-      sqlite3_bind_double(named, 6, f.geodetic.lon);
-      sqlite3_bind_double(named, 7, f.geodetic.h);
-      sqlite3_bind_double(named, 8, f.enu.x());
-      sqlite3_bind_double(named, 9, f.enu.y());
-      sqlite3_bind_double(named, 10, f.enu.z());
-      check(sqlite3_step(named), db);
-      sqlite3_reset(named);
+      if (i >= names && i % setup != 0)
+      {
+        continue;
+      }
+      if (i < names)
+      {
+        sqlite3_bind_blob(named, 1, target_blob.data(), 37, SQLITE_TRANSIENT);
+        sqlite3_bind_text(named, 2, r.name.c_str(), static_cast<int>(r.name.size()), SQLITE_TRANSIENT);
+        sqlite3_bind_text(named, 3, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+        sqlite3_bind_text(named, 4, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
+        sqlite3_bind_double(named, 5, f.geodetic.lat);
+        sqlite3_bind_double(named, 6, f.geodetic.lon);
+        sqlite3_bind_double(named, 7, f.geodetic.h);
+        sqlite3_bind_double(named, 8, f.enu.x());
+        sqlite3_bind_double(named, 9, f.enu.y());
+        sqlite3_bind_double(named, 10, f.enu.z());
+        check(sqlite3_step(named), db);
+        sqlite3_reset(named);
+      }
+      if (i % setup != 0)
+      {
+        continue;
+      }
       sqlite3_bind_blob(station, 1, observer_blob.data(), 37, SQLITE_TRANSIENT);
-      sqlite3_bind_int64(station, 2, static_cast<sqlite3_int64>(i + 1));
+      sqlite3_bind_int64(station, 2, static_cast<sqlite3_int64>(i / setup + 1));
       sqlite3_bind_text(station, 3, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
       sqlite3_bind_text(station, 4, "2026-12-14T10:00:00.000Z", -1, SQLITE_STATIC);
       sqlite3_bind_double(station, 5, o.time);
@@ -391,6 +411,18 @@ void BM_BareSqliteInsertProjectRowsWithoutForeignKeys(benchmark::State& state)
 void BM_BareSqliteInsertProjectRowsWithoutRtree(benchmark::State& state)
 {
   bare_project_rows(state, true, false);
+}
+
+// The rows an import in the survey's shape writes (BM_TnavImportSurvey's), as above, and without
+// the R-trees: the floor of its SQLite work.
+void BM_BareSqliteInsertSurveyRows(benchmark::State& state)
+{
+  bare_project_rows(state, true, true, true);
+}
+
+void BM_BareSqliteInsertSurveyRowsWithoutRtree(benchmark::State& state)
+{
+  bare_project_rows(state, true, false, true);
 }
 
 void tnav_import(benchmark::State& state, bool uncertainty, bool survey = false)
@@ -501,6 +533,8 @@ BENCHMARK(BM_BareSqliteInsert)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutForeignKeys)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareSqliteInsertProjectRowsWithoutRtree)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareSqliteInsertSurveyRows)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareSqliteInsertSurveyRowsWithoutRtree)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportWithoutUncertainty)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImport)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TnavImportSurvey)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -527,14 +561,16 @@ int main(int argc, char** argv)
   const double full = reporter.rate["BM_TnavImport/real_time"];
   const double plain = reporter.rate["BM_TnavImportWithoutUncertainty/real_time"];
   const double survey = reporter.rate["BM_TnavImportSurvey/real_time"];
+  const double survey_rows = reporter.rate["BM_BareSqliteInsertSurveyRows/real_time"];
+  const double survey_rows_no_rtree = reporter.rate["BM_BareSqliteInsertSurveyRowsWithoutRtree/real_time"];
   const double pairs_old = reporter.rate["BM_MeasureAll1000PairByPair/iterations:1/real_time"];
   const double pairs_1 = reporter.rate["BM_MeasureAll1000/1/iterations:1/real_time"];
   const double pairs_2 = reporter.rate["BM_MeasureAll1000/2/iterations:1/real_time"];
-  if (full > 0)
+  if (full > 0 || survey > 0)
   {
     // Each figure the run measured, and the import's ratio to each bare insert it has.
     std::printf("\nobservations per second (the median of %zu runs each):\n",
-      reporter.repetitions("BM_TnavImport/real_time"));
+      std::max(reporter.repetitions("BM_TnavImport/real_time"), reporter.repetitions("BM_TnavImportSurvey/real_time")));
     const auto line = [](const char* what, double rate) {
       if (rate > 0)
       {
@@ -547,7 +583,9 @@ int main(int argc, char** argv)
     line("the same rows without the R-trees (tables and indexes only)", rows_no_rtree);
     line("tnav import without uncertainty", plain);
     line("tnav import with uncertainty (what `tnav import` does)", full);
-    line("the same, a survey's shape (200 shots a target, 10000 a set-up)", survey);
+    line("bare SQLite insert of the rows a survey-shaped import writes", survey_rows);
+    line("the same rows without the R-trees", survey_rows_no_rtree);
+    line("tnav import, a survey's shape (200 shots a target, 10000 a set-up)", survey);
     for (const auto& [what, base] : {std::pair{"the observation rows alone", bare},
            std::pair{"the rows an import writes (R-trees by trigger)", rows},
            std::pair{"the rows without the R-trees", rows_no_rtree}})
@@ -560,6 +598,14 @@ int main(int argc, char** argv)
     if (survey > 0 && bare > 0)
     {
       std::printf("  import of the survey's shape / bare insert of the observation rows alone: %.3f\n", survey / bare);
+    }
+    for (const auto& [what, base] : {std::pair{"the rows it writes (R-trees by trigger)", survey_rows},
+           std::pair{"the rows it writes without the R-trees", survey_rows_no_rtree}})
+    {
+      if (survey > 0 && base > 0)
+      {
+        std::printf("  import of the survey's shape / bare insert of %s: %.3f\n", what, survey / base);
+      }
     }
   }
   if (pairs_1 > 0)
