@@ -1,16 +1,19 @@
 // Import throughput: observations per second into a tnav project file (positioning and the
 // targets' uncertainty included, and without the uncertainty), beside bare SQLite inserts in one
 // transaction with one prepared statement a table, under the same journal and sync settings
-// (DELETE, FULL): of the same three rows an import writes (into the project's own tables and
-// indexes), and of the observation rows alone. The import's sightings are each its own target
-// from its own place (five rows an observation: the worst case); BM_TnavImportSurvey imports as
-// many in a survey's shape (200 shots a target, 10000 a set-up, static targets: the static
-// adjustment of each from its shots). Also `measure --all` (every pair's inverse and its
-// uncertainty) for 1e3 targets. Prints the ratios, from one run: on a shared machine, with
-// repetitions interleaved at random and their medians,
+// (DELETE, FULL): of the rows an import writes (into the project's own tables and indexes, with
+// and without the R-trees), and of the observation rows alone. The import's sightings are each its
+// own target from its own place (five rows an observation: the worst case); BM_TnavImportSurvey
+// imports as many in a survey's shape (200 shots a target, 10000 a set-up, static targets: the
+// static adjustment of each from its shots), beside the bare insert of the rows that shape writes
+// (BM_BareSqliteInsertSurveyRows, with and without the R-trees). Also `measure --all` (every
+// pair's inverse and its uncertainty) for 1e3 targets. Prints the ratios, from one run: on a
+// shared machine, with repetitions interleaved at random and their medians (the bare inserts with
+// the R-trees kept by their triggers take a minute each and are left out here),
 //
-//   build/release/tests/bench/tnav_bench_import --n=200000 --benchmark_filter='Import|Bare'
-//     --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true   (one line)
+//   build/release/tests/bench/tnav_bench_import --n=200000
+//     --benchmark_filter='TnavImport|BareSqliteInsert/|WithoutRtree|SurveyRows/'
+//     --benchmark_repetitions=3 --benchmark_enable_random_interleaving=true   (one line)
 
 #include <tnav/core/geodesy.hpp>
 #include <tnav/core/inverse.hpp>
