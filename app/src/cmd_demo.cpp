@@ -200,7 +200,9 @@ void print_table(const DemoResult& r)
     rms(all_after), rms(all_horizontal));
   std::cout << "(error: 3D distance from the simulated truth; horizontal: its east-north part, which CE90, the "
                "radius holding 90 % of the horizontal error under the calibrated sensor model, bounds; a target "
-               "shot several times is a track, its figures the RMS (CE90: the mean) over its shots)\n";
+               "shot several times is shown shot by shot: its errors the RMS of each shot's against the truth at "
+               "its time, its CE90 the mean of the shots' own; `tnav targets` gives its adjusted position or, "
+               "moving, its latest smoothed fix)\n";
 }
 
 void write_pictures(const DemoResult& r, const fs::path& gpkg, const fs::path& dir, std::vector<fs::path>& written)
