@@ -16,8 +16,8 @@ namespace tnav
 namespace
 {
 
-// Sized by a set-up's systematic parameters (at most kErrorParameters): on the stack, for an
-// adjustment runs these a shot at a time (a heap allocation each was a tenth of an import's time).
+// Sized by a set-up's systematic parameters (at most kErrorParameters): on the stack, so that the
+// loops over the shots allocate nothing.
 using MatrixK = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kErrorParameters, kErrorParameters>;
 using MatrixK3 = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kErrorParameters, 3>;
 using VectorK = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kErrorParameters, 1>;
