@@ -890,32 +890,19 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
   const std::vector<std::int64_t> stations = assign_stations(db, session, sightings);
   const std::int64_t first_shot = next_fid(db, "shots");
   const std::int64_t first_named = next_fid(db, "targets");
-  // The fresh names' estimates, and what became of each of their shots, by the shot's place among
-  // the shots written here (the results' `fid` is that place until the shot is written).
+  // The fresh names' estimates, and what became of each of their shots, by sighting (the results'
+  // `fid` is the sighting's index until the shot is written).
   const std::vector<NamedTarget> fresh = estimate_fresh(session, in, split.fresh, stations, first_id);
-  std::vector<const detail::ShotResult*> result_of(target_count, nullptr);
-  std::vector<detail::ShotResult> results;
-  if (!fresh.empty())
+  std::vector<std::int64_t> fresh_sightings;
+  for (const std::vector<std::size_t>& group : split.fresh)
   {
-    std::vector<std::int64_t> shot_of(sightings.size(), 0); // a target sighting's place among the shots
-    for (std::size_t i = 0, k = 0; i < sightings.size(); ++i)
-    {
-      shot_of[i] = static_cast<std::int64_t>(k);
-      k += sightings[i].kind == SightingKind::target ? 1 : 0;
-    }
-    std::vector<std::int64_t> places;
-    for (const std::vector<std::size_t>& group : split.fresh)
-    {
-      for (const std::size_t i : group)
-      {
-        places.push_back(shot_of[i]);
-      }
-    }
-    results = detail::shot_results(fresh, places);
-    for (const detail::ShotResult& r : results)
-    {
-      result_of[static_cast<std::size_t>(r.fid)] = &r;
-    }
+    fresh_sightings.insert(fresh_sightings.end(), group.begin(), group.end());
+  }
+  const std::vector<detail::ShotResult> results = detail::shot_results(fresh, fresh_sightings);
+  std::vector<const detail::ShotResult*> result_of(sightings.size(), nullptr);
+  for (const detail::ShotResult& r : results)
+  {
+    result_of[static_cast<std::size_t>(r.fid)] = &r;
   }
   BatchInsert target(db,
     "INSERT OR ROLLBACK INTO shots (fid, geom, session_id, observation_id, name, session, time, lat, lon, h, e, n, u, "
@@ -969,7 +956,7 @@ ImportResult write_import(Connection& db, const ImportSession& session, const Im
       target.bind_null(16).bind_null(17).bind_null(18);
     }
     target.bind(19, stations[i]);
-    if (const detail::ShotResult* r = result_of[static_cast<std::size_t>(shot_fid - first_shot)])
+    if (const detail::ShotResult* r = result_of[i])
     {
       target.bind(20, r->residual).bind(21, r->test).bind_static(22, r->flag);
     }

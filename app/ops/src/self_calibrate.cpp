@@ -4,8 +4,8 @@
 #include <tnav/ops/calibrate.hpp>
 
 #include <tnav/ops/calibration_report.hpp>
-#include <tnav/ops/output.hpp>
 #include <tnav/ops/crs_output.hpp>
+#include <tnav/ops/output.hpp>
 #include <tnav/ops/targets.hpp>
 
 #include <tnav/core/error.hpp>
