@@ -351,10 +351,6 @@ void bare_project_rows(benchmark::State& state, bool foreign_keys, bool rtree = 
       sqlite3_bind_int64(tgt, 18, static_cast<sqlite3_int64>(i / setup + 1));
       check(sqlite3_step(tgt), db);
       sqlite3_reset(tgt);
-      if (i >= names && i % setup != 0)
-      {
-        continue;
-      }
       if (i < names)
       {
         sqlite3_bind_blob(named, 1, target_blob.data(), 37, SQLITE_TRANSIENT);
